@@ -1,0 +1,225 @@
+//! Cameras: where the eye is and how object space maps onto the image.
+//!
+//! Image coordinates are pixels with the origin at the top-left corner, x to the right and y
+//! down; pixel (i, j) covers [i, i+1) x [j, j+1). Depth is the distance along the viewing
+//! axis in object-space units (positive in front of the eye).
+
+use glam::{Vec2, Vec3};
+
+/// How the camera projects.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Projection {
+    /// Pinhole perspective with the given vertical field of view, in degrees.
+    Perspective {
+        /// Vertical field of view, degrees (0, 180).
+        fov_y_deg: f32,
+    },
+    /// Parallel projection; `height` is the object-space height the image spans.
+    Orthographic {
+        /// Object-space extent of the image's vertical side.
+        height: f32,
+    },
+}
+
+/// What the per-view fields need of a camera: a point for perspective views (v = c - p) or a
+/// constant direction towards the viewer for orthographic ones.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Viewpoint {
+    /// The eye position c, object space.
+    Eye(Vec3),
+    /// Unit vector from the scene towards the viewer, object space.
+    Direction(Vec3),
+}
+
+impl Viewpoint {
+    /// Unit view vector v at object-space point `p`: normalize(c - p), or the constant
+    /// direction.
+    #[inline]
+    pub fn view_dir(&self, p: Vec3) -> Vec3 {
+        match *self {
+            Viewpoint::Eye(c) => (c - p).normalize_or_zero(),
+            Viewpoint::Direction(d) => d,
+        }
+    }
+}
+
+/// A camera looking from `eye` at `target`, with `up` as the image's up direction, rendering an
+/// image of `width` x `height` pixels.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Camera {
+    /// Eye position, object space.
+    pub eye: Vec3,
+    /// Point looked at, object space.
+    pub target: Vec3,
+    /// Approximate up direction, object space (made orthogonal to the view axis).
+    pub up: Vec3,
+    /// Perspective or orthographic.
+    pub projection: Projection,
+    /// Image width, pixels.
+    pub width: u32,
+    /// Image height, pixels.
+    pub height: u32,
+}
+
+/// Vertical field of view (degrees) that rtsc (trimesh2's GLCamera, field_of_view 0.7 spread
+/// over the image diagonal) uses for an image of this size.
+pub fn rtsc_fov_y_deg(width: u32, height: u32) -> f32 {
+    let (w, h) = (width.max(1) as f32, height.max(1) as f32);
+    let half_tan = 0.5 * 0.7 * h / (w * w + h * h).sqrt();
+    2.0 * half_tan.atan().to_degrees()
+}
+
+impl Camera {
+    /// rtsc's default view of a mesh whose smallest enclosing sphere has `center` and
+    /// `radius`: eye at center + (0, 0, 5 radius), looking at the center, +y up, rtsc's field
+    /// of view.
+    pub fn rtsc_default(center: Vec3, radius: f32, width: u32, height: u32) -> Self {
+        Camera {
+            eye: center + Vec3::new(0.0, 0.0, 5.0 * radius),
+            target: center,
+            up: Vec3::Y,
+            projection: Projection::Perspective {
+                fov_y_deg: rtsc_fov_y_deg(width, height),
+            },
+            width,
+            height,
+        }
+    }
+
+    /// The orthonormal camera frame (right, up, forward), object space. Forward points from
+    /// the eye to the target.
+    pub fn basis(&self) -> (Vec3, Vec3, Vec3) {
+        let f = (self.target - self.eye).normalize_or(Vec3::NEG_Z);
+        let mut r = f.cross(self.up);
+        if r.length_squared() < 1e-12 {
+            r = f.any_orthonormal_vector();
+        }
+        let r = r.normalize();
+        let u = r.cross(f);
+        (r, u, f)
+    }
+
+    /// What the per-view fields see of this camera.
+    pub fn viewpoint(&self) -> Viewpoint {
+        match self.projection {
+            Projection::Perspective { .. } => Viewpoint::Eye(self.eye),
+            Projection::Orthographic { .. } => {
+                let (_, _, f) = self.basis();
+                Viewpoint::Direction(-f)
+            }
+        }
+    }
+
+    /// A projector with the frame precomputed, for projecting many points.
+    pub fn projector(&self) -> Projector {
+        let (right, up, forward) = self.basis();
+        let h = self.height.max(1) as f32;
+        let (scale, perspective) = match self.projection {
+            Projection::Perspective { fov_y_deg } => {
+                let t = (0.5 * fov_y_deg.clamp(1e-3, 179.0).to_radians()).tan();
+                (0.5 * h / t, true)
+            }
+            Projection::Orthographic { height } => (h / height.max(f32::MIN_POSITIVE), false),
+        };
+        Projector {
+            eye: self.eye,
+            right,
+            up,
+            forward,
+            scale,
+            perspective,
+            center: Vec2::new(0.5 * self.width as f32, 0.5 * h),
+        }
+    }
+}
+
+/// Maps object-space points to image pixels and depth (see the module docs for the frame).
+#[derive(Clone, Copy, Debug)]
+pub struct Projector {
+    eye: Vec3,
+    right: Vec3,
+    up: Vec3,
+    forward: Vec3,
+    scale: f32,
+    perspective: bool,
+    center: Vec2,
+}
+
+impl Projector {
+    /// Eye-space coordinates (x right, y up, z = depth along the view axis).
+    #[inline]
+    pub fn to_eye(&self, p: Vec3) -> Vec3 {
+        let d = p - self.eye;
+        Vec3::new(d.dot(self.right), d.dot(self.up), d.dot(self.forward))
+    }
+
+    /// Pixel position (x, y) and depth of object-space point `p`. Points at or behind the eye
+    /// of a perspective camera give non-finite or meaningless x, y; check depth > 0 first.
+    #[inline]
+    pub fn project(&self, p: Vec3) -> Vec3 {
+        let e = self.to_eye(p);
+        let s = if self.perspective {
+            self.scale / e.z
+        } else {
+            self.scale
+        };
+        Vec3::new(self.center.x + e.x * s, self.center.y - e.y * s, e.z)
+    }
+
+    /// True for perspective projection.
+    pub fn is_perspective(&self) -> bool {
+        self.perspective
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn target_projects_to_image_centre_and_up_is_up() {
+        let cam = Camera {
+            eye: Vec3::new(1.0, 2.0, 10.0),
+            target: Vec3::new(1.0, 2.0, 0.0),
+            up: Vec3::Y,
+            projection: Projection::Perspective { fov_y_deg: 90.0 },
+            width: 200,
+            height: 100,
+        };
+        let pr = cam.projector();
+        let c = pr.project(cam.target);
+        assert!((c.x - 100.0).abs() < 1e-4 && (c.y - 50.0).abs() < 1e-4);
+        assert!((c.z - 10.0).abs() < 1e-5);
+        // With a 90 degree field of view a point at height = depth sits on the top edge.
+        let top = pr.project(Vec3::new(1.0, 12.0, 0.0));
+        assert!(top.y.abs() < 1e-3, "{top}");
+        let right = pr.project(Vec3::new(2.0, 2.0, 0.0));
+        assert!(right.x > 100.0);
+    }
+
+    #[test]
+    fn orthographic_scale_and_direction() {
+        let cam = Camera {
+            eye: Vec3::new(0.0, 0.0, 5.0),
+            target: Vec3::ZERO,
+            up: Vec3::Y,
+            projection: Projection::Orthographic { height: 2.0 },
+            width: 100,
+            height: 100,
+        };
+        let pr = cam.projector();
+        let p = pr.project(Vec3::new(0.0, 1.0, -3.0));
+        assert!(p.y.abs() < 1e-4 && (p.z - 8.0).abs() < 1e-5);
+        assert_eq!(cam.viewpoint(), Viewpoint::Direction(Vec3::Z));
+    }
+
+    #[test]
+    fn rtsc_field_of_view() {
+        // 0.35 * 900 / hypot(1440, 900) = 0.18549...
+        let f = rtsc_fov_y_deg(1440, 900);
+        assert!(
+            (f - 2.0 * 0.185_493_f32.atan().to_degrees()).abs() < 1e-3,
+            "{f}"
+        );
+    }
+}

@@ -1,0 +1,40 @@
+//! The triangle mesh as loaded from a file: positions and faces in file order.
+
+use glam::Vec3;
+
+/// A triangle mesh exactly as read from a file.
+///
+/// Vertex and face order are those of the file (polygons fan-triangulated in place, triangle
+/// strips unrolled in order). Coordinates are in the file's own units and frame (object space).
+/// Faces wind counter-clockwise seen from outside, as is the convention of every format read.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Mesh {
+    /// Vertex positions, object space.
+    pub positions: Vec<Vec3>,
+    /// Triangles as indices into `positions`, counter-clockwise.
+    pub faces: Vec<[u32; 3]>,
+    /// Per-vertex unit normals stored in the file, if it had them for every vertex
+    /// (kept by preparation instead of computing them).
+    pub normals: Option<Vec<Vec3>>,
+}
+
+impl Mesh {
+    /// A mesh from positions and faces, with no stored normals.
+    pub fn new(positions: Vec<Vec3>, faces: Vec<[u32; 3]>) -> Self {
+        Self {
+            positions,
+            faces,
+            normals: None,
+        }
+    }
+
+    /// Number of vertices.
+    pub fn vertex_count(&self) -> usize {
+        self.positions.len()
+    }
+
+    /// Number of triangles.
+    pub fn face_count(&self) -> usize {
+        self.faces.len()
+    }
+}

@@ -1,0 +1,1 @@
+//! Drawing segments into images: depth-buffer hidden-line removal, PNG and SVG output.
