@@ -15,6 +15,7 @@ pub mod error;
 pub mod io;
 pub mod lines;
 pub mod mesh;
+pub mod models;
 pub mod output;
 pub mod render;
 

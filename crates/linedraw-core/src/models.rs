@@ -1,0 +1,1 @@
+//! Finding the shared test and benchmark meshes.
