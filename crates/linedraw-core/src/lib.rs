@@ -10,16 +10,30 @@
 //! Object space is the mesh file's own frame and units. Image space is pixels, origin top-left,
 //! y down (see [`camera`]).
 
+pub mod bsphere;
 pub mod camera;
+pub mod curvature;
 pub mod error;
+pub mod extract;
+pub mod feature_size;
 pub mod io;
+pub mod linalg;
 pub mod lines;
 pub mod mesh;
 pub mod models;
+pub mod normals;
 pub mod output;
+pub mod pointareas;
 pub mod render;
+pub mod shapes;
+pub mod surface;
+pub mod topology;
+pub mod view;
 
 pub use camera::{Camera, Projection, Viewpoint};
 pub use error::{LoadError, WriteError};
 pub use lines::{LineType, NO_EDGE, Segment};
+pub use extract::{ExtractParams, Extractor};
 pub use mesh::Mesh;
+pub use surface::Surface;
+pub use view::{FieldParams, ViewFields};

@@ -1,0 +1,319 @@
+//! Principal curvatures, principal directions and the derivative of curvature per vertex
+//! (Rusinkiewicz, "Estimating curvatures and their derivatives on triangle meshes", 3DPVT
+//! 2004), following trimesh2's `need_curvatures` and `need_dcurv` step by step.
+//!
+//! Per face, the second fundamental form (ku, kuv, kv) is fitted by least squares to the
+//! change of normals along the three edges, in a face frame (t, b); it is rotated into each
+//! corner's vertex frame and accumulated weighted by the corner's Voronoi area share. The
+//! derivative of curvature C = (C111, C112, C122, C222) is fitted the same way from the change
+//! of the per-vertex second fundamental forms along edges, in the (pdir1, pdir2) frame.
+
+use crate::linalg::solve_spd;
+use crate::normals::normalize_or_x;
+use crate::topology::Topology;
+use glam::Vec3;
+use rayon::prelude::*;
+
+/// Per-vertex curvature, object space (curvatures in 1 / object units).
+#[derive(Clone, Debug, Default)]
+pub struct Curvature {
+    /// Principal curvature of larger magnitude (|curv1| ≥ |curv2|).
+    pub curv1: Vec<f32>,
+    /// The other principal curvature.
+    pub curv2: Vec<f32>,
+    /// Unit direction of `curv1`, tangent to the surface.
+    pub pdir1: Vec<Vec3>,
+    /// Unit direction of `curv2`: normal × pdir1.
+    pub pdir2: Vec<Vec3>,
+}
+
+#[inline]
+const fn next(j: usize) -> usize {
+    (j + 1) % 3
+}
+#[inline]
+const fn prev(j: usize) -> usize {
+    (j + 2) % 3
+}
+
+/// Rotates the frame (old_u, old_v) about the axis old_u × old_v x new_norm so that it
+/// becomes perpendicular to `new_norm` (trimesh2 `rot_coord_sys`).
+#[inline]
+pub fn rot_coord_sys(old_u: Vec3, old_v: Vec3, new_norm: Vec3) -> (Vec3, Vec3) {
+    let old_norm = old_u.cross(old_v);
+    let ndot = old_norm.dot(new_norm);
+    if ndot <= -1.0 {
+        return (-old_u, -old_v);
+    }
+    let perp_old = new_norm - ndot * old_norm;
+    let dperp = (old_norm + new_norm) * (1.0 / (1.0 + ndot));
+    (old_u - dperp * old_u.dot(perp_old), old_v - dperp * old_v.dot(perp_old))
+}
+
+/// Re-expresses the curvature tensor (ku, kuv, kv) given in the orthonormal basis
+/// (old_u, old_v) in the basis (new_u, new_v) (trimesh2 `proj_curv`).
+#[inline]
+pub fn proj_curv(old_u: Vec3, old_v: Vec3, k: [f32; 3], new_u: Vec3, new_v: Vec3) -> [f32; 3] {
+    let (ru, rv) = rot_coord_sys(new_u, new_v, old_u.cross(old_v));
+    let (u1, v1) = (ru.dot(old_u), ru.dot(old_v));
+    let (u2, v2) = (rv.dot(old_u), rv.dot(old_v));
+    [
+        k[0] * u1 * u1 + k[1] * (2.0 * u1 * v1) + k[2] * v1 * v1,
+        k[0] * u1 * u2 + k[1] * (u1 * v2 + u2 * v1) + k[2] * v1 * v2,
+        k[0] * u2 * u2 + k[1] * (2.0 * u2 * v2) + k[2] * v2 * v2,
+    ]
+}
+
+/// Re-expresses the derivative-of-curvature tensor (C111, C112, C122, C222) from the basis
+/// (old_u, old_v) in the basis (new_u, new_v) (trimesh2 `proj_dcurv`).
+#[inline]
+pub fn proj_dcurv(old_u: Vec3, old_v: Vec3, d: [f32; 4], new_u: Vec3, new_v: Vec3) -> [f32; 4] {
+    let (ru, rv) = rot_coord_sys(new_u, new_v, old_u.cross(old_v));
+    let (u1, v1) = (ru.dot(old_u), ru.dot(old_v));
+    let (u2, v2) = (rv.dot(old_u), rv.dot(old_v));
+    [
+        d[0] * u1 * u1 * u1 + d[1] * 3.0 * u1 * u1 * v1 + d[2] * 3.0 * u1 * v1 * v1 + d[3] * v1 * v1 * v1,
+        d[0] * u1 * u1 * u2
+            + d[1] * (u1 * u1 * v2 + 2.0 * u2 * u1 * v1)
+            + d[2] * (u2 * v1 * v1 + 2.0 * u1 * v1 * v2)
+            + d[3] * v1 * v1 * v2,
+        d[0] * u1 * u2 * u2
+            + d[1] * (u2 * u2 * v1 + 2.0 * u1 * u2 * v2)
+            + d[2] * (u1 * v2 * v2 + 2.0 * u2 * v2 * v1)
+            + d[3] * v1 * v2 * v2,
+        d[0] * u2 * u2 * u2 + d[1] * 3.0 * u2 * u2 * v2 + d[2] * 3.0 * u2 * v2 * v2 + d[3] * v2 * v2 * v2,
+    ]
+}
+
+/// Principal curvatures and directions of the tensor (ku, kuv, kv) in the frame
+/// (old_u, old_v), made tangent to `new_norm`, by one Jacobi rotation; returns
+/// (pdir1, pdir2, k1, k2) with |k1| ≥ |k2| and pdir2 = new_norm × pdir1 (trimesh2
+/// `diagonalize_curv`).
+#[inline]
+pub fn diagonalize_curv(old_u: Vec3, old_v: Vec3, k: [f32; 3], new_norm: Vec3) -> (Vec3, Vec3, f32, f32) {
+    let (ru, rv) = rot_coord_sys(old_u, old_v, new_norm);
+    let [ku, kuv, kv] = k;
+    let (mut c, mut s, mut tt) = (1.0f32, 0.0f32, 0.0f32);
+    if kuv != 0.0 {
+        let h = 0.5 * (kv - ku) / kuv;
+        tt = if h < 0.0 { 1.0 / (h - (1.0 + h * h).sqrt()) } else { 1.0 / (h + (1.0 + h * h).sqrt()) };
+        c = 1.0 / (1.0 + tt * tt).sqrt();
+        s = tt * c;
+    }
+    let mut k1 = ku - tt * kuv;
+    let mut k2 = kv + tt * kuv;
+    let pdir1 = if k1.abs() >= k2.abs() {
+        c * ru - s * rv
+    } else {
+        std::mem::swap(&mut k1, &mut k2);
+        s * ru + c * rv
+    };
+    (pdir1, new_norm.cross(pdir1), k1, k2)
+}
+
+/// The face frame of trimesh2: t along edge 0 (corner 1 → corner 2), b = n × t in the face
+/// plane, and the three edge vectors e[j] opposite corner j.
+#[inline]
+fn face_frame(positions: &[Vec3], f: &[u32; 3]) -> ([Vec3; 3], Vec3, Vec3) {
+    let v = [positions[f[0] as usize], positions[f[1] as usize], positions[f[2] as usize]];
+    let e = [v[2] - v[1], v[0] - v[2], v[1] - v[0]];
+    let t = normalize_or_x(e[0]);
+    let n = e[0].cross(e[1]);
+    let b = normalize_or_x(n.cross(t));
+    (e, t, b)
+}
+
+/// A per-face fit and its face frame; `None` where the least-squares system is singular
+/// (degenerate faces), which then contribute nothing, as in trimesh2.
+type FaceFit<const N: usize> = Option<(Vec3, Vec3, [f32; N])>;
+
+/// Computes curvatures from positions, unit normals and corner areas.
+pub fn curvatures(
+    positions: &[Vec3],
+    faces: &[[u32; 3]],
+    normals: &[Vec3],
+    corner_areas: &[[f32; 3]],
+    point_areas: &[f32],
+    topo: &Topology,
+) -> Curvature {
+    let nv = positions.len();
+    // Initial vertex frame: the last face side leaving the vertex (in face order, as
+    // trimesh2's serial loop leaves it), crossed with the normal.
+    let (pdir1_0, pdir2_0): (Vec<Vec3>, Vec<Vec3>) = (0..nv)
+        .into_par_iter()
+        .with_min_len(1024)
+        .map(|v| {
+            let d = match topo.corners(v).last() {
+                Some(&c) => {
+                    let (f, j) = (c as usize / 3, c as usize % 3);
+                    let t = &faces[f];
+                    positions[t[next(j)] as usize] - positions[t[j] as usize]
+                }
+                None => Vec3::ZERO,
+            };
+            let p1 = normalize_or_x(d.cross(normals[v]));
+            (p1, normals[v].cross(p1))
+        })
+        .unzip();
+
+    // Second fundamental form per face, by least squares on the change of normals.
+    let fits: Vec<FaceFit<3>> = faces
+        .par_iter()
+        .map(|f| {
+            let (e, t, b) = face_frame(positions, f);
+            let mut m = [0.0f64; 3];
+            let mut w = [[0.0f64; 3]; 3];
+            for j in 0..3 {
+                let (u, v) = (e[j].dot(t) as f64, e[j].dot(b) as f64);
+                w[0][0] += u * u;
+                w[0][1] += u * v;
+                w[2][2] += v * v;
+                let dn = normals[f[prev(j)] as usize] - normals[f[next(j)] as usize];
+                let (dnu, dnv) = (dn.dot(t) as f64, dn.dot(b) as f64);
+                m[0] += dnu * u;
+                m[1] += dnu * v + dnv * u;
+                m[2] += dnv * v;
+            }
+            w[1][1] = w[0][0] + w[2][2];
+            w[1][2] = w[0][1];
+            let k = solve_spd(w, m)?;
+            Some((t, b, [k[0] as f32, k[1] as f32, k[2] as f32]))
+        })
+        .collect();
+
+    // Accumulate into each vertex frame and diagonalise.
+    let per_vertex: Vec<(Vec3, Vec3, f32, f32)> = (0..nv)
+        .into_par_iter()
+        .with_min_len(512)
+        .map(|v| {
+            let (u0, v0) = (pdir1_0[v], pdir2_0[v]);
+            let mut k = [0.0f32; 3];
+            for &c in topo.corners(v) {
+                let (f, j) = (c as usize / 3, c as usize % 3);
+                if let Some((t, b, fk)) = fits[f] {
+                    let wt = corner_areas[f][j] / point_areas[v];
+                    let pk = proj_curv(t, b, fk, u0, v0);
+                    for i in 0..3 {
+                        k[i] += wt * pk[i];
+                    }
+                }
+            }
+            diagonalize_curv(u0, v0, k, normals[v])
+        })
+        .collect();
+
+    let mut out = Curvature {
+        curv1: Vec::with_capacity(nv),
+        curv2: Vec::with_capacity(nv),
+        pdir1: Vec::with_capacity(nv),
+        pdir2: Vec::with_capacity(nv),
+    };
+    for (p1, p2, k1, k2) in per_vertex {
+        out.pdir1.push(p1);
+        out.pdir2.push(p2);
+        out.curv1.push(k1);
+        out.curv2.push(k2);
+    }
+    out
+}
+
+/// Derivative of curvature per vertex, (C111, C112, C122, C222) in the (pdir1, pdir2) frame
+/// (1 / object units squared).
+pub fn dcurv(
+    positions: &[Vec3],
+    faces: &[[u32; 3]],
+    curv: &Curvature,
+    corner_areas: &[[f32; 3]],
+    point_areas: &[f32],
+    topo: &Topology,
+) -> Vec<[f32; 4]> {
+    let fits: Vec<FaceFit<4>> = faces
+        .par_iter()
+        .map(|f| {
+            let (e, t, b) = face_frame(positions, f);
+            let fcurv: [[f32; 3]; 3] = std::array::from_fn(|j| {
+                let v = f[j] as usize;
+                proj_curv(curv.pdir1[v], curv.pdir2[v], [curv.curv1[v], 0.0, curv.curv2[v]], t, b)
+            });
+            let mut m = [0.0f64; 4];
+            let mut w = [[0.0f64; 4]; 4];
+            for j in 0..3 {
+                let d: [f64; 3] = std::array::from_fn(|i| (fcurv[prev(j)][i] - fcurv[next(j)][i]) as f64);
+                let (u, v) = (e[j].dot(t) as f64, e[j].dot(b) as f64);
+                w[0][0] += u * u;
+                w[0][1] += u * v;
+                w[3][3] += v * v;
+                m[0] += u * d[0];
+                m[1] += v * d[0] + 2.0 * u * d[1];
+                m[2] += 2.0 * v * d[1] + u * d[2];
+                m[3] += v * d[2];
+            }
+            w[1][1] = 2.0 * w[0][0] + w[3][3];
+            w[1][2] = 2.0 * w[0][1];
+            w[2][2] = w[0][0] + 2.0 * w[3][3];
+            w[2][3] = w[0][1];
+            let c = solve_spd(w, m)?;
+            Some((t, b, c.map(|x| x as f32)))
+        })
+        .collect();
+
+    (0..positions.len())
+        .into_par_iter()
+        .with_min_len(512)
+        .map(|v| {
+            let mut acc = [0.0f32; 4];
+            for &c in topo.corners(v) {
+                let (f, j) = (c as usize / 3, c as usize % 3);
+                if let Some((t, b, fd)) = fits[f] {
+                    let wt = corner_areas[f][j] / point_areas[v];
+                    let pd = proj_dcurv(t, b, fd, curv.pdir1[v], curv.pdir2[v]);
+                    for i in 0..4 {
+                        acc[i] += wt * pd[i];
+                    }
+                }
+            }
+            acc
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rotating_a_frame_onto_a_tilted_normal_keeps_it_orthonormal() {
+        let (u, v) = (Vec3::X, Vec3::Y);
+        let n = Vec3::new(0.3, -0.2, 1.0).normalize();
+        let (ru, rv) = rot_coord_sys(u, v, n);
+        assert!(ru.dot(n).abs() < 1e-6 && rv.dot(n).abs() < 1e-6);
+        assert!((ru.length() - 1.0).abs() < 1e-6 && ru.dot(rv).abs() < 1e-6);
+        assert!((ru.cross(rv) - n).length() < 1e-6);
+    }
+
+    #[test]
+    fn projecting_a_tensor_to_a_rotated_frame_preserves_invariants() {
+        let (u, v) = (Vec3::X, Vec3::Y);
+        let a = 0.7f32;
+        let (nu, nv) = (Vec3::new(a.cos(), a.sin(), 0.0), Vec3::new(-a.sin(), a.cos(), 0.0));
+        let k = [2.0, 0.5, -1.0];
+        let p = proj_curv(u, v, k, nu, nv);
+        // Trace and determinant are invariant under rotation.
+        assert!((p[0] + p[2] - (k[0] + k[2])).abs() < 1e-5);
+        assert!((p[0] * p[2] - p[1] * p[1] - (k[0] * k[2] - k[1] * k[1])).abs() < 1e-5);
+        let (d1, d2, k1, k2) = diagonalize_curv(nu, nv, p, Vec3::Z);
+        let disc = ((k[0] - k[2]) * (k[0] - k[2]) / 4.0 + k[1] * k[1]).sqrt();
+        let mid = (k[0] + k[2]) / 2.0;
+        assert!((k1 - (mid + disc)).abs() < 1e-5 && (k2 - (mid - disc)).abs() < 1e-5, "{k1} {k2}");
+        assert!(d1.dot(d2).abs() < 1e-6 && (d2 - Vec3::Z.cross(d1)).length() < 1e-6);
+        // d1 is an eigenvector of the original tensor with eigenvalue k1.
+        let (x, y) = (d1.x, d1.y);
+        assert!((k[0] * x + k[1] * y - k1 * x).abs() < 1e-4 && (k[1] * x + k[2] * y - k1 * y).abs() < 1e-4);
+        // A cubic form evaluated along a direction is invariant under the change of frame.
+        let d = [1.0, -0.5, 0.25, 2.0];
+        let pd = proj_dcurv(u, v, d, nu, nv);
+        let eval = |d: [f32; 4], x: f32, y: f32| d[0] * x * x * x + 3.0 * d[1] * x * x * y + 3.0 * d[2] * x * y * y + d[3] * y * y * y;
+        let dir = Vec3::new(0.6, 0.8, 0.0);
+        assert!((eval(d, dir.x, dir.y) - eval(pd, dir.dot(nu), dir.dot(nv))).abs() < 1e-5);
+    }
+}

@@ -1,0 +1,73 @@
+//! Per-vertex normals as trimesh2 computes them (Max 1999): the sum over adjacent faces of
+//! the face normal (a x b, unnormalised) divided by the product of the squared lengths of the
+//! two edges meeting at the vertex, then normalised.
+
+use crate::topology::Topology;
+use glam::Vec3;
+use rayon::prelude::*;
+
+/// Unit vertex normals, object space, pointing to the side from which the faces wind
+/// counter-clockwise. Faces with a zero-length edge contribute nothing; a vertex with no
+/// contribution gets (1, 0, 0), as trimesh2's `normalize` does.
+pub fn vertex_normals(positions: &[Vec3], faces: &[[u32; 3]], topo: &Topology) -> Vec<Vec3> {
+    // Weighted face normal at each corner.
+    let corner: Vec<[Vec3; 3]> = faces
+        .par_iter()
+        .map(|f| {
+            let (p0, p1, p2) = (positions[f[0] as usize], positions[f[1] as usize], positions[f[2] as usize]);
+            let (a, b, c) = (p0 - p1, p1 - p2, p2 - p0);
+            let (l2a, l2b, l2c) = (a.length_squared(), b.length_squared(), c.length_squared());
+            if l2a == 0.0 || l2b == 0.0 || l2c == 0.0 {
+                return [Vec3::ZERO; 3];
+            }
+            let n = a.cross(b);
+            [n * (1.0 / (l2a * l2c)), n * (1.0 / (l2b * l2a)), n * (1.0 / (l2c * l2b))]
+        })
+        .collect();
+    (0..positions.len())
+        .into_par_iter()
+        .with_min_len(1024)
+        .map(|v| {
+            let sum = topo
+                .corners(v)
+                .iter()
+                .fold(Vec3::ZERO, |s, &c| s + corner[c as usize / 3][c as usize % 3]);
+            normalize_or_x(sum)
+        })
+        .collect()
+}
+
+/// `v / |v|`, or (1, 0, 0) for a zero or non-finite vector (trimesh2's convention).
+#[inline]
+pub fn normalize_or_x(v: Vec3) -> Vec3 {
+    let l = v.length();
+    if l > 0.0 && l.is_finite() { v / l } else { Vec3::X }
+}
+
+/// Unit normal of one triangle (counter-clockwise), or zero for a degenerate one.
+#[inline]
+pub fn face_normal(p0: Vec3, p1: Vec3, p2: Vec3) -> Vec3 {
+    (p1 - p0).cross(p2 - p0).normalize_or_zero()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tetrahedron_normals_point_outward() {
+        let p = vec![
+            Vec3::new(1.0, 1.0, 1.0),
+            Vec3::new(1.0, -1.0, -1.0),
+            Vec3::new(-1.0, 1.0, -1.0),
+            Vec3::new(-1.0, -1.0, 1.0),
+        ];
+        let f = vec![[0, 1, 2], [0, 3, 1], [0, 2, 3], [1, 3, 2]];
+        let topo = Topology::build(4, &f);
+        let n = vertex_normals(&p, &f, &topo);
+        for i in 0..4 {
+            // Regular tetrahedron centred at the origin: normals along the position.
+            assert!((n[i] - p[i].normalize()).length() < 1e-6, "{i}: {}", n[i]);
+        }
+    }
+}

@@ -1,0 +1,86 @@
+//! Voronoi ("mixed") areas of each face corner and each vertex (Meyer et al. 2003), as trimesh2
+//! computes them: in an obtuse triangle the two acute corners get the part of their Voronoi
+//! region cut off by the perpendicular bisector of their edges towards the obtuse corner, and
+//! the obtuse corner gets the rest.
+
+use crate::topology::Topology;
+use glam::Vec3;
+use rayon::prelude::*;
+
+/// The share of each face's area (object-space units squared) that belongs to each corner.
+/// Degenerate faces get zero for every corner.
+pub fn corner_areas(positions: &[Vec3], faces: &[[u32; 3]]) -> Vec<[f32; 3]> {
+    faces
+        .par_iter()
+        .map(|f| {
+            let v = [positions[f[0] as usize], positions[f[1] as usize], positions[f[2] as usize]];
+            let e = [v[2] - v[1], v[0] - v[2], v[1] - v[0]];
+            let area = 0.5 * e[0].cross(e[1]).length();
+            let l2 = [e[0].length_squared(), e[1].length_squared(), e[2].length_squared()];
+            let ew = [
+                l2[0] * (l2[1] + l2[2] - l2[0]),
+                l2[1] * (l2[2] + l2[0] - l2[1]),
+                l2[2] * (l2[0] + l2[1] - l2[2]),
+            ];
+            let mut ca = [0.0f32; 3];
+            if ew[0] <= 0.0 {
+                ca[1] = -0.25 * l2[2] * area / e[0].dot(e[2]);
+                ca[2] = -0.25 * l2[1] * area / e[0].dot(e[1]);
+                ca[0] = area - ca[1] - ca[2];
+            } else if ew[1] <= 0.0 {
+                ca[2] = -0.25 * l2[0] * area / e[1].dot(e[0]);
+                ca[0] = -0.25 * l2[2] * area / e[1].dot(e[2]);
+                ca[1] = area - ca[2] - ca[0];
+            } else if ew[2] <= 0.0 {
+                ca[0] = -0.25 * l2[1] * area / e[2].dot(e[1]);
+                ca[1] = -0.25 * l2[0] * area / e[2].dot(e[0]);
+                ca[2] = area - ca[0] - ca[1];
+            } else {
+                let s = 0.5 * area / (ew[0] + ew[1] + ew[2]);
+                for j in 0..3 {
+                    ca[j] = s * (ew[(j + 1) % 3] + ew[(j + 2) % 3]);
+                }
+            }
+            if ca.iter().all(|a| a.is_finite()) { ca } else { [0.0; 3] }
+        })
+        .collect()
+}
+
+/// Area around each vertex: the sum of its corners' areas (object-space units squared).
+pub fn point_areas(corner_areas: &[[f32; 3]], topo: &Topology, vertex_count: usize) -> Vec<f32> {
+    (0..vertex_count)
+        .into_par_iter()
+        .with_min_len(1024)
+        .map(|v| {
+            topo.corners(v)
+                .iter()
+                .map(|&c| corner_areas[c as usize / 3][c as usize % 3])
+                .sum()
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn acute_and_obtuse_splits_sum_to_area() {
+        let p = vec![
+            Vec3::ZERO,
+            Vec3::new(2.0, 0.0, 0.0),
+            Vec3::new(1.0, 1.5, 0.0),  // acute
+            Vec3::new(1.0, 0.2, 0.0),  // obtuse at this corner
+        ];
+        let ca = corner_areas(&p, &[[0, 1, 2], [0, 1, 3]]);
+        assert!((ca[0].iter().sum::<f32>() - 1.5).abs() < 1e-6);
+        // Symmetric acute triangle: the two base corners get equal shares.
+        assert!((ca[0][0] - ca[0][1]).abs() < 1e-6);
+        // Obtuse at corner 2: each acute corner gets l²/4 · area / (|e| cos A) = 0.026
+        // (triangle (0,0), (2,0), (1,0.2), area 0.2), the obtuse corner the rest.
+        assert!((ca[1][0] - 0.026).abs() < 1e-6 && (ca[1][1] - 0.026).abs() < 1e-6);
+        assert!((ca[1][2] - 0.148).abs() < 1e-6);
+        // A degenerate face contributes nothing.
+        assert_eq!(corner_areas(&p, &[[0, 0, 1]])[0], [0.0; 3]);
+    }
+}

@@ -1,0 +1,119 @@
+//! Procedural meshes: analytic surfaces for tests (sphere, torus, ellipsoid) and the built-in
+//! shape that `linedraw render` draws when given no model.
+
+use crate::mesh::Mesh;
+use glam::Vec3;
+use std::collections::HashMap;
+
+/// Icosphere: an icosahedron subdivided `levels` times (20 · 4^levels faces) with every vertex
+/// pushed onto the sphere of `radius` about the origin. Outward, counter-clockwise.
+pub fn icosphere(radius: f32, levels: u32) -> Mesh {
+    let t = (1.0 + 5f32.sqrt()) / 2.0;
+    let mut pos: Vec<Vec3> = [
+        (-1.0, t, 0.0), (1.0, t, 0.0), (-1.0, -t, 0.0), (1.0, -t, 0.0),
+        (0.0, -1.0, t), (0.0, 1.0, t), (0.0, -1.0, -t), (0.0, 1.0, -t),
+        (t, 0.0, -1.0), (t, 0.0, 1.0), (-t, 0.0, -1.0), (-t, 0.0, 1.0),
+    ]
+    .iter()
+    .map(|&(x, y, z)| Vec3::new(x, y, z).normalize())
+    .collect();
+    let mut faces: Vec<[u32; 3]> = vec![
+        [0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11],
+        [1, 5, 9], [5, 11, 4], [11, 10, 2], [10, 7, 6], [7, 1, 8],
+        [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8], [3, 8, 9],
+        [4, 9, 5], [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1],
+    ];
+    for _ in 0..levels {
+        let mut mid: HashMap<(u32, u32), u32> = HashMap::new();
+        let mut next = Vec::with_capacity(faces.len() * 4);
+        let mut midpoint = |a: u32, b: u32, pos: &mut Vec<Vec3>| -> u32 {
+            *mid.entry((a.min(b), a.max(b))).or_insert_with(|| {
+                pos.push((pos[a as usize] + pos[b as usize]).normalize());
+                (pos.len() - 1) as u32
+            })
+        };
+        for [a, b, c] in faces {
+            let ab = midpoint(a, b, &mut pos);
+            let bc = midpoint(b, c, &mut pos);
+            let ca = midpoint(c, a, &mut pos);
+            next.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
+        }
+        faces = next;
+    }
+    for p in &mut pos {
+        *p *= radius;
+    }
+    Mesh::new(pos, faces)
+}
+
+/// Torus about the z axis: tube centre radius `major`, tube radius `minor`, `nu` segments
+/// around the axis and `nv` around the tube. The vertex at (i, j) is
+/// ((R + r cos v) cos u, (R + r cos v) sin u, r sin v) with u = 2πi/nu, v = 2πj/nv.
+pub fn torus(major: f32, minor: f32, nu: u32, nv: u32) -> Mesh {
+    let mut pos = Vec::with_capacity((nu * nv) as usize);
+    for i in 0..nu {
+        let u = std::f32::consts::TAU * i as f32 / nu as f32;
+        for j in 0..nv {
+            let v = std::f32::consts::TAU * j as f32 / nv as f32;
+            let rr = major + minor * v.cos();
+            pos.push(Vec3::new(rr * u.cos(), rr * u.sin(), minor * v.sin()));
+        }
+    }
+    let id = |i: u32, j: u32| (i % nu) * nv + (j % nv);
+    let mut faces = Vec::with_capacity((2 * nu * nv) as usize);
+    for i in 0..nu {
+        for j in 0..nv {
+            let (a, b, c, d) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
+            faces.push([a, b, c]);
+            faces.push([a, c, d]);
+        }
+    }
+    Mesh::new(pos, faces)
+}
+
+/// Ellipsoid x²/a² + y²/b² + z²/c² = 1: an icosphere of `levels` scaled by (a, b, c).
+pub fn ellipsoid(a: f32, b: f32, c: f32, levels: u32) -> Mesh {
+    let mut m = icosphere(1.0, levels);
+    for p in &mut m.positions {
+        *p *= Vec3::new(a, b, c);
+    }
+    m
+}
+
+/// The built-in shape drawn when no model is given: a smooth blob (a sphere displaced by a few
+/// low-frequency waves) whose folds and dents carry many suggestive contours. About 80k faces.
+pub fn builtin_blob() -> Mesh {
+    let mut m = icosphere(1.0, 6);
+    for p in &mut m.positions {
+        let d = *p;
+        let r = 1.0
+            + 0.18 * (3.0 * d.x + 0.5).sin() * (2.5 * d.y).cos()
+            + 0.12 * (4.0 * d.z - 0.3).sin() * (2.0 * d.x).cos()
+            + 0.08 * (5.0 * d.y + 1.0).sin();
+        *p = d * r;
+    }
+    m
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::topology::Topology;
+
+    #[test]
+    fn closed_manifold_shapes() {
+        for (m, v, f) in [
+            (icosphere(2.0, 2), 162, 320),
+            (torus(2.0, 0.5, 16, 8), 128, 256),
+            (builtin_blob(), 40962, 81920),
+        ] {
+            assert_eq!((m.positions.len(), m.faces.len()), (v, f));
+            let t = Topology::build(m.positions.len(), &m.faces);
+            assert_eq!((t.boundary_edges, t.nonmanifold_edges, t.components), (0, 0, 1));
+            // Euler characteristic: 2 for spheres, 0 for the torus.
+            let chi = v as i64 - t.edges.len() as i64 + f as i64;
+            assert_eq!(chi, if v == 128 { 0 } else { 2 });
+        }
+        assert!(icosphere(2.0, 1).positions.iter().all(|p| (p.length() - 2.0).abs() < 1e-5));
+    }
+}

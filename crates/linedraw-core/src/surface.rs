@@ -1,0 +1,113 @@
+//! The prepared surface: everything computed once per mesh before any view (DESIGN.md,
+//! "Preparation").
+
+use crate::bsphere::{Sphere, smallest_enclosing_sphere};
+use crate::curvature::{Curvature, curvatures, dcurv};
+use crate::feature_size::feature_size;
+use crate::mesh::Mesh;
+use crate::normals::{normalize_or_x, vertex_normals};
+use crate::pointareas::{corner_areas, point_areas};
+use crate::topology::Topology;
+use glam::Vec3;
+use std::time::{Duration, Instant};
+
+/// A mesh with its per-vertex differential quantities, object space.
+#[derive(Clone, Debug, Default)]
+pub struct Surface {
+    /// Vertex positions, object space, in file order.
+    pub positions: Vec<Vec3>,
+    /// Triangles, counter-clockwise, in file order.
+    pub faces: Vec<[u32; 3]>,
+    /// Connectivity.
+    pub topology: Topology,
+    /// Unit vertex normals (from the file if it had them, else trimesh2's weighting).
+    pub normals: Vec<Vec3>,
+    /// Voronoi area of each vertex (object units squared).
+    pub point_areas: Vec<f32>,
+    /// Principal curvatures and directions.
+    pub curvature: Curvature,
+    /// Derivative of curvature (C111, C112, C122, C222) in the (pdir1, pdir2) frame.
+    pub dcurv: Vec<[f32; 4]>,
+    /// Smallest enclosing sphere of all vertices.
+    pub bsphere: Sphere,
+    /// rtsc's feature size (object units): thresholds are given in multiples of it.
+    pub feature_size: f32,
+    /// Wall-clock time of each preparation stage.
+    pub timings: PrepareTimings,
+}
+
+/// How long each preparation stage took.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PrepareTimings {
+    /// Topology (adjacency, edges, components).
+    pub topology: Duration,
+    /// Normals and Voronoi areas.
+    pub normals: Duration,
+    /// Curvatures and principal directions.
+    pub curvature: Duration,
+    /// Derivative of curvature.
+    pub dcurv: Duration,
+    /// Bounding sphere and feature size.
+    pub bsphere: Duration,
+}
+
+impl PrepareTimings {
+    /// Sum of all stages.
+    pub fn total(&self) -> Duration {
+        self.topology + self.normals + self.curvature + self.dcurv + self.bsphere
+    }
+}
+
+impl Surface {
+    /// Prepares a mesh (in parallel on the current rayon pool). Results do not depend on the
+    /// number of threads.
+    pub fn prepare(mesh: Mesh) -> Surface {
+        let Mesh { positions, faces, normals: file_normals } = mesh;
+        let nv = positions.len();
+        let t0 = Instant::now();
+        let topology = Topology::build(nv, &faces);
+        let t1 = Instant::now();
+        let normals = match file_normals {
+            Some(n) if n.len() == nv => n.into_iter().map(normalize_or_x).collect(),
+            _ => vertex_normals(&positions, &faces, &topology),
+        };
+        let ca = corner_areas(&positions, &faces);
+        let pa = point_areas(&ca, &topology, nv);
+        let t2 = Instant::now();
+        let curvature = curvatures(&positions, &faces, &normals, &ca, &pa, &topology);
+        let t3 = Instant::now();
+        let dcurv = dcurv(&positions, &faces, &curvature, &ca, &pa, &topology);
+        let t4 = Instant::now();
+        let bsphere = smallest_enclosing_sphere(&positions);
+        let feature_size = feature_size(&curvature.curv1, &curvature.curv2, bsphere.radius);
+        let t5 = Instant::now();
+        Surface {
+            positions,
+            faces,
+            topology,
+            normals,
+            point_areas: pa,
+            curvature,
+            dcurv,
+            bsphere,
+            feature_size,
+            timings: PrepareTimings {
+                topology: t1 - t0,
+                normals: t2 - t1,
+                curvature: t3 - t2,
+                dcurv: t4 - t3,
+                bsphere: t5 - t4,
+            },
+        }
+    }
+
+    /// Number of vertices.
+    pub fn vertex_count(&self) -> usize {
+        self.positions.len()
+    }
+
+    /// Number of faces.
+    pub fn face_count(&self) -> usize {
+        self.faces.len()
+    }
+}
