@@ -29,7 +29,10 @@ impl Ball {
     }
     fn from2(a: DVec3, b: DVec3) -> Ball {
         let c = 0.5 * (a + b);
-        Ball { c, r2: a.distance_squared(c) }
+        Ball {
+            c,
+            r2: a.distance_squared(c),
+        }
     }
     /// Smallest ball with a, b, c on its boundary: the circumcircle, in their plane.
     fn from3(a: DVec3, b: DVec3, c: DVec3) -> Ball {
@@ -39,10 +42,16 @@ impl Ball {
         if d <= 1e-300 {
             // Collinear: the diametral ball of the farthest pair.
             let cands = [Ball::from2(a, b), Ball::from2(a, c), Ball::from2(b, c)];
-            return cands.into_iter().max_by(|x, y| x.r2.total_cmp(&y.r2)).unwrap_or(Ball::from1(a));
+            return cands
+                .into_iter()
+                .max_by(|x, y| x.r2.total_cmp(&y.r2))
+                .unwrap_or(Ball::from1(a));
         }
         let off = (ab.length_squared() * ac.cross(n) + ac.length_squared() * n.cross(ab)) / d;
-        Ball { c: a + off, r2: off.length_squared() }
+        Ball {
+            c: a + off,
+            r2: off.length_squared(),
+        }
     }
     /// Ball with a, b, c, d on its boundary: the circumsphere.
     fn from4(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> Ball {
@@ -50,15 +59,26 @@ impl Ball {
         let det = 2.0 * u.dot(v.cross(w));
         if det.abs() <= 1e-300 {
             // Coplanar: best of the triangles.
-            let cands = [Ball::from3(a, b, c), Ball::from3(a, b, d), Ball::from3(a, c, d), Ball::from3(b, c, d)];
+            let cands = [
+                Ball::from3(a, b, c),
+                Ball::from3(a, b, d),
+                Ball::from3(a, c, d),
+                Ball::from3(b, c, d),
+            ];
             return cands
                 .into_iter()
                 .filter(|x| [a, b, c, d].iter().all(|&p| x.contains(p)))
                 .min_by(|x, y| x.r2.total_cmp(&y.r2))
                 .unwrap_or(Ball::from3(a, b, c));
         }
-        let off = (u.length_squared() * v.cross(w) + v.length_squared() * w.cross(u) + w.length_squared() * u.cross(v)) / det;
-        Ball { c: a + off, r2: off.length_squared() }
+        let off = (u.length_squared() * v.cross(w)
+            + v.length_squared() * w.cross(u)
+            + w.length_squared() * u.cross(v))
+            / det;
+        Ball {
+            c: a + off,
+            r2: off.length_squared(),
+        }
     }
 }
 
@@ -67,7 +87,10 @@ impl Ball {
 /// Points are visited in a fixed pseudo-random order, so the result is deterministic.
 pub fn smallest_enclosing_sphere(points: &[Vec3]) -> Sphere {
     if points.is_empty() {
-        return Sphere { center: Vec3::ZERO, radius: 0.0 };
+        return Sphere {
+            center: Vec3::ZERO,
+            radius: 0.0,
+        };
     }
     let mut p: Vec<DVec3> = points.iter().map(|v| v.as_dvec3()).collect();
     // Deterministic shuffle (expected linear time needs a random order).
@@ -108,7 +131,10 @@ pub fn smallest_enclosing_sphere(points: &[Vec3]) -> Sphere {
     for v in points {
         r2 = r2.max(v.as_dvec3().distance_squared(center.as_dvec3()));
     }
-    Sphere { center, radius: r2.sqrt() as f32 }
+    Sphere {
+        center,
+        radius: r2.sqrt() as f32,
+    }
 }
 
 #[cfg(test)]
@@ -119,7 +145,9 @@ mod tests {
     fn cube_corners_and_interior_points() {
         let mut pts = Vec::new();
         for i in 0..8 {
-            pts.push(Vec3::new((i & 1) as f32, ((i >> 1) & 1) as f32, ((i >> 2) & 1) as f32) * 2.0 + 1.0);
+            pts.push(
+                Vec3::new((i & 1) as f32, ((i >> 1) & 1) as f32, ((i >> 2) & 1) as f32) * 2.0 + 1.0,
+            );
         }
         for i in 0..100 {
             let t = i as f32 * 0.01;
@@ -132,7 +160,11 @@ mod tests {
 
     #[test]
     fn two_far_points_define_the_diameter() {
-        let pts = [Vec3::new(-3.0, 0.0, 0.0), Vec3::new(0.1, 0.2, 0.3), Vec3::new(5.0, 0.0, 0.0)];
+        let pts = [
+            Vec3::new(-3.0, 0.0, 0.0),
+            Vec3::new(0.1, 0.2, 0.3),
+            Vec3::new(5.0, 0.0, 0.0),
+        ];
         let s = smallest_enclosing_sphere(&pts);
         assert!((s.center - Vec3::new(1.0, 0.0, 0.0)).length() < 1e-6);
         assert!((s.radius - 4.0).abs() < 1e-6);

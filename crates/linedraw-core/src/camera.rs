@@ -69,6 +69,15 @@ pub fn rtsc_fov_y_deg(width: u32, height: u32) -> f32 {
     2.0 * half_tan.atan().to_degrees()
 }
 
+/// Vertical field of view (degrees) at which a sphere seen from 5 radii away fills the image
+/// with a 5% margin on its tighter side: the default of linedraw's views. (rtsc's own,
+/// [`rtsc_fov_y_deg`], crops the bounding sphere of wide images.)
+pub fn fit_fov_y_deg(width: u32, height: u32) -> f32 {
+    let aspect = width.max(1) as f32 / height.max(1) as f32;
+    let half_tan = 1.05 * (0.2f32.asin()).tan() / aspect.min(1.0);
+    2.0 * half_tan.atan().to_degrees()
+}
+
 impl Camera {
     /// rtsc's default view of a mesh whose smallest enclosing sphere has `center` and
     /// `radius`: eye at center + (0, 0, 5 radius), looking at the center, +y up, rtsc's field
@@ -79,7 +88,7 @@ impl Camera {
             target: center,
             up: Vec3::Y,
             projection: Projection::Perspective {
-                fov_y_deg: rtsc_fov_y_deg(width, height),
+                fov_y_deg: fit_fov_y_deg(width, height),
             },
             width,
             height,

@@ -47,7 +47,10 @@ pub fn rot_coord_sys(old_u: Vec3, old_v: Vec3, new_norm: Vec3) -> (Vec3, Vec3) {
     }
     let perp_old = new_norm - ndot * old_norm;
     let dperp = (old_norm + new_norm) * (1.0 / (1.0 + ndot));
-    (old_u - dperp * old_u.dot(perp_old), old_v - dperp * old_v.dot(perp_old))
+    (
+        old_u - dperp * old_u.dot(perp_old),
+        old_v - dperp * old_v.dot(perp_old),
+    )
 }
 
 /// Re-expresses the curvature tensor (ku, kuv, kv) given in the orthonormal basis
@@ -72,7 +75,10 @@ pub fn proj_dcurv(old_u: Vec3, old_v: Vec3, d: [f32; 4], new_u: Vec3, new_v: Vec
     let (u1, v1) = (ru.dot(old_u), ru.dot(old_v));
     let (u2, v2) = (rv.dot(old_u), rv.dot(old_v));
     [
-        d[0] * u1 * u1 * u1 + d[1] * 3.0 * u1 * u1 * v1 + d[2] * 3.0 * u1 * v1 * v1 + d[3] * v1 * v1 * v1,
+        d[0] * u1 * u1 * u1
+            + d[1] * 3.0 * u1 * u1 * v1
+            + d[2] * 3.0 * u1 * v1 * v1
+            + d[3] * v1 * v1 * v1,
         d[0] * u1 * u1 * u2
             + d[1] * (u1 * u1 * v2 + 2.0 * u2 * u1 * v1)
             + d[2] * (u2 * v1 * v1 + 2.0 * u1 * v1 * v2)
@@ -81,7 +87,10 @@ pub fn proj_dcurv(old_u: Vec3, old_v: Vec3, d: [f32; 4], new_u: Vec3, new_v: Vec
             + d[1] * (u2 * u2 * v1 + 2.0 * u1 * u2 * v2)
             + d[2] * (u1 * v2 * v2 + 2.0 * u2 * v2 * v1)
             + d[3] * v1 * v2 * v2,
-        d[0] * u2 * u2 * u2 + d[1] * 3.0 * u2 * u2 * v2 + d[2] * 3.0 * u2 * v2 * v2 + d[3] * v2 * v2 * v2,
+        d[0] * u2 * u2 * u2
+            + d[1] * 3.0 * u2 * u2 * v2
+            + d[2] * 3.0 * u2 * v2 * v2
+            + d[3] * v2 * v2 * v2,
     ]
 }
 
@@ -90,13 +99,22 @@ pub fn proj_dcurv(old_u: Vec3, old_v: Vec3, d: [f32; 4], new_u: Vec3, new_v: Vec
 /// (pdir1, pdir2, k1, k2) with |k1| ≥ |k2| and pdir2 = new_norm × pdir1 (trimesh2
 /// `diagonalize_curv`).
 #[inline]
-pub fn diagonalize_curv(old_u: Vec3, old_v: Vec3, k: [f32; 3], new_norm: Vec3) -> (Vec3, Vec3, f32, f32) {
+pub fn diagonalize_curv(
+    old_u: Vec3,
+    old_v: Vec3,
+    k: [f32; 3],
+    new_norm: Vec3,
+) -> (Vec3, Vec3, f32, f32) {
     let (ru, rv) = rot_coord_sys(old_u, old_v, new_norm);
     let [ku, kuv, kv] = k;
     let (mut c, mut s, mut tt) = (1.0f32, 0.0f32, 0.0f32);
     if kuv != 0.0 {
         let h = 0.5 * (kv - ku) / kuv;
-        tt = if h < 0.0 { 1.0 / (h - (1.0 + h * h).sqrt()) } else { 1.0 / (h + (1.0 + h * h).sqrt()) };
+        tt = if h < 0.0 {
+            1.0 / (h - (1.0 + h * h).sqrt())
+        } else {
+            1.0 / (h + (1.0 + h * h).sqrt())
+        };
         c = 1.0 / (1.0 + tt * tt).sqrt();
         s = tt * c;
     }
@@ -115,7 +133,11 @@ pub fn diagonalize_curv(old_u: Vec3, old_v: Vec3, k: [f32; 3], new_norm: Vec3) -
 /// plane, and the three edge vectors e[j] opposite corner j.
 #[inline]
 fn face_frame(positions: &[Vec3], f: &[u32; 3]) -> ([Vec3; 3], Vec3, Vec3) {
-    let v = [positions[f[0] as usize], positions[f[1] as usize], positions[f[2] as usize]];
+    let v = [
+        positions[f[0] as usize],
+        positions[f[1] as usize],
+        positions[f[2] as usize],
+    ];
     let e = [v[2] - v[1], v[0] - v[2], v[1] - v[0]];
     let t = normalize_or_x(e[0]);
     let n = e[0].cross(e[1]);
@@ -233,12 +255,19 @@ pub fn dcurv(
             let (e, t, b) = face_frame(positions, f);
             let fcurv: [[f32; 3]; 3] = std::array::from_fn(|j| {
                 let v = f[j] as usize;
-                proj_curv(curv.pdir1[v], curv.pdir2[v], [curv.curv1[v], 0.0, curv.curv2[v]], t, b)
+                proj_curv(
+                    curv.pdir1[v],
+                    curv.pdir2[v],
+                    [curv.curv1[v], 0.0, curv.curv2[v]],
+                    t,
+                    b,
+                )
             });
             let mut m = [0.0f64; 4];
             let mut w = [[0.0f64; 4]; 4];
             for j in 0..3 {
-                let d: [f64; 3] = std::array::from_fn(|i| (fcurv[prev(j)][i] - fcurv[next(j)][i]) as f64);
+                let d: [f64; 3] =
+                    std::array::from_fn(|i| (fcurv[prev(j)][i] - fcurv[next(j)][i]) as f64);
                 let (u, v) = (e[j].dot(t) as f64, e[j].dot(b) as f64);
                 w[0][0] += u * u;
                 w[0][1] += u * v;
@@ -295,7 +324,10 @@ mod tests {
     fn projecting_a_tensor_to_a_rotated_frame_preserves_invariants() {
         let (u, v) = (Vec3::X, Vec3::Y);
         let a = 0.7f32;
-        let (nu, nv) = (Vec3::new(a.cos(), a.sin(), 0.0), Vec3::new(-a.sin(), a.cos(), 0.0));
+        let (nu, nv) = (
+            Vec3::new(a.cos(), a.sin(), 0.0),
+            Vec3::new(-a.sin(), a.cos(), 0.0),
+        );
         let k = [2.0, 0.5, -1.0];
         let p = proj_curv(u, v, k, nu, nv);
         // Trace and determinant are invariant under rotation.
@@ -304,15 +336,23 @@ mod tests {
         let (d1, d2, k1, k2) = diagonalize_curv(nu, nv, p, Vec3::Z);
         let disc = ((k[0] - k[2]) * (k[0] - k[2]) / 4.0 + k[1] * k[1]).sqrt();
         let mid = (k[0] + k[2]) / 2.0;
-        assert!((k1 - (mid + disc)).abs() < 1e-5 && (k2 - (mid - disc)).abs() < 1e-5, "{k1} {k2}");
+        assert!(
+            (k1 - (mid + disc)).abs() < 1e-5 && (k2 - (mid - disc)).abs() < 1e-5,
+            "{k1} {k2}"
+        );
         assert!(d1.dot(d2).abs() < 1e-6 && (d2 - Vec3::Z.cross(d1)).length() < 1e-6);
         // d1 is an eigenvector of the original tensor with eigenvalue k1.
         let (x, y) = (d1.x, d1.y);
-        assert!((k[0] * x + k[1] * y - k1 * x).abs() < 1e-4 && (k[1] * x + k[2] * y - k1 * y).abs() < 1e-4);
+        assert!(
+            (k[0] * x + k[1] * y - k1 * x).abs() < 1e-4
+                && (k[1] * x + k[2] * y - k1 * y).abs() < 1e-4
+        );
         // A cubic form evaluated along a direction is invariant under the change of frame.
         let d = [1.0, -0.5, 0.25, 2.0];
         let pd = proj_dcurv(u, v, d, nu, nv);
-        let eval = |d: [f32; 4], x: f32, y: f32| d[0] * x * x * x + 3.0 * d[1] * x * x * y + 3.0 * d[2] * x * y * y + d[3] * y * y * y;
+        let eval = |d: [f32; 4], x: f32, y: f32| {
+            d[0] * x * x * x + 3.0 * d[1] * x * x * y + 3.0 * d[2] * x * y * y + d[3] * y * y * y
+        };
         let dir = Vec3::new(0.6, 0.8, 0.0);
         assert!((eval(d, dir.x, dir.y) - eval(pd, dir.dot(nu), dir.dot(nv))).abs() < 1e-5);
     }

@@ -10,11 +10,12 @@
 use crate::lines::{LineType, NO_EDGE, Segment};
 use crate::surface::Surface;
 use crate::view::ViewFields;
+use crate::view::sign::{KR_NEG, KR_POS, NDOTV_NEG, NDOTV_POS, SCTEST_POS};
 use glam::Vec3;
 use rayon::prelude::*;
 
 /// Faces per parallel work item. Fixed, so the output order never depends on thread count.
-const CHUNK: usize = 8192;
+const CHUNK: usize = 2048;
 
 /// Which lines to extract and the controls of the suggestive contours.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -38,7 +39,14 @@ pub struct ExtractParams {
 
 impl Default for ExtractParams {
     fn default() -> Self {
-        ExtractParams { contours: true, suggestive: true, boundaries: true, fade: 0.03, theta_c_deg: 0.0, td: false }
+        ExtractParams {
+            contours: true,
+            suggestive: true,
+            boundaries: true,
+            fade: 0.03,
+            theta_c_deg: 0.0,
+            td: false,
+        }
     }
 }
 
@@ -60,11 +68,16 @@ impl Extractor {
         let nchunks = surf.faces.len().div_ceil(CHUNK);
         self.chunks.resize_with(nchunks, Vec::new);
         let fs2 = fields.feature_size * fields.feature_size;
-        let fade = if params.fade > 0.0 { params.fade / fs2 } else { 0.0 };
+        let fade = if params.fade > 0.0 {
+            params.fade / fs2
+        } else {
+            0.0
+        };
         let cos_theta_c = params.theta_c_deg.to_radians().cos();
         let ctx = FaceContext {
             surf,
             vals: &fields.values,
+            signs: &fields.signs,
             params,
             fade,
             theta_c: (params.theta_c_deg > 0.0).then_some(cos_theta_c),
@@ -111,7 +124,6 @@ pub fn extract_view(
     eparams: &ExtractParams,
 ) -> Vec<Segment> {
     let mut fields = ViewFields::default();
-    let fparams = crate::view::FieldParams { sctest: fparams.sctest || eparams.suggestive, ..fparams };
     fields.compute(surf, vp, fparams);
     let mut ex = Extractor::new();
     ex.extract(surf, &fields, eparams);
@@ -123,6 +135,7 @@ pub fn extract_view(
 struct FaceContext<'a> {
     surf: &'a Surface,
     vals: &'a [[f32; 4]],
+    signs: &'a [u8],
     params: &'a ExtractParams,
     fade: f32,
     theta_c: Option<f32>,
@@ -160,7 +173,10 @@ impl Crossing {
     #[inline]
     fn interp(&self, x: [f32; 3]) -> [f32; 2] {
         let (i0, i1, i2) = (self.r, (self.r + 1) % 3, (self.r + 2) % 3);
-        [(1.0 - self.w[0]) * x[i0] + self.w[0] * x[i1], (1.0 - self.w[1]) * x[i0] + self.w[1] * x[i2]]
+        [
+            (1.0 - self.w[0]) * x[i0] + self.w[0] * x[i1],
+            (1.0 - self.w[1]) * x[i0] + self.w[1] * x[i2],
+        ]
     }
 }
 
@@ -168,40 +184,19 @@ impl FaceContext<'_> {
     #[inline]
     fn face(&self, f: usize, out: &mut Vec<Segment>) {
         let t = self.surf.faces[f];
-        let v = [self.vals[t[0] as usize], self.vals[t[1] as usize], self.vals[t[2] as usize]];
-        let ndotv = [v[0][0], v[1][0], v[2][0]];
-        let kr = [v[0][1], v[1][1], v[2][1]];
         let p = &self.params;
-        if p.contours && kr.iter().any(|&k| k > 0.0) {
-            // Occluding contours: zeros of n·v, trimmed to κr ≥ 0 (rtsc's quick reject:
-            // κr ≤ 0 at every corner).
-            if let Some(r) = lone_corner(ndotv) {
-                let x = self.crossing(f, r, ndotv, kr, None);
-                self.emit(f, LineType::Contour, &x, 0.0, &[], out);
-            }
-        }
-        if p.suggestive && ndotv.iter().any(|&d| d > 0.0) {
-            let num = [v[0][2], v[1][2], v[2][2]];
-            // rtsc's quick reject: the test fails at every corner with the same sign pattern.
-            let all_neg = (0..3).all(|i| num[i] <= 0.0 && ndotv[i] >= 0.0);
-            let all_neg2 = (0..3).all(|i| num[i] >= 0.0 && ndotv[i] <= 0.0);
-            if !all_neg && !all_neg2 {
-                if let Some(r) = lone_corner(kr) {
-                    let x = self.crossing(f, r, kr, num, Some(ndotv));
-                    let mut extra = [[0.0f32; 2]; 2];
-                    let mut n = 0;
-                    if let Some(ct) = self.theta_c {
-                        // θ > θc ⇔ n·v < cos θc.
-                        extra[n] = x.interp([ct - ndotv[0], ct - ndotv[1], ct - ndotv[2]]);
-                        n += 1;
-                    }
-                    if self.td {
-                        extra[n] = x.interp([v[0][3], v[1][3], v[2][3]]);
-                        n += 1;
-                    }
-                    self.emit(f, LineType::Suggestive, &x, self.fade, &extra[..n], out);
-                }
-            }
+        // Quick rejection from the sign bits alone (one byte per corner): a contour needs n·v
+        // of both signs and some κr > 0; a suggestive contour κr of both signs, some n·v > 0
+        // and, as rtsc's quick reject, some corner where the test's num > 0 or den < 0.
+        let bits =
+            self.signs[t[0] as usize] | self.signs[t[1] as usize] | self.signs[t[2] as usize];
+        let may_c =
+            p.contours && bits & (NDOTV_POS | NDOTV_NEG | KR_POS) == NDOTV_POS | NDOTV_NEG | KR_POS;
+        let may_sc = p.suggestive
+            && bits & (KR_POS | KR_NEG | NDOTV_POS) == KR_POS | KR_NEG | NDOTV_POS
+            && bits & (SCTEST_POS | NDOTV_NEG) != 0;
+        if may_c || may_sc {
+            self.lines(f, t, may_c, may_sc, out);
         }
         if p.boundaries {
             let topo = &self.surf.topology;
@@ -211,7 +206,10 @@ impl FaceContext<'_> {
                     out.push(Segment {
                         kind: LineType::Boundary,
                         face: f as u32,
-                        p: [self.surf.positions[t[j] as usize], self.surf.positions[t[(j + 1) % 3] as usize]],
+                        p: [
+                            self.surf.positions[t[j] as usize],
+                            self.surf.positions[t[(j + 1) % 3] as usize],
+                        ],
                         edge: [e, e],
                         alpha: [1.0, 1.0],
                     });
@@ -220,13 +218,66 @@ impl FaceContext<'_> {
         }
     }
 
-    fn crossing(&self, f: usize, r: usize, val: [f32; 3], num: [f32; 3], den: Option<[f32; 3]>) -> Crossing {
+    /// Contours and suggestive contours of a face that passed the quick rejection.
+    #[inline(never)]
+    fn lines(&self, f: usize, t: [u32; 3], may_c: bool, may_sc: bool, out: &mut Vec<Segment>) {
+        let v = [
+            self.vals[t[0] as usize],
+            self.vals[t[1] as usize],
+            self.vals[t[2] as usize],
+        ];
+        let ndotv = [v[0][0], v[1][0], v[2][0]];
+        let kr = [v[0][1], v[1][1], v[2][1]];
+        if may_c {
+            // Occluding contours: zeros of n·v, trimmed to κr ≥ 0 (rtsc's quick reject:
+            // κr ≤ 0 at every corner).
+            if let Some(r) = lone_corner(ndotv) {
+                let x = self.crossing(f, r, ndotv, kr, None);
+                self.emit(f, LineType::Contour, &x, 0.0, &[], out);
+            }
+        }
+        if may_sc {
+            let num = [v[0][2], v[1][2], v[2][2]];
+            // rtsc's second quick reject (the first is in the sign bits): num ≥ 0 and den ≤ 0
+            // at every corner.
+            if !(0..3).all(|i| num[i] >= 0.0 && ndotv[i] <= 0.0)
+                && let Some(r) = lone_corner(kr)
+            {
+                let x = self.crossing(f, r, kr, num, Some(ndotv));
+                let mut extra = [[0.0f32; 2]; 2];
+                let mut n = 0;
+                if let Some(ct) = self.theta_c {
+                    // θ > θc ⇔ n·v < cos θc.
+                    extra[n] = x.interp([ct - ndotv[0], ct - ndotv[1], ct - ndotv[2]]);
+                    n += 1;
+                }
+                if self.td {
+                    extra[n] = x.interp([v[0][3], v[1][3], v[2][3]]);
+                    n += 1;
+                }
+                self.emit(f, LineType::Suggestive, &x, self.fade, &extra[..n], out);
+            }
+        }
+    }
+
+    fn crossing(
+        &self,
+        f: usize,
+        r: usize,
+        val: [f32; 3],
+        num: [f32; 3],
+        den: Option<[f32; 3]>,
+    ) -> Crossing {
         let t = self.surf.faces[f];
         let (i0, i1, i2) = (r, (r + 1) % 3, (r + 2) % 3);
         // Zero crossing t = f(a) / (f(a) - f(b)) along the edges r→r+1 and r→r+2.
         let w = [val[i0] / (val[i0] - val[i1]), val[i0] / (val[i0] - val[i2])];
         let pos = &self.surf.positions;
-        let (p0, p1, p2) = (pos[t[i0] as usize], pos[t[i1] as usize], pos[t[i2] as usize]);
+        let (p0, p1, p2) = (
+            pos[t[i0] as usize],
+            pos[t[i1] as usize],
+            pos[t[i2] as usize],
+        );
         let fe = self.surf.topology.face_edges[f];
         let mut x = Crossing {
             r,
@@ -247,11 +298,27 @@ impl FaceContext<'_> {
     /// Emits the valid pieces of the crossing's segment: where num and den have the same sign
     /// (rtsc's `draw_face_isoline2`, including its ordering of the two zero crossings), then
     /// clipped to where each `extra` test (linear along the segment) is ≥ 0.
-    fn emit(&self, f: usize, kind: LineType, x: &Crossing, fade: f32, extra: &[[f32; 2]], out: &mut Vec<Segment>) {
+    fn emit(
+        &self,
+        f: usize,
+        kind: LineType,
+        x: &Crossing,
+        fade: f32,
+        extra: &[[f32; 2]],
+        out: &mut Vec<Segment>,
+    ) {
         let ([n1, n2], [d1, d2]) = (x.num, x.den);
         let valid1 = (n1 >= 0.0) == (d1 >= 0.0);
-        let mut z1 = if (n1 >= 0.0) != (n2 >= 0.0) { n1 / (n1 - n2) } else { 0.0 };
-        let mut z2 = if (d1 >= 0.0) != (d2 >= 0.0) { d1 / (d1 - d2) } else { 0.0 };
+        let mut z1 = if (n1 >= 0.0) != (n2 >= 0.0) {
+            n1 / (n1 - n2)
+        } else {
+            0.0
+        };
+        let mut z2 = if (d1 >= 0.0) != (d2 >= 0.0) {
+            d1 / (d1 - d2)
+        } else {
+            0.0
+        };
         if z1 == 0.0 {
             (z1, z2) = (z2, 0.0);
         } else if z2 < z1 {
@@ -289,7 +356,13 @@ impl FaceContext<'_> {
             }
             let end = |s: f32| -> (Vec3, u32, f32) {
                 let p = (1.0 - s) * x.p[0] + s * x.p[1];
-                let edge = if s == 0.0 { x.edge[0] } else if s == 1.0 { x.edge[1] } else { NO_EDGE };
+                let edge = if s == 0.0 {
+                    x.edge[0]
+                } else if s == 1.0 {
+                    x.edge[1]
+                } else {
+                    NO_EDGE
+                };
                 let alpha = if fade > 0.0 {
                     let num = (1.0 - s) * n1 + s * n2;
                     let den = (1.0 - s) * d1 + s * d2;
@@ -301,7 +374,13 @@ impl FaceContext<'_> {
                 (p, edge, alpha)
             };
             let (a, b) = (end(lo), end(hi));
-            out.push(Segment { kind, face: f as u32, p: [a.0, b.0], edge: [a.1, b.1], alpha: [a.2, b.2] });
+            out.push(Segment {
+                kind,
+                face: f as u32,
+                p: [a.0, b.0],
+                edge: [a.1, b.1],
+                alpha: [a.2, b.2],
+            });
         }
     }
 }

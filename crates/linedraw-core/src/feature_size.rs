@@ -23,7 +23,11 @@ pub fn feature_size(curv1: &[f32], curv2: &[f32], bsphere_radius: f32) -> f32 {
     let which = (0.1f32 * samples.len() as f32) as usize;
     let (_, nth, _) = samples.select_nth_unstable_by(which, |a, b| a.total_cmp(b));
     let fs = 0.01 / *nth;
-    if fs.is_nan() { max_feature_size } else { fs.min(max_feature_size) }
+    if fs.is_nan() {
+        max_feature_size
+    } else {
+        fs.min(max_feature_size)
+    }
 }
 
 #[cfg(test)]

@@ -5,6 +5,7 @@
 /// Decomposes the symmetric matrix `a` (its upper triangle is read) in place into L D Lᵀ:
 /// the strict lower triangle receives L, `rdiag` the reciprocals of D. Returns false, leaving
 /// `a` partly overwritten, if the matrix is not positive definite.
+#[allow(clippy::needless_range_loop)] // index form mirrors the textbook algorithm
 pub fn ldlt_decompose<const N: usize>(a: &mut [[f64; N]; N], rdiag: &mut [f64; N]) -> bool {
     let mut v = [0.0f64; N];
     for i in 0..N {
@@ -30,6 +31,7 @@ pub fn ldlt_decompose<const N: usize>(a: &mut [[f64; N]; N], rdiag: &mut [f64; N
 }
 
 /// Solves A x = b given the decomposition from [`ldlt_decompose`].
+#[allow(clippy::needless_range_loop)]
 pub fn ldlt_solve<const N: usize>(a: &[[f64; N]; N], rdiag: &[f64; N], b: &[f64; N]) -> [f64; N] {
     let mut x = [0.0f64; N];
     for i in 0..N {

@@ -14,24 +14,31 @@ pub fn vertex_normals(positions: &[Vec3], faces: &[[u32; 3]], topo: &Topology) -
     let corner: Vec<[Vec3; 3]> = faces
         .par_iter()
         .map(|f| {
-            let (p0, p1, p2) = (positions[f[0] as usize], positions[f[1] as usize], positions[f[2] as usize]);
+            let (p0, p1, p2) = (
+                positions[f[0] as usize],
+                positions[f[1] as usize],
+                positions[f[2] as usize],
+            );
             let (a, b, c) = (p0 - p1, p1 - p2, p2 - p0);
             let (l2a, l2b, l2c) = (a.length_squared(), b.length_squared(), c.length_squared());
             if l2a == 0.0 || l2b == 0.0 || l2c == 0.0 {
                 return [Vec3::ZERO; 3];
             }
             let n = a.cross(b);
-            [n * (1.0 / (l2a * l2c)), n * (1.0 / (l2b * l2a)), n * (1.0 / (l2c * l2b))]
+            [
+                n * (1.0 / (l2a * l2c)),
+                n * (1.0 / (l2b * l2a)),
+                n * (1.0 / (l2c * l2b)),
+            ]
         })
         .collect();
     (0..positions.len())
         .into_par_iter()
         .with_min_len(1024)
         .map(|v| {
-            let sum = topo
-                .corners(v)
-                .iter()
-                .fold(Vec3::ZERO, |s, &c| s + corner[c as usize / 3][c as usize % 3]);
+            let sum = topo.corners(v).iter().fold(Vec3::ZERO, |s, &c| {
+                s + corner[c as usize / 3][c as usize % 3]
+            });
             normalize_or_x(sum)
         })
         .collect()
@@ -41,7 +48,11 @@ pub fn vertex_normals(positions: &[Vec3], faces: &[[u32; 3]], topo: &Topology) -
 #[inline]
 pub fn normalize_or_x(v: Vec3) -> Vec3 {
     let l = v.length();
-    if l > 0.0 && l.is_finite() { v / l } else { Vec3::X }
+    if l > 0.0 && l.is_finite() {
+        v / l
+    } else {
+        Vec3::X
+    }
 }
 
 /// Unit normal of one triangle (counter-clockwise), or zero for a degenerate one.

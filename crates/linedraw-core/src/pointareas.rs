@@ -13,10 +13,18 @@ pub fn corner_areas(positions: &[Vec3], faces: &[[u32; 3]]) -> Vec<[f32; 3]> {
     faces
         .par_iter()
         .map(|f| {
-            let v = [positions[f[0] as usize], positions[f[1] as usize], positions[f[2] as usize]];
+            let v = [
+                positions[f[0] as usize],
+                positions[f[1] as usize],
+                positions[f[2] as usize],
+            ];
             let e = [v[2] - v[1], v[0] - v[2], v[1] - v[0]];
             let area = 0.5 * e[0].cross(e[1]).length();
-            let l2 = [e[0].length_squared(), e[1].length_squared(), e[2].length_squared()];
+            let l2 = [
+                e[0].length_squared(),
+                e[1].length_squared(),
+                e[2].length_squared(),
+            ];
             let ew = [
                 l2[0] * (l2[1] + l2[2] - l2[0]),
                 l2[1] * (l2[2] + l2[0] - l2[1]),
@@ -41,7 +49,11 @@ pub fn corner_areas(positions: &[Vec3], faces: &[[u32; 3]]) -> Vec<[f32; 3]> {
                     ca[j] = s * (ew[(j + 1) % 3] + ew[(j + 2) % 3]);
                 }
             }
-            if ca.iter().all(|a| a.is_finite()) { ca } else { [0.0; 3] }
+            if ca.iter().all(|a| a.is_finite()) {
+                ca
+            } else {
+                [0.0; 3]
+            }
         })
         .collect()
 }
@@ -69,8 +81,8 @@ mod tests {
         let p = vec![
             Vec3::ZERO,
             Vec3::new(2.0, 0.0, 0.0),
-            Vec3::new(1.0, 1.5, 0.0),  // acute
-            Vec3::new(1.0, 0.2, 0.0),  // obtuse at this corner
+            Vec3::new(1.0, 1.5, 0.0), // acute
+            Vec3::new(1.0, 0.2, 0.0), // obtuse at this corner
         ];
         let ca = corner_areas(&p, &[[0, 1, 2], [0, 1, 3]]);
         assert!((ca[0].iter().sum::<f32>() - 1.5).abs() < 1e-6);

@@ -10,18 +10,43 @@ use std::collections::HashMap;
 pub fn icosphere(radius: f32, levels: u32) -> Mesh {
     let t = (1.0 + 5f32.sqrt()) / 2.0;
     let mut pos: Vec<Vec3> = [
-        (-1.0, t, 0.0), (1.0, t, 0.0), (-1.0, -t, 0.0), (1.0, -t, 0.0),
-        (0.0, -1.0, t), (0.0, 1.0, t), (0.0, -1.0, -t), (0.0, 1.0, -t),
-        (t, 0.0, -1.0), (t, 0.0, 1.0), (-t, 0.0, -1.0), (-t, 0.0, 1.0),
+        (-1.0, t, 0.0),
+        (1.0, t, 0.0),
+        (-1.0, -t, 0.0),
+        (1.0, -t, 0.0),
+        (0.0, -1.0, t),
+        (0.0, 1.0, t),
+        (0.0, -1.0, -t),
+        (0.0, 1.0, -t),
+        (t, 0.0, -1.0),
+        (t, 0.0, 1.0),
+        (-t, 0.0, -1.0),
+        (-t, 0.0, 1.0),
     ]
     .iter()
     .map(|&(x, y, z)| Vec3::new(x, y, z).normalize())
     .collect();
     let mut faces: Vec<[u32; 3]> = vec![
-        [0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11],
-        [1, 5, 9], [5, 11, 4], [11, 10, 2], [10, 7, 6], [7, 1, 8],
-        [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8], [3, 8, 9],
-        [4, 9, 5], [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1],
+        [0, 11, 5],
+        [0, 5, 1],
+        [0, 1, 7],
+        [0, 7, 10],
+        [0, 10, 11],
+        [1, 5, 9],
+        [5, 11, 4],
+        [11, 10, 2],
+        [10, 7, 6],
+        [7, 1, 8],
+        [3, 9, 4],
+        [3, 4, 2],
+        [3, 2, 6],
+        [3, 6, 8],
+        [3, 8, 9],
+        [4, 9, 5],
+        [2, 4, 11],
+        [6, 2, 10],
+        [8, 6, 7],
+        [9, 8, 1],
     ];
     for _ in 0..levels {
         let mut mid: HashMap<(u32, u32), u32> = HashMap::new();
@@ -80,16 +105,27 @@ pub fn ellipsoid(a: f32, b: f32, c: f32, levels: u32) -> Mesh {
     m
 }
 
-/// The built-in shape drawn when no model is given: a smooth blob (a sphere displaced by a few
-/// low-frequency waves) whose folds and dents carry many suggestive contours. About 80k faces.
+/// The built-in shape drawn when no model is given: a smooth blob, a sphere with twelve
+/// Gaussian bulges of varied size on a Fibonacci spiral, whose valleys between the bulges carry
+/// many suggestive contours. 81,920 faces (an icosphere of level 6 displaced along its radii).
 pub fn builtin_blob() -> Mesh {
+    let n = 12;
+    let golden = std::f32::consts::PI * (3.0 - 5f32.sqrt());
+    let bumps: Vec<(Vec3, f32)> = (0..n)
+        .map(|k| {
+            let y = 1.0 - 2.0 * (k as f32 + 0.5) / n as f32;
+            let rho = (1.0 - y * y).sqrt();
+            let a = golden * k as f32;
+            (Vec3::new(rho * a.cos(), y, rho * a.sin()), 0.22 + 0.14 * ((k * 7) % 5) as f32 / 4.0)
+        })
+        .collect();
     let mut m = icosphere(1.0, 6);
     for p in &mut m.positions {
         let d = *p;
-        let r = 1.0
-            + 0.18 * (3.0 * d.x + 0.5).sin() * (2.5 * d.y).cos()
-            + 0.12 * (4.0 * d.z - 0.3).sin() * (2.0 * d.x).cos()
-            + 0.08 * (5.0 * d.y + 1.0).sin();
+        let mut r = 0.85;
+        for &(c, a) in &bumps {
+            r += a * (-(d - c).length_squared() / 0.07).exp();
+        }
         *p = d * r;
     }
     m
@@ -109,11 +145,19 @@ mod tests {
         ] {
             assert_eq!((m.positions.len(), m.faces.len()), (v, f));
             let t = Topology::build(m.positions.len(), &m.faces);
-            assert_eq!((t.boundary_edges, t.nonmanifold_edges, t.components), (0, 0, 1));
+            assert_eq!(
+                (t.boundary_edges, t.nonmanifold_edges, t.components),
+                (0, 0, 1)
+            );
             // Euler characteristic: 2 for spheres, 0 for the torus.
             let chi = v as i64 - t.edges.len() as i64 + f as i64;
             assert_eq!(chi, if v == 128 { 0 } else { 2 });
         }
-        assert!(icosphere(2.0, 1).positions.iter().all(|p| (p.length() - 2.0).abs() < 1e-5));
+        assert!(
+            icosphere(2.0, 1)
+                .positions
+                .iter()
+                .all(|p| (p.length() - 2.0).abs() < 1e-5)
+        );
     }
 }

@@ -8,6 +8,7 @@ use crate::mesh::Mesh;
 use crate::normals::{normalize_or_x, vertex_normals};
 use crate::pointareas::{corner_areas, point_areas};
 use crate::topology::Topology;
+use crate::view::ViewInputs;
 use glam::Vec3;
 use std::time::{Duration, Instant};
 
@@ -32,6 +33,9 @@ pub struct Surface {
     pub bsphere: Sphere,
     /// rtsc's feature size (object units): thresholds are given in multiples of it.
     pub feature_size: f32,
+    /// The per-vertex inputs of the per-view kernel, as separate arrays (derived from the
+    /// fields above by `prepare`).
+    pub view_inputs: ViewInputs,
     /// Wall-clock time of each preparation stage.
     pub timings: PrepareTimings,
 }
@@ -62,7 +66,11 @@ impl Surface {
     /// Prepares a mesh (in parallel on the current rayon pool). Results do not depend on the
     /// number of threads.
     pub fn prepare(mesh: Mesh) -> Surface {
-        let Mesh { positions, faces, normals: file_normals } = mesh;
+        let Mesh {
+            positions,
+            faces,
+            normals: file_normals,
+        } = mesh;
         let nv = positions.len();
         let t0 = Instant::now();
         let topology = Topology::build(nv, &faces);
@@ -80,8 +88,10 @@ impl Surface {
         let t4 = Instant::now();
         let bsphere = smallest_enclosing_sphere(&positions);
         let feature_size = feature_size(&curvature.curv1, &curvature.curv2, bsphere.radius);
+        let view_inputs = ViewInputs::new(&positions, &normals, &curvature, &dcurv);
         let t5 = Instant::now();
         Surface {
+            view_inputs,
             positions,
             faces,
             topology,

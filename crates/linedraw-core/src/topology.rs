@@ -38,28 +38,41 @@ impl Topology {
         let (corner_offsets, vertex_corners) = vertex_corner_csr(vertex_count, faces);
         let unreferenced_vertices = corner_offsets.windows(2).filter(|w| w[0] == w[1]).count();
 
-        // Unique edges by sorting the packed (min, max) keys of every face side.
-        let mut keys: Vec<(u64, u32)> = faces
-            .par_iter()
-            .enumerate()
-            .flat_map_iter(|(f, t)| {
-                (0..3).map(move |j| {
-                    let (a, b) = (t[j], t[(j + 1) % 3]);
-                    let key = ((a.min(b) as u64) << 32) | a.max(b) as u64;
-                    (key, (3 * f + j) as u32)
-                })
+        // Unique edges: every face side is listed at its smaller vertex, grouped by vertex in
+        // parallel chunks, so that the concatenation is sorted by (smaller, larger) vertex.
+        let sides: Vec<(u32, u32, u32)> = (0..vertex_count)
+            .into_par_iter()
+            .with_min_len(2048)
+            .fold(Vec::new, |mut acc: Vec<(u32, u32, u32)>, v| {
+                let start = acc.len();
+                let vv = v as u32;
+                for &c in
+                    &vertex_corners[corner_offsets[v] as usize..corner_offsets[v + 1] as usize]
+                {
+                    let (f, j) = (c as usize / 3, c as usize % 3);
+                    let (next, prev) = (faces[f][(j + 1) % 3], faces[f][(j + 2) % 3]);
+                    // Side j runs corner j -> j+1; side j+2 runs corner j+2 -> j.
+                    if next >= vv {
+                        acc.push((vv, next, c));
+                    }
+                    if prev > vv {
+                        acc.push((vv, prev, (3 * f + (j + 2) % 3) as u32));
+                    }
+                }
+                acc[start..].sort_unstable();
+                acc
             })
-            .collect();
-        keys.par_sort_unstable();
-        let mut edges = Vec::new();
-        let mut edge_faces = Vec::new();
+            .collect::<Vec<_>>()
+            .concat();
+        let mut edges = Vec::with_capacity(sides.len() / 2 + 1);
+        let mut edge_faces: Vec<u32> = Vec::with_capacity(sides.len() / 2 + 1);
         let mut face_edges = vec![[0u32; 3]; faces.len()];
-        let mut last = u64::MAX;
-        for &(key, side) in &keys {
-            if key != last {
-                edges.push([(key >> 32) as u32, key as u32]);
+        let mut last = (u32::MAX, u32::MAX);
+        for &(a, b, side) in &sides {
+            if (a, b) != last {
+                edges.push([a, b]);
                 edge_faces.push(0);
-                last = key;
+                last = (a, b);
             }
             let e = edges.len() - 1;
             edge_faces[e] += 1;

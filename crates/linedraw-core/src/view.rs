@@ -13,8 +13,6 @@ const CHUNK: usize = 4096;
 /// as rtsc's sliders are).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FieldParams {
-    /// Compute the suggestive-contour test (sctest) too.
-    pub sctest: bool,
     /// rtsc's `sug_thresh`: the test is tanθ · DwKr > sug_thresh / fs². Default 0.01.
     pub sug_thresh: f32,
     /// The paper's t_d (eq. 5): keep where sin²θ · DwKr > t_d / fs²; 0 disables the field.
@@ -23,7 +21,25 @@ pub struct FieldParams {
 
 impl Default for FieldParams {
     fn default() -> Self {
-        FieldParams { sctest: true, sug_thresh: 0.01, td: 0.0 }
+        FieldParams {
+            sug_thresh: 0.01,
+            td: 0.0,
+        }
+    }
+}
+
+/// The paper's level of detail (section 3.3), our formula: t_d grows with the square of the
+/// eye's distance `d` from the model, `t_d(d) = t_d0 · (d / d_ref)²`, `d_ref` the distance at
+/// which `t_d0` applies (the CLI uses rtsc's default distance, 5 bounding radii). DwKr has
+/// units of 1/length², and an object-space length shrinks on screen as 1/d, so this keeps the
+/// threshold constant in screen-space terms: a feature too small to see is dropped. Because the
+/// test field is continuous over the surface, a larger t_d shortens lines from their ends
+/// instead of removing whole lines at once.
+pub fn lod_td(td0: f32, d: f32, d_ref: f32) -> f32 {
+    if d_ref > 0.0 {
+        td0 * (d / d_ref).powi(2)
+    } else {
+        td0
     }
 }
 
@@ -75,17 +91,173 @@ pub fn vertex_view(
     }
 }
 
+/// The per-vertex inputs of the per-view kernel in structure-of-arrays form (one array per
+/// scalar), so that the loop over vertices runs in SIMD lanes. Built once by
+/// [`Surface::prepare`]; object space.
+#[derive(Clone, Debug, Default)]
+pub struct ViewInputs {
+    /// Position x, y, z.
+    pub p: [Vec<f32>; 3],
+    /// Unit normal x, y, z.
+    pub n: [Vec<f32>; 3],
+    /// pdir1 x, y, z.
+    pub d1: [Vec<f32>; 3],
+    /// pdir2 x, y, z.
+    pub d2: [Vec<f32>; 3],
+    /// curv1, curv2.
+    pub k: [Vec<f32>; 2],
+    /// C111, C112, C122, C222.
+    pub c: [Vec<f32>; 4],
+}
+
+impl ViewInputs {
+    /// Splits the surface's per-vertex quantities into arrays.
+    pub fn new(
+        positions: &[Vec3],
+        normals: &[Vec3],
+        curv: &crate::curvature::Curvature,
+        dcurv: &[[f32; 4]],
+    ) -> Self {
+        let split3 = |v: &[Vec3]| {
+            [
+                v.iter().map(|p| p.x).collect(),
+                v.iter().map(|p| p.y).collect(),
+                v.iter().map(|p| p.z).collect(),
+            ]
+        };
+        ViewInputs {
+            p: split3(positions),
+            n: split3(normals),
+            d1: split3(&curv.pdir1),
+            d2: split3(&curv.pdir2),
+            k: [curv.curv1.clone(), curv.curv2.clone()],
+            c: std::array::from_fn(|i| dcurv.iter().map(|d| d[i]).collect()),
+        }
+    }
+
+    /// Number of vertices.
+    pub fn len(&self) -> usize {
+        self.p[0].len()
+    }
+
+    /// True when there are no vertices.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// Sign bits of a vertex's fields, for the extraction's quick rejection of faces.
+pub mod sign {
+    /// n·v > 0.
+    pub const NDOTV_POS: u8 = 1;
+    /// n·v < 0.
+    pub const NDOTV_NEG: u8 = 2;
+    /// κr > 0.
+    pub const KR_POS: u8 = 4;
+    /// κr < 0.
+    pub const KR_NEG: u8 = 8;
+    /// sctest_num > 0.
+    pub const SCTEST_POS: u8 = 16;
+}
+
 /// Per-view fields of every vertex, stored as `[ndotv, kr, sctest_num, td_test]` per vertex
-/// (the suggestive test's denominator is ndotv itself). Reused across frames: `compute`
-/// allocates only when the vertex count grows.
+/// (the suggestive test's denominator is ndotv itself), plus the sign bits of ndotv and kr.
+/// Reused across frames: `compute` allocates only when the vertex count grows.
 #[derive(Clone, Debug, Default)]
 pub struct ViewFields {
     /// `[ndotv, kr, sctest_num, td_test]` per vertex, in vertex order.
     pub values: Vec<[f32; 4]>,
+    /// [`sign`] bits of ndotv and kr per vertex.
+    pub signs: Vec<u8>,
     /// The parameters the values were computed with.
     pub params: FieldParams,
     /// The feature size used (object units).
     pub feature_size: f32,
+}
+
+/// The kernel over one chunk of vertices starting at `base`; written so that it vectorises
+/// (no branches in the loop body).
+#[inline(always)]
+fn fields_chunk(
+    inp: &ViewInputs,
+    base: usize,
+    vp: Viewpoint,
+    sc: f32,
+    td: f32,
+    out: &mut [[f32; 4]],
+    signs: &mut [u8],
+) {
+    let n = out.len();
+    let r = base..base + n;
+    let (px, py, pz) = (
+        &inp.p[0][r.clone()],
+        &inp.p[1][r.clone()],
+        &inp.p[2][r.clone()],
+    );
+    let (nx, ny, nz) = (
+        &inp.n[0][r.clone()],
+        &inp.n[1][r.clone()],
+        &inp.n[2][r.clone()],
+    );
+    let (ax, ay, az) = (
+        &inp.d1[0][r.clone()],
+        &inp.d1[1][r.clone()],
+        &inp.d1[2][r.clone()],
+    );
+    let (bx, by, bz) = (
+        &inp.d2[0][r.clone()],
+        &inp.d2[1][r.clone()],
+        &inp.d2[2][r.clone()],
+    );
+    let (k1, k2) = (&inp.k[0][r.clone()], &inp.k[1][r.clone()]);
+    let (c0, c1, c2, c3) = (
+        &inp.c[0][r.clone()],
+        &inp.c[1][r.clone()],
+        &inp.c[2][r.clone()],
+        &inp.c[3][r],
+    );
+    let (eye, dir, persp) = match vp {
+        Viewpoint::Eye(c) => (c, Vec3::ZERO, 1.0f32),
+        Viewpoint::Direction(d) => (Vec3::ZERO, d, 0.0f32),
+    };
+    for i in 0..n {
+        // v = normalize(c - p) for perspective, the constant direction otherwise.
+        let v = Vec3::new(eye.x - px[i], eye.y - py[i], eye.z - pz[i]);
+        let v = v * (persp / v.length()) + dir;
+        let f = vertex_view(
+            v,
+            Vec3::new(nx[i], ny[i], nz[i]),
+            Vec3::new(ax[i], ay[i], az[i]),
+            Vec3::new(bx[i], by[i], bz[i]),
+            k1[i],
+            k2[i],
+            [c0[i], c1[i], c2[i], c3[i]],
+            sc,
+            td,
+        );
+        out[i] = [f.ndotv, f.kr, f.sctest_num, f.td_test];
+        let bit = |b: bool, v: u8| (b as u8) * v;
+        signs[i] = bit(f.ndotv > 0.0, sign::NDOTV_POS)
+            | bit(f.ndotv < 0.0, sign::NDOTV_NEG)
+            | bit(f.kr > 0.0, sign::KR_POS)
+            | bit(f.kr < 0.0, sign::KR_NEG)
+            | bit(f.sctest_num > 0.0, sign::SCTEST_POS);
+    }
+}
+
+/// The same kernel compiled for AVX2 and FMA, chosen at run time where the processor has them.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn fields_chunk_avx2(
+    inp: &ViewInputs,
+    base: usize,
+    vp: Viewpoint,
+    sc: f32,
+    td: f32,
+    out: &mut [[f32; 4]],
+    signs: &mut [u8],
+) {
+    fields_chunk(inp, base, vp, sc, td, out, signs)
 }
 
 impl ViewFields {
@@ -93,33 +265,30 @@ impl ViewFields {
     pub fn compute(&mut self, surf: &Surface, vp: Viewpoint, params: FieldParams) {
         let nv = surf.vertex_count();
         self.values.resize(nv, [0.0; 4]);
+        self.signs.resize(nv, 0);
         self.params = params;
         self.feature_size = surf.feature_size;
         let fs2 = surf.feature_size * surf.feature_size;
         let scthresh = params.sug_thresh / fs2;
         let tdthresh = params.td / fs2;
-        let c = &surf.curvature;
-        let sctest = params.sctest;
-        self.values.par_chunks_mut(CHUNK).enumerate().for_each(|(k, out)| {
-            let base = k * CHUNK;
-            let range = base..base + out.len();
-            let (pos, nrm) = (&surf.positions[range.clone()], &surf.normals[range.clone()]);
-            let (d1, d2) = (&c.pdir1[range.clone()], &c.pdir2[range.clone()]);
-            let (k1, k2, dc) = (&c.curv1[range.clone()], &c.curv2[range.clone()], &surf.dcurv[range]);
-            let view = |i: usize| -> [f32; 4] {
-                let v = vp.view_dir(pos[i]);
-                if sctest {
-                    let f = vertex_view(v, nrm[i], d1[i], d2[i], k1[i], k2[i], dc[i], scthresh, tdthresh);
-                    [f.ndotv, f.kr, f.sctest_num, f.td_test]
-                } else {
-                    let (u, w) = (v.dot(d1[i]), v.dot(d2[i]));
-                    [v.dot(nrm[i]), k1[i] * u * u + k2[i] * w * w, 0.0, 0.0]
+        let inp = &surf.view_inputs;
+        #[cfg(target_arch = "x86_64")]
+        let avx2 = std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma");
+        self.values
+            .par_chunks_mut(CHUNK)
+            .zip(self.signs.par_chunks_mut(CHUNK))
+            .enumerate()
+            .for_each(|(k, (out, signs))| {
+                #[cfg(target_arch = "x86_64")]
+                if avx2 {
+                    // SAFETY: the processor supports AVX2 and FMA (checked above).
+                    unsafe {
+                        fields_chunk_avx2(inp, k * CHUNK, vp, scthresh, tdthresh, out, signs)
+                    };
+                    return;
                 }
-            };
-            for (i, o) in out.iter_mut().enumerate() {
-                *o = view(i);
-            }
-        });
+                fields_chunk(inp, k * CHUNK, vp, scthresh, tdthresh, out, signs);
+            });
     }
 
     /// n·v at vertex `i`.
@@ -152,11 +321,31 @@ mod tests {
         // DwKr = -2 tr² cotθ with tr = (k2 - k1) cosφ sinφ; test = sinθ DwKr.
         let tr = -3.0 * ph.cos() * ph.sin();
         let expect = th.sin() * (-2.0 * tr * tr * th.cos() / th.sin());
-        assert!((f.sctest_num - expect).abs() < 1e-5, "{} {}", f.sctest_num, expect);
+        assert!(
+            (f.sctest_num - expect).abs() < 1e-5,
+            "{} {}",
+            f.sctest_num,
+            expect
+        );
         // A cubic term C111 along the view's tangent direction adds sinθ C(ŵ,ŵ,ŵ).
-        let g = vertex_view(v, Vec3::Z, Vec3::X, Vec3::Y, 1.0, 1.0, [1.0, 0.0, 0.0, 0.0], 0.5, 0.0);
+        let g = vertex_view(
+            v,
+            Vec3::Z,
+            Vec3::X,
+            Vec3::Y,
+            1.0,
+            1.0,
+            [1.0, 0.0, 0.0, 0.0],
+            0.5,
+            0.0,
+        );
         let expect = th.sin() * ph.cos().powi(3) - 0.5 * 0.5;
-        assert!((g.sctest_num - expect).abs() < 1e-5, "{} {}", g.sctest_num, expect);
+        assert!(
+            (g.sctest_num - expect).abs() < 1e-5,
+            "{} {}",
+            g.sctest_num,
+            expect
+        );
         assert!((g.td_test - th.sin().powi(2) * ph.cos().powi(3)).abs() < 1e-5);
     }
 }

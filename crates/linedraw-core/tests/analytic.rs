@@ -8,7 +8,10 @@ use linedraw_core::view::FieldParams;
 use linedraw_core::{LineType, NO_EDGE, Surface};
 
 /// Suggestive contours by their definition, without rtsc's default threshold.
-const PURE: FieldParams = FieldParams { sctest: true, sug_thresh: 0.0, td: 0.0 };
+const PURE: FieldParams = FieldParams {
+    sug_thresh: 0.0,
+    td: 0.0,
+};
 
 #[test]
 fn sphere_curvature_is_one_over_radius() {
@@ -17,14 +20,28 @@ fn sphere_curvature_is_one_over_radius() {
     assert_eq!(s.face_count(), 81920);
     let c = &s.curvature;
     for i in 0..s.vertex_count() {
-        assert!((c.curv1[i] - 1.0 / r).abs() < 1e-3, "curv1[{i}] = {}", c.curv1[i]);
-        assert!((c.curv2[i] - 1.0 / r).abs() < 1e-3, "curv2[{i}] = {}", c.curv2[i]);
+        assert!(
+            (c.curv1[i] - 1.0 / r).abs() < 1e-3,
+            "curv1[{i}] = {}",
+            c.curv1[i]
+        );
+        assert!(
+            (c.curv2[i] - 1.0 / r).abs() < 1e-3,
+            "curv2[{i}] = {}",
+            c.curv2[i]
+        );
         // The principal frame is orthonormal and tangent.
         let (n, d1, d2) = (s.normals[i], c.pdir1[i], c.pdir2[i]);
-        assert!(n.dot(d1).abs() < 1e-4 && d1.dot(d2).abs() < 1e-4 && (d1.length() - 1.0).abs() < 1e-4);
+        assert!(
+            n.dot(d1).abs() < 1e-4 && d1.dot(d2).abs() < 1e-4 && (d1.length() - 1.0).abs() < 1e-4
+        );
         assert!((n - s.positions[i] / r).length() < 1e-4);
         // Constant curvature: its derivative vanishes.
-        assert!(s.dcurv[i].iter().all(|d| d.abs() < 2e-2), "dcurv[{i}] = {:?}", s.dcurv[i]);
+        assert!(
+            s.dcurv[i].iter().all(|d| d.abs() < 2e-2),
+            "dcurv[{i}] = {:?}",
+            s.dcurv[i]
+        );
     }
     assert!((s.bsphere.radius - r).abs() < 1e-5 && s.bsphere.center.length() < 1e-5);
     // rtsc's feature size: min(0.01 / (1/r), 0.05 r).
@@ -36,8 +53,16 @@ fn sphere_contour_is_the_exact_circle_and_there_are_no_suggestive_contours() {
     let r = 1.0f32;
     let d = 4.0f32;
     let s = Surface::prepare(icosphere(r, 6));
-    let segs = extract_view(&s, Viewpoint::Eye(Vec3::new(0.0, 0.0, d)), FieldParams::default(), &ExtractParams::default());
-    assert!(segs.iter().all(|g| g.kind == LineType::Contour), "a sphere has no suggestive contours");
+    let segs = extract_view(
+        &s,
+        Viewpoint::Eye(Vec3::new(0.0, 0.0, d)),
+        FieldParams::default(),
+        &ExtractParams::default(),
+    );
+    assert!(
+        segs.iter().all(|g| g.kind == LineType::Contour),
+        "a sphere has no suggestive contours"
+    );
     // The contour generator seen from (0, 0, d): the circle z = r²/d, radius r sqrt(1 - r²/d²).
     let (z0, rho) = (r * r / d, r * (1.0 - r * r / (d * d)).sqrt());
     let mut length = 0.0;
@@ -51,7 +76,10 @@ fn sphere_contour_is_the_exact_circle_and_there_are_no_suggestive_contours() {
         length += (g.p[1] - g.p[0]).length();
     }
     let circumference = std::f32::consts::TAU * rho;
-    assert!((length / circumference - 1.0).abs() < 0.01, "length {length} vs {circumference}");
+    assert!(
+        (length / circumference - 1.0).abs() < 0.01,
+        "length {length} vs {circumference}"
+    );
 }
 
 #[test]
@@ -65,10 +93,16 @@ fn torus_principal_curvatures() {
         let rho = p.truncate().length();
         let cos_v = (rho - big) / small;
         let k_ring = cos_v / (big + small * cos_v);
-        worst = worst.max((c.curv1[i] - 1.0 / small).abs()).max((c.curv2[i] - k_ring).abs());
+        worst = worst
+            .max((c.curv1[i] - 1.0 / small).abs())
+            .max((c.curv2[i] - k_ring).abs());
         // pdir1 runs around the tube: perpendicular to the ring direction (-y, x, 0).
         let ring = Vec3::new(-p.y, p.x, 0.0).normalize();
-        assert!(c.pdir1[i].dot(ring).abs() < 0.02, "vertex {i}: pdir1 {}", c.pdir1[i]);
+        assert!(
+            c.pdir1[i].dot(ring).abs() < 0.02,
+            "vertex {i}: pdir1 {}",
+            c.pdir1[i]
+        );
     }
     assert!(worst < 0.02, "largest curvature error {worst}");
 }
@@ -80,12 +114,18 @@ fn oblique_torus_has_suggestive_contours_on_its_inner_side_only() {
     let eye = Vec3::new(0.0, -7.0, 5.0);
     // The definition itself (κr = 0, DwKr > 0): no threshold on the test.
     let segs = extract_view(&s, Viewpoint::Eye(eye), PURE, &ExtractParams::default());
-    let sc: Vec<_> = segs.iter().filter(|g| g.kind == LineType::Suggestive).collect();
+    let sc: Vec<_> = segs
+        .iter()
+        .filter(|g| g.kind == LineType::Suggestive)
+        .collect();
     assert!(sc.len() > 20, "only {} suggestive segments", sc.len());
     for g in &sc {
         for p in g.p {
             // Inner (hyperbolic) side: closer to the axis than the tube's centre circle.
-            assert!(p.truncate().length() < big + 1e-3, "suggestive contour at {p}");
+            assert!(
+                p.truncate().length() < big + 1e-3,
+                "suggestive contour at {p}"
+            );
         }
         assert!(g.alpha.iter().all(|a| (0.0..=1.0).contains(a)));
     }
@@ -108,26 +148,52 @@ fn theta_c_and_td_only_trim_suggestive_contours() {
             &s,
             vp,
             FieldParams { td, ..PURE },
-            &ExtractParams { td: true, ..ExtractParams::default() },
+            &ExtractParams {
+                td: true,
+                ..ExtractParams::default()
+            },
         );
-        assert_eq!(count(&cur, LineType::Contour), count(&base, LineType::Contour));
+        assert_eq!(
+            count(&cur, LineType::Contour),
+            count(&base, LineType::Contour)
+        );
         assert!(count(&cur, LineType::Suggestive) <= count(&prev, LineType::Suggestive));
         for g in cur.iter().filter(|g| g.kind == LineType::Suggestive) {
-            let outer: Vec<_> = prev.iter().filter(|h| h.kind == LineType::Suggestive && h.face == g.face).collect();
-            assert!(!outer.is_empty(), "face {} gained a line as t_d rose", g.face);
+            let outer: Vec<_> = prev
+                .iter()
+                .filter(|h| h.kind == LineType::Suggestive && h.face == g.face)
+                .collect();
+            assert!(
+                !outer.is_empty(),
+                "face {} gained a line as t_d rose",
+                g.face
+            );
             let inside = outer.iter().any(|h| {
                 let (a, b) = (h.p[0], h.p[1]);
                 let len = (b - a).length();
                 g.p.iter().all(|&p| {
                     let t = (p - a).dot(b - a) / (len * len).max(1e-30);
-                    (-1e-4..=1.0001).contains(&t) && (a + t * (b - a) - p).length() < 1e-4 * (1.0 + len)
+                    (-1e-4..=1.0001).contains(&t)
+                        && (a + t * (b - a) - p).length() < 1e-4 * (1.0 + len)
                 })
             });
-            assert!(inside, "face {}: trimmed piece is not inside the untrimmed one", g.face);
+            assert!(
+                inside,
+                "face {}: trimmed piece is not inside the untrimmed one",
+                g.face
+            );
         }
         prev = cur;
     }
     // θc = 90° leaves only back-facing points: none of the front-facing suggestive contours.
-    let none = extract_view(&s, vp, PURE, &ExtractParams { theta_c_deg: 89.9, ..ExtractParams::default() });
+    let none = extract_view(
+        &s,
+        vp,
+        PURE,
+        &ExtractParams {
+            theta_c_deg: 89.9,
+            ..ExtractParams::default()
+        },
+    );
     assert!(count(&none, LineType::Suggestive) < count(&base, LineType::Suggestive) / 10);
 }

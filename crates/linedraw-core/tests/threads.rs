@@ -8,10 +8,18 @@ use linedraw_core::view::FieldParams;
 use linedraw_core::{Segment, Surface};
 
 fn run(threads: usize) -> (Surface, Vec<Segment>) {
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
     pool.install(|| {
         let s = Surface::prepare(builtin_blob());
-        let segs = extract_view(&s, Viewpoint::Eye(Vec3::new(1.0, 2.0, 6.0)), FieldParams::default(), &ExtractParams::default());
+        let segs = extract_view(
+            &s,
+            Viewpoint::Eye(Vec3::new(1.0, 2.0, 6.0)),
+            FieldParams::default(),
+            &ExtractParams::default(),
+        );
         (s, segs)
     })
 }

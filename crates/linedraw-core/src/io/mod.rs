@@ -1,1 +1,337 @@
-//! Mesh file input and output.
+//! Mesh file input and output: PLY, OBJ, OFF and STL readers, and a binary PLY writer.
+//!
+//! Every reader keeps the file's vertex and face order exactly: polygons with more than three
+//! corners are fan-triangulated in place (`(v0,v1,v2), (v0,v2,v3), ...`), triangle strips are
+//! unrolled in order, degenerate faces and unreferenced vertices are kept. Coordinates are the
+//! file's own (object space, file units); nothing is scaled, centred or re-oriented. The one
+//! exception is STL, which stores every triangle's corners separately: its vertices are welded
+//! by exact position and numbered in order of first appearance.
+//!
+//! Malformed input is an error ([`LoadError::Parse`]) naming the file and the element or line;
+//! no input makes a reader panic or allocate much more than the file's own size.
+
+use crate::error::LoadError;
+use crate::mesh::Mesh;
+use std::fmt::Display;
+use std::path::Path;
+
+mod obj;
+mod off;
+mod ply;
+mod stl;
+
+/// A supported mesh file format.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Format {
+    /// Stanford PLY: `ascii`, `binary_little_endian` or `binary_big_endian` 1.0, with `face`
+    /// and/or trimesh2 `tristrips` elements.
+    Ply,
+    /// Wavefront OBJ (only `v` and `f` statements are used).
+    Obj,
+    /// Geomview OFF (`OFF`, `COFF`, `NOFF`, `STOFF` ... ASCII variants).
+    Off,
+    /// STL, ASCII or binary; vertices are welded by exact position.
+    Stl,
+}
+
+impl Format {
+    /// The format named by the file's extension (`.ply`, `.obj`, `.off`, `.stl`, any case).
+    pub fn from_path(path: &Path) -> Option<Format> {
+        let ext = path.extension()?.to_str()?.to_ascii_lowercase();
+        match ext.as_str() {
+            "ply" => Some(Format::Ply),
+            "obj" => Some(Format::Obj),
+            "off" => Some(Format::Off),
+            "stl" => Some(Format::Stl),
+            _ => None,
+        }
+    }
+
+    /// The format the contents look like, for files without a known extension: `ply` magic
+    /// line, binary STL whose size is exactly `84 + 50 n`, `OFF`-family keyword, text starting
+    /// with `solid` (ASCII STL), or a line starting with `v ` (OBJ). `None` if none matches.
+    pub fn detect(bytes: &[u8]) -> Option<Format> {
+        if bytes.starts_with(b"ply\n") || bytes.starts_with(b"ply\r\n") {
+            return Some(Format::Ply);
+        }
+        if stl::binary_size_matches(bytes) {
+            return Some(Format::Stl);
+        }
+        if off::looks_like_off(bytes) {
+            return Some(Format::Off);
+        }
+        if trim_start(bytes).starts_with(b"solid") && stl::looks_like_text(bytes) {
+            return Some(Format::Stl);
+        }
+        if obj::looks_like_obj(bytes) {
+            return Some(Format::Obj);
+        }
+        None
+    }
+
+    /// The usual file extension, lower case, without the dot.
+    pub fn extension(self) -> &'static str {
+        match self {
+            Format::Ply => "ply",
+            Format::Obj => "obj",
+            Format::Off => "off",
+            Format::Stl => "stl",
+        }
+    }
+}
+
+/// Loads a mesh file.
+///
+/// The whole file is read into memory once. The format is chosen by the extension
+/// (case-insensitive `.ply`, `.obj`, `.off`, `.stl`) or, when the extension is none of those,
+/// by the contents ([`Format::detect`]). Positions are in the file's units and frame.
+///
+/// Errors: [`LoadError::Io`] if the file cannot be read, [`LoadError::UnknownFormat`] if no
+/// format matches, [`LoadError::Parse`] (naming the element or line) if it is malformed, and
+/// [`LoadError::NoFaces`] if it holds no triangles.
+pub fn load(path: &Path) -> Result<Mesh, LoadError> {
+    let bytes = std::fs::read(path).map_err(|source| LoadError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let format = Format::from_path(path)
+        .or_else(|| Format::detect(&bytes))
+        .ok_or_else(|| LoadError::UnknownFormat {
+            path: path.to_path_buf(),
+        })?;
+    load_bytes(&bytes, format, path)
+}
+
+/// Parses a mesh held in memory in the given format; `path` is used only in error messages.
+///
+/// Same rules and errors as [`load`] (except `Io` and `UnknownFormat`).
+pub fn load_bytes(bytes: &[u8], format: Format, path: &Path) -> Result<Mesh, LoadError> {
+    let ctx = Ctx { path };
+    let mesh = match format {
+        Format::Ply => ply::parse(bytes, ctx)?,
+        Format::Obj => obj::parse(bytes, ctx)?,
+        Format::Off => off::parse(bytes, ctx)?,
+        Format::Stl => stl::parse(bytes, ctx)?,
+    };
+    if mesh.faces.is_empty() {
+        return Err(LoadError::NoFaces {
+            path: path.to_path_buf(),
+        });
+    }
+    Ok(mesh)
+}
+
+/// Encodes a mesh as a binary little-endian PLY file.
+///
+/// Layout: `element vertex` with `float x, y, z` (plus `float nx, ny, nz` when the mesh has one
+/// stored normal per vertex), `element face` with `list uchar int vertex_indices` (`uint` if an
+/// index exceeds `i32::MAX`). Loading the result gives back the same mesh, bit for bit.
+pub fn write_ply(mesh: &Mesh) -> Vec<u8> {
+    let normals = mesh
+        .normals
+        .as_ref()
+        .filter(|n| n.len() == mesh.positions.len());
+    let wide = mesh.faces.iter().flatten().any(|&i| i > i32::MAX as u32);
+    let per_vertex = if normals.is_some() { 24 } else { 12 };
+    let mut out =
+        Vec::with_capacity(320 + mesh.positions.len() * per_vertex + mesh.faces.len() * 13);
+    let mut header = String::new();
+    header.push_str("ply\nformat binary_little_endian 1.0\ncomment written by linedraw\n");
+    header.push_str(&format!("element vertex {}\n", mesh.positions.len()));
+    header.push_str("property float x\nproperty float y\nproperty float z\n");
+    if normals.is_some() {
+        header.push_str("property float nx\nproperty float ny\nproperty float nz\n");
+    }
+    header.push_str(&format!("element face {}\n", mesh.faces.len()));
+    header.push_str(if wide {
+        "property list uchar uint vertex_indices\n"
+    } else {
+        "property list uchar int vertex_indices\n"
+    });
+    header.push_str("end_header\n");
+    out.extend_from_slice(header.as_bytes());
+    for (i, p) in mesh.positions.iter().enumerate() {
+        for c in p.to_array() {
+            out.extend_from_slice(&c.to_le_bytes());
+        }
+        if let Some(n) = normals.and_then(|n| n.get(i)) {
+            for c in n.to_array() {
+                out.extend_from_slice(&c.to_le_bytes());
+            }
+        }
+    }
+    for f in &mesh.faces {
+        out.push(3);
+        for i in f {
+            out.extend_from_slice(&i.to_le_bytes());
+        }
+    }
+    out
+}
+
+// ---------------------------------------------------------------------------------------------
+// Helpers shared by the readers.
+
+/// The file being read, for error messages.
+#[derive(Clone, Copy)]
+pub(crate) struct Ctx<'a> {
+    pub(crate) path: &'a Path,
+}
+
+impl Ctx<'_> {
+    /// A parse error at `location` (`face 3`, `line 12`, `header`).
+    pub(crate) fn err(&self, location: impl Display, message: impl Display) -> LoadError {
+        LoadError::Parse {
+            path: self.path.to_path_buf(),
+            location: location.to_string(),
+            message: message.to_string(),
+        }
+    }
+}
+
+/// Appends the fan triangulation `(c0,c1,c2), (c0,c2,c3), ...` of a polygon (nothing if it has
+/// fewer than 3 corners; callers reject those first).
+pub(crate) fn push_polygon(faces: &mut Vec<[u32; 3]>, corners: &[u32]) {
+    if let [first, rest @ ..] = corners {
+        for w in rest.windows(2) {
+            faces.push([*first, w[0], w[1]]);
+        }
+    }
+}
+
+/// A reservation for `count` items of at least `min_item_bytes` bytes each, capped by what
+/// `available_bytes` can hold, so that absurd counts never allocate gigabytes.
+pub(crate) fn capacity(count: u64, available_bytes: usize, min_item_bytes: usize) -> usize {
+    let cap = available_bytes / min_item_bytes.max(1);
+    usize::try_from(count).unwrap_or(usize::MAX).min(cap)
+}
+
+pub(crate) fn parse_f32(tok: &[u8]) -> Option<f32> {
+    std::str::from_utf8(tok).ok()?.parse().ok()
+}
+
+pub(crate) fn parse_f64(tok: &[u8]) -> Option<f64> {
+    std::str::from_utf8(tok).ok()?.parse().ok()
+}
+
+pub(crate) fn parse_i64(tok: &[u8]) -> Option<i64> {
+    std::str::from_utf8(tok).ok()?.parse().ok()
+}
+
+pub(crate) fn parse_u64(tok: &[u8]) -> Option<u64> {
+    std::str::from_utf8(tok).ok()?.parse().ok()
+}
+
+/// A token quoted for an error message (lossy, at most 40 bytes).
+pub(crate) fn show(tok: &[u8]) -> String {
+    let cut = &tok[..tok.len().min(40)];
+    let s = String::from_utf8_lossy(cut);
+    if cut.len() < tok.len() {
+        format!("'{s}...'")
+    } else {
+        format!("'{s}'")
+    }
+}
+
+pub(crate) fn trim_start(b: &[u8]) -> &[u8] {
+    let n = b.iter().take_while(|c| c.is_ascii_whitespace()).count();
+    &b[n..]
+}
+
+pub(crate) fn trim_end(b: &[u8]) -> &[u8] {
+    let n = b
+        .iter()
+        .rev()
+        .take_while(|c| c.is_ascii_whitespace())
+        .count();
+    &b[..b.len() - n]
+}
+
+/// Removes a trailing `\r` (CRLF line ends).
+pub(crate) fn strip_cr(b: &[u8]) -> &[u8] {
+    b.strip_suffix(b"\r").unwrap_or(b)
+}
+
+/// The part of a line before a `#` comment.
+pub(crate) fn strip_comment(b: &[u8]) -> &[u8] {
+    match b.iter().position(|&c| c == b'#') {
+        Some(i) => &b[..i],
+        None => b,
+    }
+}
+
+/// The whitespace-separated tokens of a line.
+pub(crate) fn words(b: &[u8]) -> impl Iterator<Item = &[u8]> {
+    b.split(|c| c.is_ascii_whitespace())
+        .filter(|t| !t.is_empty())
+}
+
+/// Whitespace-separated tokens of a whole text, tracking the line number of each token.
+pub(crate) struct Tokens<'a> {
+    bytes: &'a [u8],
+    pos: usize,
+    /// Line (1-based) of the position `pos`.
+    line: usize,
+    /// Line of the last token returned.
+    tok_line: usize,
+}
+
+impl<'a> Tokens<'a> {
+    /// Tokens of `bytes`, whose first byte is on line `first_line`.
+    pub(crate) fn new(bytes: &'a [u8], first_line: usize) -> Self {
+        Self {
+            bytes,
+            pos: 0,
+            line: first_line,
+            tok_line: first_line,
+        }
+    }
+
+    /// The next token, or `None` at the end.
+    pub(crate) fn next_token(&mut self) -> Option<&'a [u8]> {
+        let b = self.bytes;
+        let mut i = self.pos;
+        while let Some(&c) = b.get(i) {
+            if c == b'\n' {
+                self.line += 1;
+            } else if !c.is_ascii_whitespace() {
+                break;
+            }
+            i += 1;
+        }
+        if i >= b.len() {
+            self.pos = i;
+            return None;
+        }
+        let start = i;
+        while let Some(&c) = b.get(i) {
+            if c.is_ascii_whitespace() {
+                break;
+            }
+            i += 1;
+        }
+        self.pos = i;
+        self.tok_line = self.line;
+        Some(&b[start..i])
+    }
+
+    /// Skips to the start of the next line (used for free-text names).
+    pub(crate) fn skip_line(&mut self) {
+        match self
+            .bytes
+            .get(self.pos..)
+            .and_then(|r| r.iter().position(|&c| c == b'\n'))
+        {
+            Some(k) => {
+                self.pos += k + 1;
+                self.line += 1;
+            }
+            None => self.pos = self.bytes.len(),
+        }
+    }
+
+    /// Line number (1-based) of the last token returned.
+    pub(crate) fn token_line(&self) -> usize {
+        self.tok_line
+    }
+}

@@ -1,1 +1,0 @@
-//! Drawing segments into images: depth-buffer hidden-line removal, PNG and SVG output.

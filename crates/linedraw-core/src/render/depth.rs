@@ -1,0 +1,437 @@
+//! Pass 1: the depth buffer.
+
+use super::{DEFAULT_DEPTH_BIAS, SurfaceRef};
+use crate::camera::Projector;
+use glam::{Vec2, Vec3};
+use rayon::prelude::*;
+
+/// Smallest depth (object units along the view axis) a triangle corner or line point may have;
+/// triangles with a corner nearer than this are skipped and segments are clipped to it.
+pub const NEAR_DEPTH: f32 = 1e-5;
+
+/// Marks a pixel no triangle covers in [`DepthBuffer::face_at`].
+pub const NO_FACE: u32 = u32::MAX;
+
+/// Rows of pixels processed together by one task.
+const BAND_ROWS: usize = 8;
+
+/// Relative `units` term of the depth bias (see [`super::DrawOptions::depth_bias`]).
+const BIAS_UNITS_REL: f32 = 1e-4;
+
+/// A depth buffer at the output resolution: per pixel the depth (object units along the view
+/// axis, `+inf` where no triangle covers the pixel centre), the depth slope of the nearest
+/// triangle there (largest |d depth / d pixel|, object units per pixel) and its face index.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DepthBuffer {
+    width: u32,
+    height: u32,
+    depth: Vec<f32>,
+    slope: Vec<f32>,
+    face: Vec<u32>,
+    bias: f32,
+}
+
+/// One edge function in canonical form: the same numbers for both triangles sharing the edge,
+/// so that a pixel centre on a shared edge is counted exactly once.
+#[derive(Clone, Copy, Debug)]
+struct Edge {
+    a: Vec2,
+    d: Vec2,
+    /// +1 or -1: the triangle's interior is where `sign * raw > 0`.
+    sign: f32,
+}
+
+impl Edge {
+    fn new(p: Vec2, q: Vec2, interior: Vec2) -> Self {
+        let (a, b) = if (p.y, p.x) < (q.y, q.x) {
+            (p, q)
+        } else {
+            (q, p)
+        };
+        let mut e = Edge {
+            a,
+            d: b - a,
+            sign: 1.0,
+        };
+        if e.raw(interior) < 0.0 {
+            e.sign = -1.0;
+        }
+        e
+    }
+
+    #[inline]
+    fn raw(&self, p: Vec2) -> f32 {
+        self.d.x * (p.y - self.a.y) - self.d.y * (p.x - self.a.x)
+    }
+
+    /// Signed value (positive inside) and whether a zero value counts as inside.
+    #[inline]
+    fn eval(&self, p: Vec2) -> f32 {
+        self.sign * self.raw(p)
+    }
+
+    #[inline]
+    fn inside(&self, v: f32) -> bool {
+        v > 0.0 || (v == 0.0 && self.sign > 0.0)
+    }
+}
+
+/// A triangle set up for rasterisation.
+#[derive(Clone, Copy, Debug)]
+struct Tri {
+    /// Edges opposite vertex 0, 1, 2.
+    edges: [Edge; 3],
+    /// Twice the screen area, positive.
+    area2: f32,
+    /// Interpolated quantity per corner: 1/depth (perspective) or depth (orthographic).
+    w: [f32; 3],
+    /// Screen gradient of w.
+    grad: Vec2,
+    /// Pixel bounding box, inclusive, clamped to the image.
+    x0: u32,
+    x1: u32,
+    y0: u32,
+    y1: u32,
+    face: u32,
+}
+
+impl DepthBuffer {
+    /// An empty (all background) buffer of `width` x `height` pixels, with the default bias
+    /// [`DEFAULT_DEPTH_BIAS`].
+    pub fn new(width: u32, height: u32) -> Self {
+        let n = width as usize * height as usize;
+        DepthBuffer {
+            width,
+            height,
+            depth: vec![f32::INFINITY; n],
+            slope: vec![0.0; n],
+            face: vec![NO_FACE; n],
+            bias: DEFAULT_DEPTH_BIAS,
+        }
+    }
+
+    /// Sets the depth-test tolerance [`is_visible`](Self::is_visible) uses, in pixels of depth
+    /// slope (see [`super::DrawOptions::depth_bias`]). Negative or NaN values count as 0.
+    pub fn set_bias(&mut self, depth_bias: f32) {
+        self.bias = if depth_bias > 0.0 { depth_bias } else { 0.0 };
+    }
+
+    /// The depth-test tolerance, pixels of depth slope.
+    pub fn bias(&self) -> f32 {
+        self.bias
+    }
+
+    /// Width, pixels.
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+
+    /// Height, pixels.
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+
+    #[inline]
+    fn index(&self, i: u32, j: u32) -> Option<usize> {
+        (i < self.width && j < self.height).then(|| j as usize * self.width as usize + i as usize)
+    }
+
+    /// Depth at pixel (i, j) (object units; `+inf` for background or outside the image).
+    pub fn depth_at(&self, i: u32, j: u32) -> f32 {
+        self.index(i, j).map_or(f32::INFINITY, |k| self.depth[k])
+    }
+
+    /// Depth slope at pixel (i, j): largest |d depth / d pixel| of the triangle seen there,
+    /// object units per pixel (0 for background).
+    pub fn slope_at(&self, i: u32, j: u32) -> f32 {
+        self.index(i, j).map_or(0.0, |k| self.slope[k])
+    }
+
+    /// Index of the face seen at pixel (i, j), or [`NO_FACE`].
+    pub fn face_at(&self, i: u32, j: u32) -> u32 {
+        self.index(i, j).map_or(NO_FACE, |k| self.face[k])
+    }
+
+    /// All depths, row by row from the top.
+    pub fn depths(&self) -> &[f32] {
+        &self.depth
+    }
+
+    /// Pass 1: draws every triangle of `surf` into the buffer, keeping the nearest depth per
+    /// pixel centre (the buffer is not cleared first). Depth is interpolated perspective-correctly
+    /// (1/depth linear in screen space for perspective projection, depth itself for
+    /// orthographic); triangles with a corner at depth <= [`NEAR_DEPTH`] or a non-finite corner
+    /// are skipped. Both windings are drawn (no back-face culling). Pixel centres exactly on an
+    /// edge shared by two triangles belong to exactly one of them. Runs on the rayon pool in
+    /// bands of rows; the result does not depend on the number of threads (ties between equal
+    /// depths go to the lower face index).
+    pub fn rasterize(&mut self, surf: &SurfaceRef, proj: &Projector) {
+        let screen: Vec<Vec3> = surf
+            .positions
+            .par_iter()
+            .map(|&p| proj.project(p))
+            .collect();
+        self.rasterize_projected(surf, &screen, proj.is_perspective());
+    }
+
+    pub(super) fn rasterize_projected(
+        &mut self,
+        surf: &SurfaceRef,
+        screen: &[Vec3],
+        perspective: bool,
+    ) {
+        let (w, h) = (self.width, self.height);
+        if w == 0 || h == 0 || surf.faces.is_empty() {
+            return;
+        }
+        let tris: Vec<Tri> = surf
+            .faces
+            .par_iter()
+            .enumerate()
+            .with_min_len(1024)
+            .filter_map(|(f, face)| setup(f as u32, face, screen, perspective, w, h))
+            .collect();
+        let nbands = (h as usize).div_ceil(BAND_ROWS);
+        let mut bins: Vec<Vec<u32>> = vec![Vec::new(); nbands];
+        for (t, tri) in tris.iter().enumerate() {
+            for b in bins
+                .iter_mut()
+                .take(tri.y1 as usize / BAND_ROWS + 1)
+                .skip(tri.y0 as usize / BAND_ROWS)
+            {
+                b.push(t as u32);
+            }
+        }
+        let row = w as usize;
+        let chunk = row * BAND_ROWS;
+        self.depth
+            .par_chunks_mut(chunk)
+            .zip(self.slope.par_chunks_mut(chunk))
+            .zip(self.face.par_chunks_mut(chunk))
+            .zip(bins.par_iter())
+            .enumerate()
+            .for_each(|(band, (((depth, slope), face), bin))| {
+                let j0 = (band * BAND_ROWS) as u32;
+                let j1 = j0 + (depth.len() / row) as u32 - 1;
+                for &t in bin {
+                    let tri = &tris[t as usize];
+                    let (ya, yb) = (tri.y0.max(j0), tri.y1.min(j1));
+                    for j in ya..=yb {
+                        let py = j as f32 + 0.5;
+                        let base = (j - j0) as usize * row;
+                        for i in tri.x0..=tri.x1 {
+                            let p = Vec2::new(i as f32 + 0.5, py);
+                            let e0 = tri.edges[0].eval(p);
+                            let e1 = tri.edges[1].eval(p);
+                            let e2 = tri.edges[2].eval(p);
+                            if !(tri.edges[0].inside(e0)
+                                && tri.edges[1].inside(e1)
+                                && tri.edges[2].inside(e2))
+                            {
+                                continue;
+                            }
+                            let wv = (e0 * tri.w[0] + e1 * tri.w[1] + e2 * tri.w[2]) / tri.area2;
+                            let (d, s) = if perspective {
+                                let d = 1.0 / wv;
+                                (d, tri.grad.length() * d * d)
+                            } else {
+                                (wv, tri.grad.length())
+                            };
+                            let k = base + i as usize;
+                            if d > NEAR_DEPTH && d < depth[k] {
+                                depth[k] = d;
+                                slope[k] = s;
+                                face[k] = tri.face;
+                            }
+                        }
+                    }
+                }
+            });
+    }
+
+    /// Whether an image-space point (x, y in pixels, depth along the view axis) is in front of
+    /// the surface, within the bias: true if, for any of the four pixel centres nearest to
+    /// (x, y), `depth <= d + bias * (s + 1e-4 d)` with that pixel's depth `d` and slope `s`
+    /// (background pixels pass any depth). Looking at four pixels keeps points on a silhouette,
+    /// where the neighbouring pixel is background or much farther, visible. Points outside the
+    /// image or with non-finite coordinates are visible (not occluded); they are clipped when
+    /// drawn.
+    pub fn is_visible(&self, p: Vec3) -> bool {
+        if !(p.x.is_finite() && p.y.is_finite()) || p.is_nan() {
+            return true;
+        }
+        let (w, h) = (self.width as f32, self.height as f32);
+        if !(p.x >= 0.0 && p.y >= 0.0 && p.x < w && p.y < h) {
+            return true;
+        }
+        let i0 = (p.x - 0.5).floor() as i64;
+        let j0 = (p.y - 0.5).floor() as i64;
+        for j in j0..=j0 + 1 {
+            if j < 0 || j >= self.height as i64 {
+                continue;
+            }
+            for i in i0..=i0 + 1 {
+                if i < 0 || i >= self.width as i64 {
+                    continue;
+                }
+                let k = j as usize * self.width as usize + i as usize;
+                let d = self.depth[k];
+                if p.z <= d + self.bias * (self.slope[k] + BIAS_UNITS_REL * d) {
+                    return true;
+                }
+            }
+        }
+        false
+    }
+}
+
+/// Sets up face `f` for rasterisation, or `None` if it is degenerate, off-screen, has a bad
+/// index, a non-finite corner or a corner at or behind the near depth.
+fn setup(
+    f: u32,
+    face: &[u32; 3],
+    screen: &[Vec3],
+    perspective: bool,
+    width: u32,
+    height: u32,
+) -> Option<Tri> {
+    let mut v = [Vec3::ZERO; 3];
+    for (k, &i) in face.iter().enumerate() {
+        let p = *screen.get(i as usize)?;
+        if !p.is_finite() || p.z <= NEAR_DEPTH {
+            return None;
+        }
+        v[k] = p;
+    }
+    let s = [v[0].truncate(), v[1].truncate(), v[2].truncate()];
+    let area2 = (s[1] - s[0]).perp_dot(s[2] - s[0]).abs();
+    if !area2.is_finite() || area2 <= 0.0 {
+        return None;
+    }
+    let (xmin, xmax) = (
+        s[0].x.min(s[1].x).min(s[2].x),
+        s[0].x.max(s[1].x).max(s[2].x),
+    );
+    let (ymin, ymax) = (
+        s[0].y.min(s[1].y).min(s[2].y),
+        s[0].y.max(s[1].y).max(s[2].y),
+    );
+    // Pixel centres i + 0.5 inside [min, max]: i in [ceil(min - 0.5), floor(max - 0.5)].
+    let x0 = (xmin - 0.5).ceil().max(0.0);
+    let x1 = (xmax - 0.5).floor().min(width as f32 - 1.0);
+    let y0 = (ymin - 0.5).ceil().max(0.0);
+    let y1 = (ymax - 0.5).floor().min(height as f32 - 1.0);
+    if x0 > x1 || y0 > y1 {
+        return None;
+    }
+    let edges = [
+        Edge::new(s[1], s[2], s[0]),
+        Edge::new(s[2], s[0], s[1]),
+        Edge::new(s[0], s[1], s[2]),
+    ];
+    let w = if perspective {
+        [1.0 / v[0].z, 1.0 / v[1].z, 1.0 / v[2].z]
+    } else {
+        [v[0].z, v[1].z, v[2].z]
+    };
+    // Gradient of the barycentric weight l_k = e_k / area2 is the edge function's gradient.
+    let mut grad = Vec2::ZERO;
+    for k in 0..3 {
+        let e = &edges[k];
+        grad += w[k] * e.sign * Vec2::new(-e.d.y, e.d.x);
+    }
+    grad /= area2;
+    Some(Tri {
+        edges,
+        area2,
+        w,
+        grad,
+        x0: x0 as u32,
+        x1: x1 as u32,
+        y0: y0 as u32,
+        y1: y1 as u32,
+        face: f,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shared_edge_pixels_are_counted_once() {
+        // Two triangles forming a square whose diagonal passes exactly through pixel centres.
+        let screen = [
+            Vec3::new(0.5, 0.5, 1.0),
+            Vec3::new(8.5, 0.5, 1.0),
+            Vec3::new(8.5, 8.5, 1.0),
+            Vec3::new(0.5, 8.5, 1.0),
+        ];
+        let faces = [[0u32, 1, 2], [0, 2, 3]];
+        let surf = SurfaceRef {
+            positions: &[],
+            normals: &[],
+            faces: &faces,
+        };
+        let tris: Vec<Tri> = faces
+            .iter()
+            .enumerate()
+            .filter_map(|(f, face)| setup(f as u32, face, &screen, false, 10, 10))
+            .collect();
+        assert_eq!(tris.len(), 2);
+        let mut counts = [[0u8; 10]; 10];
+        for tri in &tris {
+            for j in 0..10u32 {
+                for i in 0..10u32 {
+                    let p = Vec2::new(i as f32 + 0.5, j as f32 + 0.5);
+                    if tri.edges.iter().all(|e| e.inside(e.eval(p))) {
+                        counts[j as usize][i as usize] += 1;
+                    }
+                }
+            }
+        }
+        for (j, row) in counts.iter().enumerate() {
+            for (i, &c) in row.iter().enumerate() {
+                // Centres on the shared diagonal inside the square: exactly one owner.
+                if i == j && (1..8).contains(&i) {
+                    assert_eq!(c, 1, "pixel ({i},{j})");
+                }
+                assert!(c <= 1, "pixel ({i},{j}) counted {c} times");
+            }
+        }
+        // And the rasteriser agrees: the whole 8x8 block of interior centres is covered.
+        let mut db = DepthBuffer::new(10, 10);
+        db.rasterize_projected(&surf, &screen, false);
+        for i in 1..8 {
+            assert_eq!(db.depth_at(i, i), 1.0, "diagonal pixel {i}");
+            assert_eq!(db.depth_at(i, 8 - i), 1.0);
+        }
+        // Centres (i + 0.5) with i in 0..=8 lie in [0.5, 8.5]: at most 81, at least the 49
+        // strictly inside plus the 7 inner diagonal ones.
+        let covered = db.depths().iter().filter(|d| d.is_finite()).count();
+        assert!((56..=81).contains(&covered), "{covered}");
+    }
+
+    #[test]
+    fn orthographic_depth_is_linear_and_slope_is_gradient() {
+        // A plane tilted so that depth grows by 0.5 per pixel in x.
+        let screen = [
+            Vec3::new(0.0, 0.0, 1.0),
+            Vec3::new(20.0, 0.0, 11.0),
+            Vec3::new(0.0, 20.0, 1.0),
+        ];
+        let faces = [[0u32, 1, 2]];
+        let surf = SurfaceRef {
+            positions: &[],
+            normals: &[],
+            faces: &faces,
+        };
+        let mut db = DepthBuffer::new(20, 20);
+        db.rasterize_projected(&surf, &screen, false);
+        assert!((db.depth_at(4, 2) - (1.0 + 0.5 * 4.5)).abs() < 1e-5);
+        assert!((db.slope_at(4, 2) - 0.5).abs() < 1e-5);
+        assert_eq!(db.face_at(4, 2), 0);
+        assert_eq!(db.face_at(19, 19), NO_FACE);
+        assert!(db.depth_at(19, 19).is_infinite());
+    }
+}

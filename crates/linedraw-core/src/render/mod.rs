@@ -1,0 +1,246 @@
+//! Drawing segments into images: depth-buffer hidden-line removal, PNG and SVG output.
+//!
+//! This is the CPU version of the paper's two rendering passes (Zhao et al. 2009, §3.2):
+//!
+//! 1. [`DepthBuffer::rasterize`] draws every triangle of the surface into a depth buffer at the
+//!    output resolution (pass 1);
+//! 2. [`split_visibility`] projects every [`Segment`], samples it about once per pixel against
+//!    the depth buffer with a slope-scaled bias (the CPU analogue of `glPolygonOffset`), and cuts
+//!    it into visible and hidden [`Piece`]s (pass 2).
+//!
+//! [`render_png`] and [`render_svg`] run both passes and draw the pieces with a [`Style`].
+//!
+//! Frames: segments and surfaces are in object space; pieces are in image space, i.e. pixels
+//! with the origin at the top-left corner, x right, y down, plus the depth along the viewing
+//! axis in object-space units (see [`crate::camera`]). Pixel (i, j) covers [i, i+1) x [j, j+1)
+//! and is sampled at its centre (i + 0.5, j + 0.5).
+
+mod chain;
+mod depth;
+mod raster;
+mod svgout;
+mod visibility;
+
+pub use chain::{ChainLink, chain_pieces};
+pub use depth::{DepthBuffer, NEAR_DEPTH, NO_FACE};
+pub use visibility::split_visibility;
+
+use crate::camera::Camera;
+use crate::lines::{LineType, Segment};
+use glam::Vec3;
+
+/// What to do with the hidden (occluded) parts of lines.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum HiddenLines {
+    /// Drop them.
+    #[default]
+    None,
+    /// Draw them dashed (about 4 px dash, 4 px gap, measured along the line), with
+    /// [`Style::hidden_opacity`].
+    Dashed,
+    /// Draw them like visible lines but with [`Style::hidden_opacity`].
+    Show,
+}
+
+/// The base mesh drawn under the lines (PNG only; SVG output ignores it).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Shading {
+    /// No mesh: lines over the background colour.
+    #[default]
+    None,
+    /// Lambertian shading with a headlight at the eye: gray level `0.35 + 0.6 |n·v|` (interpolated
+    /// vertex normals, v towards the eye).
+    Gray,
+    /// The gray shading quantised to three flat levels (toon shading): 0.45 where |n·v| < 0.3,
+    /// 0.7 where |n·v| < 0.75, 0.92 elsewhere.
+    Toon,
+}
+
+/// How one kind of line is drawn.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LineStyle {
+    /// Stroke width, pixels.
+    pub width_px: f32,
+    /// Stroke colour, sRGB 8 bit.
+    pub color: [u8; 3],
+}
+
+/// Colours, widths and opacities of a drawing.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Style {
+    /// Occluding contours.
+    pub contour: LineStyle,
+    /// Suggestive contours.
+    pub suggestive: LineStyle,
+    /// Mesh boundaries.
+    pub boundary: LineStyle,
+    /// Canvas colour, sRGB 8 bit.
+    pub background: [u8; 3],
+    /// Opacity in [0, 1] that hidden parts of lines are drawn with (when they are drawn at all).
+    pub hidden_opacity: f32,
+}
+
+impl Style {
+    /// The line style of a line type.
+    pub fn for_kind(&self, k: LineType) -> &LineStyle {
+        match k {
+            LineType::Contour => &self.contour,
+            LineType::Suggestive => &self.suggestive,
+            LineType::Boundary => &self.boundary,
+        }
+    }
+}
+
+impl Default for Style {
+    /// Contours black 2.0 px, suggestive contours dark gray 1.5 px, boundaries blue 1.5 px, white
+    /// background, hidden lines at 35 % opacity.
+    fn default() -> Self {
+        Style {
+            contour: LineStyle {
+                width_px: 2.0,
+                color: [0, 0, 0],
+            },
+            suggestive: LineStyle {
+                width_px: 1.5,
+                color: [64, 64, 64],
+            },
+            boundary: LineStyle {
+                width_px: 1.5,
+                color: [40, 80, 200],
+            },
+            background: [255, 255, 255],
+            hidden_opacity: 0.35,
+        }
+    }
+}
+
+/// Default [`DrawOptions::depth_bias`], pixels.
+pub const DEFAULT_DEPTH_BIAS: f32 = 2.0;
+
+/// Everything that decides how [`render_png`] and [`render_svg`] draw.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DrawOptions {
+    /// What to do with hidden parts of lines.
+    pub hidden: HiddenLines,
+    /// Base mesh under the lines (PNG only).
+    pub shading: Shading,
+    /// Colours and widths.
+    pub style: Style,
+    /// Depth-test tolerance, in pixels of the surface's depth slope (like the `factor` of
+    /// `glPolygonOffset`). A line point at depth `z` over a pixel whose surface has depth `d`
+    /// and depth slope `s` (largest |d depth / d pixel| of the triangle there, object units per
+    /// pixel) counts as visible if `z <= d + depth_bias * (s + 1e-4 * d)`: it may lie up to
+    /// `depth_bias` pixels' worth of the surface's own depth change behind it, plus
+    /// `depth_bias * 1e-4` of the depth for surfaces seen head-on (the `units` term). 0 gives
+    /// an exact depth test; the default is [`DEFAULT_DEPTH_BIAS`].
+    pub depth_bias: f32,
+}
+
+impl Default for DrawOptions {
+    fn default() -> Self {
+        DrawOptions {
+            hidden: HiddenLines::None,
+            shading: Shading::None,
+            style: Style::default(),
+            depth_bias: DEFAULT_DEPTH_BIAS,
+        }
+    }
+}
+
+/// The surface lines are drawn on, borrowed: positions and unit vertex normals in object space,
+/// counter-clockwise triangles. Faces with an index out of range are skipped; if `normals` is
+/// shorter than `positions`, shading falls back to face normals.
+#[derive(Clone, Copy, Debug)]
+pub struct SurfaceRef<'a> {
+    /// Vertex positions, object space.
+    pub positions: &'a [Vec3],
+    /// Unit vertex normals, object space.
+    pub normals: &'a [Vec3],
+    /// Triangles as indices into `positions`.
+    pub faces: &'a [[u32; 3]],
+}
+
+/// A piece of a segment that is either wholly visible or wholly hidden, in image space.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Piece {
+    /// Kind of the line it is a piece of.
+    pub kind: LineType,
+    /// Start: x, y in pixels (origin top-left, y down) and depth along the view axis (object
+    /// units).
+    pub a: Vec3,
+    /// End, same frame as `a`.
+    pub b: Vec3,
+    /// Opacity at `a` and `b`, interpolated from the segment's alphas.
+    pub alpha: [f32; 2],
+    /// True if not occluded by the surface.
+    pub visible: bool,
+}
+
+/// Image size actually produced for a camera: its width and height, clamped to at least 1.
+pub fn image_size(camera: &Camera) -> (u32, u32) {
+    (camera.width.max(1), camera.height.max(1))
+}
+
+/// Runs both passes for a camera: rasterises the surface and splits the segments.
+fn passes(
+    surf: &SurfaceRef,
+    segments: &[Segment],
+    camera: &Camera,
+    opts: &DrawOptions,
+) -> (DepthBuffer, Vec<Piece>) {
+    let (w, h) = image_size(camera);
+    let proj = camera.projector();
+    let mut depth = DepthBuffer::new(w, h);
+    depth.set_bias(opts.depth_bias);
+    depth.rasterize(surf, &proj);
+    let mut pieces = Vec::new();
+    split_visibility(segments, &proj, &depth, &mut pieces);
+    (depth, pieces)
+}
+
+/// Renders a PNG image of `camera.width` x `camera.height` pixels (each clamped to at least 1):
+/// the background, the shaded surface if asked for, then the lines' visible (and, as asked,
+/// hidden) pieces, anti-aliased. Returns the bytes of an 8-bit RGB PNG file.
+pub fn render_png(
+    surf: &SurfaceRef,
+    segments: &[Segment],
+    camera: &Camera,
+    opts: &DrawOptions,
+) -> Vec<u8> {
+    let (depth, pieces) = passes(surf, segments, camera, opts);
+    let rgb = raster::draw_rgb(surf, &depth, &pieces, camera, opts);
+    raster::encode_png(&rgb, depth.width(), depth.height())
+}
+
+/// Renders the RGB8 pixels [`render_png`] would encode, row by row from the top,
+/// `3 * width * height` bytes.
+pub fn render_rgb(
+    surf: &SurfaceRef,
+    segments: &[Segment],
+    camera: &Camera,
+    opts: &DrawOptions,
+) -> Vec<u8> {
+    let (depth, pieces) = passes(surf, segments, camera, opts);
+    raster::draw_rgb(surf, &depth, &pieces, camera, opts)
+}
+
+/// Renders an SVG document of `camera.width` x `camera.height` pixels (clamped to at least 1):
+/// a background rectangle and one group per line type and visibility (`contour-visible`,
+/// `contour-hidden`, `suggestive-visible`, ...; hidden groups only when `opts.hidden` is not
+/// [`HiddenLines::None`]). Pieces are joined into chains where their ends coincide and written
+/// as subpaths, one `<path>` per opacity level (16 levels) and group. Shading is ignored.
+pub fn render_svg(
+    surf: &SurfaceRef,
+    segments: &[Segment],
+    camera: &Camera,
+    opts: &DrawOptions,
+) -> String {
+    let (depth, pieces) = passes(surf, segments, camera, opts);
+    svgout::write_svg(&pieces, depth.width(), depth.height(), opts)
+}
+
+/// Renders an SVG document from pieces already split by [`split_visibility`], for an image of
+/// `width` x `height` pixels (clamped to at least 1). See [`render_svg`].
+pub fn pieces_to_svg(pieces: &[Piece], width: u32, height: u32, opts: &DrawOptions) -> String {
+    svgout::write_svg(pieces, width.max(1), height.max(1), opts)
+}

@@ -1,0 +1,367 @@
+//! Raster output: shading, anti-aliased lines, PNG encoding.
+
+use super::depth::NO_FACE;
+use super::{DepthBuffer, DrawOptions, HiddenLines, Piece, Shading, SurfaceRef, chain_pieces};
+use crate::camera::{Camera, Viewpoint};
+use crate::lines::LineType;
+use glam::{Vec2, Vec3};
+use rayon::prelude::*;
+
+/// Rows of pixels drawn together by one task.
+const BAND_ROWS: usize = 16;
+
+/// Length of a dash and of a gap of dashed hidden lines, pixels along the line.
+pub(super) const DASH_PX: f32 = 4.0;
+
+/// Gray levels of shading: `GRAY_MIN + GRAY_RANGE |n·v|`.
+const GRAY_MIN: f32 = 0.35;
+const GRAY_RANGE: f32 = 0.6;
+
+/// A piece prepared for drawing.
+#[derive(Clone, Copy, Debug)]
+struct Stroke {
+    a: Vec2,
+    d: Vec2,
+    inv_len2: f32,
+    alpha: [f32; 2],
+    opacity: f32,
+    /// Dash phase at `a` and its rate per unit of t (±length), if dashed.
+    dash: Option<(f32, f32)>,
+}
+
+fn clamp01(x: f32) -> f32 {
+    if x > 0.0 { x.min(1.0) } else { 0.0 }
+}
+
+/// Draws the image: RGB8, row by row from the top.
+pub(super) fn draw_rgb(
+    surf: &SurfaceRef,
+    depth: &DepthBuffer,
+    pieces: &[Piece],
+    camera: &Camera,
+    opts: &DrawOptions,
+) -> Vec<u8> {
+    let (w, h) = (depth.width() as usize, depth.height() as usize);
+    let style = &opts.style;
+    let bg = style.background.map(|c| c as f32 / 255.0);
+    let mut canvas = vec![bg; w * h];
+
+    if opts.shading != Shading::None && w > 0 && h > 0 {
+        shade(surf, depth, camera, opts.shading, &mut canvas);
+    }
+
+    // Strokes per line type.
+    let dashes = dash_phases(pieces, opts.hidden);
+    let mut strokes: [Vec<Stroke>; 3] = Default::default();
+    for (i, p) in pieces.iter().enumerate() {
+        let opacity = if p.visible {
+            1.0
+        } else if opts.hidden == HiddenLines::None {
+            continue;
+        } else {
+            clamp01(style.hidden_opacity)
+        };
+        let (a, b) = (p.a.truncate(), p.b.truncate());
+        if !(a.is_finite() && b.is_finite()) || opacity <= 0.0 {
+            continue;
+        }
+        let alpha = p.alpha.map(clamp01);
+        if alpha[0] <= 0.0 && alpha[1] <= 0.0 {
+            continue;
+        }
+        let d = b - a;
+        let l2 = d.length_squared();
+        strokes[p.kind as usize].push(Stroke {
+            a,
+            d,
+            inv_len2: if l2 > 1e-12 { 1.0 / l2 } else { 0.0 },
+            alpha,
+            opacity,
+            dash: dashes.as_ref().and_then(|v| v[i]),
+        });
+    }
+
+    // Bin strokes into bands of rows.
+    let nbands = h.div_ceil(BAND_ROWS);
+    let mut bins: [Vec<Vec<u32>>; 3] = Default::default();
+    let mut radius = [0.0f32; 3];
+    for k in LineType::ALL {
+        let t = k as usize;
+        let lw = style.for_kind(k).width_px;
+        radius[t] = if lw > 0.0 {
+            (0.5 * lw).clamp(0.5, 1e4)
+        } else {
+            0.0
+        };
+        bins[t] = vec![Vec::new(); nbands];
+        if radius[t] == 0.0 {
+            continue;
+        }
+        let pad = radius[t] + 1.0;
+        for (s, st) in strokes[t].iter().enumerate() {
+            let b = st.a + st.d;
+            let ymin = st.a.y.min(b.y) - pad;
+            let ymax = st.a.y.max(b.y) + pad;
+            if ymax < 0.0 || ymin > h as f32 {
+                continue;
+            }
+            let b0 = (ymin.max(0.0) as usize / BAND_ROWS).min(nbands - 1);
+            let b1 = (ymax.min(h as f32) as usize / BAND_ROWS).min(nbands - 1);
+            for bin in &mut bins[t][b0..=b1] {
+                bin.push(s as u32);
+            }
+        }
+    }
+
+    if w > 0 && h > 0 {
+        canvas
+            .par_chunks_mut(w * BAND_ROWS)
+            .enumerate()
+            .for_each(|(band, rows)| {
+                let j0 = band * BAND_ROWS;
+                let nrows = rows.len() / w;
+                let mut cov = vec![0.0f32; rows.len()];
+                for k in LineType::ALL {
+                    let t = k as usize;
+                    let bin = &bins[t][band];
+                    if bin.is_empty() {
+                        continue;
+                    }
+                    let ls = style.for_kind(k);
+                    let thin = ls.width_px.min(1.0);
+                    cov.fill(0.0);
+                    for &s in bin {
+                        draw_stroke(
+                            &strokes[t][s as usize],
+                            radius[t],
+                            thin,
+                            j0,
+                            nrows,
+                            w,
+                            &mut cov,
+                        );
+                    }
+                    let col = ls.color.map(|c| c as f32 / 255.0);
+                    for (px, &c) in rows.iter_mut().zip(&cov) {
+                        if c > 0.0 {
+                            for ch in 0..3 {
+                                px[ch] += (col[ch] - px[ch]) * c;
+                            }
+                        }
+                    }
+                }
+            });
+    }
+
+    let mut out = vec![0u8; w * h * 3];
+    out.par_chunks_mut(3 * w.max(1))
+        .zip(canvas.par_chunks(w.max(1)))
+        .for_each(|(o, c)| {
+            for (o, c) in o.chunks_exact_mut(3).zip(c) {
+                for ch in 0..3 {
+                    o[ch] = (clamp01(c[ch]) * 255.0 + 0.5) as u8;
+                }
+            }
+        });
+    out
+}
+
+/// Adds the stroke's coverage (max per pixel) to the band's coverage buffer, which holds rows
+/// `j0 .. j0 + nrows` of width `w`.
+fn draw_stroke(st: &Stroke, r: f32, thin: f32, j0: usize, nrows: usize, w: usize, cov: &mut [f32]) {
+    let pad = r + 1.0;
+    let (ya, yb) = (j0 as f32 - pad, (j0 + nrows) as f32 + pad);
+    // Clip the segment to the band's rows (with padding) to get a tight x range.
+    let (mut t0, mut t1) = (0.0f32, 1.0f32);
+    if st.d.y.abs() > 1e-12 {
+        let (ta, tb) = ((ya - st.a.y) / st.d.y, (yb - st.a.y) / st.d.y);
+        t0 = t0.max(ta.min(tb));
+        t1 = t1.min(ta.max(tb));
+        if t0 > t1 {
+            return;
+        }
+    } else if st.a.y < ya || st.a.y > yb {
+        return;
+    }
+    let (xa, xb) = (st.a.x + st.d.x * t0, st.a.x + st.d.x * t1);
+    let xmin = (xa.min(xb) - pad).floor().max(0.0);
+    let xmax = (xa.max(xb) + pad).ceil().min(w as f32 - 1.0);
+    if xmin.is_nan() || xmax.is_nan() || xmin > xmax {
+        return;
+    }
+    let ymin = (st.a.y.min(st.a.y + st.d.y) - pad).floor().max(j0 as f32);
+    let ymax = (st.a.y.max(st.a.y + st.d.y) + pad)
+        .ceil()
+        .min((j0 + nrows) as f32 - 1.0);
+    if ymin.is_nan() || ymax.is_nan() || ymin > ymax {
+        return;
+    }
+    let (i0, i1) = (xmin as usize, xmax as usize);
+    for j in ymin as usize..=ymax as usize {
+        let cy = j as f32 + 0.5;
+        let row = &mut cov[(j - j0) * w..(j - j0 + 1) * w];
+        for (i, c) in row.iter_mut().enumerate().take(i1 + 1).skip(i0) {
+            let p = Vec2::new(i as f32 + 0.5, cy) - st.a;
+            let tu = p.dot(st.d) * st.inv_len2;
+            let t = clamp01(tu);
+            let dist = (p - st.d * t).length();
+            let mut v = r + 0.5 - dist;
+            if v <= 0.0 {
+                continue;
+            }
+            v = v.min(1.0) * thin;
+            v *= st.opacity * (st.alpha[0] + (st.alpha[1] - st.alpha[0]) * t);
+            if let Some((phase, rate)) = st.dash {
+                // Unclamped, so that the caps beyond the ends follow the pattern of the line
+                // going on into the next piece.
+                v *= dash_mask(phase + rate * tu);
+            }
+            if v > *c {
+                *c = v;
+            }
+        }
+    }
+}
+
+/// Dash pattern at arc length `s`: 1 on dashes, 0 in gaps, a one-pixel ramp between.
+fn dash_mask(s: f32) -> f32 {
+    let u = s.rem_euclid(2.0 * DASH_PX);
+    if u < DASH_PX {
+        clamp01(u.min(DASH_PX - u) + 0.5)
+    } else {
+        clamp01(0.5 - (u - DASH_PX).min(2.0 * DASH_PX - u))
+    }
+}
+
+/// For dashed hidden lines: per piece, the dash phase at its start `a` and its rate per unit of
+/// the piece parameter, measured along chains of hidden pieces so that dashes run on across
+/// pieces.
+fn dash_phases(pieces: &[Piece], hidden: HiddenLines) -> Option<Vec<Option<(f32, f32)>>> {
+    if hidden != HiddenLines::Dashed {
+        return None;
+    }
+    let mut out = vec![None; pieces.len()];
+    for chain in chain_pieces(pieces) {
+        if pieces[chain[0].piece].visible {
+            continue;
+        }
+        let mut s = 0.0f32;
+        for l in chain {
+            let p = &pieces[l.piece];
+            let len = (p.b.truncate() - p.a.truncate()).length();
+            out[l.piece] = Some(if l.reversed {
+                (s + len, -len)
+            } else {
+                (s, len)
+            });
+            s += len;
+        }
+    }
+    Some(out)
+}
+
+/// Paints the shaded surface into the canvas (pixels the depth buffer covers).
+fn shade(
+    surf: &SurfaceRef,
+    depth: &DepthBuffer,
+    camera: &Camera,
+    shading: Shading,
+    canvas: &mut [[f32; 3]],
+) {
+    let proj = camera.projector();
+    let view: Viewpoint = camera.viewpoint();
+    let perspective = proj.is_perspective();
+    let screen: Vec<Vec3> = surf
+        .positions
+        .par_iter()
+        .map(|&p| proj.project(p))
+        .collect();
+    let w = depth.width() as usize;
+    canvas.par_chunks_mut(w).enumerate().for_each(|(j, row)| {
+        for (i, px) in row.iter_mut().enumerate() {
+            let f = depth.face_at(i as u32, j as u32);
+            if f == NO_FACE {
+                continue;
+            }
+            let Some(face) = surf.faces.get(f as usize) else {
+                continue;
+            };
+            let idx = face.map(|v| v as usize);
+            let (s0, s1, s2) = (screen[idx[0]], screen[idx[1]], screen[idx[2]]);
+            let c = Vec2::new(i as f32 + 0.5, j as f32 + 0.5);
+            let (a, b, q) = (s0.truncate(), s1.truncate(), s2.truncate());
+            let area = (b - a).perp_dot(q - a);
+            if area == 0.0 {
+                continue;
+            }
+            let mut l = [
+                (q - b).perp_dot(c - b) / area,
+                (a - q).perp_dot(c - q) / area,
+                (b - a).perp_dot(c - a) / area,
+            ];
+            if perspective {
+                l = [l[0] / s0.z, l[1] / s1.z, l[2] / s2.z];
+                let sum = l[0] + l[1] + l[2];
+                l = l.map(|x| x / sum);
+            }
+            let pos = surf.positions;
+            let p = pos[idx[0]] * l[0] + pos[idx[1]] * l[1] + pos[idx[2]] * l[2];
+            let n = match (
+                surf.normals.get(idx[0]),
+                surf.normals.get(idx[1]),
+                surf.normals.get(idx[2]),
+            ) {
+                (Some(&n0), Some(&n1), Some(&n2)) => n0 * l[0] + n1 * l[1] + n2 * l[2],
+                _ => (pos[idx[1]] - pos[idx[0]]).cross(pos[idx[2]] - pos[idx[0]]),
+            }
+            .normalize_or_zero();
+            let ndv = n.dot(view.view_dir(p)).abs().min(1.0);
+            let g = match shading {
+                Shading::Toon => {
+                    if ndv < 0.3 {
+                        0.45
+                    } else if ndv < 0.75 {
+                        0.7
+                    } else {
+                        0.92
+                    }
+                }
+                _ => GRAY_MIN + GRAY_RANGE * ndv,
+            };
+            if g.is_finite() {
+                *px = [g; 3];
+            }
+        }
+    });
+}
+
+/// Encodes RGB8 pixels as a PNG file.
+pub(super) fn encode_png(rgb: &[u8], width: u32, height: u32) -> Vec<u8> {
+    let mut bytes = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut bytes, width, height);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.set_compression(png::Compression::Fast);
+        // Writing into a Vec only fails for inconsistent sizes, which cannot happen here.
+        let ok = enc
+            .write_header()
+            .and_then(|mut wr| wr.write_image_data(rgb).and_then(|_| wr.finish()));
+        debug_assert!(ok.is_ok(), "{ok:?}");
+    }
+    bytes
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dash_mask_alternates_every_four_pixels() {
+        assert_eq!(dash_mask(2.0), 1.0);
+        assert_eq!(dash_mask(6.0), 0.0);
+        assert_eq!(dash_mask(10.0), 1.0);
+        assert_eq!(dash_mask(-2.0), 0.0);
+        assert!((dash_mask(4.0) - 0.5).abs() < 1e-6);
+    }
+}

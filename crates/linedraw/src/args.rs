@@ -1,0 +1,226 @@
+//! Command-line arguments.
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use glam::Vec3;
+use std::path::PathBuf;
+
+/// Line drawings of triangle meshes: occluding contours, suggestive contours and boundaries,
+/// extracted in object space on every CPU core, hidden-line tested, written as SVG or PNG.
+///
+/// MODEL is a mesh file (.ply, .obj, .off, .stl) or a built-in shape: builtin:blob (the
+/// default of `render`), builtin:sphere, builtin:torus.
+#[derive(Parser, Debug)]
+#[command(
+    name = "linedraw",
+    version,
+    propagate_version = true,
+    max_term_width = 100
+)]
+pub struct Cli {
+    /// Worker threads (default: all cores).
+    #[arg(long, global = true, value_name = "N")]
+    pub threads: Option<usize>,
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Draw a model (or the built-in shape) to an SVG or PNG file.
+    Render(RenderArgs),
+    /// Print every extracted object-space segment (no visibility test) as TSV or JSON.
+    Lines(LinesArgs),
+    /// Print per-vertex normals, principal curvatures and directions and dcurv as TSV.
+    Curvature(CurvatureArgs),
+    /// Print a model's counts, topology, bounds, feature size and timings.
+    Info(InfoArgs),
+    /// Time preparation and the per-frame stages over a turning camera.
+    Bench(BenchArgs),
+}
+
+/// Which lines to draw and their thresholds (dimensionless, in rtsc's units).
+#[derive(Args, Debug, Clone)]
+pub struct LineArgs {
+    /// Line types, comma separated: c (contours), sc (suggestive contours), bdy (boundaries).
+    #[arg(
+        long,
+        value_name = "LIST",
+        default_value = "c,sc,bdy",
+        value_delimiter = ','
+    )]
+    pub lines: Vec<String>,
+    /// Feature size in object units (default: rtsc's estimate from the curvature).
+    #[arg(long, value_name = "V")]
+    pub feature_size: Option<f32>,
+    /// Suggestive-contour threshold: keep where tanθ·DwKr > V / feature_size².
+    #[arg(long, value_name = "V", default_value_t = 0.01)]
+    pub sug_thresh: f32,
+    /// Suggestive-contour fade: alpha = num / (den·V/fs² + num); 0 disables fading.
+    #[arg(long, value_name = "V", default_value_t = 0.03)]
+    pub fade: f32,
+    /// The paper's θc in degrees: suggestive contours only where angle(n, v) > θc.
+    #[arg(long, value_name = "DEG", default_value_t = 0.0)]
+    pub theta_c: f32,
+    /// The paper's t_d (eq. 5): keep where sin²θ·DwKr > V / feature_size²; 0 disables.
+    #[arg(long, value_name = "V", default_value_t = 0.0)]
+    pub td: f32,
+    /// Level of detail: scale t_d by (d / 5r)², d the eye's distance from the bounding-sphere
+    /// centre, r its radius (t_d defaults to 0.02 when this is on and --td is 0).
+    #[arg(long)]
+    pub lod: bool,
+}
+
+/// Where the camera is.
+#[derive(Args, Debug, Clone)]
+pub struct CameraArgs {
+    /// Eye position (default: bounding-sphere centre + (0, 0, 5r), as rtsc).
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
+    pub eye: Option<Vec3>,
+    /// Point looked at (default: the bounding-sphere centre).
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
+    pub target: Option<Vec3>,
+    /// Up direction of the image.
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true, default_value = "0,1,0")]
+    pub up: Vec3,
+    /// Vertical field of view in degrees (default: the bounding sphere fits with a 5% margin).
+    #[arg(long, value_name = "DEG")]
+    pub fov: Option<f32>,
+    /// Orthographic projection (the image spans what the perspective view spans at the target).
+    #[arg(long)]
+    pub ortho: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct RenderArgs {
+    /// Mesh file or builtin:NAME (default: builtin:blob).
+    pub model: Option<String>,
+    /// Output file, .svg or .png; - for stdout (default: MODEL_STEM.svg in the current
+    /// directory).
+    #[arg(short, long, value_name = "FILE")]
+    pub output: Option<PathBuf>,
+    /// Output format (default: from the output file's extension, else svg).
+    #[arg(long, value_enum)]
+    pub format: Option<ImageFormat>,
+    /// Image size in pixels.
+    #[arg(long, value_name = "WxH", value_parser = parse_size, default_value = "1440x900")]
+    pub size: (u32, u32),
+    #[command(flatten)]
+    pub camera: CameraArgs,
+    #[command(flatten)]
+    pub lines: LineArgs,
+    /// Hidden parts of lines: none (removed), dashed, or show (drawn faint).
+    #[arg(long, value_enum, default_value = "none")]
+    pub hidden: Hidden,
+    /// Base mesh under the lines (PNG): none, gray (Lambertian) or toon.
+    #[arg(long, value_enum, default_value = "none")]
+    pub shading: ShadingArg,
+    /// Line width of contours in pixels (other types scale with it).
+    #[arg(long, value_name = "PX")]
+    pub width: Option<f32>,
+}
+
+#[derive(Args, Debug)]
+pub struct LinesArgs {
+    /// Mesh file or builtin:NAME.
+    pub model: String,
+    /// Eye position (default: as rtsc).
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
+    pub eye: Option<Vec3>,
+    #[command(flatten)]
+    pub lines: LineArgs,
+    /// Output format.
+    #[arg(long, value_enum, default_value = "tsv")]
+    pub format: TextFormat,
+    /// Output file (default: stdout).
+    #[arg(short, long, value_name = "FILE")]
+    pub output: Option<PathBuf>,
+}
+
+#[derive(Args, Debug)]
+pub struct CurvatureArgs {
+    /// Mesh file or builtin:NAME.
+    pub model: String,
+    /// Output file (default: stdout).
+    #[arg(short, long, value_name = "FILE")]
+    pub output: Option<PathBuf>,
+}
+
+#[derive(Args, Debug)]
+pub struct InfoArgs {
+    /// Mesh file or builtin:NAME.
+    pub model: String,
+    /// Output format.
+    #[arg(long, value_enum, default_value = "text")]
+    pub format: InfoFormat,
+}
+
+#[derive(Args, Debug)]
+pub struct BenchArgs {
+    /// Mesh file or builtin:NAME.
+    pub model: String,
+    /// Number of views (the camera turns 0.5° per frame about +y through the centre).
+    #[arg(long, value_name = "N", default_value_t = 200)]
+    pub frames: usize,
+    /// Output format.
+    #[arg(long, value_enum, default_value = "text")]
+    pub format: InfoFormat,
+}
+
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq)]
+pub enum ImageFormat {
+    Svg,
+    Png,
+}
+
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq)]
+pub enum TextFormat {
+    Tsv,
+    Json,
+}
+
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq)]
+pub enum InfoFormat {
+    Text,
+    Json,
+}
+
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq)]
+pub enum Hidden {
+    None,
+    Dashed,
+    Show,
+}
+
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq)]
+pub enum ShadingArg {
+    None,
+    Gray,
+    Toon,
+}
+
+/// Parses `X,Y,Z`.
+pub fn parse_vec3(s: &str) -> Result<Vec3, String> {
+    let v: Vec<f32> = s
+        .split(',')
+        .map(|t| t.trim().parse::<f32>().map_err(|e| format!("'{t}': {e}")))
+        .collect::<Result<_, _>>()?;
+    match v[..] {
+        [x, y, z] if v.iter().all(|c| c.is_finite()) => Ok(Vec3::new(x, y, z)),
+        _ => Err(format!("expected three finite numbers X,Y,Z, got '{s}'")),
+    }
+}
+
+/// Parses `WxH`.
+pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("expected WxH, got '{s}'"))?;
+    let parse = |t: &str| t.trim().parse::<u32>().map_err(|e| format!("'{t}': {e}"));
+    let (w, h) = (parse(w)?, parse(h)?);
+    if !(1..=16384).contains(&w) || !(1..=16384).contains(&h) {
+        return Err(format!(
+            "size {w}x{h} out of range (1 to 16384 pixels a side)"
+        ));
+    }
+    Ok((w, h))
+}

@@ -1,0 +1,538 @@
+//! The subcommands.
+
+use crate::args::*;
+use anyhow::{Context, Result, bail};
+use glam::Vec3;
+use linedraw_core::camera::{Camera, Projection, fit_fov_y_deg};
+use linedraw_core::extract::{ExtractParams, Extractor};
+use linedraw_core::render::{
+    DrawOptions, HiddenLines, Shading, SurfaceRef, render_png, render_svg,
+};
+use linedraw_core::view::{FieldParams, ViewFields};
+use linedraw_core::{LineType, Mesh, Segment, Surface, io, shapes};
+use serde_json::json;
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+/// Runs one subcommand.
+pub fn run(cmd: Command) -> Result<()> {
+    match cmd {
+        Command::Render(a) => render(a),
+        Command::Lines(a) => lines(a),
+        Command::Curvature(a) => curvature(a),
+        Command::Info(a) => info(a),
+        Command::Bench(a) => bench(a),
+    }
+}
+
+/// A loaded and prepared model.
+struct Model {
+    name: String,
+    surf: Surface,
+    load_time: Duration,
+    prepare_time: Duration,
+}
+
+/// Loads a mesh file or a built-in shape.
+fn load_mesh(spec: &str) -> Result<(String, Mesh)> {
+    if let Some(name) = spec.strip_prefix("builtin:") {
+        let mesh = match name {
+            "blob" => shapes::builtin_blob(),
+            "sphere" => shapes::icosphere(1.0, 6),
+            "torus" => shapes::torus(1.0, 0.35, 256, 96),
+            _ => bail!("unknown built-in shape '{name}' (expected blob, sphere or torus)"),
+        };
+        return Ok((name.to_string(), mesh));
+    }
+    let path = Path::new(spec);
+    let mesh = io::load(path)?;
+    let stem = path
+        .file_stem()
+        .map_or_else(|| "model".into(), |s| s.to_string_lossy().into_owned());
+    Ok((stem, mesh))
+}
+
+/// Loads and prepares, with a spinner on a terminal for large models.
+fn load_model(spec: &str) -> Result<Model> {
+    let t0 = Instant::now();
+    let (name, mesh) = load_mesh(spec)?;
+    let load_time = t0.elapsed();
+    let spinner = (mesh.face_count() > 500_000
+        && std::io::IsTerminal::is_terminal(&std::io::stderr()))
+    .then(|| {
+        let pb = indicatif::ProgressBar::new_spinner();
+        pb.set_message(format!("preparing {} faces", mesh.face_count()));
+        pb.enable_steady_tick(Duration::from_millis(100));
+        pb
+    });
+    let t1 = Instant::now();
+    let surf = Surface::prepare(mesh);
+    let prepare_time = t1.elapsed();
+    if let Some(pb) = spinner {
+        pb.finish_and_clear();
+    }
+    Ok(Model {
+        name,
+        surf,
+        load_time,
+        prepare_time,
+    })
+}
+
+/// The field and extraction parameters of the command line, for a view from `eye`.
+fn line_params(
+    a: &LineArgs,
+    surf: &mut Surface,
+    eye: Vec3,
+) -> Result<(FieldParams, ExtractParams)> {
+    let mut e = ExtractParams {
+        contours: false,
+        suggestive: false,
+        boundaries: false,
+        ..ExtractParams::default()
+    };
+    for name in &a.lines {
+        match LineType::parse(name.trim()) {
+            Some(LineType::Contour) => e.contours = true,
+            Some(LineType::Suggestive) => e.suggestive = true,
+            Some(LineType::Boundary) => e.boundaries = true,
+            None => bail!("unknown line type '{name}' in --lines (expected c, sc, bdy)"),
+        }
+    }
+    if let Some(fs) = a.feature_size {
+        if !(fs.is_finite() && fs > 0.0) {
+            bail!("--feature-size must be a positive number, got {fs}");
+        }
+        surf.feature_size = fs;
+    }
+    for (name, v) in [
+        ("--sug-thresh", a.sug_thresh),
+        ("--fade", a.fade),
+        ("--td", a.td),
+        ("--theta-c", a.theta_c),
+    ] {
+        if !v.is_finite() || v < 0.0 {
+            bail!("{name} must be a non-negative number, got {v}");
+        }
+    }
+    if a.theta_c >= 90.0 {
+        bail!("--theta-c must be below 90 degrees, got {}", a.theta_c);
+    }
+    let mut td = a.td;
+    if a.lod {
+        let base = if td > 0.0 { td } else { 0.02 };
+        td = linedraw_core::view::lod_td(
+            base,
+            eye.distance(surf.bsphere.center),
+            5.0 * surf.bsphere.radius,
+        );
+    }
+    e.fade = a.fade;
+    e.theta_c_deg = a.theta_c;
+    e.td = td > 0.0;
+    Ok((
+        FieldParams {
+            sug_thresh: a.sug_thresh,
+            td,
+        },
+        e,
+    ))
+}
+
+/// Fields and extraction for one view.
+fn extract(
+    surf: &Surface,
+    vp: linedraw_core::Viewpoint,
+    fp: FieldParams,
+    ep: &ExtractParams,
+) -> Vec<Segment> {
+    let mut fields = ViewFields::default();
+    fields.compute(surf, vp, fp);
+    let mut ex = Extractor::new();
+    ex.extract(surf, &fields, ep);
+    let mut out = Vec::new();
+    ex.collect_into(&mut out);
+    out
+}
+
+fn default_eye(surf: &Surface) -> Vec3 {
+    surf.bsphere.center + Vec3::new(0.0, 0.0, 5.0 * surf.bsphere.radius)
+}
+
+fn camera(a: &CameraArgs, surf: &Surface, (width, height): (u32, u32)) -> Result<Camera> {
+    let eye = a.eye.unwrap_or_else(|| default_eye(surf));
+    let target = a.target.unwrap_or(surf.bsphere.center);
+    if eye.distance(target) <= 0.0 {
+        bail!("--eye and --target are the same point");
+    }
+    if a.up.cross(target - eye).length_squared() == 0.0 {
+        bail!("--up is parallel to the viewing direction");
+    }
+    let fov = a.fov.unwrap_or_else(|| fit_fov_y_deg(width, height));
+    if !(fov > 0.0 && fov < 180.0) {
+        bail!("--fov must be between 0 and 180 degrees, got {fov}");
+    }
+    let projection = if a.ortho {
+        Projection::Orthographic {
+            height: 2.0 * eye.distance(target) * (0.5 * fov.to_radians()).tan(),
+        }
+    } else {
+        Projection::Perspective { fov_y_deg: fov }
+    };
+    Ok(Camera {
+        eye,
+        target,
+        up: a.up,
+        projection,
+        width,
+        height,
+    })
+}
+
+/// Writes to a file atomically, or to stdout for `-` (or no path).
+fn write_output(path: Option<&Path>, bytes: &[u8]) -> Result<()> {
+    match path {
+        Some(p) if p != Path::new("-") => Ok(linedraw_core::output::write_atomic(p, bytes)?),
+        _ => {
+            let mut out = std::io::stdout().lock();
+            out.write_all(bytes)
+                .and_then(|()| out.flush())
+                .context("writing to stdout")
+        }
+    }
+}
+
+fn render(a: RenderArgs) -> Result<()> {
+    let spec = a.model.as_deref().unwrap_or("builtin:blob");
+    let mut m = load_model(spec)?;
+    let cam = camera(&a.camera, &m.surf, a.size)?;
+    let (fp, ep) = line_params(&a.lines, &mut m.surf, cam.eye)?;
+    let segs = extract(&m.surf, cam.viewpoint(), fp, &ep);
+    let output = a
+        .output
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("{}.svg", m.name)));
+    let format = match a.format {
+        Some(f) => f,
+        None => match output
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase)
+            .as_deref()
+        {
+            Some("png") => ImageFormat::Png,
+            Some("svg") => ImageFormat::Svg,
+            _ if output == Path::new("-") => ImageFormat::Svg,
+            _ => bail!(
+                "{}: cannot tell the output format from the extension (use .svg or .png, or --format)",
+                output.display()
+            ),
+        },
+    };
+    let mut opts = DrawOptions {
+        hidden: match a.hidden {
+            Hidden::None => HiddenLines::None,
+            Hidden::Dashed => HiddenLines::Dashed,
+            Hidden::Show => HiddenLines::Show,
+        },
+        shading: match a.shading {
+            ShadingArg::None => Shading::None,
+            ShadingArg::Gray => Shading::Gray,
+            ShadingArg::Toon => Shading::Toon,
+        },
+        ..DrawOptions::default()
+    };
+    if let Some(w) = a.width {
+        if !(w.is_finite() && w > 0.0 && w < 1000.0) {
+            bail!("--width must be a positive number of pixels, got {w}");
+        }
+        let scale = w / opts.style.contour.width_px;
+        for s in [
+            &mut opts.style.contour,
+            &mut opts.style.suggestive,
+            &mut opts.style.boundary,
+        ] {
+            s.width_px *= scale;
+        }
+    }
+    let s = &m.surf;
+    let sref = SurfaceRef {
+        positions: &s.positions,
+        normals: &s.normals,
+        faces: &s.faces,
+    };
+    let bytes = match format {
+        ImageFormat::Png => render_png(&sref, &segs, &cam, &opts),
+        ImageFormat::Svg => render_svg(&sref, &segs, &cam, &opts).into_bytes(),
+    };
+    write_output(Some(&output), &bytes)?;
+    if output != Path::new("-") {
+        eprintln!(
+            "wrote {} ({} segments, {}x{})",
+            output.display(),
+            segs.len(),
+            cam.width,
+            cam.height
+        );
+    }
+    Ok(())
+}
+
+fn lines(a: LinesArgs) -> Result<()> {
+    let mut m = load_model(&a.model)?;
+    let eye = a.eye.unwrap_or_else(|| default_eye(&m.surf));
+    let (fp, ep) = line_params(&a.lines, &mut m.surf, eye)?;
+    let segs = extract(&m.surf, linedraw_core::Viewpoint::Eye(eye), fp, &ep);
+    let text = match a.format {
+        TextFormat::Tsv => {
+            let mut s = String::with_capacity(64 * segs.len() + 256);
+            let _ = writeln!(s, "# linedraw lines {}", a.model);
+            let _ = writeln!(s, "# eye {} {} {}", eye.x, eye.y, eye.z);
+            let _ = writeln!(s, "# feature_size {}", m.surf.feature_size);
+            let _ = writeln!(s, "# segments {}", segs.len());
+            let _ = writeln!(s, "# type x0 y0 z0 x1 y1 z1 alpha0 alpha1");
+            for g in &segs {
+                let [p, q] = g.p;
+                let _ = writeln!(
+                    s,
+                    "{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}",
+                    g.kind.short_name(),
+                    p.x,
+                    p.y,
+                    p.z,
+                    q.x,
+                    q.y,
+                    q.z,
+                    g.alpha[0],
+                    g.alpha[1]
+                );
+            }
+            s
+        }
+        TextFormat::Json => {
+            let rows: Vec<_> = segs
+                .iter()
+                .map(|g| {
+                    let edge = |e: u32| {
+                        if e == linedraw_core::NO_EDGE {
+                            serde_json::Value::Null
+                        } else {
+                            e.into()
+                        }
+                    };
+                    json!({
+                        "type": g.kind.short_name(),
+                        "face": g.face,
+                        "p0": g.p[0].to_array(),
+                        "p1": g.p[1].to_array(),
+                        "alpha": g.alpha,
+                        "edges": [edge(g.edge[0]), edge(g.edge[1])],
+                    })
+                })
+                .collect();
+            let doc = json!({
+                "model": a.model,
+                "eye": eye.to_array(),
+                "feature_size": m.surf.feature_size,
+                "segments": rows,
+            });
+            serde_json::to_string(&doc)? + "\n"
+        }
+    };
+    write_output(a.output.as_deref(), text.as_bytes())
+}
+
+fn curvature(a: CurvatureArgs) -> Result<()> {
+    let m = load_model(&a.model)?;
+    let s = &m.surf;
+    let c = &s.curvature;
+    let mut out = String::with_capacity(200 * s.vertex_count() + 128);
+    out.push_str(
+        "index\tx\ty\tz\tnx\tny\tnz\tcurv1\tcurv2\tp1x\tp1y\tp1z\tp2x\tp2y\tp2z\td0\td1\td2\td3\n",
+    );
+    for i in 0..s.vertex_count() {
+        let (p, n, d1, d2, d) = (
+            s.positions[i],
+            s.normals[i],
+            c.pdir1[i],
+            c.pdir2[i],
+            s.dcurv[i],
+        );
+        let _ = writeln!(
+            out,
+            "{i}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}",
+            p.x,
+            p.y,
+            p.z,
+            n.x,
+            n.y,
+            n.z,
+            c.curv1[i],
+            c.curv2[i],
+            d1.x,
+            d1.y,
+            d1.z,
+            d2.x,
+            d2.y,
+            d2.z,
+            d[0],
+            d[1],
+            d[2],
+            d[3]
+        );
+    }
+    write_output(a.output.as_deref(), out.as_bytes())
+}
+
+fn ms(d: Duration) -> f64 {
+    d.as_secs_f64() * 1e3
+}
+
+fn info(a: InfoArgs) -> Result<()> {
+    let m = load_model(&a.model)?;
+    let s = &m.surf;
+    let t = &s.topology;
+    let (lo, hi) = s.positions.iter().fold(
+        (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+        |(lo, hi), &p| (lo.min(p), hi.max(p)),
+    );
+    let text = match a.format {
+        InfoFormat::Json => {
+            let doc = json!({
+                "model": a.model,
+                "vertices": s.vertex_count(),
+                "faces": s.face_count(),
+                "unreferenced_vertices": t.unreferenced_vertices,
+                "edges": t.edges.len(),
+                "boundary_edges": t.boundary_edges,
+                "nonmanifold_edges": t.nonmanifold_edges,
+                "components": t.components,
+                "bounding_box": { "min": lo.to_array(), "max": hi.to_array() },
+                "bounding_sphere": { "center": s.bsphere.center.to_array(), "radius": s.bsphere.radius },
+                "feature_size": s.feature_size,
+                "load_ms": ms(m.load_time),
+                "prepare_ms": ms(m.prepare_time),
+                "threads": rayon::current_num_threads(),
+            });
+            serde_json::to_string_pretty(&doc)? + "\n"
+        }
+        InfoFormat::Text => {
+            let c = s.bsphere.center;
+            format!(
+                "model                 {}\nvertices              {}\nfaces                 {}\nunreferenced vertices {}\nedges                 {}\nboundary edges        {}\nnon-manifold edges    {}\ncomponents            {}\nbounding box          ({}, {}, {}) to ({}, {}, {})\nbounding sphere       centre ({}, {}, {}) radius {}\nfeature size          {}\nload                  {:.2} ms\nprepare               {:.2} ms on {} threads\n",
+                a.model,
+                s.vertex_count(),
+                s.face_count(),
+                t.unreferenced_vertices,
+                t.edges.len(),
+                t.boundary_edges,
+                t.nonmanifold_edges,
+                t.components,
+                lo.x,
+                lo.y,
+                lo.z,
+                hi.x,
+                hi.y,
+                hi.z,
+                c.x,
+                c.y,
+                c.z,
+                s.bsphere.radius,
+                s.feature_size,
+                ms(m.load_time),
+                ms(m.prepare_time),
+                rayon::current_num_threads(),
+            )
+        }
+    };
+    write_output(None, text.as_bytes())
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    if v.is_empty() {
+        return 0.0;
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+fn bench(a: BenchArgs) -> Result<()> {
+    if a.frames == 0 {
+        bail!("--frames must be at least 1");
+    }
+    let m = load_model(&a.model)?;
+    let s = &m.surf;
+    let c = s.bsphere.center;
+    let eye0 = default_eye(s) - c;
+    let fp = FieldParams::default();
+    let ep = ExtractParams {
+        boundaries: false,
+        ..ExtractParams::default()
+    };
+    let mut fields = ViewFields::default();
+    let mut ex = Extractor::new();
+    let (mut tf, mut te, mut nseg) = (Vec::new(), Vec::new(), Vec::new());
+    // One untimed frame first: it sizes the reusable buffers.
+    for i in 0..=a.frames {
+        let rot = glam::Quat::from_rotation_y((0.5 * i as f32).to_radians());
+        let vp = linedraw_core::Viewpoint::Eye(c + rot * eye0);
+        let t0 = Instant::now();
+        fields.compute(s, vp, fp);
+        let t1 = Instant::now();
+        ex.extract(s, &fields, &ep);
+        let t2 = Instant::now();
+        if i > 0 {
+            tf.push(ms(t1 - t0));
+            te.push(ms(t2 - t1));
+            nseg.push(ex.len() as f64);
+        }
+    }
+    let (f, e) = (median(&mut tf), median(&mut te));
+    let segs = median(&mut nseg);
+    let text = match a.format {
+        InfoFormat::Json => {
+            let doc = json!({
+                "model": a.model,
+                "vertices": s.vertex_count(),
+                "faces": s.face_count(),
+                "threads": rayon::current_num_threads(),
+                "frames": a.frames,
+                "load_ms": ms(m.load_time),
+                "prepare_ms": ms(m.prepare_time),
+                "load_prepare_ms": ms(m.load_time + m.prepare_time),
+                "fields_ms_median": f,
+                "extract_ms_median": e,
+                "frame_ms_median": f + e,
+                "segments_median": segs,
+            });
+            serde_json::to_string_pretty(&doc)? + "\n"
+        }
+        InfoFormat::Text => format!(
+            "model       {} ({} vertices, {} faces), {} threads\nload        {:.2} ms\nprepare     {:.2} ms (topology {:.1}, normals {:.1}, curvature {:.1}, dcurv {:.1}, sphere {:.1})\nper frame   fields {:.3} ms + extraction {:.3} ms = {:.3} ms (median of {} views, {} segments)\n",
+            a.model,
+            s.vertex_count(),
+            s.face_count(),
+            rayon::current_num_threads(),
+            ms(m.load_time),
+            ms(m.prepare_time),
+            ms(s.timings.topology),
+            ms(s.timings.normals),
+            ms(s.timings.curvature),
+            ms(s.timings.dcurv),
+            ms(s.timings.bsphere),
+            f,
+            e,
+            f + e,
+            a.frames,
+            segs
+        ),
+    };
+    write_output(None, text.as_bytes())
+}
