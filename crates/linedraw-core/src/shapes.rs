@@ -116,7 +116,10 @@ pub fn builtin_blob() -> Mesh {
             let y = 1.0 - 2.0 * (k as f32 + 0.5) / n as f32;
             let rho = (1.0 - y * y).sqrt();
             let a = golden * k as f32;
-            (Vec3::new(rho * a.cos(), y, rho * a.sin()), 0.22 + 0.14 * ((k * 7) % 5) as f32 / 4.0)
+            (
+                Vec3::new(rho * a.cos(), y, rho * a.sin()),
+                0.22 + 0.14 * ((k * 7) % 5) as f32 / 4.0,
+            )
         })
         .collect();
     let mut m = icosphere(1.0, 6);

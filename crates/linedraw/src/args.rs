@@ -2,6 +2,7 @@
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use glam::Vec3;
+use linedraw_core::LineType;
 use std::path::PathBuf;
 
 /// Line drawings of triangle meshes: occluding contours, suggestive contours and boundaries,
@@ -46,9 +47,10 @@ pub struct LineArgs {
         long,
         value_name = "LIST",
         default_value = "c,sc,bdy",
-        value_delimiter = ','
+        value_delimiter = ',',
+        value_parser = parse_line_type
     )]
-    pub lines: Vec<String>,
+    pub lines: Vec<LineType>,
     /// Feature size in object units (default: rtsc's estimate from the curvature).
     #[arg(long, value_name = "V")]
     pub feature_size: Option<f32>,
@@ -223,4 +225,15 @@ pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
         ));
     }
     Ok((w, h))
+}
+
+/// Parses a line type's short or long name.
+pub fn parse_line_type(s: &str) -> Result<LineType, String> {
+    LineType::parse(s.trim()).ok_or_else(|| {
+        let names: Vec<_> = LineType::ALL.iter().map(|t| t.short_name()).collect();
+        format!(
+            "unknown line type '{s}' (expected one of {})",
+            names.join(", ")
+        )
+    })
 }

@@ -93,12 +93,11 @@ fn line_params(
         boundaries: false,
         ..ExtractParams::default()
     };
-    for name in &a.lines {
-        match LineType::parse(name.trim()) {
-            Some(LineType::Contour) => e.contours = true,
-            Some(LineType::Suggestive) => e.suggestive = true,
-            Some(LineType::Boundary) => e.boundaries = true,
-            None => bail!("unknown line type '{name}' in --lines (expected c, sc, bdy)"),
+    for kind in &a.lines {
+        match kind {
+            LineType::Contour => e.contours = true,
+            LineType::Suggestive => e.suggestive = true,
+            LineType::Boundary => e.boundaries = true,
         }
     }
     if let Some(fs) = a.feature_size {

@@ -585,7 +585,7 @@ fn read_vertices_fixed(
     if let Some(k) = out.positions[start..].iter().position(|p| !p.is_finite()) {
         let p = out.positions[start + k];
         return Err(out.ctx.err(
-            format!("vertex {k}"),
+            format!("vertex {}", start + k),
             format!("non-finite coordinate ({}, {}, {})", p.x, p.y, p.z),
         ));
     }

@@ -1,0 +1,222 @@
+//! The command-line contract, run as a user would run it.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn linedraw(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_linedraw"))
+        .args(args)
+        .output()
+        .expect("run linedraw")
+}
+
+fn tmpdir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("linedraw-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn stdout(o: &Output) -> String {
+    assert!(
+        o.status.success(),
+        "failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8(o.stdout.clone()).unwrap()
+}
+
+fn png_size(bytes: &[u8]) -> (u32, u32, Vec<u8>) {
+    let mut r = png::Decoder::new(std::io::Cursor::new(bytes))
+        .read_info()
+        .unwrap();
+    let mut buf = vec![0; r.output_buffer_size()];
+    let info = r.next_frame(&mut buf).unwrap();
+    buf.truncate(info.buffer_size());
+    (info.width, info.height, buf)
+}
+
+#[test]
+fn render_builtin_shape_to_svg_and_png() {
+    let d = tmpdir("render");
+    let svg = d.join("blob.svg");
+    stdout(&linedraw(&["render", "-o", svg.to_str().unwrap()]));
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.contains("viewBox=\"0 0 1440 900\""));
+    assert!(text.contains("id=\"contour-visible\"") && text.contains("id=\"suggestive-visible\""));
+    let subpaths = text.matches('M').count();
+    assert!(subpaths > 5, "{subpaths} subpaths");
+
+    let png = d.join("blob.png");
+    stdout(&linedraw(&[
+        "render",
+        "-o",
+        png.to_str().unwrap(),
+        "--size",
+        "320x200",
+        "--shading",
+        "toon",
+        "--hidden",
+        "dashed",
+    ]));
+    let (w, h, px) = png_size(&std::fs::read(&png).unwrap());
+    assert_eq!((w, h), (320, 200));
+    // Lines are dark; the corner is background.
+    assert!(
+        px.chunks(3).any(|c| c.iter().all(|&v| v < 60)),
+        "no dark line pixel"
+    );
+    assert_eq!(&px[..3], &[255, 255, 255]);
+    // Nothing but the two outputs was left in the directory (atomic writes).
+    let mut names: Vec<_> = std::fs::read_dir(&d)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["blob.png", "blob.svg"]);
+
+    // To stdout, same document as to a file for the same arguments.
+    let o = linedraw(&["render", "-o", "-", "--format", "svg"]);
+    assert_eq!(stdout(&o), text);
+}
+
+#[test]
+fn lines_tsv_and_json_agree_and_a_sphere_has_only_its_contour() {
+    let o = linedraw(&["lines", "builtin:sphere", "--eye", "0,0,4"]);
+    let tsv = stdout(&o);
+    let rows: Vec<Vec<&str>> = tsv
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .map(|l| l.split('\t').collect())
+        .collect();
+    assert!(rows.len() > 100);
+    for r in &rows {
+        assert_eq!(r.len(), 9, "{r:?}");
+        assert_eq!(r[0], "c");
+        let z: Vec<f32> = [r[3], r[6]].iter().map(|v| v.parse().unwrap()).collect();
+        // Contour of the unit sphere seen from (0, 0, 4): the circle z = 1/4.
+        assert!(z.iter().all(|z| (z - 0.25).abs() < 2e-3), "{r:?}");
+    }
+    let j = stdout(&linedraw(&[
+        "lines",
+        "builtin:sphere",
+        "--eye",
+        "0,0,4",
+        "--format",
+        "json",
+    ]));
+    let v: serde_json::Value = serde_json::from_str(&j).unwrap();
+    let segs = v["segments"].as_array().unwrap();
+    assert_eq!(segs.len(), rows.len());
+    assert_eq!(segs[0]["type"], "c");
+    assert_eq!(
+        segs[0]["p0"][2].as_f64().unwrap() as f32,
+        rows[0][3].parse::<f32>().unwrap()
+    );
+    // --lines selects types.
+    let only_sc = stdout(&linedraw(&[
+        "lines",
+        "builtin:torus",
+        "--eye",
+        "0,-3,2",
+        "--lines",
+        "sc",
+        "--sug-thresh",
+        "0",
+    ]));
+    let types: std::collections::BTreeSet<_> = only_sc
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .map(|l| l.split('\t').next().unwrap().to_string())
+        .collect();
+    assert_eq!(types.into_iter().collect::<Vec<_>>(), ["sc"]);
+}
+
+#[test]
+fn curvature_table_of_the_sphere() {
+    let t = stdout(&linedraw(&["curvature", "builtin:sphere"]));
+    let mut lines = t.lines();
+    let header: Vec<_> = lines.next().unwrap().split('\t').collect();
+    assert_eq!(header.len(), 19);
+    assert_eq!(
+        header[..9],
+        ["index", "x", "y", "z", "nx", "ny", "nz", "curv1", "curv2"]
+    );
+    let rows: Vec<Vec<f32>> = lines
+        .map(|l| l.split('\t').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 40962);
+    for (i, r) in rows.iter().enumerate() {
+        assert_eq!(r[0] as usize, i);
+        assert!(
+            (r[7] - 1.0).abs() < 1e-3 && (r[8] - 1.0).abs() < 1e-3,
+            "{r:?}"
+        );
+    }
+}
+
+fn model(name: &str) -> Option<String> {
+    linedraw_core::models::model_path(name).map(|p| p.to_string_lossy().into_owned())
+}
+
+#[test]
+fn info_and_bench_json_on_the_bunny() {
+    let Some(bunny) = model("stanford-bunny.ply") else {
+        return;
+    };
+    let v: serde_json::Value =
+        serde_json::from_str(&stdout(&linedraw(&["info", &bunny, "--format", "json"]))).unwrap();
+    assert_eq!(v["vertices"], 35947);
+    assert_eq!(v["faces"], 69451);
+    assert_eq!(v["unreferenced_vertices"], 1113);
+    assert_eq!(v["boundary_edges"], 223);
+    let r = v["bounding_sphere"]["radius"].as_f64().unwrap();
+    assert!(r > 0.09 && r < 0.11, "{r}");
+    let fs = v["feature_size"].as_f64().unwrap();
+    assert!(fs > 0.0 && fs <= 0.05 * r + 1e-9);
+    let b: serde_json::Value = serde_json::from_str(&stdout(&linedraw(&[
+        "bench", &bunny, "--frames", "5", "--format", "json",
+    ])))
+    .unwrap();
+    assert_eq!(b["frames"], 5);
+    for k in ["prepare_ms", "fields_ms_median", "extract_ms_median"] {
+        assert!(b[k].as_f64().unwrap() > 0.0, "{k}");
+    }
+    assert!(b["segments_median"].as_f64().unwrap() > 1000.0);
+}
+
+#[test]
+fn bad_input_and_usage_errors() {
+    let d = tmpdir("errors");
+    // A missing file: exit 1, the file named.
+    let o = linedraw(&["info", "/nonexistent/x.ply"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("/nonexistent/x.ply"));
+    // A truncated PLY: exit 1, file and element named, no output file written.
+    let bad = d.join("bad.ply");
+    std::fs::write(&bad, "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n").unwrap();
+    let out = d.join("out.svg");
+    let o = linedraw(&["render", bad.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("bad.ply") && err.contains("vertex"), "{err}");
+    assert!(!Path::new(&out).exists());
+    // Writing into a directory that does not exist: exit 1, nothing left behind.
+    let o = linedraw(&["render", "-o", d.join("no/such/dir.svg").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    // Usage errors exit 2.
+    assert_eq!(
+        linedraw(&["render", "--lines", "c,zz"]).status.code(),
+        Some(2)
+    );
+    assert_eq!(linedraw(&["render", "--size", "10"]).status.code(), Some(2));
+    assert_eq!(linedraw(&["render", "--eye", "1,2"]).status.code(), Some(2));
+    assert_eq!(linedraw(&["nonsense"]).status.code(), Some(2));
+    // An unknown output extension is an error, not a guess.
+    assert_eq!(
+        linedraw(&["render", "-o", d.join("x.bmp").to_str().unwrap()])
+            .status
+            .code(),
+        Some(1)
+    );
+}
