@@ -54,7 +54,7 @@ impl Default for ExtractParams {
 /// they have grown to the view's needs).
 #[derive(Clone, Debug, Default)]
 pub struct Extractor {
-    chunks: Vec<Vec<Segment>>,
+    chunks: Vec<Chunk>,
 }
 
 impl Extractor {
@@ -66,7 +66,7 @@ impl Extractor {
     /// Extracts the lines of `surf` for the view whose `fields` were computed last.
     pub fn extract(&mut self, surf: &Surface, fields: &ViewFields, params: &ExtractParams) {
         let nchunks = surf.faces.len().div_ceil(CHUNK);
-        self.chunks.resize_with(nchunks, Vec::new);
+        self.chunks.resize_with(nchunks, Chunk::default);
         let fs2 = fields.feature_size * fields.feature_size;
         let fade = if params.fade > 0.0 {
             params.fade / fs2
@@ -83,18 +83,18 @@ impl Extractor {
             theta_c: (params.theta_c_deg > 0.0).then_some(cos_theta_c),
             td: params.td && fields.params.td > 0.0,
         };
-        self.chunks.par_iter_mut().enumerate().for_each(|(k, out)| {
-            out.clear();
-            let end = ((k + 1) * CHUNK).min(surf.faces.len());
-            for f in k * CHUNK..end {
-                ctx.face(f, out);
-            }
-        });
+        self.chunks
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(k, chunk)| {
+                let end = ((k + 1) * CHUNK).min(surf.faces.len());
+                ctx.chunk(k * CHUNK..end, chunk);
+            });
     }
 
     /// Number of segments of the last extraction.
     pub fn len(&self) -> usize {
-        self.chunks.iter().map(Vec::len).sum()
+        self.chunks.iter().map(|c| c.segs.len()).sum()
     }
 
     /// True if the last extraction found nothing.
@@ -104,17 +104,31 @@ impl Extractor {
 
     /// The segments of the last extraction, in face order.
     pub fn segments(&self) -> impl Iterator<Item = &Segment> + '_ {
-        self.chunks.iter().flatten()
+        self.chunks.iter().flat_map(|c| &c.segs)
     }
 
     /// Appends the segments of the last extraction to `out`.
     pub fn collect_into(&self, out: &mut Vec<Segment>) {
         out.reserve(self.len());
         for c in &self.chunks {
-            out.extend_from_slice(c);
+            out.extend_from_slice(&c.segs);
         }
     }
 }
+
+/// The reusable buffers of one chunk of faces.
+#[derive(Clone, Debug, Default)]
+struct Chunk {
+    /// The chunk's segments, in face order.
+    segs: Vec<Segment>,
+    /// Faces that passed the quick rejection, as `face << 3 | flags`.
+    candidates: Vec<u32>,
+}
+
+/// Candidate flags: may carry a contour, a suggestive contour, has boundary sides.
+const MAY_C: u32 = 1;
+const MAY_SC: u32 = 2;
+const HAS_BDY: u32 = 4;
 
 /// Convenience: fields and extraction for one view, returning the segments.
 pub fn extract_view(
@@ -181,28 +195,46 @@ impl Crossing {
 }
 
 impl FaceContext<'_> {
-    #[inline]
-    fn face(&self, f: usize, out: &mut Vec<Segment>) {
-        let t = self.surf.faces[f];
+    /// Extracts the faces `range` into `chunk`: a branch-free scan of the sign bits picks the
+    /// candidate faces, then only those are examined.
+    fn chunk(&self, range: std::ops::Range<usize>, chunk: &mut Chunk) {
         let p = &self.params;
+        let faces = &self.surf.faces[range.clone()];
+        let bdy = &self.surf.topology.boundary_sides[range.clone()];
+        chunk.candidates.resize(faces.len(), 0);
+        chunk.segs.clear();
         // Quick rejection from the sign bits alone (one byte per corner): a contour needs n·v
         // of both signs and some κr > 0; a suggestive contour κr of both signs, some n·v > 0
         // and, as rtsc's quick reject, some corner where the test's num > 0 or den < 0.
-        let bits =
-            self.signs[t[0] as usize] | self.signs[t[1] as usize] | self.signs[t[2] as usize];
-        let may_c =
-            p.contours && bits & (NDOTV_POS | NDOTV_NEG | KR_POS) == NDOTV_POS | NDOTV_NEG | KR_POS;
-        let may_sc = p.suggestive
-            && bits & (KR_POS | KR_NEG | NDOTV_POS) == KR_POS | KR_NEG | NDOTV_POS
-            && bits & (SCTEST_POS | NDOTV_NEG) != 0;
-        if may_c || may_sc {
-            self.lines(f, t, may_c, may_sc, out);
+        const C_BITS: u8 = NDOTV_POS | NDOTV_NEG | KR_POS;
+        const SC_BITS: u8 = KR_POS | KR_NEG | NDOTV_POS;
+        let (c_on, sc_on, b_on) = (p.contours as u32, p.suggestive as u32, p.boundaries as u32);
+        let signs: &[u8] = self.signs;
+        let cands: &mut [u32] = &mut chunk.candidates;
+        let mut n = 0;
+        for (i, (t, &b)) in faces.iter().zip(bdy).enumerate() {
+            let bits = signs[t[0] as usize] | signs[t[1] as usize] | signs[t[2] as usize];
+            let may_c = c_on & (bits & C_BITS == C_BITS) as u32;
+            let may_sc =
+                sc_on & (bits & SC_BITS == SC_BITS && bits & (SCTEST_POS | NDOTV_NEG) != 0) as u32;
+            let has_bdy = b_on & (b != 0) as u32;
+            let flags = may_c * MAY_C | may_sc * MAY_SC | has_bdy * HAS_BDY;
+            // n ≤ i < cands.len(): the slot always exists.
+            if let Some(slot) = cands.get_mut(n) {
+                *slot = ((range.start + i) as u32) << 3 | flags;
+            }
+            n += (flags != 0) as usize;
         }
-        if p.boundaries {
-            let topo = &self.surf.topology;
-            for j in 0..3 {
-                let e = topo.face_edges[f][j];
-                if topo.is_boundary(e) {
+        let out = &mut chunk.segs;
+        for &c in &chunk.candidates[..n] {
+            let (f, flags) = ((c >> 3) as usize, c & 7);
+            let t = self.surf.faces[f];
+            if flags & (MAY_C | MAY_SC) != 0 {
+                self.lines(f, t, flags & MAY_C != 0, flags & MAY_SC != 0, out);
+            }
+            if flags & HAS_BDY != 0 {
+                let (topo, bits) = (&self.surf.topology, bdy[f - range.start]);
+                for j in (0..3).filter(|j| bits & (1 << j) != 0) {
                     out.push(Segment {
                         kind: LineType::Boundary,
                         face: f as u32,
@@ -210,7 +242,7 @@ impl FaceContext<'_> {
                             self.surf.positions[t[j] as usize],
                             self.surf.positions[t[(j + 1) % 3] as usize],
                         ],
-                        edge: [e, e],
+                        edge: [topo.face_edges[f][j]; 2],
                         alpha: [1.0, 1.0],
                     });
                 }

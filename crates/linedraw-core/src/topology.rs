@@ -21,6 +21,8 @@ pub struct Topology {
     pub edge_faces: Vec<u32>,
     /// For each face, the edge index of its sides (corner j to corner j + 1).
     pub face_edges: Vec<[u32; 3]>,
+    /// For each face, bit j set when its side j (corner j to corner j + 1) is a boundary edge.
+    pub boundary_sides: Vec<u8>,
     /// Vertices used by no face.
     pub unreferenced_vertices: usize,
     /// Edges with exactly one face.
@@ -78,6 +80,14 @@ impl Topology {
             edge_faces[e] += 1;
             face_edges[side as usize / 3][side as usize % 3] = e as u32;
         }
+        let boundary_sides = face_edges
+            .par_iter()
+            .map(|fe| {
+                (0..3).fold(0u8, |m, j| {
+                    m | ((edge_faces[fe[j] as usize] == 1) as u8) << j
+                })
+            })
+            .collect();
         let boundary_edges = edge_faces.iter().filter(|&&n| n == 1).count();
         let nonmanifold_edges = edge_faces.iter().filter(|&&n| n > 2).count();
         let components = count_components(vertex_count, faces, &corner_offsets);
@@ -87,6 +97,7 @@ impl Topology {
             edges,
             edge_faces,
             face_edges,
+            boundary_sides,
             unreferenced_vertices,
             boundary_edges,
             nonmanifold_edges,

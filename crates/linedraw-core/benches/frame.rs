@@ -1,0 +1,53 @@
+//! Preparation and per-frame stages on the shared models (`cargo bench -p linedraw-core`).
+//! The reference (rtsc 1.6, one core, this kind of machine): bunny 0.32 ms fields + 0.76 ms
+//! extraction, Igea 1.28 + 3.02 ms; Igea load + prepare + one frame 0.23 s.
+
+use divan::Bencher;
+use glam::{Quat, Vec3};
+use linedraw_core::extract::{ExtractParams, Extractor};
+use linedraw_core::view::{FieldParams, ViewFields};
+use linedraw_core::{Surface, Viewpoint, io, models};
+
+fn main() {
+    divan::main();
+}
+
+fn surface(name: &str) -> Option<Surface> {
+    let path = models::model_path(name)?;
+    Some(Surface::prepare(io::load(&path).expect("load")))
+}
+
+/// The bench command's camera: rtsc's default eye turned `deg` about +y through the centre.
+fn view(s: &Surface, deg: f32) -> Viewpoint {
+    let c = s.bsphere.center;
+    Viewpoint::Eye(c + Quat::from_rotation_y(deg.to_radians()) * Vec3::new(0.0, 0.0, 5.0 * s.bsphere.radius))
+}
+
+const MODELS: &[&str] = &["stanford-bunny.ply", "igea.ply"];
+
+#[divan::bench(args = MODELS, sample_count = 200)]
+fn fields(b: Bencher, name: &str) {
+    let Some(s) = surface(name) else { return };
+    let mut f = ViewFields::default();
+    let mut deg = 0.0;
+    b.bench_local(|| {
+        deg += 0.5;
+        f.compute(&s, view(&s, deg), FieldParams::default());
+    });
+}
+
+#[divan::bench(args = MODELS, sample_count = 200)]
+fn extraction(b: Bencher, name: &str) {
+    let Some(s) = surface(name) else { return };
+    let mut f = ViewFields::default();
+    f.compute(&s, view(&s, 0.0), FieldParams::default());
+    let mut ex = Extractor::new();
+    let params = ExtractParams { boundaries: false, ..ExtractParams::default() };
+    b.bench_local(|| ex.extract(&s, &f, &params));
+}
+
+#[divan::bench(sample_count = 10)]
+fn load_and_prepare_igea(b: Bencher) {
+    let Some(path) = models::model_path("igea.ply") else { return };
+    b.bench_local(|| Surface::prepare(io::load(&path).expect("load")));
+}
