@@ -20,7 +20,9 @@ fn surface(name: &str) -> Option<Surface> {
 /// The bench command's camera: rtsc's default eye turned `deg` about +y through the centre.
 fn view(s: &Surface, deg: f32) -> Viewpoint {
     let c = s.bsphere.center;
-    Viewpoint::Eye(c + Quat::from_rotation_y(deg.to_radians()) * Vec3::new(0.0, 0.0, 5.0 * s.bsphere.radius))
+    Viewpoint::Eye(
+        c + Quat::from_rotation_y(deg.to_radians()) * Vec3::new(0.0, 0.0, 5.0 * s.bsphere.radius),
+    )
 }
 
 const MODELS: &[&str] = &["stanford-bunny.ply", "igea.ply"];
@@ -42,12 +44,17 @@ fn extraction(b: Bencher, name: &str) {
     let mut f = ViewFields::default();
     f.compute(&s, view(&s, 0.0), FieldParams::default());
     let mut ex = Extractor::new();
-    let params = ExtractParams { boundaries: false, ..ExtractParams::default() };
+    let params = ExtractParams {
+        boundaries: false,
+        ..ExtractParams::default()
+    };
     b.bench_local(|| ex.extract(&s, &f, &params));
 }
 
 #[divan::bench(sample_count = 10)]
 fn load_and_prepare_igea(b: Bencher) {
-    let Some(path) = models::model_path("igea.ply") else { return };
+    let Some(path) = models::model_path("igea.ply") else {
+        return;
+    };
     b.bench_local(|| Surface::prepare(io::load(&path).expect("load")));
 }

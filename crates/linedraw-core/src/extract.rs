@@ -218,10 +218,10 @@ impl FaceContext<'_> {
             let may_sc =
                 sc_on & (bits & SC_BITS == SC_BITS && bits & (SCTEST_POS | NDOTV_NEG) != 0) as u32;
             let has_bdy = b_on & (b != 0) as u32;
-            let flags = may_c * MAY_C | may_sc * MAY_SC | has_bdy * HAS_BDY;
+            let flags = (may_c * MAY_C) | (may_sc * MAY_SC) | (has_bdy * HAS_BDY);
             // n ≤ i < cands.len(): the slot always exists.
             if let Some(slot) = cands.get_mut(n) {
-                *slot = ((range.start + i) as u32) << 3 | flags;
+                *slot = (((range.start + i) as u32) << 3) | flags;
             }
             n += (flags != 0) as usize;
         }

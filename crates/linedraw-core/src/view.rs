@@ -178,8 +178,8 @@ pub struct ViewFields {
 /// The kernel over one chunk of vertices starting at `base`; written so that it vectorises
 /// (no branches in the loop body).
 #[inline(always)]
-fn fields_chunk(
-    inp: &ViewInputs,
+fn fields_chunk<'a>(
+    inp: &'a ViewInputs,
     base: usize,
     vp: Viewpoint,
     sc: f32,
@@ -189,26 +189,9 @@ fn fields_chunk(
 ) {
     let n = out.len();
     let r = base..base + n;
-    let (px, py, pz) = (
-        &inp.p[0][r.clone()],
-        &inp.p[1][r.clone()],
-        &inp.p[2][r.clone()],
-    );
-    let (nx, ny, nz) = (
-        &inp.n[0][r.clone()],
-        &inp.n[1][r.clone()],
-        &inp.n[2][r.clone()],
-    );
-    let (ax, ay, az) = (
-        &inp.d1[0][r.clone()],
-        &inp.d1[1][r.clone()],
-        &inp.d1[2][r.clone()],
-    );
-    let (bx, by, bz) = (
-        &inp.d2[0][r.clone()],
-        &inp.d2[1][r.clone()],
-        &inp.d2[2][r.clone()],
-    );
+    let part = |a: &'a [Vec<f32>; 3]| (&a[0][r.clone()], &a[1][r.clone()], &a[2][r.clone()]);
+    let ((px, py, pz), (nx, ny, nz)) = (part(&inp.p), part(&inp.n));
+    let ((ax, ay, az), (bx, by, bz)) = (part(&inp.d1), part(&inp.d2));
     let (k1, k2) = (&inp.k[0][r.clone()], &inp.k[1][r.clone()]);
     let (c0, c1, c2, c3) = (
         &inp.c[0][r.clone()],

@@ -4,12 +4,12 @@ use crate::args::*;
 use anyhow::{Context, Result, bail};
 use glam::Vec3;
 use linedraw_core::camera::{Camera, Projection, fit_fov_y_deg};
-use linedraw_core::extract::{ExtractParams, Extractor};
+use linedraw_core::extract::{ExtractParams, Extractor, extract_view};
 use linedraw_core::render::{
     DrawOptions, HiddenLines, Shading, SurfaceRef, render_png, render_svg,
 };
 use linedraw_core::view::{FieldParams, ViewFields};
-use linedraw_core::{LineType, Mesh, Segment, Surface, io, shapes};
+use linedraw_core::{LineType, Mesh, Surface, io, shapes};
 use serde_json::json;
 use std::fmt::Write as _;
 use std::io::Write as _;
@@ -140,22 +140,6 @@ fn line_params(
     ))
 }
 
-/// Fields and extraction for one view.
-fn extract(
-    surf: &Surface,
-    vp: linedraw_core::Viewpoint,
-    fp: FieldParams,
-    ep: &ExtractParams,
-) -> Vec<Segment> {
-    let mut fields = ViewFields::default();
-    fields.compute(surf, vp, fp);
-    let mut ex = Extractor::new();
-    ex.extract(surf, &fields, ep);
-    let mut out = Vec::new();
-    ex.collect_into(&mut out);
-    out
-}
-
 fn default_eye(surf: &Surface) -> Vec3 {
     surf.bsphere.center + Vec3::new(0.0, 0.0, 5.0 * surf.bsphere.radius)
 }
@@ -208,7 +192,7 @@ fn render(a: RenderArgs) -> Result<()> {
     let mut m = load_model(spec)?;
     let cam = camera(&a.camera, &m.surf, a.size)?;
     let (fp, ep) = line_params(&a.lines, &mut m.surf, cam.eye)?;
-    let segs = extract(&m.surf, cam.viewpoint(), fp, &ep);
+    let segs = extract_view(&m.surf, cam.viewpoint(), fp, &ep);
     let output = a
         .output
         .clone()
@@ -283,7 +267,7 @@ fn lines(a: LinesArgs) -> Result<()> {
     let mut m = load_model(&a.model)?;
     let eye = a.eye.unwrap_or_else(|| default_eye(&m.surf));
     let (fp, ep) = line_params(&a.lines, &mut m.surf, eye)?;
-    let segs = extract(&m.surf, linedraw_core::Viewpoint::Eye(eye), fp, &ep);
+    let segs = extract_view(&m.surf, linedraw_core::Viewpoint::Eye(eye), fp, &ep);
     let text = match a.format {
         TextFormat::Tsv => {
             let mut s = String::with_capacity(64 * segs.len() + 256);
