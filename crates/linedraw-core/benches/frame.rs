@@ -5,8 +5,9 @@
 use divan::Bencher;
 use glam::{Quat, Vec3};
 use linedraw_core::extract::{ExtractParams, Extractor};
+use linedraw_core::render::{DrawOptions, SurfaceRef, render_png};
 use linedraw_core::view::{FieldParams, ViewFields};
-use linedraw_core::{Surface, Viewpoint, io, models};
+use linedraw_core::{Camera, Surface, Viewpoint, io, models};
 
 fn main() {
     divan::main();
@@ -57,4 +58,24 @@ fn load_and_prepare_igea(b: Bencher) {
         return;
     };
     b.bench_local(|| Surface::prepare(io::load(&path).expect("load")));
+}
+
+#[divan::bench(sample_count = 10)]
+fn render_png_bunny_1440x900(b: Bencher) {
+    let Some(s) = surface("stanford-bunny.ply") else {
+        return;
+    };
+    let cam = Camera::rtsc_default(s.bsphere.center, s.bsphere.radius, 1440, 900);
+    let segs = linedraw_core::extract::extract_view(
+        &s,
+        cam.viewpoint(),
+        FieldParams::default(),
+        &ExtractParams::default(),
+    );
+    let surf = SurfaceRef {
+        positions: &s.positions,
+        normals: &s.normals,
+        faces: &s.faces,
+    };
+    b.bench_local(|| render_png(&surf, &segs, &cam, &DrawOptions::default()));
 }

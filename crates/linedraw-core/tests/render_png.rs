@@ -1,6 +1,6 @@
 //! PNG output: size, lines, shading, dashes, fading, determinism.
 
-#[path = "render_geom.rs"]
+#[path = "common/render_geom.rs"]
 mod geom;
 
 use geom::*;

@@ -1,6 +1,6 @@
 //! SVG output: structure, groups, subpath counts, file size.
 
-#[path = "render_geom.rs"]
+#[path = "common/render_geom.rs"]
 mod geom;
 
 use geom::*;

@@ -1,6 +1,6 @@
 //! Pass 1 (depth buffer) and pass 2 (visibility splitting) against a sphere with known answers.
 
-#[path = "render_geom.rs"]
+#[path = "common/render_geom.rs"]
 mod geom;
 
 use geom::*;

@@ -1,5 +1,4 @@
-//! Test geometry shared by the `render_*` tests (included with `#[path]`; compiled on its own
-//! as an empty test crate too).
+//! Test geometry shared by the `render_*` tests (included with `#[path]`).
 #![allow(dead_code)]
 
 use glam::Vec3;
