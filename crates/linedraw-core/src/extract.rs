@@ -32,9 +32,6 @@ pub struct ExtractParams {
     /// The paper's θc (eq. 3), degrees: keep suggestive contours only where the angle between
     /// n and v exceeds it; 0 disables.
     pub theta_c_deg: f32,
-    /// Apply the t_d test (eq. 5) computed into the fields' `td_test` (see
-    /// [`crate::view::FieldParams::td`]).
-    pub td: bool,
 }
 
 impl Default for ExtractParams {
@@ -45,7 +42,6 @@ impl Default for ExtractParams {
             boundaries: true,
             fade: 0.03,
             theta_c_deg: 0.0,
-            td: false,
         }
     }
 }
@@ -81,7 +77,8 @@ impl Extractor {
             params,
             fade,
             theta_c: (params.theta_c_deg > 0.0).then_some(cos_theta_c),
-            td: params.td && fields.params.td > 0.0,
+            // The t_d test (eq. 5) applies when the fields were computed with a t_d.
+            td: fields.params.td > 0.0,
         };
         self.chunks
             .par_iter_mut()

@@ -55,12 +55,6 @@ pub fn normalize_or_x(v: Vec3) -> Vec3 {
     }
 }
 
-/// Unit normal of one triangle (counter-clockwise), or zero for a degenerate one.
-#[inline]
-pub fn face_normal(p0: Vec3, p1: Vec3, p2: Vec3) -> Vec3 {
-    (p1 - p0).cross(p2 - p0).normalize_or_zero()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

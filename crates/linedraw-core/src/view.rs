@@ -15,7 +15,8 @@ const CHUNK: usize = 4096;
 pub struct FieldParams {
     /// rtsc's `sug_thresh`: the test is tanθ · DwKr > sug_thresh / fs². Default 0.01.
     pub sug_thresh: f32,
-    /// The paper's t_d (eq. 5): keep where sin²θ · DwKr > t_d / fs²; 0 disables the field.
+    /// The paper's t_d (eq. 5): keep suggestive contours where sin²θ · DwKr > t_d / fs²;
+    /// 0 disables the test (extraction applies it whenever it is positive).
     pub td: f32,
 }
 
@@ -175,18 +176,30 @@ pub struct ViewFields {
     pub feature_size: f32,
 }
 
+/// What the per-vertex kernel needs besides the surface: the view and both thresholds
+/// already divided by fs².
+#[derive(Clone, Copy)]
+struct Kernel {
+    vp: Viewpoint,
+    scthresh: f32,
+    tdthresh: f32,
+}
+
 /// The kernel over one chunk of vertices starting at `base`; written so that it vectorises
 /// (no branches in the loop body).
 #[inline(always)]
 fn fields_chunk<'a>(
     inp: &'a ViewInputs,
     base: usize,
-    vp: Viewpoint,
-    sc: f32,
-    td: f32,
+    k: Kernel,
     out: &mut [[f32; 4]],
     signs: &mut [u8],
 ) {
+    let Kernel {
+        vp,
+        scthresh: sc,
+        tdthresh: td,
+    } = k;
     let n = out.len();
     let r = base..base + n;
     let part = |a: &'a [Vec<f32>; 3]| (&a[0][r.clone()], &a[1][r.clone()], &a[2][r.clone()]);
@@ -234,13 +247,11 @@ fn fields_chunk<'a>(
 fn fields_chunk_avx2(
     inp: &ViewInputs,
     base: usize,
-    vp: Viewpoint,
-    sc: f32,
-    td: f32,
+    k: Kernel,
     out: &mut [[f32; 4]],
     signs: &mut [u8],
 ) {
-    fields_chunk(inp, base, vp, sc, td, out, signs)
+    fields_chunk(inp, base, k, out, signs)
 }
 
 impl ViewFields {
@@ -252,8 +263,11 @@ impl ViewFields {
         self.params = params;
         self.feature_size = surf.feature_size;
         let fs2 = surf.feature_size * surf.feature_size;
-        let scthresh = params.sug_thresh / fs2;
-        let tdthresh = params.td / fs2;
+        let kernel = Kernel {
+            vp,
+            scthresh: params.sug_thresh / fs2,
+            tdthresh: params.td / fs2,
+        };
         let inp = &surf.view_inputs;
         #[cfg(target_arch = "x86_64")]
         let avx2 = std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma");
@@ -265,12 +279,10 @@ impl ViewFields {
                 #[cfg(target_arch = "x86_64")]
                 if avx2 {
                     // SAFETY: the processor supports AVX2 and FMA (checked above).
-                    unsafe {
-                        fields_chunk_avx2(inp, k * CHUNK, vp, scthresh, tdthresh, out, signs)
-                    };
+                    unsafe { fields_chunk_avx2(inp, k * CHUNK, kernel, out, signs) };
                     return;
                 }
-                fields_chunk(inp, k * CHUNK, vp, scthresh, tdthresh, out, signs);
+                fields_chunk(inp, k * CHUNK, kernel, out, signs);
             });
     }
 

@@ -148,10 +148,7 @@ fn theta_c_and_td_only_trim_suggestive_contours() {
             &s,
             vp,
             FieldParams { td, ..PURE },
-            &ExtractParams {
-                td: true,
-                ..ExtractParams::default()
-            },
+            &ExtractParams::default(),
         );
         assert_eq!(
             count(&cur, LineType::Contour),

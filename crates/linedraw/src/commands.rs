@@ -130,7 +130,6 @@ fn line_params(
     }
     e.fade = a.fade;
     e.theta_c_deg = a.theta_c;
-    e.td = td > 0.0;
     Ok((
         FieldParams {
             sug_thresh: a.sug_thresh,

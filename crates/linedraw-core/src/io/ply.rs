@@ -625,14 +625,7 @@ fn read_faces<S: Source>(
                     }
                     push_polygon(&mut out.faces, &out.corners);
                 }
-                Kind::List { count, item } => {
-                    let n = src.int(count).map_err(|e| out.read_err(src, loc(), e))?;
-                    let n = u64::try_from(n)
-                        .map_err(|_| out.ctx.err(loc(), format!("negative list length {n}")))?;
-                    src.skip_n(item, n)
-                        .map_err(|e| out.read_err(src, loc(), e))?;
-                }
-                Kind::Scalar(t) => src.skip_n(t, 1).map_err(|e| out.read_err(src, loc(), e))?,
+                kind => skip_property(src, kind).map_err(|e| out.read_err(src, loc(), e))?,
             }
         }
     }
@@ -756,18 +749,24 @@ fn read_strips<S: Source>(
                         b = v;
                     }
                 }
-                Kind::List { count, item } => {
-                    let n = src.int(count).map_err(|e| out.read_err(src, loc(), e))?;
-                    let n = u64::try_from(n)
-                        .map_err(|_| out.ctx.err(loc(), format!("negative list length {n}")))?;
-                    src.skip_n(item, n)
-                        .map_err(|e| out.read_err(src, loc(), e))?;
-                }
-                Kind::Scalar(t) => src.skip_n(t, 1).map_err(|e| out.read_err(src, loc(), e))?,
+                kind => skip_property(src, kind).map_err(|e| out.read_err(src, loc(), e))?,
             }
         }
     }
     Ok(())
+}
+
+/// Skips one property value (a scalar, or a list with its count).
+fn skip_property<S: Source>(src: &mut S, kind: Kind) -> Result<(), ReadErr> {
+    match kind {
+        Kind::Scalar(t) => src.skip_n(t, 1),
+        Kind::List { count, item } => {
+            let c = src.int(count)?;
+            let c =
+                u64::try_from(c).map_err(|_| ReadErr::Bad(format!("negative list length {c}")))?;
+            src.skip_n(item, c)
+        }
+    }
 }
 
 /// Skips an element of no interest.
@@ -778,15 +777,8 @@ fn skip_element<S: Source>(src: &mut S, el: &Element, out: &Out) -> Result<(), L
     }
     for i in 0..el.count {
         for prop in &el.props {
-            let r = match prop.kind {
-                Kind::Scalar(t) => src.skip_n(t, 1),
-                Kind::List { count, item } => src.int(count).and_then(|c| {
-                    let c = u64::try_from(c)
-                        .map_err(|_| ReadErr::Bad(format!("negative list length {c}")))?;
-                    src.skip_n(item, c)
-                }),
-            };
-            r.map_err(|e| out.read_err(src, format!("{} {i}", el.name), e))?;
+            skip_property(src, prop.kind)
+                .map_err(|e| out.read_err(src, format!("{} {i}", el.name), e))?;
         }
     }
     Ok(())

@@ -207,9 +207,8 @@ pub fn render_png(
     camera: &Camera,
     opts: &DrawOptions,
 ) -> Vec<u8> {
-    let (depth, pieces) = passes(surf, segments, camera, opts);
-    let rgb = raster::draw_rgb(surf, &depth, &pieces, camera, opts);
-    raster::encode_png(&rgb, depth.width(), depth.height())
+    let (w, h) = image_size(camera);
+    raster::encode_png(&render_rgb(surf, segments, camera, opts), w, h)
 }
 
 /// Renders the RGB8 pixels [`render_png`] would encode, row by row from the top,
