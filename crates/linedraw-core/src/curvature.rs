@@ -38,7 +38,7 @@ const fn prev(j: usize) -> usize {
 
 /// Rotates the frame (old_u, old_v) about the axis old_u × old_v x new_norm so that it
 /// becomes perpendicular to `new_norm` (trimesh2 `rot_coord_sys`).
-#[inline]
+#[inline(always)]
 pub fn rot_coord_sys(old_u: Vec3, old_v: Vec3, new_norm: Vec3) -> (Vec3, Vec3) {
     let old_norm = old_u.cross(old_v);
     let ndot = old_norm.dot(new_norm);
@@ -55,7 +55,7 @@ pub fn rot_coord_sys(old_u: Vec3, old_v: Vec3, new_norm: Vec3) -> (Vec3, Vec3) {
 
 /// Re-expresses the curvature tensor (ku, kuv, kv) given in the orthonormal basis
 /// (old_u, old_v) in the basis (new_u, new_v) (trimesh2 `proj_curv`).
-#[inline]
+#[inline(always)]
 pub fn proj_curv(old_u: Vec3, old_v: Vec3, k: [f32; 3], new_u: Vec3, new_v: Vec3) -> [f32; 3] {
     let (ru, rv) = rot_coord_sys(new_u, new_v, old_u.cross(old_v));
     let (u1, v1) = (ru.dot(old_u), ru.dot(old_v));
@@ -69,7 +69,7 @@ pub fn proj_curv(old_u: Vec3, old_v: Vec3, k: [f32; 3], new_u: Vec3, new_v: Vec3
 
 /// Re-expresses the derivative-of-curvature tensor (C111, C112, C122, C222) from the basis
 /// (old_u, old_v) in the basis (new_u, new_v) (trimesh2 `proj_dcurv`).
-#[inline]
+#[inline(always)]
 pub fn proj_dcurv(old_u: Vec3, old_v: Vec3, d: [f32; 4], new_u: Vec3, new_v: Vec3) -> [f32; 4] {
     let (ru, rv) = rot_coord_sys(new_u, new_v, old_u.cross(old_v));
     let (u1, v1) = (ru.dot(old_u), ru.dot(old_v));
@@ -98,7 +98,7 @@ pub fn proj_dcurv(old_u: Vec3, old_v: Vec3, d: [f32; 4], new_u: Vec3, new_v: Vec
 /// (old_u, old_v), made tangent to `new_norm`, by one Jacobi rotation; returns
 /// (pdir1, pdir2, k1, k2) with |k1| ≥ |k2| and pdir2 = new_norm × pdir1 (trimesh2
 /// `diagonalize_curv`).
-#[inline]
+#[inline(always)]
 pub fn diagonalize_curv(
     old_u: Vec3,
     old_v: Vec3,
@@ -145,11 +145,49 @@ fn face_frame(positions: &[Vec3], f: &[u32; 3]) -> ([Vec3; 3], Vec3, Vec3) {
     (e, t, b)
 }
 
-/// A per-face fit and its face frame; `None` where the least-squares system is singular
-/// (degenerate faces), which then contribute nothing, as in trimesh2.
-type FaceFit<const N: usize> = Option<(Vec3, Vec3, [f32; N])>;
+/// A per-face least-squares fit in its face frame (t, b): the second fundamental form
+/// (ku, kuv, kv, unused) or the derivative of curvature (C111, C112, C122, C222). `t` is zero
+/// where the system was singular (degenerate faces), which then contribute nothing, as in
+/// trimesh2.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct FaceFit {
+    t: Vec3,
+    b: Vec3,
+    k: [f32; 4],
+}
 
-/// Computes curvatures from positions, unit normals and corner areas.
+impl FaceFit {
+    #[inline]
+    fn get(&self) -> Option<(Vec3, Vec3, [f32; 4])> {
+        (self.t != Vec3::ZERO).then_some((self.t, self.b, self.k))
+    }
+}
+
+/// trimesh2's initial frame of vertex `v`: the last face side leaving it (in face order, as
+/// trimesh2's serial loop leaves it), crossed with the normal, and normal x that.
+#[inline]
+fn initial_frame(
+    v: usize,
+    positions: &[Vec3],
+    faces: &[[u32; 3]],
+    n: Vec3,
+    topo: &Topology,
+) -> (Vec3, Vec3) {
+    let d = match topo.corners(v).last() {
+        Some(&c) => {
+            let (f, j) = (c as usize / 3, c as usize % 3);
+            let t = &faces[f];
+            positions[t[next(j)] as usize] - positions[t[j] as usize]
+        }
+        None => Vec3::ZERO,
+    };
+    let p1 = normalize_or_x(d.cross(n));
+    (p1, n.cross(p1))
+}
+
+/// Computes curvatures from positions, unit normals and corner areas. `fits` is scratch space
+/// (one entry per face), kept so that [`dcurv`] can reuse the allocation.
+#[allow(clippy::too_many_arguments)]
 pub fn curvatures(
     positions: &[Vec3],
     faces: &[[u32; 3]],
@@ -157,29 +195,11 @@ pub fn curvatures(
     corner_areas: &[[f32; 3]],
     point_areas: &[f32],
     topo: &Topology,
+    fits: &mut Vec<FaceFit>,
 ) -> Curvature {
     let nv = positions.len();
-    // Initial vertex frame: the last face side leaving the vertex (in face order, as
-    // trimesh2's serial loop leaves it), crossed with the normal.
-    let (pdir1_0, pdir2_0): (Vec<Vec3>, Vec<Vec3>) = (0..nv)
-        .into_par_iter()
-        .with_min_len(1024)
-        .map(|v| {
-            let d = match topo.corners(v).last() {
-                Some(&c) => {
-                    let (f, j) = (c as usize / 3, c as usize % 3);
-                    let t = &faces[f];
-                    positions[t[next(j)] as usize] - positions[t[j] as usize]
-                }
-                None => Vec3::ZERO,
-            };
-            let p1 = normalize_or_x(d.cross(normals[v]));
-            (p1, normals[v].cross(p1))
-        })
-        .unzip();
-
     // Second fundamental form per face, by least squares on the change of normals.
-    let fits: Vec<FaceFit<3>> = faces
+    faces
         .par_iter()
         .map(|f| {
             let (e, t, b) = face_frame(positions, f);
@@ -198,49 +218,55 @@ pub fn curvatures(
             }
             w[1][1] = w[0][0] + w[2][2];
             w[1][2] = w[0][1];
-            let k = solve_spd(w, m)?;
-            Some((t, b, [k[0] as f32, k[1] as f32, k[2] as f32]))
+            match solve_spd(w, m) {
+                Some(k) => FaceFit {
+                    t,
+                    b,
+                    k: [k[0] as f32, k[1] as f32, k[2] as f32, 0.0],
+                },
+                None => FaceFit::default(),
+            }
         })
-        .collect();
+        .collect_into_vec(fits);
 
     // Accumulate into each vertex frame and diagonalise.
-    let per_vertex: Vec<(Vec3, Vec3, f32, f32)> = (0..nv)
+    let mut out = Curvature {
+        curv1: vec![0.0; nv],
+        curv2: vec![0.0; nv],
+        pdir1: vec![Vec3::ZERO; nv],
+        pdir2: vec![Vec3::ZERO; nv],
+    };
+    let fits = &fits[..];
+    (
+        out.curv1.par_iter_mut(),
+        out.curv2.par_iter_mut(),
+        out.pdir1.par_iter_mut(),
+        out.pdir2.par_iter_mut(),
+    )
         .into_par_iter()
+        .enumerate()
         .with_min_len(512)
-        .map(|v| {
-            let (u0, v0) = (pdir1_0[v], pdir2_0[v]);
+        .for_each(|(v, (k1, k2, d1, d2))| {
+            let (u0, v0) = initial_frame(v, positions, faces, normals[v], topo);
             let mut k = [0.0f32; 3];
             for &c in topo.corners(v) {
                 let (f, j) = (c as usize / 3, c as usize % 3);
-                if let Some((t, b, fk)) = fits[f] {
+                if let Some((t, b, fk)) = fits[f].get() {
                     let wt = corner_areas[f][j] / point_areas[v];
-                    let pk = proj_curv(t, b, fk, u0, v0);
+                    let pk = proj_curv(t, b, [fk[0], fk[1], fk[2]], u0, v0);
                     for i in 0..3 {
                         k[i] += wt * pk[i];
                     }
                 }
             }
-            diagonalize_curv(u0, v0, k, normals[v])
-        })
-        .collect();
-
-    let mut out = Curvature {
-        curv1: Vec::with_capacity(nv),
-        curv2: Vec::with_capacity(nv),
-        pdir1: Vec::with_capacity(nv),
-        pdir2: Vec::with_capacity(nv),
-    };
-    for (p1, p2, k1, k2) in per_vertex {
-        out.pdir1.push(p1);
-        out.pdir2.push(p2);
-        out.curv1.push(k1);
-        out.curv2.push(k2);
-    }
+            (*d1, *d2, *k1, *k2) = diagonalize_curv(u0, v0, k, normals[v]);
+        });
     out
 }
 
 /// Derivative of curvature per vertex, (C111, C112, C122, C222) in the (pdir1, pdir2) frame
-/// (1 / object units squared).
+/// (1 / object units squared). `fits` is scratch space, as for [`curvatures`].
+#[allow(clippy::too_many_arguments)]
 pub fn dcurv(
     positions: &[Vec3],
     faces: &[[u32; 3]],
@@ -248,8 +274,9 @@ pub fn dcurv(
     corner_areas: &[[f32; 3]],
     point_areas: &[f32],
     topo: &Topology,
+    fits: &mut Vec<FaceFit>,
 ) -> Vec<[f32; 4]> {
-    let fits: Vec<FaceFit<4>> = faces
+    faces
         .par_iter()
         .map(|f| {
             let (e, t, b) = face_frame(positions, f);
@@ -281,11 +308,18 @@ pub fn dcurv(
             w[1][2] = 2.0 * w[0][1];
             w[2][2] = w[0][0] + 2.0 * w[3][3];
             w[2][3] = w[0][1];
-            let c = solve_spd(w, m)?;
-            Some((t, b, c.map(|x| x as f32)))
+            match solve_spd(w, m) {
+                Some(c) => FaceFit {
+                    t,
+                    b,
+                    k: c.map(|x| x as f32),
+                },
+                None => FaceFit::default(),
+            }
         })
-        .collect();
+        .collect_into_vec(fits);
 
+    let fits = &fits[..];
     (0..positions.len())
         .into_par_iter()
         .with_min_len(512)
@@ -293,7 +327,7 @@ pub fn dcurv(
             let mut acc = [0.0f32; 4];
             for &c in topo.corners(v) {
                 let (f, j) = (c as usize / 3, c as usize % 3);
-                if let Some((t, b, fd)) = fits[f] {
+                if let Some((t, b, fd)) = fits[f].get() {
                     let wt = corner_areas[f][j] / point_areas[v];
                     let pd = proj_dcurv(t, b, fd, curv.pdir1[v], curv.pdir2[v]);
                     for i in 0..4 {

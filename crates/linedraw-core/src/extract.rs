@@ -116,16 +116,21 @@ impl Extractor {
 /// The reusable buffers of one chunk of faces.
 #[derive(Clone, Debug, Default)]
 struct Chunk {
-    /// The chunk's segments, in face order.
+    /// The chunk's segments: boundaries, contours, then suggestive contours, each in face
+    /// order.
     segs: Vec<Segment>,
-    /// Faces that passed the quick rejection, as `face << 3 | flags`.
-    candidates: Vec<u32>,
+    /// Contour crossings of the chunk's faces, before trimming.
+    contour: Vec<Crossing>,
+    /// Suggestive-contour crossings of the chunk's faces, before the tests cut them.
+    suggestive: Vec<Crossing>,
+    /// Per face of the chunk: the OR of its corners' sign bits, then its candidate flags.
+    bits: Vec<u8>,
 }
 
 /// Candidate flags: may carry a contour, a suggestive contour, has boundary sides.
-const MAY_C: u32 = 1;
-const MAY_SC: u32 = 2;
-const HAS_BDY: u32 = 4;
+const MAY_C: u8 = 1;
+const MAY_SC: u8 = 2;
+const HAS_BDY: u8 = 4;
 
 /// Convenience: fields and extraction for one view, returning the segments.
 pub fn extract_view(
@@ -153,37 +158,69 @@ struct FaceContext<'a> {
     td: bool,
 }
 
-/// Which corner of a face is the lone one of f's sign pattern (rtsc's three cases), if f is
-/// strictly positive somewhere and strictly negative somewhere.
+/// Which corner of a face is the lone one of f's sign pattern (rtsc's three cases, tried in
+/// corner order: f < 0 there and ≥ 0 at the others, or f > 0 there and ≤ 0 at the others), if
+/// f is strictly positive somewhere and strictly negative somewhere. A table indexed by the
+/// masks of positive and negative corners; a NaN anywhere gives none.
 #[inline(always)]
 fn lone_corner(f: [f32; 3]) -> Option<usize> {
-    let any_neg = f[0] < 0.0 || f[1] < 0.0 || f[2] < 0.0;
-    let any_pos = f[0] > 0.0 || f[1] > 0.0 || f[2] > 0.0;
-    if !(any_neg && any_pos) {
-        return None;
-    }
-    (0..3).find(|&r| {
-        let (a, b, c) = (f[r], f[(r + 1) % 3], f[(r + 2) % 3]);
-        (a < 0.0 && b >= 0.0 && c >= 0.0) || (a > 0.0 && b <= 0.0 && c <= 0.0)
-    })
+    let pos = (f[0] > 0.0) as usize | ((f[1] > 0.0) as usize) << 1 | ((f[2] > 0.0) as usize) << 2;
+    let neg = (f[0] < 0.0) as usize | ((f[1] < 0.0) as usize) << 1 | ((f[2] < 0.0) as usize) << 2;
+    let nan = f[0].is_nan() | f[1].is_nan() | f[2].is_nan();
+    let r = LONE_CORNER[pos | neg << 3];
+    (!nan && r < 3).then_some(r as usize)
 }
+
+/// The corners of a face starting from corner r: (r, r + 1, r + 2) mod 3.
+const ROTATE: [[usize; 3]; 3] = [[0, 1, 2], [1, 2, 0], [2, 0, 1]];
+
+/// [`lone_corner`]'s table: entry `pos | neg << 3` is the lone corner, or 3 for none.
+const LONE_CORNER: [u8; 64] = {
+    let mut t = [3u8; 64];
+    let mut pos = 1;
+    while pos < 8 {
+        let mut neg = 1;
+        while neg < 8 {
+            if pos & neg == 0 {
+                let mut r = 0;
+                while r < 3 {
+                    let (me, others) = (1 << r, 7 & !(1 << r));
+                    if (neg & me != 0 && neg & others == 0) || (pos & me != 0 && pos & others == 0)
+                    {
+                        t[pos | neg << 3] = r as u8;
+                        break;
+                    }
+                    r += 1;
+                }
+            }
+            neg += 1;
+        }
+        pos += 1;
+    }
+    t
+};
 
 /// A zero of the main field on two edges of a face (the edges from the lone corner `r`), with
 /// the edge weights and the tests interpolated there.
+#[derive(Clone, Copy, Debug)]
 struct Crossing {
+    face: u32,
     r: usize,
     w: [f32; 2],
     p: [Vec3; 2],
     edge: [u32; 2],
     num: [f32; 2],
     den: [f32; 2],
+    /// Further tests (θc, t_d) at the two ends, the first `n_extra` of them in use.
+    extra: [[f32; 2]; 2],
+    n_extra: usize,
 }
 
 impl Crossing {
     /// A corner field interpolated to the two ends.
     #[inline]
     fn interp(&self, x: [f32; 3]) -> [f32; 2] {
-        let (i0, i1, i2) = (self.r, (self.r + 1) % 3, (self.r + 2) % 3);
+        let [i0, i1, i2] = ROTATE[self.r];
         [
             (1.0 - self.w[0]) * x[i0] + self.w[0] * x[i1],
             (1.0 - self.w[1]) * x[i0] + self.w[1] * x[i2],
@@ -198,58 +235,97 @@ impl FaceContext<'_> {
         let p = &self.params;
         let faces = &self.surf.faces[range.clone()];
         let bdy = &self.surf.topology.boundary_sides[range.clone()];
-        chunk.candidates.resize(faces.len(), 0);
         chunk.segs.clear();
-        // Quick rejection from the sign bits alone (one byte per corner): a contour needs n·v
-        // of both signs and some κr > 0; a suggestive contour κr of both signs, some n·v > 0
-        // and, as rtsc's quick reject, some corner where the test's num > 0 or den < 0.
+        // Pass 1: the OR of the corners' sign bits, one byte per face (independent loads, no
+        // branches).
+        let signs: &[u8] = self.signs;
+        chunk.bits.clear();
+        chunk.bits.extend(
+            faces
+                .iter()
+                .map(|t| signs[t[0] as usize] | signs[t[1] as usize] | signs[t[2] as usize]),
+        );
+        // Pass 2: quick rejection from those bits alone: a contour needs n·v of both signs and
+        // some κr > 0; a suggestive contour κr of both signs, some n·v > 0 and, as rtsc's quick
+        // reject, some corner where the test's num > 0 or den < 0. Byte-wise, so it vectorises.
         const C_BITS: u8 = NDOTV_POS | NDOTV_NEG | KR_POS;
         const SC_BITS: u8 = KR_POS | KR_NEG | NDOTV_POS;
-        let (c_on, sc_on, b_on) = (p.contours as u32, p.suggestive as u32, p.boundaries as u32);
-        let signs: &[u8] = self.signs;
-        let cands: &mut [u32] = &mut chunk.candidates;
-        let mut n = 0;
-        for (i, (t, &b)) in faces.iter().zip(bdy).enumerate() {
-            let bits = signs[t[0] as usize] | signs[t[1] as usize] | signs[t[2] as usize];
-            let may_c = c_on & (bits & C_BITS == C_BITS) as u32;
-            let may_sc =
-                sc_on & (bits & SC_BITS == SC_BITS && bits & (SCTEST_POS | NDOTV_NEG) != 0) as u32;
-            let has_bdy = b_on & (b != 0) as u32;
-            let flags = (may_c * MAY_C) | (may_sc * MAY_SC) | (has_bdy * HAS_BDY);
-            // n ≤ i < cands.len(): the slot always exists.
-            if let Some(slot) = cands.get_mut(n) {
-                *slot = (((range.start + i) as u32) << 3) | flags;
-            }
-            n += (flags != 0) as usize;
+        let c_on = if p.contours { MAY_C } else { 0 };
+        let sc_on = if p.suggestive { MAY_SC } else { 0 };
+        let b_on = if p.boundaries { HAS_BDY } else { 0 };
+        for (bits, &b) in chunk.bits.iter_mut().zip(bdy) {
+            let x = *bits;
+            let c = ((x & C_BITS == C_BITS) as u8).wrapping_neg() & c_on;
+            let sc = ((x & SC_BITS == SC_BITS) as u8 & (x & (SCTEST_POS | NDOTV_NEG) != 0) as u8)
+                .wrapping_neg()
+                & sc_on;
+            let bd = ((b != 0) as u8).wrapping_neg() & b_on;
+            *bits = c | sc | bd;
         }
-        let out = &mut chunk.segs;
-        for &c in &chunk.candidates[..n] {
-            let (f, flags) = ((c >> 3) as usize, c & 7);
-            let t = self.surf.faces[f];
-            if flags & (MAY_C | MAY_SC) != 0 {
-                self.lines(f, t, flags & MAY_C != 0, flags & MAY_SC != 0, out);
-            }
-            if flags & HAS_BDY != 0 {
-                let (topo, bits) = (&self.surf.topology, bdy[f - range.start]);
-                for j in (0..3).filter(|j| bits & (1 << j) != 0) {
-                    out.push(Segment {
-                        kind: LineType::Boundary,
-                        face: f as u32,
-                        p: [
-                            self.surf.positions[t[j] as usize],
-                            self.surf.positions[t[(j + 1) % 3] as usize],
-                        ],
-                        edge: [topo.face_edges[f][j]; 2],
-                        alpha: [1.0, 1.0],
-                    });
+        // Pass 3: the zero crossings of the candidates, skipping eight rejected faces at a
+        // time. Gathered first and cut afterwards, so that the iterations are independent and
+        // their memory and division latencies overlap.
+        let Chunk {
+            segs,
+            bits,
+            contour,
+            suggestive,
+        } = chunk;
+        contour.clear();
+        suggestive.clear();
+        for (w, word) in bits.chunks(8).enumerate() {
+            let mut packed = word
+                .iter()
+                .rev()
+                .fold(0u64, |acc, &b| (acc << 8) | b as u64);
+            while packed != 0 {
+                let k = packed.trailing_zeros() as usize / 8;
+                let flags = (packed >> (8 * k)) as u8;
+                packed &= !(0xffu64 << (8 * k));
+                let f = range.start + 8 * w + k;
+                if flags & (MAY_C | MAY_SC) != 0 {
+                    self.crossings(f, flags, contour, suggestive);
+                }
+                if flags & HAS_BDY != 0 {
+                    let (t, topo, sides) = (
+                        self.surf.faces[f],
+                        &self.surf.topology,
+                        bdy[f - range.start],
+                    );
+                    for j in (0..3).filter(|j| sides & (1 << j) != 0) {
+                        segs.push(Segment {
+                            kind: LineType::Boundary,
+                            face: f as u32,
+                            p: [
+                                self.surf.positions[t[j] as usize],
+                                self.surf.positions[t[(j + 1) % 3] as usize],
+                            ],
+                            edge: [topo.face_edges[f][j]; 2],
+                            alpha: [1.0, 1.0],
+                        });
+                    }
                 }
             }
         }
+        // Pass 4: cut each crossing to where its test holds.
+        for x in contour.iter() {
+            Self::emit_contour(x, segs);
+        }
+        for x in suggestive.iter() {
+            Self::emit(LineType::Suggestive, x, self.fade, segs);
+        }
     }
 
-    /// Contours and suggestive contours of a face that passed the quick rejection.
-    #[inline(never)]
-    fn lines(&self, f: usize, t: [u32; 3], may_c: bool, may_sc: bool, out: &mut Vec<Segment>) {
+    /// The contour and suggestive-contour crossings of a face that passed the quick rejection.
+    #[inline(always)]
+    fn crossings(
+        &self,
+        f: usize,
+        flags: u8,
+        contour: &mut Vec<Crossing>,
+        suggestive: &mut Vec<Crossing>,
+    ) {
+        let t = self.surf.faces[f];
         let v = [
             self.vals[t[0] as usize],
             self.vals[t[1] as usize],
@@ -257,34 +333,31 @@ impl FaceContext<'_> {
         ];
         let ndotv = [v[0][0], v[1][0], v[2][0]];
         let kr = [v[0][1], v[1][1], v[2][1]];
-        if may_c {
-            // Occluding contours: zeros of n·v, trimmed to κr ≥ 0 (rtsc's quick reject:
-            // κr ≤ 0 at every corner).
+        if flags & MAY_C != 0 {
+            // Occluding contours: zeros of n·v, trimmed to κr ≥ 0 (rtsc's quick reject,
+            // κr ≤ 0 at every corner, is in the sign bits).
             if let Some(r) = lone_corner(ndotv) {
-                let x = self.crossing(f, r, ndotv, kr, None);
-                self.emit(f, LineType::Contour, &x, 0.0, &[], out);
+                contour.push(self.crossing(f, r, ndotv, kr, None));
             }
         }
-        if may_sc {
+        if flags & MAY_SC != 0 {
             let num = [v[0][2], v[1][2], v[2][2]];
             // rtsc's second quick reject (the first is in the sign bits): num ≥ 0 and den ≤ 0
             // at every corner.
             if !(0..3).all(|i| num[i] >= 0.0 && ndotv[i] <= 0.0)
                 && let Some(r) = lone_corner(kr)
             {
-                let x = self.crossing(f, r, kr, num, Some(ndotv));
-                let mut extra = [[0.0f32; 2]; 2];
-                let mut n = 0;
+                let mut x = self.crossing(f, r, kr, num, Some(ndotv));
                 if let Some(ct) = self.theta_c {
                     // θ > θc ⇔ n·v < cos θc.
-                    extra[n] = x.interp([ct - ndotv[0], ct - ndotv[1], ct - ndotv[2]]);
-                    n += 1;
+                    x.extra[x.n_extra] = x.interp([ct - ndotv[0], ct - ndotv[1], ct - ndotv[2]]);
+                    x.n_extra += 1;
                 }
                 if self.td {
-                    extra[n] = x.interp([v[0][3], v[1][3], v[2][3]]);
-                    n += 1;
+                    x.extra[x.n_extra] = x.interp([v[0][3], v[1][3], v[2][3]]);
+                    x.n_extra += 1;
                 }
-                self.emit(f, LineType::Suggestive, &x, self.fade, &extra[..n], out);
+                suggestive.push(x);
             }
         }
     }
@@ -298,7 +371,7 @@ impl FaceContext<'_> {
         den: Option<[f32; 3]>,
     ) -> Crossing {
         let t = self.surf.faces[f];
-        let (i0, i1, i2) = (r, (r + 1) % 3, (r + 2) % 3);
+        let [i0, i1, i2] = ROTATE[r];
         // Zero crossing t = f(a) / (f(a) - f(b)) along the edges r→r+1 and r→r+2.
         let w = [val[i0] / (val[i0] - val[i1]), val[i0] / (val[i0] - val[i2])];
         let pos = &self.surf.positions;
@@ -309,6 +382,7 @@ impl FaceContext<'_> {
         );
         let fe = self.surf.topology.face_edges[f];
         let mut x = Crossing {
+            face: f as u32,
             r,
             w,
             p: [(1.0 - w[0]) * p0 + w[0] * p1, (1.0 - w[1]) * p0 + w[1] * p2],
@@ -316,6 +390,8 @@ impl FaceContext<'_> {
             edge: [fe[i0], fe[i2]],
             num: [0.0; 2],
             den: [1.0, 1.0],
+            extra: [[0.0; 2]; 2],
+            n_extra: 0,
         };
         x.num = x.interp(num);
         if let Some(d) = den {
@@ -326,16 +402,9 @@ impl FaceContext<'_> {
 
     /// Emits the valid pieces of the crossing's segment: where num and den have the same sign
     /// (rtsc's `draw_face_isoline2`, including its ordering of the two zero crossings), then
-    /// clipped to where each `extra` test (linear along the segment) is ≥ 0.
-    fn emit(
-        &self,
-        f: usize,
-        kind: LineType,
-        x: &Crossing,
-        fade: f32,
-        extra: &[[f32; 2]],
-        out: &mut Vec<Segment>,
-    ) {
+    /// clipped to where each further test (linear along the segment) is ≥ 0.
+    fn emit(kind: LineType, x: &Crossing, fade: f32, out: &mut Vec<Segment>) {
+        let extra = &x.extra[..x.n_extra];
         let ([n1, n2], [d1, d2]) = (x.num, x.den);
         let valid1 = (n1 >= 0.0) == (d1 >= 0.0);
         let mut z1 = if (n1 >= 0.0) != (n2 >= 0.0) {
@@ -356,18 +425,16 @@ impl FaceContext<'_> {
         if !valid1 && z1 == 0.0 && z2 == 0.0 {
             return;
         }
-        let mut pts = [0.0f32; 4];
-        let mut n = 0;
-        for (keep, s) in [(valid1, 0.0), (z1 != 0.0, z1), (z2 != 0.0, z2)] {
-            if keep {
-                pts[n] = s;
-                n += 1;
-            }
-        }
-        if n != 2 {
-            pts[n] = 1.0;
-            n += 1;
-        }
+        // rtsc's point list: the start if valid, each crossing, and the end unless exactly two
+        // points were listed; consecutive pairs are the valid pieces.
+        let mut pts = [0.0f32, z1, z2, 1.0];
+        let mut n = valid1 as usize;
+        pts[n] = z1;
+        n += (z1 != 0.0) as usize;
+        pts[n] = z2;
+        n += (z2 != 0.0) as usize;
+        pts[n] = 1.0;
+        n += (n != 2) as usize;
         for piece in pts[..n & !1].chunks_exact(2) {
             let (mut lo, mut hi) = (piece[0], piece[1]);
             for g in extra {
@@ -383,33 +450,99 @@ impl FaceContext<'_> {
             if !extra.is_empty() && hi <= lo {
                 continue;
             }
-            let end = |s: f32| -> (Vec3, u32, f32) {
-                let p = (1.0 - s) * x.p[0] + s * x.p[1];
-                let edge = if s == 0.0 {
-                    x.edge[0]
-                } else if s == 1.0 {
-                    x.edge[1]
-                } else {
-                    NO_EDGE
-                };
-                let alpha = if fade > 0.0 {
-                    let num = (1.0 - s) * n1 + s * n2;
-                    let den = (1.0 - s) * d1 + s * d2;
-                    let a = num / (den * fade + num);
-                    if a.is_nan() { 0.0 } else { a.clamp(0.0, 1.0) }
-                } else {
-                    1.0
-                };
-                (p, edge, alpha)
+            Self::push_piece(kind, x, lo, hi, fade, out);
+        }
+    }
+
+    /// The contour case of [`Self::emit`]: the test is κr ≥ 0 alone (den = 1, no fade, no
+    /// further tests), so at most one piece, ending where κr changes sign.
+    #[inline]
+    fn emit_contour(x: &Crossing, out: &mut Vec<Segment>) {
+        let [n1, n2] = x.num;
+        // rtsc's crossing parameter, where 0 stands for "none".
+        let z = if (n1 >= 0.0) != (n2 >= 0.0) {
+            n1 / (n1 - n2)
+        } else {
+            0.0
+        };
+        let (lo, hi) = match (n1 >= 0.0, z != 0.0) {
+            (true, false) => (0.0, 1.0),
+            (true, true) => (0.0, z),
+            (false, true) => (z, 1.0),
+            (false, false) => return,
+        };
+        Self::push_piece(LineType::Contour, x, lo, hi, 0.0, out);
+    }
+
+    /// Appends the piece [lo, hi] of the crossing's segment (parameters from its first end),
+    /// with rtsc's fade alpha = num / (den · fade + num) at each end, or 1 without fade.
+    #[inline]
+    fn push_piece(
+        kind: LineType,
+        x: &Crossing,
+        lo: f32,
+        hi: f32,
+        fade: f32,
+        out: &mut Vec<Segment>,
+    ) {
+        let ([n1, n2], [d1, d2]) = (x.num, x.den);
+        let end = |s: f32| -> (Vec3, u32, f32) {
+            let p = (1.0 - s) * x.p[0] + s * x.p[1];
+            let edge = if s == 0.0 {
+                x.edge[0]
+            } else if s == 1.0 {
+                x.edge[1]
+            } else {
+                NO_EDGE
             };
-            let (a, b) = (end(lo), end(hi));
-            out.push(Segment {
-                kind,
-                face: f as u32,
-                p: [a.0, b.0],
-                edge: [a.1, b.1],
-                alpha: [a.2, b.2],
-            });
+            let alpha = if fade > 0.0 {
+                let num = (1.0 - s) * n1 + s * n2;
+                let den = (1.0 - s) * d1 + s * d2;
+                let a = num / (den * fade + num);
+                if a.is_nan() { 0.0 } else { a.clamp(0.0, 1.0) }
+            } else {
+                1.0
+            };
+            (p, edge, alpha)
+        };
+        let (a, b) = (end(lo), end(hi));
+        out.push(Segment {
+            kind,
+            face: x.face,
+            p: [a.0, b.0],
+            edge: [a.1, b.1],
+            alpha: [a.2, b.2],
+        });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// rtsc's `draw_face_isoline` case analysis, written out as it is there.
+    fn rtsc_lone_corner(f: [f32; 3]) -> Option<usize> {
+        let any_neg = f.iter().any(|&x| x < 0.0);
+        let any_pos = f.iter().any(|&x| x > 0.0);
+        if !(any_neg && any_pos) {
+            return None;
+        }
+        (0..3).find(|&r| {
+            let (a, b, c) = (f[r], f[(r + 1) % 3], f[(r + 2) % 3]);
+            (a < 0.0 && b >= 0.0 && c >= 0.0) || (a > 0.0 && b <= 0.0 && c <= 0.0)
+        })
+    }
+
+    #[test]
+    fn lone_corner_table_matches_rtsc_case_analysis() {
+        let vals = [-1.0f32, -0.0, 0.0, 2.0, f32::NAN];
+        for a in vals {
+            for b in vals {
+                for c in vals {
+                    let f = [a, b, c];
+                    assert_eq!(lone_corner(f), rtsc_lone_corner(f), "{f:?}");
+                }
+            }
         }
     }
 }

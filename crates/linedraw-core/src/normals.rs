@@ -10,38 +10,40 @@ use rayon::prelude::*;
 /// counter-clockwise. Faces with a zero-length edge contribute nothing; a vertex with no
 /// contribution gets (1, 0, 0), as trimesh2's `normalize` does.
 pub fn vertex_normals(positions: &[Vec3], faces: &[[u32; 3]], topo: &Topology) -> Vec<Vec3> {
-    // Weighted face normal at each corner.
-    let corner: Vec<[Vec3; 3]> = faces
-        .par_iter()
-        .map(|f| {
-            let (p0, p1, p2) = (
-                positions[f[0] as usize],
-                positions[f[1] as usize],
-                positions[f[2] as usize],
-            );
-            let (a, b, c) = (p0 - p1, p1 - p2, p2 - p0);
-            let (l2a, l2b, l2c) = (a.length_squared(), b.length_squared(), c.length_squared());
-            if l2a == 0.0 || l2b == 0.0 || l2c == 0.0 {
-                return [Vec3::ZERO; 3];
-            }
-            let n = a.cross(b);
-            [
-                n * (1.0 / (l2a * l2c)),
-                n * (1.0 / (l2b * l2a)),
-                n * (1.0 / (l2c * l2b)),
-            ]
-        })
-        .collect();
     (0..positions.len())
         .into_par_iter()
         .with_min_len(1024)
         .map(|v| {
             let sum = topo.corners(v).iter().fold(Vec3::ZERO, |s, &c| {
-                s + corner[c as usize / 3][c as usize % 3]
+                s + corner_normal(positions, &faces[c as usize / 3], c as usize % 3)
             });
             normalize_or_x(sum)
         })
         .collect()
+}
+
+/// The weighted face normal a x b / (|e1|² |e2|²) that corner `j` of face `f` adds to its
+/// vertex (e1, e2 the edges meeting there), or zero for a face with a zero-length edge.
+/// Computed where it is used rather than stored per face: cheaper than a 36-byte-per-face
+/// buffer.
+#[inline]
+fn corner_normal(positions: &[Vec3], f: &[u32; 3], j: usize) -> Vec3 {
+    let (p0, p1, p2) = (
+        positions[f[0] as usize],
+        positions[f[1] as usize],
+        positions[f[2] as usize],
+    );
+    let (a, b, c) = (p0 - p1, p1 - p2, p2 - p0);
+    let (l2a, l2b, l2c) = (a.length_squared(), b.length_squared(), c.length_squared());
+    if l2a == 0.0 || l2b == 0.0 || l2c == 0.0 {
+        return Vec3::ZERO;
+    }
+    let w = match j {
+        0 => l2a * l2c,
+        1 => l2b * l2a,
+        _ => l2c * l2b,
+    };
+    a.cross(b) * (1.0 / w)
 }
 
 /// `v / |v|`, or (1, 0, 0) for a zero or non-finite vector (trimesh2's convention).

@@ -51,16 +51,13 @@ pub struct PrepareTimings {
     pub curvature: Duration,
     /// Derivative of curvature.
     pub dcurv: Duration,
-    /// Bounding sphere and feature size.
+    /// Bounding sphere (computed beside the topology, so it overlaps that stage).
     pub bsphere: Duration,
+    /// The whole preparation, wall clock.
+    pub total: Duration,
 }
 
-impl PrepareTimings {
-    /// Sum of all stages.
-    pub fn total(&self) -> Duration {
-        self.topology + self.normals + self.curvature + self.dcurv + self.bsphere
-    }
-}
+impl PrepareTimings {}
 
 impl Surface {
     /// Prepares a mesh (in parallel on the current rayon pool). Results do not depend on the
@@ -73,20 +70,33 @@ impl Surface {
         } = mesh;
         let nv = positions.len();
         let t0 = Instant::now();
-        let topology = Topology::build(nv, &faces);
+        // Stages with sequential parts run beside each other: the bounding sphere beside the
+        // topology, the corner areas beside the normals.
+        let (topology, (bsphere, bsphere_time)) = rayon::join(
+            || Topology::build(nv, &faces),
+            || {
+                let t = Instant::now();
+                (smallest_enclosing_sphere(&positions), t.elapsed())
+            },
+        );
         let t1 = Instant::now();
-        let normals = match file_normals {
-            Some(n) if n.len() == nv => n.into_iter().map(normalize_or_x).collect(),
-            _ => vertex_normals(&positions, &faces, &topology),
-        };
-        let ca = corner_areas(&positions, &faces);
+        let (normals, ca) = rayon::join(
+            || match file_normals {
+                Some(n) if n.len() == nv => n.into_iter().map(normalize_or_x).collect(),
+                _ => vertex_normals(&positions, &faces, &topology),
+            },
+            || corner_areas(&positions, &faces),
+        );
         let pa = point_areas(&ca, &topology, nv);
         let t2 = Instant::now();
-        let curvature = curvatures(&positions, &faces, &normals, &ca, &pa, &topology);
+        let mut fits = Vec::new();
+        let curvature = curvatures(&positions, &faces, &normals, &ca, &pa, &topology, &mut fits);
         let t3 = Instant::now();
-        let dcurv = dcurv(&positions, &faces, &curvature, &ca, &pa, &topology);
+        let dcurv = dcurv(
+            &positions, &faces, &curvature, &ca, &pa, &topology, &mut fits,
+        );
+        drop(fits);
         let t4 = Instant::now();
-        let bsphere = smallest_enclosing_sphere(&positions);
         let feature_size = feature_size(&curvature.curv1, &curvature.curv2, bsphere.radius);
         let view_inputs = ViewInputs::new(&positions, &normals, &curvature, &dcurv);
         let t5 = Instant::now();
@@ -106,7 +116,8 @@ impl Surface {
                 normals: t2 - t1,
                 curvature: t3 - t2,
                 dcurv: t4 - t3,
-                bsphere: t5 - t4,
+                bsphere: bsphere_time,
+                total: t5 - t0,
             },
         }
     }

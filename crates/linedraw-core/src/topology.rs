@@ -40,57 +40,13 @@ impl Topology {
         let (corner_offsets, vertex_corners) = vertex_corner_csr(vertex_count, faces);
         let unreferenced_vertices = corner_offsets.windows(2).filter(|w| w[0] == w[1]).count();
 
-        // Unique edges: every face side is listed at its smaller vertex, grouped by vertex in
-        // parallel chunks, so that the concatenation is sorted by (smaller, larger) vertex.
-        let sides: Vec<(u32, u32, u32)> = (0..vertex_count)
-            .into_par_iter()
-            .with_min_len(2048)
-            .fold(Vec::new, |mut acc: Vec<(u32, u32, u32)>, v| {
-                let start = acc.len();
-                let vv = v as u32;
-                for &c in
-                    &vertex_corners[corner_offsets[v] as usize..corner_offsets[v + 1] as usize]
-                {
-                    let (f, j) = (c as usize / 3, c as usize % 3);
-                    let (next, prev) = (faces[f][(j + 1) % 3], faces[f][(j + 2) % 3]);
-                    // Side j runs corner j -> j+1; side j+2 runs corner j+2 -> j.
-                    if next >= vv {
-                        acc.push((vv, next, c));
-                    }
-                    if prev > vv {
-                        acc.push((vv, prev, (3 * f + (j + 2) % 3) as u32));
-                    }
-                }
-                acc[start..].sort_unstable();
-                acc
-            })
-            .collect::<Vec<_>>()
-            .concat();
-        let mut edges = Vec::with_capacity(sides.len() / 2 + 1);
-        let mut edge_faces: Vec<u32> = Vec::with_capacity(sides.len() / 2 + 1);
-        let mut face_edges = vec![[0u32; 3]; faces.len()];
-        let mut last = (u32::MAX, u32::MAX);
-        for &(a, b, side) in &sides {
-            if (a, b) != last {
-                edges.push([a, b]);
-                edge_faces.push(0);
-                last = (a, b);
-            }
-            let e = edges.len() - 1;
-            edge_faces[e] += 1;
-            face_edges[side as usize / 3][side as usize % 3] = e as u32;
-        }
-        let boundary_sides = face_edges
-            .par_iter()
-            .map(|fe| {
-                (0..3).fold(0u8, |m, j| {
-                    m | ((edge_faces[fe[j] as usize] == 1) as u8) << j
-                })
-            })
-            .collect();
+        // Components (a sequential union-find) run beside the edge construction.
+        let (components, (edges, edge_faces, face_edges, boundary_sides)) = rayon::join(
+            || count_components(vertex_count, faces, &corner_offsets),
+            || build_edges(vertex_count, faces, &corner_offsets, &vertex_corners),
+        );
         let boundary_edges = edge_faces.iter().filter(|&&n| n == 1).count();
         let nonmanifold_edges = edge_faces.iter().filter(|&&n| n > 2).count();
-        let components = count_components(vertex_count, faces, &corner_offsets);
         Topology {
             corner_offsets,
             vertex_corners,
@@ -116,6 +72,118 @@ impl Topology {
     pub fn is_boundary(&self, e: u32) -> bool {
         self.edge_faces[e as usize] == 1
     }
+}
+
+/// Vertices per parallel block of the edge construction.
+const BLOCK: usize = 1024;
+
+/// The larger-numbered neighbours of `v` across its face sides, sorted, with repeats (one per
+/// face side): side j of a face runs corner j → j + 1, and each side is listed at its smaller
+/// vertex only (a side from a vertex to itself once).
+fn upper_neighbours(v: usize, faces: &[[u32; 3]], corners: &[u32], out: &mut Vec<u32>) {
+    out.clear();
+    let vv = v as u32;
+    for &c in corners {
+        let (f, j) = (c as usize / 3, c as usize % 3);
+        let (next, prev) = (faces[f][(j + 1) % 3], faces[f][(j + 2) % 3]);
+        if next >= vv {
+            out.push(next);
+        }
+        if prev > vv {
+            out.push(prev);
+        }
+    }
+    out.sort_unstable();
+}
+
+/// Edges sorted by (smaller, larger) vertex, each edge's face count, each face's edge ids and
+/// boundary-side bits. Two parallel passes over blocks of vertices (count, then fill each
+/// block's own range of edge ids), then one over faces.
+#[allow(clippy::type_complexity)]
+fn build_edges(
+    vertex_count: usize,
+    faces: &[[u32; 3]],
+    corner_offsets: &[u32],
+    vertex_corners: &[u32],
+) -> (Vec<[u32; 2]>, Vec<u32>, Vec<[u32; 3]>, Vec<u8>) {
+    let corners =
+        |v: usize| &vertex_corners[corner_offsets[v] as usize..corner_offsets[v + 1] as usize];
+    let blocks = vertex_count.div_ceil(BLOCK);
+    let block_range = |b: usize| b * BLOCK..((b + 1) * BLOCK).min(vertex_count);
+    // Pass 1: distinct upper neighbours per block.
+    let counts: Vec<usize> = (0..blocks)
+        .into_par_iter()
+        .map_init(Vec::new, |nb, b| {
+            block_range(b)
+                .map(|v| {
+                    upper_neighbours(v, faces, corners(v), nb);
+                    nb.windows(2).filter(|w| w[0] != w[1]).count() + usize::from(!nb.is_empty())
+                })
+                .sum()
+        })
+        .collect();
+    let total: usize = counts.iter().sum();
+    let mut edges = vec![[0u32; 2]; total];
+    let mut edge_faces = vec![0u32; total];
+    // Each block's own slices of the edge arrays.
+    let mut parts = Vec::with_capacity(blocks);
+    let (mut e_rest, mut n_rest) = (&mut edges[..], &mut edge_faces[..]);
+    for &c in &counts {
+        let (e, er) = e_rest.split_at_mut(c);
+        let (n, nr) = n_rest.split_at_mut(c);
+        parts.push((e, n));
+        (e_rest, n_rest) = (er, nr);
+    }
+    // Pass 2: fill them.
+    parts
+        .into_par_iter()
+        .enumerate()
+        .for_each_init(Vec::new, |nb, (b, (e, n))| {
+            let mut k = 0;
+            for v in block_range(b) {
+                upper_neighbours(v, faces, corners(v), nb);
+                for (i, &w) in nb.iter().enumerate() {
+                    if i == 0 || nb[i - 1] != w {
+                        e[k] = [v as u32, w];
+                        k += 1;
+                    }
+                    n[k - 1] += 1;
+                }
+            }
+        });
+    // Each face side's edge: found among its smaller vertex's edges, which are contiguous and
+    // sorted by the larger vertex.
+    let first: Vec<u32> = {
+        let mut first = vec![0u32; vertex_count + 1];
+        let mut k = 0;
+        for (v, f) in first.iter_mut().enumerate() {
+            while k < edges.len() && (edges[k][0] as usize) < v {
+                k += 1;
+            }
+            *f = k as u32;
+        }
+        first
+    };
+    let face_edges: Vec<[u32; 3]> = faces
+        .par_iter()
+        .map(|t| {
+            std::array::from_fn(|j| {
+                let (a, b) = (t[j].min(t[(j + 1) % 3]), t[j].max(t[(j + 1) % 3]));
+                let (lo, hi) = (first[a as usize] as usize, first[a as usize + 1] as usize);
+                let at = edges[lo..hi].partition_point(|e| e[1] < b);
+                (lo + at) as u32
+            })
+        })
+        .collect();
+    let boundary_sides = face_edges
+        .par_iter()
+        .map(|fe| {
+            (0..3).fold(0u8, |m, j| {
+                m | ((edge_faces[fe[j] as usize] == 1) as u8) << j
+            })
+        })
+        .collect();
+    (edges, edge_faces, face_edges, boundary_sides)
 }
 
 /// Vertex→corner adjacency in CSR form, corners in increasing order (a counting sort).

@@ -7,7 +7,7 @@ use glam::Vec3;
 use rayon::prelude::*;
 
 /// Vertices per parallel work item.
-const CHUNK: usize = 4096;
+const CHUNK: usize = 2048;
 
 /// Thresholds of the per-view fields, dimensionless (multiples of the feature size's powers,
 /// as rtsc's sliders are).
@@ -241,6 +241,20 @@ fn fields_chunk<'a>(
     }
 }
 
+/// The same kernel compiled for AVX-512 (16 lanes), chosen at run time where the processor
+/// has it.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512vl,avx512bw,avx2,fma")]
+fn fields_chunk_avx512(
+    inp: &ViewInputs,
+    base: usize,
+    k: Kernel,
+    out: &mut [[f32; 4]],
+    signs: &mut [u8],
+) {
+    fields_chunk(inp, base, k, out, signs)
+}
+
 /// The same kernel compiled for AVX2 and FMA, chosen at run time where the processor has them.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
@@ -271,11 +285,22 @@ impl ViewFields {
         let inp = &surf.view_inputs;
         #[cfg(target_arch = "x86_64")]
         let avx2 = std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma");
+        #[cfg(target_arch = "x86_64")]
+        let avx512 = avx2
+            && std::is_x86_feature_detected!("avx512f")
+            && std::is_x86_feature_detected!("avx512vl")
+            && std::is_x86_feature_detected!("avx512bw");
         self.values
             .par_chunks_mut(CHUNK)
             .zip(self.signs.par_chunks_mut(CHUNK))
             .enumerate()
             .for_each(|(k, (out, signs))| {
+                #[cfg(target_arch = "x86_64")]
+                if avx512 {
+                    // SAFETY: the processor supports these features (checked above).
+                    unsafe { fields_chunk_avx512(inp, k * CHUNK, kernel, out, signs) };
+                    return;
+                }
                 #[cfg(target_arch = "x86_64")]
                 if avx2 {
                     // SAFETY: the processor supports AVX2 and FMA (checked above).
