@@ -8,15 +8,21 @@ use std::process::ExitCode;
 
 fn main() -> ExitCode {
     let cli = args::Cli::parse();
-    if let Some(n) = cli.threads
-        && let Err(e) = rayon::ThreadPoolBuilder::new()
-            .num_threads(n.max(1))
-            .build_global()
-    {
-        eprintln!("linedraw: cannot start {n} threads: {e}");
-        return ExitCode::FAILURE;
+    // The whole command runs on a worker of the pool: each parallel stage then starts without
+    // handing work to another thread and waiting for it (about 20 µs a call here, which
+    // matters at a fraction of a millisecond a frame).
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = cli.threads {
+        pool = pool.num_threads(n.max(1));
     }
-    match commands::run(cli.command) {
+    let pool = match pool.build() {
+        Ok(p) => p,
+        Err(e) => {
+            eprintln!("linedraw: cannot start the worker threads: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    match pool.install(|| commands::run(cli.command)) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("linedraw: {e:#}");
