@@ -10,7 +10,12 @@ use linedraw_core::view::{FieldParams, ViewFields};
 use linedraw_core::{Camera, Surface, Viewpoint, io, models};
 
 fn main() {
-    divan::main();
+    // Run on a worker of a rayon pool, as the `linedraw` binary does, so that each parallel
+    // stage starts without a cross-thread hand-off.
+    rayon::ThreadPoolBuilder::new()
+        .build()
+        .expect("thread pool")
+        .install(divan::main);
 }
 
 fn surface(name: &str) -> Option<Surface> {
