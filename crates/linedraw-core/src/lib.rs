@@ -28,6 +28,7 @@ pub mod render;
 pub mod shapes;
 pub mod surface;
 pub mod topology;
+pub mod vector;
 pub mod view;
 
 pub use camera::{Camera, Projection, Viewpoint};
