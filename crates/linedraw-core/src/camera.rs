@@ -175,6 +175,19 @@ impl Projector {
         Vec3::new(self.center.x + e.x * s, self.center.y - e.y * s, e.z)
     }
 
+    /// The object-space point that projects to pixel (x, y) at depth z: the inverse of
+    /// [`Projector::project`].
+    #[inline]
+    pub fn unproject(&self, q: Vec3) -> Vec3 {
+        let s = if self.perspective {
+            q.z / self.scale
+        } else {
+            1.0 / self.scale
+        };
+        let (ex, ey) = ((q.x - self.center.x) * s, -(q.y - self.center.y) * s);
+        self.eye + self.right * ex + self.up * ey + self.forward * q.z
+    }
+
     /// True for perspective projection.
     pub fn is_perspective(&self) -> bool {
         self.perspective
@@ -204,6 +217,9 @@ mod tests {
         assert!(top.y.abs() < 1e-3, "{top}");
         let right = pr.project(Vec3::new(2.0, 2.0, 0.0));
         assert!(right.x > 100.0);
+        // unproject inverts project.
+        let p = Vec3::new(1.7, -0.4, 2.5);
+        assert!((pr.unproject(pr.project(p)) - p).length() < 1e-5);
     }
 
     #[test]

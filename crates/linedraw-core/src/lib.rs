@@ -12,6 +12,7 @@
 
 pub mod bsphere;
 pub mod camera;
+pub mod coherence;
 pub mod curvature;
 pub mod error;
 pub mod extract;

@@ -37,6 +37,9 @@ pub enum Command {
     Info(InfoArgs),
     /// Time preparation and the per-frame stages over a turning camera.
     Bench(BenchArgs),
+    /// Measure temporal coherence: how much visible line length appears and disappears from
+    /// frame to frame along a camera path, with and without fade and level of detail.
+    Coherence(CoherenceArgs),
 }
 
 /// Which lines to draw and their thresholds (dimensionless, in rtsc's units).
@@ -163,6 +166,32 @@ pub struct BenchArgs {
     /// Number of views (the camera turns 0.5° per frame about +y through the centre).
     #[arg(long, value_name = "N", default_value_t = 200)]
     pub frames: usize,
+    /// Output format.
+    #[arg(long, value_enum, default_value = "text")]
+    pub format: InfoFormat,
+}
+
+#[derive(Args, Debug)]
+pub struct CoherenceArgs {
+    /// Mesh file or builtin:NAME.
+    pub model: String,
+    /// Number of frames. The camera orbits about +y through the bounding-sphere centre by
+    /// --step degrees a frame while its distance swings between 4 and 8 radii (one period over
+    /// the path), so that level of detail has something to do.
+    #[arg(long, value_name = "N", default_value_t = 120)]
+    pub frames: usize,
+    /// Orbit step per frame, degrees.
+    #[arg(long, value_name = "DEG", default_value_t = 0.5)]
+    pub step: f32,
+    /// Image size in pixels.
+    #[arg(long, value_name = "WxH", value_parser = parse_size, default_value = "1440x900")]
+    pub size: (u32, u32),
+    /// Lines closer than this many pixels count as the same line.
+    #[arg(long, value_name = "PX", default_value_t = 2.0)]
+    pub tolerance: f32,
+    /// Print every frame's figures, not only the summary.
+    #[arg(long)]
+    pub per_frame: bool,
     /// Output format.
     #[arg(long, value_enum, default_value = "text")]
     pub format: InfoFormat,

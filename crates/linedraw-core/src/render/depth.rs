@@ -157,6 +157,13 @@ impl DepthBuffer {
         &self.depth
     }
 
+    /// Resets every pixel to background (infinite depth), keeping the allocation.
+    pub fn clear(&mut self) {
+        self.depth.fill(f32::INFINITY);
+        self.slope.fill(0.0);
+        self.face.fill(NO_FACE);
+    }
+
     /// Pass 1: draws every triangle of `surf` into the buffer, keeping the nearest depth per
     /// pixel centre (the buffer is not cleared first). Depth is interpolated perspective-correctly
     /// (1/depth linear in screen space for perspective projection, depth itself for
