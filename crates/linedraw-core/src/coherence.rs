@@ -111,7 +111,8 @@ impl LineSamples {
                 .zip(w)
                 .filter(|(q, _)| !to.near(**q))
                 .map(|(_, w)| w)
-                .sum()
+                .sum::<f32>()
+                + 0.0 // an empty sum is -0.0
         };
         FrameChange {
             appeared: lost(&cur_g, &self.weights, &prev_g),

@@ -220,3 +220,47 @@ fn bad_input_and_usage_errors() {
         Some(1)
     );
 }
+
+#[test]
+fn coherence_of_a_sphere_is_nearly_perfect_and_the_table_is_complete() {
+    let o = linedraw(&[
+        "coherence",
+        "builtin:sphere",
+        "--frames",
+        "8",
+        "--size",
+        "400x300",
+        "--format",
+        "json",
+    ]);
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let configs = v["configs"].as_array().unwrap();
+    let names: Vec<_> = configs
+        .iter()
+        .map(|c| c["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["plain", "fade", "fade+lod"]);
+    for c in configs {
+        // The sphere's contour only grows and shrinks a little as the camera moves: almost
+        // nothing appears or disappears, while the visible length is the whole outline.
+        let pct = c["changed_percent"].as_f64().unwrap();
+        assert!(pct < 2.0, "{c}");
+        assert!(c["visible_px_mean"].as_f64().unwrap() > 300.0, "{c}");
+    }
+    // Big steps around a torus (its axis is z, the orbit about y) change the drawing a lot.
+    let t = stdout(&linedraw(&[
+        "coherence",
+        "builtin:torus",
+        "--frames",
+        "4",
+        "--size",
+        "400x300",
+        "--step",
+        "20",
+        "--format",
+        "json",
+    ]));
+    let v: serde_json::Value = serde_json::from_str(&t).unwrap();
+    let pct = v["configs"][0]["changed_percent"].as_f64().unwrap();
+    assert!(pct > 5.0, "{pct}");
+}
