@@ -84,3 +84,34 @@ fn render_png_bunny_1440x900(b: Bencher) {
     };
     b.bench_local(|| render_png(&surf, &segs, &cam, &DrawOptions::default()));
 }
+
+#[divan::bench(sample_count = 10)]
+fn vector_bunny_chain_bvh_and_exact_visibility(b: Bencher) {
+    use linedraw_core::vector::{bvh::Bvh, chain::chain_segments, visibility};
+    let Some(s) = surface("stanford-bunny.ply") else {
+        return;
+    };
+    let cam = Camera::rtsc_default(s.bsphere.center, s.bsphere.radius, 1440, 900);
+    let segs = linedraw_core::extract::extract_view(
+        &s,
+        cam.viewpoint(),
+        FieldParams::default(),
+        &ExtractParams::default(),
+    );
+    let surf = SurfaceRef {
+        positions: &s.positions,
+        normals: &s.normals,
+        faces: &s.faces,
+    };
+    b.bench_local(|| {
+        let chains = chain_segments(&segs, &s.topology);
+        let bvh = Bvh::new(&s.positions, &s.faces);
+        visibility::strokes(
+            &chains,
+            &surf,
+            &bvh,
+            &cam,
+            &visibility::VisibilityOptions::default(),
+        )
+    });
+}

@@ -99,7 +99,7 @@ pub struct CameraArgs {
 pub struct RenderArgs {
     /// Mesh file or builtin:NAME (default: builtin:blob).
     pub model: Option<String>,
-    /// Output file, .svg or .png; - for stdout (default: MODEL_STEM.svg in the current
+    /// Output file, .svg, .pdf or .png; - for stdout (default: MODEL_STEM.svg in the current
     /// directory).
     #[arg(short, long, value_name = "FILE")]
     pub output: Option<PathBuf>,
@@ -122,6 +122,58 @@ pub struct RenderArgs {
     /// Line width of contours in pixels (other types scale with it).
     #[arg(long, value_name = "PX")]
     pub width: Option<f32>,
+    #[command(flatten)]
+    pub vector: VectorArgs,
+}
+
+/// Vector output (SVG, PDF): visibility, strokes, page and plotter options.
+#[derive(Args, Debug, Clone)]
+pub struct VectorArgs {
+    /// Visibility of vector output: exact (ray casting against a BVH of the mesh, lines chained
+    /// through the mesh edges they share, one path per chain) or depth (the depth-buffer test
+    /// of PNG output, one path per opacity level). PNG always uses the depth buffer.
+    #[arg(long, value_enum, default_value = "exact")]
+    pub visibility: VisibilityArg,
+    /// Count how many surface layers hide each hidden line (quantitative invisibility).
+    #[arg(long)]
+    pub qi: bool,
+    /// Draw strokes as filled outlines tapering to a point at both ends.
+    #[arg(long)]
+    pub taper: bool,
+    /// Fill the region the shape covers (its silhouette) below the lines, in this colour
+    /// (#rrggbb).
+    #[arg(long, value_name = "COLOUR", value_parser = parse_colour, num_args = 0..=1, default_missing_value = "#e8e8e8")]
+    pub fill: Option<[u8; 3]>,
+    /// Physical width of the SVG in millimetres (default: pixels).
+    #[arg(long, value_name = "MM")]
+    pub width_mm: Option<f32>,
+    /// PDF page: A3, A4, A5, letter or WxH in millimetres (landscape when the drawing is wider
+    /// than tall).
+    #[arg(long, value_name = "PAGE", value_parser = parse_page, default_value = "A4")]
+    pub page: (f32, f32),
+    /// PDF margin on every side, millimetres.
+    #[arg(long, value_name = "MM", default_value_t = 10.0)]
+    pub margin: f32,
+    /// Pen-plotter mode: join strokes whose ends meet, drop short ones, simplify, order to
+    /// shorten pen-up travel (nearest neighbour, then 2-opt), one layer per pen; prints
+    /// pen-down and pen-up lengths before and after.
+    #[arg(long)]
+    pub plotter: bool,
+    /// Plotter: join stroke ends closer than this, pixels.
+    #[arg(long, value_name = "PX", default_value_t = 0.5)]
+    pub merge_tol: f32,
+    /// Plotter: drop strokes shorter than this, pixels.
+    #[arg(long, value_name = "PX", default_value_t = 1.0)]
+    pub min_length: f32,
+    /// Plotter: simplification tolerance (Ramer–Douglas–Peucker), pixels.
+    #[arg(long, value_name = "PX", default_value_t = 0.2)]
+    pub simplify: f32,
+}
+
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq)]
+pub enum VisibilityArg {
+    Exact,
+    Depth,
 }
 
 #[derive(Args, Debug)]
@@ -200,6 +252,7 @@ pub struct CoherenceArgs {
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq)]
 pub enum ImageFormat {
     Svg,
+    Pdf,
     Png,
 }
 
@@ -265,4 +318,45 @@ pub fn parse_line_type(s: &str) -> Result<LineType, String> {
             names.join(", ")
         )
     })
+}
+
+/// Parses `#rrggbb` (or `rrggbb`).
+pub fn parse_colour(s: &str) -> Result<[u8; 3], String> {
+    let h = s.trim().trim_start_matches('#');
+    let bad = || format!("expected a colour #rrggbb, got '{s}'");
+    if h.len() != 6 || !h.is_ascii() {
+        return Err(bad());
+    }
+    let c = |i: usize| u8::from_str_radix(&h[i..i + 2], 16).map_err(|_| bad());
+    Ok([c(0)?, c(2)?, c(4)?])
+}
+
+/// Parses a page name or `WxH` in millimetres.
+pub fn parse_page(s: &str) -> Result<(f32, f32), String> {
+    let size = match s.to_ascii_lowercase().as_str() {
+        "a3" => (297.0, 420.0),
+        "a4" => (210.0, 297.0),
+        "a5" => (148.0, 210.0),
+        "letter" => (215.9, 279.4),
+        other => {
+            let (w, h) = other
+                .split_once('x')
+                .ok_or_else(|| format!("unknown page '{s}' (A3, A4, A5, letter or WxH in mm)"))?;
+            let parse = |t: &str| t.trim().parse::<f32>().map_err(|e| format!("'{t}': {e}"));
+            (parse(w)?, parse(h)?)
+        }
+    };
+    if !(size.0.is_finite()
+        && size.1.is_finite()
+        && size.0 >= 10.0
+        && size.1 >= 10.0
+        && size.0 <= 5000.0
+        && size.1 <= 5000.0)
+    {
+        return Err(format!(
+            "page {}x{} mm out of range (10 to 5000 mm a side)",
+            size.0, size.1
+        ));
+    }
+    Ok(size)
 }

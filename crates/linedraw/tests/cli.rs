@@ -264,3 +264,98 @@ fn coherence_of_a_sphere_is_nearly_perfect_and_the_table_is_complete() {
     let pct = v["configs"][0]["changed_percent"].as_f64().unwrap();
     assert!(pct > 5.0, "{pct}");
 }
+
+#[test]
+fn vector_output_chains_and_plotter_order_on_the_bunny() {
+    let Some(bunny) = model("stanford-bunny.ply") else {
+        return;
+    };
+    let d = tmpdir("vector");
+    // Exact visibility, chained: far fewer paths than segments.
+    let svg = d.join("bunny.svg");
+    let o = linedraw(&[
+        "render",
+        &bunny,
+        "-o",
+        svg.to_str().unwrap(),
+        "--hidden",
+        "dashed",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert!(o.status.success(), "{err}");
+    let segments: usize = err
+        .split('(')
+        .nth(1)
+        .and_then(|t| t.split(' ').next())
+        .unwrap()
+        .parse()
+        .unwrap();
+    let text = std::fs::read_to_string(&svg).unwrap();
+    let paths = text.matches("<path").count();
+    assert!(
+        paths > 50 && paths * 3 < segments,
+        "{paths} paths for {segments} segments"
+    );
+    for id in [
+        "contour-visible",
+        "contour-hidden",
+        "suggestive-visible",
+        "boundary-visible",
+    ] {
+        assert!(text.contains(&format!("id=\"{id}\"")), "{id}");
+    }
+    assert!(text.contains("stroke-dasharray"));
+    // PDF: a vector page.
+    let pdf = d.join("bunny.pdf");
+    stdout(&linedraw(&[
+        "render",
+        &bunny,
+        "-o",
+        pdf.to_str().unwrap(),
+        "--page",
+        "A5",
+        "--margin",
+        "5",
+    ]));
+    let bytes = std::fs::read(&pdf).unwrap();
+    assert!(bytes.starts_with(b"%PDF-"));
+    // A5 landscape (the drawing is wider than tall): 210 x 148 mm = 595.3 x 419.5 pt.
+    let head = String::from_utf8_lossy(&bytes);
+    assert!(
+        head.contains("/MediaBox [0 0 595.2") || head.contains("/MediaBox [0 0 595.3"),
+        "no A5 landscape MediaBox"
+    );
+    // Plotter mode shortens pen-up travel and reports it.
+    let o = linedraw(&[
+        "render",
+        &bunny,
+        "-o",
+        d.join("plot.svg").to_str().unwrap(),
+        "--plotter",
+    ]);
+    let report = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert!(o.status.success(), "{report}");
+    let row = |name: &str| -> Vec<f64> {
+        let line = report
+            .lines()
+            .find(|l| l.starts_with(name))
+            .unwrap_or_else(|| panic!("{report}"));
+        line.split_whitespace()
+            .skip(1)
+            .map(|v| v.parse().unwrap())
+            .collect()
+    };
+    let (before, after) = (row("before"), row("after"));
+    assert!(
+        after[2] < 0.5 * before[2],
+        "pen-up {} -> {}",
+        before[2],
+        after[2]
+    );
+    assert!(
+        (after[1] - before[1]).abs() < 0.02 * before[1],
+        "pen-down {} -> {}",
+        before[1],
+        after[1]
+    );
+}

@@ -1,1 +1,650 @@
-//! (in progress)
+//! A bounding-volume hierarchy over the triangles of a mesh, for ray-cast visibility.
+//!
+//! Built top-down with a binned surface-area heuristic (16 bins along the longest axis of the
+//! centroid bounds), in parallel on the rayon pool for large subtrees. The result does not depend on the
+//! number of threads: every split is a pure function of the triangles below it, bin bounds are
+//! exact minima and maxima, and subtrees are laid out in a fixed (depth-first, left first)
+//! order. Nodes are flattened into one array (left child right after its parent) and the
+//! triangles' corners are copied in leaf order, so that traversal touches memory in order.
+//!
+//! Everything is in object space, the frame of the positions the hierarchy was built from.
+
+use glam::{Vec3, Vec3A};
+use rayon::prelude::*;
+
+/// Bins of the SAH build (along the longest axis of the centroid bounds).
+const BINS: usize = 16;
+/// Largest number of triangles in a leaf.
+const MAX_LEAF: usize = 8;
+/// Subtrees with fewer triangles than this are built on one thread.
+const PAR_MIN: usize = 8192;
+/// Nodes with more triangles than this bin their centroids in parallel.
+const PAR_BIN_MIN: usize = 65536;
+/// SAH cost of traversing a node, relative to intersecting one triangle.
+const TRAVERSAL_COST: f32 = 1.0;
+/// Traversal stack depth (the tree is at most this deep, see `build`).
+const STACK: usize = 64;
+/// Segment hits with parameter within this of 0 or 1 (of the segment's length) are ignored.
+pub const END_TOLERANCE: f32 = 1e-5;
+
+/// Flag in [`Node::b`] marking an interior node (the low bits then hold the split axis).
+const INTERIOR: u32 = 1 << 31;
+
+/// One flattened node: a box, and either two children (left right after this node, right `a`
+/// nodes after it) or a run of `b` triangles starting at `a` in leaf order.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Node {
+    min: Vec3,
+    a: u32,
+    max: Vec3,
+    b: u32,
+}
+
+/// A triangle in leaf order: its corners (object space) and its face index in the mesh.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Tri {
+    v: [Vec3; 3],
+    face: u32,
+}
+
+/// A ray hit: the face and the parameter along the queried segment (0 at `from`, 1 at `to`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Hit {
+    /// Index of the face hit, into the mesh's face list.
+    pub face: u32,
+    /// Where along the segment: `from + t (to - from)`.
+    pub t: f32,
+}
+
+/// Bounding-volume hierarchy over a mesh's triangles, object space. Faces with an index out of
+/// range or a non-finite corner are left out.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Bvh {
+    nodes: Vec<Node>,
+    tris: Vec<Tri>,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Aabb {
+    min: Vec3A,
+    max: Vec3A,
+}
+
+impl Aabb {
+    const EMPTY: Aabb = Aabb {
+        min: Vec3A::splat(f32::INFINITY),
+        max: Vec3A::splat(f32::NEG_INFINITY),
+    };
+
+    #[inline]
+    fn grow(&mut self, b: &Aabb) {
+        self.min = self.min.min(b.min);
+        self.max = self.max.max(b.max);
+    }
+
+    #[inline]
+    fn grow_point(&mut self, p: Vec3A) {
+        self.min = self.min.min(p);
+        self.max = self.max.max(p);
+    }
+
+    #[inline]
+    fn half_area(&self) -> f32 {
+        let d = self.max - self.min;
+        if d.x < 0.0 {
+            return 0.0;
+        }
+        d.x * d.y + d.y * d.z + d.z * d.x
+    }
+}
+
+/// Per triangle during the build: its bounds and its index into the triangle list. Moved
+/// around (not referenced by index) so that each subtree's triangles stay contiguous.
+#[derive(Clone, Copy, Debug)]
+struct Prim {
+    bounds: Aabb,
+    tri: u32,
+}
+
+impl Prim {
+    /// Twice the centroid of the bounds (the factor 2 cancels in the binning).
+    #[inline]
+    fn centroid2(&self) -> Vec3A {
+        self.bounds.min + self.bounds.max
+    }
+}
+
+/// Bounds of a set of primitives and of their (doubled) centroids.
+#[derive(Clone, Copy, Debug)]
+struct Extent {
+    bounds: Aabb,
+    cbounds: Aabb,
+}
+
+impl Extent {
+    const EMPTY: Extent = Extent {
+        bounds: Aabb::EMPTY,
+        cbounds: Aabb::EMPTY,
+    };
+
+    fn of(prims: &[Prim]) -> Extent {
+        let mut e = Extent::EMPTY;
+        for p in prims {
+            e.add(p);
+        }
+        e
+    }
+
+    #[inline]
+    fn add(&mut self, p: &Prim) {
+        self.bounds.grow(&p.bounds);
+        self.cbounds.grow_point(p.centroid2());
+    }
+
+    #[inline]
+    fn merge(&mut self, o: &Extent) {
+        self.bounds.grow(&o.bounds);
+        self.cbounds.grow(&o.cbounds);
+    }
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Bin {
+    ext: Extent,
+    count: u32,
+}
+
+const EMPTY_BIN: Bin = Bin {
+    ext: Extent::EMPTY,
+    count: 0,
+};
+
+/// Bin of a (doubled) centroid coordinate `c` among `nb` bins starting at `lo`, `k` bins per
+/// unit.
+#[inline]
+fn bin_of(c: f32, lo: f32, k: f32, nb: usize) -> usize {
+    (((c - lo) * k).min(nb as f32 - 1.0)).max(0.0) as usize
+}
+
+fn bin_into(prims: &[Prim], axis: usize, lo: f32, k: f32, bins: &mut [Bin]) {
+    let nb = bins.len();
+    for p in prims {
+        let b = &mut bins[bin_of(p.centroid2()[axis], lo, k, nb)];
+        b.count += 1;
+        b.ext.add(p);
+    }
+}
+
+/// Builds the subtree over `prims` (with extent `ext`), whose triangles will sit from position
+/// `first` of the leaf order, as a list of node runs to be concatenated in order. Links are
+/// relative (a right child is `a` nodes after its parent), so runs built on different threads
+/// need no fixing up.
+fn build_par(prims: &mut [Prim], ext: Extent, first: u32, depth: u32) -> Vec<Vec<Node>> {
+    let n = prims.len();
+    let split = if n >= PAR_MIN && depth + 2 < STACK as u32 {
+        split(prims, &ext)
+    } else {
+        None
+    };
+    let Some((axis, mid, lext, rext)) = split else {
+        let mut out = Vec::with_capacity(n);
+        build(prims, ext, first, depth, &mut out);
+        return vec![out];
+    };
+    let (left, right) = prims.split_at_mut(mid);
+    let (mut l, r) = rayon::join(
+        || build_par(left, lext, first, depth + 1),
+        || build_par(right, rext, first + mid as u32, depth + 1),
+    );
+    let left_nodes: usize = l.iter().map(Vec::len).sum();
+    let me = Node {
+        min: ext.bounds.min.into(),
+        a: 1 + left_nodes as u32,
+        max: ext.bounds.max.into(),
+        b: INTERIOR | axis as u32,
+    };
+    l.insert(0, vec![me]);
+    l.extend(r);
+    l
+}
+
+/// Builds the subtree over `prims` on this thread, appending its nodes to `out` (see
+/// [`build_par`]).
+fn build(prims: &mut [Prim], ext: Extent, first: u32, depth: u32, out: &mut Vec<Node>) {
+    let n = prims.len();
+    let me = out.len();
+    out.push(Node {
+        min: ext.bounds.min.into(),
+        a: first,
+        max: ext.bounds.max.into(),
+        b: n as u32,
+    });
+    // Leaves at the depth limit may hold more than MAX_LEAF triangles (only for degenerate
+    // inputs); the limit bounds the traversal stack.
+    if n <= 2 || depth + 2 >= STACK as u32 {
+        return;
+    }
+    let Some((axis, mid, lext, rext)) = split(prims, &ext) else {
+        return;
+    };
+    let (left, right) = prims.split_at_mut(mid);
+    build(left, lext, first, depth + 1, out);
+    out[me].a = (out.len() - me) as u32;
+    build(right, rext, first + mid as u32, depth + 1, out);
+    out[me].b = INTERIOR | axis as u32;
+}
+
+/// Chooses a split by binned SAH along the longest axis of the centroid bounds and partitions
+/// `prims`: returns the axis, the size of the left part and both parts' extents, or `None` for
+/// a leaf.
+fn split(prims: &mut [Prim], ext: &Extent) -> Option<(usize, usize, Extent, Extent)> {
+    let n = prims.len();
+    let cb = &ext.cbounds;
+    let size = cb.max - cb.min;
+    let axis = if size.x >= size.y && size.x >= size.z {
+        0
+    } else if size.y >= size.z {
+        1
+    } else {
+        2
+    };
+    let width = size[axis];
+    if !(width > 0.0 && width.is_finite()) {
+        // All centroids coincide: split in the middle if the leaf would be too big.
+        return (n > MAX_LEAF).then(|| middle(prims, axis));
+    }
+    // Fewer bins for small nodes, where setting up and sweeping them would dominate.
+    if n < 16 {
+        split_binned::<4>(prims, ext, axis)
+    } else if n < 64 {
+        split_binned::<8>(prims, ext, axis)
+    } else {
+        split_binned::<BINS>(prims, ext, axis)
+    }
+}
+
+/// [`split`] with `NB` bins along `axis`.
+fn split_binned<const NB: usize>(
+    prims: &mut [Prim],
+    ext: &Extent,
+    axis: usize,
+) -> Option<(usize, usize, Extent, Extent)> {
+    let n = prims.len();
+    let nb = NB;
+    let cb = &ext.cbounds;
+    let width = cb.max[axis] - cb.min[axis];
+    let (lo, k) = (cb.min[axis], nb as f32 / width);
+    let bins = if n >= PAR_BIN_MIN {
+        prims
+            .par_chunks(8192)
+            .map(|c| {
+                let mut b = [EMPTY_BIN; NB];
+                bin_into(c, axis, lo, k, &mut b);
+                b
+            })
+            .reduce(
+                || [EMPTY_BIN; NB],
+                |mut a, b| {
+                    for (p, q) in a.iter_mut().zip(b.iter()) {
+                        p.count += q.count;
+                        p.ext.merge(&q.ext);
+                    }
+                    a
+                },
+            )
+    } else {
+        let mut b = [EMPTY_BIN; NB];
+        bin_into(prims, axis, lo, k, &mut b);
+        b
+    };
+    // Sweep from the right, then from the left.
+    let mut right = [(Extent::EMPTY, 0.0f32); NB];
+    let (mut acc, mut cnt) = (Extent::EMPTY, 0u32);
+    for s in (1..nb).rev() {
+        acc.merge(&bins[s].ext);
+        cnt += bins[s].count;
+        right[s] = (acc, acc.bounds.half_area() * cnt as f32);
+    }
+    let mut best: Option<(f32, usize, Extent)> = None;
+    let (mut acc, mut cnt) = (Extent::EMPTY, 0u32);
+    for s in 1..nb {
+        acc.merge(&bins[s - 1].ext);
+        cnt += bins[s - 1].count;
+        if cnt == 0 || cnt as usize == n {
+            continue;
+        }
+        let c = acc.bounds.half_area() * cnt as f32 + right[s].1;
+        if best.is_none_or(|b| c < b.0) {
+            best = Some((c, s, acc));
+        }
+    }
+    let Some((cost, s, lext)) = best else {
+        return (n > MAX_LEAF).then(|| middle(prims, axis));
+    };
+    let split_cost = TRAVERSAL_COST + cost / ext.bounds.half_area().max(f32::MIN_POSITIVE);
+    if n <= MAX_LEAF && split_cost >= n as f32 {
+        return None;
+    }
+    // Partition: bins below s to the left (the same arithmetic as the binning).
+    let (mut i, mut j) = (0usize, n);
+    while i < j {
+        if bin_of(prims[i].centroid2()[axis], lo, k, nb) < s {
+            i += 1;
+        } else {
+            j -= 1;
+            prims.swap(i, j);
+        }
+    }
+    Some((axis, i, lext, right[s].0))
+}
+
+/// Splits `prims` in the middle, as they lie.
+fn middle(prims: &[Prim], axis: usize) -> (usize, usize, Extent, Extent) {
+    let mid = prims.len() / 2;
+    let (l, r) = prims.split_at(mid);
+    (axis, mid, Extent::of(l), Extent::of(r))
+}
+
+/// A segment prepared for Woop et al.'s watertight ray–triangle test ("Watertight Ray/Triangle
+/// Intersection", JCGT 2013).
+struct Ray {
+    org: Vec3,
+    dir: Vec3,
+    inv: Vec3,
+    kx: usize,
+    ky: usize,
+    kz: usize,
+    sx: f32,
+    sy: f32,
+    sz: f32,
+}
+
+impl Ray {
+    fn new(from: Vec3, to: Vec3) -> Ray {
+        let dir = to - from;
+        let a = dir.abs();
+        let kz = if a.x >= a.y && a.x >= a.z {
+            0
+        } else if a.y >= a.z {
+            1
+        } else {
+            2
+        };
+        let (kx, ky) = ((kz + 1) % 3, (kz + 2) % 3);
+        Ray {
+            org: from,
+            dir,
+            inv: dir.recip(),
+            kx,
+            ky,
+            kz,
+            sx: dir[kx] / dir[kz],
+            sy: dir[ky] / dir[kz],
+            sz: 1.0 / dir[kz],
+        }
+    }
+
+    /// Slab test against a node's box over t in [0, 1] (widened a little so that hits on the box
+    /// surface are not lost to rounding).
+    #[inline]
+    fn hits_box(&self, n: &Node) -> bool {
+        let t0 = (n.min - self.org) * self.inv;
+        let t1 = (n.max - self.org) * self.inv;
+        // NaN is 0 * inf: the segment runs in the plane of a box face, which bounds nothing.
+        let t0 = Vec3::select(t0.is_nan_mask(), Vec3::NEG_INFINITY, t0);
+        let t1 = Vec3::select(t1.is_nan_mask(), Vec3::INFINITY, t1);
+        let tmin = t0.min(t1).max_element().max(0.0);
+        let tmax = t0.max(t1).min_element().min(1.0);
+        tmin <= tmax * (1.0 + 4.0 * f32::EPSILON) + 1e-7
+    }
+
+    /// Parameter t in (tol, 1 - tol) where the segment crosses the triangle, if it does. Points
+    /// exactly on an edge belong to one of the two triangles sharing it (a top-left style
+    /// rule on the sheared 2D edge functions, which are exactly antisymmetric between them).
+    #[inline]
+    fn cross(&self, v: &[Vec3; 3]) -> Option<f32> {
+        let (kx, ky, kz) = (self.kx, self.ky, self.kz);
+        let a = v[0] - self.org;
+        let b = v[1] - self.org;
+        let c = v[2] - self.org;
+        let ax = a[kx] - self.sx * a[kz];
+        let ay = a[ky] - self.sy * a[kz];
+        let bx = b[kx] - self.sx * b[kz];
+        let by = b[ky] - self.sy * b[kz];
+        let cx = c[kx] - self.sx * c[kz];
+        let cy = c[ky] - self.sy * c[kz];
+        let u = cx * by - cy * bx;
+        let vv = ax * cy - ay * cx;
+        let w = bx * ay - by * ax;
+        if (u < 0.0 || vv < 0.0 || w < 0.0) && (u > 0.0 || vv > 0.0 || w > 0.0) {
+            return None;
+        }
+        let det = u + vv + w;
+        if det == 0.0 || !det.is_finite() {
+            return None;
+        }
+        if u == 0.0 || vv == 0.0 || w == 0.0 {
+            // On an edge or vertex of the projection: count it as inside where the ray, moved
+            // by an infinitesimal (e, e^2) in the sheared plane, would be inside. Both
+            // triangles on an edge (and all around a vertex) see the same edge functions up to
+            // sign, so exactly one of them keeps the hit where the surface is not folded.
+            // U = -(C - B) x (0 - B) for edge B -> C (likewise V, W), so the perturbed point is
+            // inside iff sign(det) (d x (e, e^2)) < 0 for the edge's direction d.
+            let s = det.signum();
+            let owns = |px: f32, py: f32, qx: f32, qy: f32| {
+                let (ex, ey) = (s * (qx - px), s * (qy - py));
+                ey > 0.0 || (ey == 0.0 && ex < 0.0)
+            };
+            if (u == 0.0 && !owns(bx, by, cx, cy))
+                || (vv == 0.0 && !owns(cx, cy, ax, ay))
+                || (w == 0.0 && !owns(ax, ay, bx, by))
+            {
+                return None;
+            }
+        }
+        let (az, bz, cz) = (self.sz * a[kz], self.sz * b[kz], self.sz * c[kz]);
+        let t = (u * az + vv * bz + w * cz) / det;
+        (t > END_TOLERANCE && t < 1.0 - END_TOLERANCE).then_some(t)
+    }
+}
+
+impl Bvh {
+    /// Builds the hierarchy over the triangles `faces` (indices into `positions`, object
+    /// space), in parallel on the current rayon pool; the result does not depend on the number
+    /// of threads.
+    pub fn new(positions: &[Vec3], faces: &[[u32; 3]]) -> Bvh {
+        let tris: Vec<Tri> = faces
+            .par_iter()
+            .enumerate()
+            .with_min_len(4096)
+            .filter_map(|(f, face)| {
+                let mut v = [Vec3::ZERO; 3];
+                for (k, &i) in face.iter().enumerate() {
+                    v[k] = *positions.get(i as usize)?;
+                }
+                v.iter()
+                    .all(|p| p.is_finite())
+                    .then_some(Tri { v, face: f as u32 })
+            })
+            .collect();
+        if tris.is_empty() {
+            return Bvh::default();
+        }
+        let mut prims: Vec<Prim> = tris
+            .par_iter()
+            .enumerate()
+            .with_min_len(4096)
+            .map(|(i, t)| {
+                let mut b = Aabb::EMPTY;
+                for &p in &t.v {
+                    b.grow_point(p.into());
+                }
+                Prim {
+                    bounds: b,
+                    tri: i as u32,
+                }
+            })
+            .collect();
+        let ext = prims.par_chunks(8192).map(Extent::of).reduce(
+            || Extent::EMPTY,
+            |mut a, b| {
+                a.merge(&b);
+                a
+            },
+        );
+        let runs = build_par(&mut prims, ext, 0, 0);
+        let mut nodes = Vec::with_capacity(runs.iter().map(Vec::len).sum());
+        for r in runs {
+            nodes.extend_from_slice(&r);
+        }
+        let tris = prims.par_iter().map(|p| tris[p.tri as usize]).collect();
+        Bvh { nodes, tris }
+    }
+
+    /// Number of triangles in the hierarchy.
+    pub fn len(&self) -> usize {
+        self.tris.len()
+    }
+
+    /// True if the hierarchy holds no triangle.
+    pub fn is_empty(&self) -> bool {
+        self.tris.is_empty()
+    }
+
+    /// Number of nodes (interior and leaves).
+    pub fn node_count(&self) -> usize {
+        self.nodes.len()
+    }
+
+    /// Bounding box (min, max) of all triangles, object space; `None` if empty.
+    pub fn bounds(&self) -> Option<(Vec3, Vec3)> {
+        self.nodes.first().map(|n| (n.min, n.max))
+    }
+
+    /// Calls `visit(triangle)` for every triangle in a leaf whose box the segment may
+    /// touch; stops when `visit` returns false.
+    #[inline]
+    fn traverse(&self, ray: &Ray, mut visit: impl FnMut(&Tri) -> bool) {
+        if self.nodes.is_empty() || !ray.org.is_finite() || !ray.dir.is_finite() {
+            return;
+        }
+        let mut stack = [0u32; STACK];
+        let mut sp = 0usize;
+        let mut i = 0u32;
+        loop {
+            let n = &self.nodes[i as usize];
+            if ray.hits_box(n) {
+                if n.b & INTERIOR != 0 {
+                    // Visit the child on the side the segment starts from first.
+                    let axis = (n.b & 3) as usize;
+                    let (near, far) = if ray.dir[axis] >= 0.0 {
+                        (i + 1, i + n.a)
+                    } else {
+                        (i + n.a, i + 1)
+                    };
+                    stack[sp] = far;
+                    sp += 1;
+                    i = near;
+                    continue;
+                }
+                for t in &self.tris[n.a as usize..(n.a + n.b) as usize] {
+                    if !visit(t) {
+                        return;
+                    }
+                }
+            }
+            if sp == 0 {
+                return;
+            }
+            sp -= 1;
+            i = stack[sp];
+        }
+    }
+
+    /// How many triangles the open segment `from` → `to` (object space) crosses, counting up
+    /// to `max` (the count stops there). Faces for which `skip(face)` is true are ignored;
+    /// `skip` is only called for faces the segment crosses. Crossings within
+    /// [`END_TOLERANCE`] of the segment's length from either end are ignored. The test is
+    /// Woop et al.'s watertight one: a segment through an edge or vertex shared by triangles
+    /// is not lost between them, and a crossing exactly on a shared edge counts once where the
+    /// surface passes straight through it.
+    pub fn occluders(&self, from: Vec3, to: Vec3, skip: impl Fn(u32) -> bool, max: u32) -> u32 {
+        self.count_hits(from, to, |h| !skip(h.face), max)
+    }
+
+    /// Like [`occluders`](Self::occluders), but `accept` sees each crossing (face and
+    /// parameter along the segment, in traversal order, not sorted) and decides whether it
+    /// counts.
+    pub fn count_hits(
+        &self,
+        from: Vec3,
+        to: Vec3,
+        mut accept: impl FnMut(Hit) -> bool,
+        max: u32,
+    ) -> u32 {
+        if max == 0 {
+            return 0;
+        }
+        let ray = Ray::new(from, to);
+        let mut count = 0;
+        self.traverse(&ray, |tri| {
+            if let Some(t) = ray.cross(&tri.v)
+                && accept(Hit { face: tri.face, t })
+            {
+                count += 1;
+            }
+            count < max
+        });
+        count
+    }
+
+    /// The crossing nearest to `from` on the open segment `from` → `to` (object space),
+    /// ignoring faces for which `skip(face)` is true and crossings within [`END_TOLERANCE`] of
+    /// either end. Ties go to the lower face index.
+    pub fn first_hit(&self, from: Vec3, to: Vec3, skip: impl Fn(u32) -> bool) -> Option<Hit> {
+        let ray = Ray::new(from, to);
+        let mut best: Option<Hit> = None;
+        self.traverse(&ray, |t| {
+            if let Some(tt) = ray.cross(&t.v) {
+                let better = match best {
+                    None => true,
+                    Some(b) => tt < b.t || (tt == b.t && t.face < b.face),
+                };
+                if better && !skip(t.face) {
+                    best = Some(Hit {
+                        face: t.face,
+                        t: tt,
+                    });
+                }
+            }
+            true
+        });
+        best
+    }
+
+    /// Brute force reference for [`occluders`](Self::occluders): the same test against every
+    /// triangle, no hierarchy. For tests.
+    pub fn occluders_brute_force(
+        positions: &[Vec3],
+        faces: &[[u32; 3]],
+        from: Vec3,
+        to: Vec3,
+        skip: impl Fn(u32) -> bool,
+    ) -> u32 {
+        let ray = Ray::new(from, to);
+        let mut count = 0;
+        for (f, face) in faces.iter().enumerate() {
+            let Some(v) = face
+                .iter()
+                .map(|&i| positions.get(i as usize).copied())
+                .collect::<Option<Vec<Vec3>>>()
+            else {
+                continue;
+            };
+            if ray.cross(&[v[0], v[1], v[2]]).is_some() && !skip(f as u32) {
+                count += 1;
+            }
+        }
+        count
+    }
+}

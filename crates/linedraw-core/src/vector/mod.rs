@@ -60,7 +60,11 @@ pub struct Stroke {
 impl Stroke {
     /// Length in pixels of the polyline (including the closing side of a closed stroke).
     pub fn length(&self) -> f32 {
-        let open: f32 = self.points.windows(2).map(|w| w[0].truncate().distance(w[1].truncate())).sum();
+        let open: f32 = self
+            .points
+            .windows(2)
+            .map(|w| w[0].truncate().distance(w[1].truncate()))
+            .sum();
         match (self.closed, self.points.first(), self.points.last()) {
             (true, Some(a), Some(b)) => open + a.truncate().distance(b.truncate()),
             _ => open,
