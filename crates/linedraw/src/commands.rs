@@ -248,6 +248,9 @@ fn render(a: RenderArgs) -> Result<()> {
         faces: &s.faces,
     };
     let v = &a.vector;
+    if v.qi && (v.visibility == VisibilityArg::Depth || format == ImageFormat::Png) {
+        bail!("--qi needs exact visibility (vector output with --visibility exact)");
+    }
     let bytes = match format {
         ImageFormat::Png => render_png(&sref, &segs, &cam, &opts),
         ImageFormat::Svg if v.visibility == VisibilityArg::Depth && !v.plotter => {
@@ -312,12 +315,7 @@ fn vector_drawing(
             };
             visibility::strokes(&chains, &sref, &bvh, cam, &vo)
         }
-        VisibilityArg::Depth => {
-            if v.qi {
-                bail!("--qi needs --visibility exact");
-            }
-            depth_strokes(&chains, cam, &depth_buffer())
-        }
+        VisibilityArg::Depth => depth_strokes(&chains, cam, &depth_buffer()),
     };
     if opts.hidden == HiddenLines::None {
         strokes.retain(|st| st.visible);
