@@ -65,11 +65,9 @@ fn load_and_prepare_igea(b: Bencher) {
     b.bench_local(|| Surface::prepare(io::load(&path).expect("load")));
 }
 
-#[divan::bench(sample_count = 10)]
-fn render_png_bunny_1440x900(b: Bencher) {
-    let Some(s) = surface("stanford-bunny.ply") else {
-        return;
-    };
+/// The bunny, rtsc's default camera at 1440x900 and the segments it sees.
+fn bunny_drawing() -> Option<(Surface, Camera, Vec<linedraw_core::Segment>)> {
+    let s = surface("stanford-bunny.ply")?;
     let cam = Camera::rtsc_default(s.bsphere.center, s.bsphere.radius, 1440, 900);
     let segs = linedraw_core::extract::extract_view(
         &s,
@@ -77,6 +75,14 @@ fn render_png_bunny_1440x900(b: Bencher) {
         FieldParams::default(),
         &ExtractParams::default(),
     );
+    Some((s, cam, segs))
+}
+
+#[divan::bench(sample_count = 10)]
+fn render_png_bunny_1440x900(b: Bencher) {
+    let Some((s, cam, segs)) = bunny_drawing() else {
+        return;
+    };
     let surf = SurfaceRef {
         positions: &s.positions,
         normals: &s.normals,
@@ -88,16 +94,9 @@ fn render_png_bunny_1440x900(b: Bencher) {
 #[divan::bench(sample_count = 10)]
 fn vector_bunny_chain_bvh_and_exact_visibility(b: Bencher) {
     use linedraw_core::vector::{bvh::Bvh, chain::chain_segments, visibility};
-    let Some(s) = surface("stanford-bunny.ply") else {
+    let Some((s, cam, segs)) = bunny_drawing() else {
         return;
     };
-    let cam = Camera::rtsc_default(s.bsphere.center, s.bsphere.radius, 1440, 900);
-    let segs = linedraw_core::extract::extract_view(
-        &s,
-        cam.viewpoint(),
-        FieldParams::default(),
-        &ExtractParams::default(),
-    );
     let surf = SurfaceRef {
         positions: &s.positions,
         normals: &s.normals,

@@ -18,7 +18,7 @@
 mod chain;
 mod depth;
 mod raster;
-mod svgout;
+pub(crate) mod svgout;
 mod visibility;
 
 pub use chain::{ChainLink, chain_pieces};

@@ -10,8 +10,8 @@ use svg::node::element::{Group, Path, Rectangle};
 /// Opacity levels pieces are bucketed into (level 0, fully transparent, is not drawn).
 pub(super) const OPACITY_LEVELS: u32 = 16;
 
-/// Number with at most two decimals, no trailing zeros.
-fn num(x: f32) -> String {
+/// Number with at most two decimals, no trailing zeros (SVG and PDF coordinates).
+pub(crate) fn num(x: f32) -> String {
     let mut s = format!("{x:.2}");
     if s.contains('.') {
         while s.ends_with('0') {
@@ -24,7 +24,8 @@ fn num(x: f32) -> String {
     if s == "-0" { "0".to_string() } else { s }
 }
 
-fn hex(c: [u8; 3]) -> String {
+/// `#rrggbb`.
+pub(crate) fn hex(c: [u8; 3]) -> String {
     format!("#{:02x}{:02x}{:02x}", c[0], c[1], c[2])
 }
 

@@ -439,23 +439,7 @@ fn stroke_paths(s: &Stroke, layer: &Layer, opts: &VectorOptions) -> Vec<DrawPath
     out
 }
 
-/// Number with at most two decimals, no trailing zeros.
-pub(super) fn num(x: f32) -> String {
-    let mut s = format!("{x:.2}");
-    if s.contains('.') {
-        while s.ends_with('0') {
-            s.pop();
-        }
-        if s.ends_with('.') {
-            s.pop();
-        }
-    }
-    if s == "-0" { "0".to_string() } else { s }
-}
-
-fn hex(c: [u8; 3]) -> String {
-    format!("#{:02x}{:02x}{:02x}", c[0], c[1], c[2])
-}
+pub(super) use crate::render::svgout::{hex, num};
 
 /// Appends SVG path data for rings (`M x y L x y ...`, `Z` when closed).
 fn path_data(d: &mut String, rings: &[Vec<Vec2>], closed: bool) {
