@@ -27,6 +27,7 @@ pub mod output;
 pub mod pointareas;
 pub mod render;
 pub mod shapes;
+pub mod subdivide;
 pub mod surface;
 pub mod topology;
 pub mod vector;

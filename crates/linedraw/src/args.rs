@@ -37,6 +37,8 @@ pub enum Command {
     Info(InfoArgs),
     /// Time preparation and the per-frame stages over a turning camera.
     Bench(BenchArgs),
+    /// Loop-subdivide a model (each level makes four faces of one) and write it as binary PLY.
+    Subdivide(SubdivideArgs),
     /// Measure temporal coherence: how much visible line length appears and disappears from
     /// frame to frame along a camera path, with and without fade and level of detail.
     Coherence(CoherenceArgs),
@@ -221,6 +223,18 @@ pub struct BenchArgs {
     /// Output format.
     #[arg(long, value_enum, default_value = "text")]
     pub format: InfoFormat,
+}
+
+#[derive(Args, Debug)]
+pub struct SubdivideArgs {
+    /// Mesh file or builtin:NAME.
+    pub model: String,
+    /// Levels of Loop subdivision (faces grow 4x a level).
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(0..=8))]
+    pub levels: u32,
+    /// Output file (binary little-endian PLY); - for stdout.
+    #[arg(short, long, value_name = "FILE")]
+    pub output: PathBuf,
 }
 
 #[derive(Args, Debug)]

@@ -25,6 +25,7 @@ pub fn run(cmd: Command) -> Result<()> {
         Command::Info(a) => info(a),
         Command::Bench(a) => bench(a),
         Command::Coherence(a) => coherence(a),
+        Command::Subdivide(a) => subdivide(a),
     }
 }
 
@@ -843,4 +844,26 @@ fn coherence(a: CoherenceArgs) -> Result<()> {
         }
     };
     write_output(None, text.as_bytes())
+}
+
+fn subdivide(a: SubdivideArgs) -> Result<()> {
+    let (_, mesh) = load_mesh(&a.model)?;
+    let faces = mesh.face_count() as u64 * 4u64.pow(a.levels);
+    if faces > 200_000_000 {
+        bail!(
+            "{} levels would make {faces} faces; at most 200 million",
+            a.levels
+        );
+    }
+    let out = linedraw_core::subdivide::loop_subdivide_n(&mesh, a.levels);
+    write_output(Some(&a.output), &io::write_ply(&out))?;
+    if a.output != Path::new("-") {
+        eprintln!(
+            "wrote {} ({} vertices, {} faces)",
+            a.output.display(),
+            out.vertex_count(),
+            out.face_count()
+        );
+    }
+    Ok(())
 }

@@ -359,3 +359,42 @@ fn vector_output_chains_and_plotter_order_on_the_bunny() {
         after[1]
     );
 }
+
+#[test]
+fn subdivide_writes_a_ply_with_four_times_the_faces() {
+    let d = tmpdir("subdivide");
+    let out = d.join("torus2.ply");
+    stdout(&linedraw(&[
+        "subdivide",
+        "builtin:torus",
+        "--levels",
+        "2",
+        "-o",
+        out.to_str().unwrap(),
+    ]));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&linedraw(&[
+        "info",
+        out.to_str().unwrap(),
+        "--format",
+        "json",
+    ])))
+    .unwrap();
+    // builtin:torus has 256 x 96 x 2 faces; two levels make 16 times as many, still closed.
+    assert_eq!(v["faces"], 256 * 96 * 2 * 16);
+    assert_eq!(v["boundary_edges"], 0);
+    assert_eq!(v["components"], 1);
+    // Levels are bounded: a usage error, not an attempt.
+    assert_eq!(
+        linedraw(&[
+            "subdivide",
+            "builtin:torus",
+            "--levels",
+            "20",
+            "-o",
+            "x.ply"
+        ])
+        .status
+        .code(),
+        Some(2)
+    );
+}
