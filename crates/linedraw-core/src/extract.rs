@@ -499,7 +499,12 @@ impl FaceContext<'_> {
                 let num = (1.0 - s) * n1 + s * n2;
                 let den = (1.0 - s) * d1 + s * d2;
                 let a = num / (den * fade + num);
-                if a.is_nan() { 0.0 } else { a.clamp(0.0, 1.0) }
+                // + 0.0 turns a -0 into 0, as the GPU's clamp gives it.
+                if a.is_nan() {
+                    0.0
+                } else {
+                    a.clamp(0.0, 1.0) + 0.0
+                }
             } else {
                 1.0
             };

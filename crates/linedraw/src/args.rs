@@ -126,6 +126,25 @@ pub struct RenderArgs {
     pub width: Option<f32>,
     #[command(flatten)]
     pub vector: VectorArgs,
+    #[command(flatten)]
+    pub backend: BackendArgs,
+}
+
+/// Where the per-view fields and the extraction run.
+#[derive(Args, Debug, Clone, Copy)]
+pub struct BackendArgs {
+    /// cpu (every core), gpu (wgpu compute shaders; an error without an adapter) or auto (the
+    /// GPU when an adapter is found, else the CPU with a one-line notice). Both give the same
+    /// segments.
+    #[arg(long, value_enum, default_value = "cpu")]
+    pub backend: Backend,
+}
+
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq)]
+pub enum Backend {
+    Cpu,
+    Gpu,
+    Auto,
 }
 
 /// Vector output (SVG, PDF): visibility, strokes, page and plotter options.
@@ -193,6 +212,8 @@ pub struct LinesArgs {
     /// Output file (default: stdout).
     #[arg(short, long, value_name = "FILE")]
     pub output: Option<PathBuf>,
+    #[command(flatten)]
+    pub backend: BackendArgs,
 }
 
 #[derive(Args, Debug)]
@@ -223,6 +244,8 @@ pub struct BenchArgs {
     /// Output format.
     #[arg(long, value_enum, default_value = "text")]
     pub format: InfoFormat,
+    #[command(flatten)]
+    pub backend: BackendArgs,
 }
 
 #[derive(Args, Debug)]

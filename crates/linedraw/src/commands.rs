@@ -141,6 +141,46 @@ fn line_params(
     ))
 }
 
+/// The per-view work on the GPU, where the backend asks for it and an adapter exists.
+fn gpu_extractor(b: Backend, surf: &Surface) -> Result<Option<linedraw_gpu::GpuExtractor>> {
+    use linedraw_gpu::{GpuContext, GpuExtractor, GpuSurface};
+    let start = || -> Result<GpuExtractor, linedraw_gpu::GpuError> {
+        let ctx = GpuContext::new()?;
+        let gs = GpuSurface::upload(&ctx, surf)?;
+        GpuExtractor::new(&ctx, gs)
+    };
+    match b {
+        Backend::Cpu => Ok(None),
+        Backend::Gpu => Ok(Some(start().context("--backend gpu")?)),
+        Backend::Auto => match start() {
+            Ok(g) => Ok(Some(g)),
+            Err(e) => {
+                eprintln!("linedraw: no usable GPU ({e}); using the CPU");
+                Ok(None)
+            }
+        },
+    }
+}
+
+/// Fields and extraction for one view on the chosen backend, in the GPU path's order (face,
+/// then line type), which the CPU output is sorted into too, so both backends print alike.
+fn extract_on(
+    gpu: &mut Option<linedraw_gpu::GpuExtractor>,
+    surf: &Surface,
+    vp: linedraw_core::Viewpoint,
+    fp: FieldParams,
+    ep: &ExtractParams,
+) -> Result<Vec<linedraw_core::Segment>> {
+    Ok(match gpu {
+        Some(g) => g.extract(vp, fp, ep)?,
+        None => {
+            let mut segs = extract_view(surf, vp, fp, ep);
+            linedraw_gpu::sort_segments(&mut segs);
+            segs
+        }
+    })
+}
+
 fn default_eye(surf: &Surface) -> Vec3 {
     surf.bsphere.center + Vec3::new(0.0, 0.0, 5.0 * surf.bsphere.radius)
 }
@@ -193,7 +233,8 @@ fn render(a: RenderArgs) -> Result<()> {
     let mut m = load_model(spec)?;
     let cam = camera(&a.camera, &m.surf, a.size)?;
     let (fp, ep) = line_params(&a.lines, &mut m.surf, cam.eye)?;
-    let segs = extract_view(&m.surf, cam.viewpoint(), fp, &ep);
+    let mut gpu = gpu_extractor(a.backend.backend, &m.surf)?;
+    let segs = extract_on(&mut gpu, &m.surf, cam.viewpoint(), fp, &ep)?;
     let output = a
         .output
         .clone()
@@ -432,7 +473,14 @@ fn lines(a: LinesArgs) -> Result<()> {
     let mut m = load_model(&a.model)?;
     let eye = a.eye.unwrap_or_else(|| default_eye(&m.surf));
     let (fp, ep) = line_params(&a.lines, &mut m.surf, eye)?;
-    let segs = extract_view(&m.surf, linedraw_core::Viewpoint::Eye(eye), fp, &ep);
+    let mut gpu = gpu_extractor(a.backend.backend, &m.surf)?;
+    let segs = extract_on(
+        &mut gpu,
+        &m.surf,
+        linedraw_core::Viewpoint::Eye(eye),
+        fp,
+        &ep,
+    )?;
     let text = match a.format {
         TextFormat::Tsv => {
             let mut s = String::with_capacity(64 * segs.len() + 256);
@@ -598,6 +646,14 @@ fn info(a: InfoArgs) -> Result<()> {
     write_output(None, text.as_bytes())
 }
 
+/// The backend a run used, for reports.
+fn backend_name(gpu: &Option<linedraw_gpu::GpuExtractor>) -> String {
+    match gpu {
+        Some(g) => format!("gpu ({})", g.context().adapter_info.name),
+        None => "cpu".to_string(),
+    }
+}
+
 fn median(v: &mut [f64]) -> f64 {
     if v.is_empty() {
         return 0.0;
@@ -626,20 +682,38 @@ fn bench(a: BenchArgs) -> Result<()> {
     };
     let mut fields = ViewFields::default();
     let mut ex = Extractor::new();
+    let mut gpu = gpu_extractor(a.backend.backend, s)?;
     let (mut tf, mut te, mut nseg) = (Vec::new(), Vec::new(), Vec::new());
     // One untimed frame first: it sizes the reusable buffers.
     for i in 0..=a.frames {
         let rot = glam::Quat::from_rotation_y((0.5 * i as f32).to_radians());
         let vp = linedraw_core::Viewpoint::Eye(c + rot * eye0);
-        let t0 = Instant::now();
-        fields.compute(s, vp, fp);
-        let t1 = Instant::now();
-        ex.extract(s, &fields, &ep);
-        let t2 = Instant::now();
+        let (f, e, n) = match &mut gpu {
+            // GPU: the passes' own times from timestamp queries where the device has them,
+            // else the whole submission (both passes and the counter read) as "extraction".
+            Some(g) => {
+                let t0 = Instant::now();
+                g.run(vp, fp, &ep)?;
+                let n = g.segment_count()?;
+                let wall = t0.elapsed();
+                match g.pass_timings()? {
+                    Some(t) => (ms(t.fields), ms(t.extract), n as usize),
+                    None => (0.0, ms(wall), n as usize),
+                }
+            }
+            None => {
+                let t0 = Instant::now();
+                fields.compute(s, vp, fp);
+                let t1 = Instant::now();
+                ex.extract(s, &fields, &ep);
+                let t2 = Instant::now();
+                (ms(t1 - t0), ms(t2 - t1), ex.len())
+            }
+        };
         if i > 0 {
-            tf.push(ms(t1 - t0));
-            te.push(ms(t2 - t1));
-            nseg.push(ex.len() as f64);
+            tf.push(f);
+            te.push(e);
+            nseg.push(n as f64);
         }
     }
     let (f, e) = (median(&mut tf), median(&mut te));
@@ -651,6 +725,7 @@ fn bench(a: BenchArgs) -> Result<()> {
                 "vertices": s.vertex_count(),
                 "faces": s.face_count(),
                 "threads": rayon::current_num_threads(),
+                "backend": backend_name(&gpu),
                 "frames": a.frames,
                 "load_ms": ms(m.load_time),
                 "prepare_ms": ms(m.prepare_time),
@@ -663,11 +738,12 @@ fn bench(a: BenchArgs) -> Result<()> {
             serde_json::to_string_pretty(&doc)? + "\n"
         }
         InfoFormat::Text => format!(
-            "model       {} ({} vertices, {} faces), {} threads\nload        {:.2} ms\nprepare     {:.2} ms (topology {:.1}, normals {:.1}, curvature {:.1}, dcurv {:.1}, sphere {:.1})\nper frame   fields {:.3} ms + extraction {:.3} ms = {:.3} ms (median of {} views, {} segments)\n",
+            "model       {} ({} vertices, {} faces), {} threads, backend {}\nload        {:.2} ms\nprepare     {:.2} ms (topology {:.1}, normals {:.1}, curvature {:.1}, dcurv {:.1}, sphere {:.1})\nper frame   fields {:.3} ms + extraction {:.3} ms = {:.3} ms (median of {} views, {} segments)\n",
             a.model,
             s.vertex_count(),
             s.face_count(),
             rayon::current_num_threads(),
+            backend_name(&gpu),
             ms(m.load_time),
             ms(m.prepare_time),
             ms(s.timings.topology),

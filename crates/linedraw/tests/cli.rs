@@ -398,3 +398,37 @@ fn subdivide_writes_a_ply_with_four_times_the_faces() {
         Some(2)
     );
 }
+
+#[test]
+fn gpu_and_cpu_backends_print_the_same_lines() {
+    let Some(bunny) = model("stanford-bunny.ply") else {
+        return;
+    };
+    let gpu = linedraw(&["lines", &bunny, "--backend", "gpu", "--eye", "0.2,0.3,0.4"]);
+    if !gpu.status.success() {
+        let err = String::from_utf8_lossy(&gpu.stderr);
+        assert!(err.contains("no GPU adapter"), "{err}");
+        eprintln!("skipping: no GPU adapter ({})", err.trim());
+        return;
+    }
+    let cpu = stdout(&linedraw(&[
+        "lines",
+        &bunny,
+        "--backend",
+        "cpu",
+        "--eye",
+        "0.2,0.3,0.4",
+    ]));
+    assert_eq!(String::from_utf8(gpu.stdout).unwrap(), cpu);
+    assert!(cpu.lines().filter(|l| l.starts_with("sc\t")).count() > 1000);
+    // auto takes the GPU here and gives the same drawing.
+    let auto = stdout(&linedraw(&[
+        "lines",
+        &bunny,
+        "--backend",
+        "auto",
+        "--eye",
+        "0.2,0.3,0.4",
+    ]));
+    assert_eq!(auto, cpu);
+}
