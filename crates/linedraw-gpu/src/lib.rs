@@ -42,6 +42,8 @@ use std::sync::mpsc;
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
+pub mod render;
+
 /// WGSL source of the per-vertex fields pass.
 pub const FIELDS_WGSL: &str = include_str!("shaders/fields.wgsl");
 /// WGSL source of the per-face extraction pass.

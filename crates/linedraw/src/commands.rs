@@ -294,7 +294,17 @@ fn render(a: RenderArgs) -> Result<()> {
         bail!("--qi needs exact visibility (vector output with --visibility exact)");
     }
     let bytes = match format {
-        ImageFormat::Png => render_png(&sref, &segs, &cam, &opts),
+        ImageFormat::Png => match gpu.as_mut() {
+            // On the GPU: depth pre-pass, then the segments straight from GPU memory as
+            // instanced quads by an indirect draw, read back once for the file.
+            Some(g) => {
+                let (w, h) = linedraw_core::render::image_size(&cam);
+                let mut r = linedraw_gpu::render::GpuRenderer::new(g.context(), w, h)?;
+                let rgb = r.render(g, &cam, fp, &ep, &opts)?;
+                linedraw_core::render::encode_png(&rgb, w, h)
+            }
+            None => render_png(&sref, &segs, &cam, &opts),
+        },
         ImageFormat::Svg if v.visibility == VisibilityArg::Depth && !v.plotter => {
             render_svg(&sref, &segs, &cam, &opts).into_bytes()
         }

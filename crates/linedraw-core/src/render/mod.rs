@@ -23,6 +23,7 @@ mod visibility;
 
 pub use chain::{ChainLink, chain_pieces};
 pub use depth::{DepthBuffer, NEAR_DEPTH, NO_FACE};
+pub use raster::encode_png;
 pub use visibility::split_visibility;
 
 use crate::camera::Camera;

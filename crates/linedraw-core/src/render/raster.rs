@@ -335,8 +335,8 @@ fn shade(
     });
 }
 
-/// Encodes RGB8 pixels as a PNG file.
-pub(super) fn encode_png(rgb: &[u8], width: u32, height: u32) -> Vec<u8> {
+/// Encodes RGB8 pixels (rows top-down, `3 * width * height` bytes) as a PNG file.
+pub fn encode_png(rgb: &[u8], width: u32, height: u32) -> Vec<u8> {
     let mut bytes = Vec::new();
     {
         let mut enc = png::Encoder::new(&mut bytes, width, height);
