@@ -48,9 +48,15 @@ use linedraw_core::render::{DrawOptions, HiddenLines, NEAR_DEPTH, Shading};
 use linedraw_core::{ExtractParams, FieldParams};
 
 /// WGSL source of render pass 1 (the mesh into the depth buffer, optional shading).
-pub const DEPTH_WGSL: &str = include_str!("shaders/depth.wgsl");
+pub const DEPTH_WGSL: &str = concat!(
+    include_str!("shaders/view.wgsl"),
+    include_str!("shaders/depth.wgsl")
+);
 /// WGSL source of render pass 2 (the segments as instanced quads).
-pub const LINES_WGSL: &str = include_str!("shaders/lines.wgsl");
+pub const LINES_WGSL: &str = concat!(
+    include_str!("shaders/view.wgsl"),
+    include_str!("shaders/lines.wgsl")
+);
 /// WGSL source of the one-thread pass writing the line pass's indirect draw arguments.
 pub const ARGS_WGSL: &str = include_str!("shaders/args.wgsl");
 

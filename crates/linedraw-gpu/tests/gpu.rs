@@ -7,24 +7,10 @@ use linedraw_core::lines::{LineType, Segment};
 use linedraw_core::{
     ExtractParams, FieldParams, Surface, ViewFields, Viewpoint, io, models, shapes,
 };
+mod common;
+use common::context;
 use linedraw_gpu::{GpuContext, GpuExtractor, GpuSurface, sort_segments};
 use std::time::Instant;
-
-fn context() -> Option<GpuContext> {
-    match GpuContext::new() {
-        Ok(c) => {
-            eprintln!(
-                "adapter: {} ({:?})",
-                c.adapter_info.name, c.adapter_info.backend
-            );
-            Some(c)
-        }
-        Err(e) => {
-            eprintln!("skipping: no GPU adapter ({e})");
-            None
-        }
-    }
-}
 
 fn model(name: &str) -> Option<Surface> {
     let p = models::model_path(name)?;

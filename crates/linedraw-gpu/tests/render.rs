@@ -7,24 +7,10 @@ use linedraw_core::render::{DrawOptions, HiddenLines, SurfaceRef, render_rgb};
 use linedraw_core::{
     Camera, ExtractParams, FieldParams, Mesh, Projection, Surface, io, models, shapes,
 };
+mod common;
+use common::context;
 use linedraw_gpu::render::GpuRenderer;
 use linedraw_gpu::{GpuContext, GpuExtractor, GpuSurface};
-
-fn context() -> Option<GpuContext> {
-    match GpuContext::new() {
-        Ok(c) => {
-            eprintln!(
-                "adapter: {} ({:?})",
-                c.adapter_info.name, c.adapter_info.backend
-            );
-            Some(c)
-        }
-        Err(e) => {
-            eprintln!("skipping: no GPU adapter ({e})");
-            None
-        }
-    }
-}
 
 const FOV: f32 = 40.0;
 

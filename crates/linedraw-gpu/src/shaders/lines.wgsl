@@ -4,23 +4,7 @@
 // coverage exactly as linedraw_core's CPU rasteriser: min(r + 0.5 - distance, 1) · min(width,
 // 1) · the alpha interpolated at the nearest point of the segment, and discards outside.
 
-struct View {
-    right: vec4<f32>,
-    up: vec4<f32>,
-    fwd: vec4<f32>,
-    eye: vec4<f32>,
-    screen: vec4<f32>,
-    bg: vec4<f32>,
-    radius: vec4<f32>,
-    thin: vec4<f32>,
-    color0: vec4<f32>,
-    color1: vec4<f32>,
-    color2: vec4<f32>,
-    // x: segment capacity; y: 1 for min blending (the colour over the background).
-    counts: vec4<u32>,
-}
-
-@group(0) @binding(0) var<uniform> V: View;
+// `struct View` and binding 0 come from view.wgsl.
 // Segment records, three vec4 each: [kind, face, p0.x, p0.y], [p0.z, p1.xyz],
 // [edge0, edge1, alpha0, alpha1].
 @group(0) @binding(1) var<storage, read> segs: array<vec4<f32>>;
