@@ -642,28 +642,7 @@ impl GpuExtractor {
                     }),
                     period_ns: ctx.queue.get_timestamp_period(),
                 });
-            (
-                fields_pipeline,
-                extract_pipeline,
-                fields_bind,
-                extract_bind,
-                fields_uniform,
-                extract_uniform,
-                count_staging,
-                timestamps,
-            )
-        })
-        .map(
-            |(
-                fields_pipeline,
-                extract_pipeline,
-                fields_bind,
-                extract_bind,
-                fields_uniform,
-                extract_uniform,
-                count_staging,
-                timestamps,
-            )| GpuExtractor {
+            GpuExtractor {
                 ctx: ctx.clone(),
                 surf,
                 fields_pipeline,
@@ -676,8 +655,8 @@ impl GpuExtractor {
                 seg_staging: None,
                 max_workgroups_x: max_x,
                 timestamps,
-            },
-        )
+            }
+        })
     }
 
     /// The uploaded surface.
