@@ -7,7 +7,7 @@ use glam::{Quat, Vec3};
 use linedraw_core::extract::{ExtractParams, Extractor};
 use linedraw_core::render::{DrawOptions, SurfaceRef, render_png};
 use linedraw_core::view::{FieldParams, ViewFields};
-use linedraw_core::{Camera, Surface, Viewpoint, io, models};
+use linedraw_core::{Camera, LineSet, LineType, Surface, Viewpoint, io, models};
 
 fn main() {
     // Run on a worker of a rayon pool, as the `linedraw` binary does, so that each parallel
@@ -51,7 +51,7 @@ fn extraction(b: Bencher, name: &str) {
     f.compute(&s, view(&s, 0.0), FieldParams::default());
     let mut ex = Extractor::new();
     let params = ExtractParams {
-        boundaries: false,
+        lines: LineSet::DEFAULT.without(LineType::Boundary),
         ..ExtractParams::default()
     };
     b.bench_local(|| ex.extract(&s, &f, &params));

@@ -7,7 +7,7 @@
 //! segment the test fields are interpolated as rtsc's `draw_face_isoline2` does, so that a
 //! segment can be cut partway where the test changes sign.
 
-use crate::lines::{LineType, NO_EDGE, Segment};
+use crate::lines::{LineSet, LineType, NO_EDGE, Segment};
 use crate::surface::Surface;
 use crate::view::ViewFields;
 use crate::view::sign::{KR_NEG, KR_POS, NDOTV_NEG, NDOTV_POS, SCTEST_POS};
@@ -20,12 +20,9 @@ const CHUNK: usize = 2048;
 /// Which lines to extract and the controls of the suggestive contours.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ExtractParams {
-    /// Occluding contours (zeros of n·v where κr ≥ 0).
-    pub contours: bool,
-    /// Suggestive contours (zeros of κr where the sctest passes, front-facing faces).
-    pub suggestive: bool,
-    /// Mesh boundaries (edges with one face).
-    pub boundaries: bool,
+    /// The line types to extract ([`LineSet::DEFAULT`]: occluding contours, suggestive
+    /// contours and boundaries).
+    pub lines: LineSet,
     /// rtsc's suggestive-contour fade, dimensionless: alpha = num / (den · fade/fs² + num);
     /// rtsc's default 0.03; 0 draws every kept point at full opacity.
     pub fade: f32,
@@ -37,9 +34,7 @@ pub struct ExtractParams {
 impl Default for ExtractParams {
     fn default() -> Self {
         ExtractParams {
-            contours: true,
-            suggestive: true,
-            boundaries: true,
+            lines: LineSet::DEFAULT,
             fade: 0.03,
             theta_c_deg: 0.0,
         }
@@ -250,9 +245,21 @@ impl FaceContext<'_> {
         // reject, some corner where the test's num > 0 or den < 0. Byte-wise, so it vectorises.
         const C_BITS: u8 = NDOTV_POS | NDOTV_NEG | KR_POS;
         const SC_BITS: u8 = KR_POS | KR_NEG | NDOTV_POS;
-        let c_on = if p.contours { MAY_C } else { 0 };
-        let sc_on = if p.suggestive { MAY_SC } else { 0 };
-        let b_on = if p.boundaries { HAS_BDY } else { 0 };
+        let c_on = if p.lines.contains(LineType::Contour) {
+            MAY_C
+        } else {
+            0
+        };
+        let sc_on = if p.lines.contains(LineType::Suggestive) {
+            MAY_SC
+        } else {
+            0
+        };
+        let b_on = if p.lines.contains(LineType::Boundary) {
+            HAS_BDY
+        } else {
+            0
+        };
         for (bits, &b) in chunk.bits.iter_mut().zip(bdy) {
             let x = *bits;
             let c = ((x & C_BITS == C_BITS) as u8).wrapping_neg() & c_on;

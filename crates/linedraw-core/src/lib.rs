@@ -36,7 +36,7 @@ pub mod view;
 pub use camera::{Camera, Projection, Viewpoint};
 pub use error::{LoadError, WriteError};
 pub use extract::{ExtractParams, Extractor};
-pub use lines::{LineType, NO_EDGE, Segment};
+pub use lines::{LineSet, LineType, NO_EDGE, Segment};
 pub use mesh::Mesh;
 pub use surface::Surface;
 pub use view::{FieldParams, ViewFields};

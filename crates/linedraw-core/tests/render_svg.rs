@@ -9,7 +9,7 @@ use linedraw_core::render::{
     DepthBuffer, DrawOptions, HiddenLines, Piece, chain_pieces, pieces_to_svg, render_svg,
     split_visibility,
 };
-use linedraw_core::{Camera, LineType, Segment};
+use linedraw_core::{Camera, LineSet, LineType, Segment};
 use std::collections::BTreeMap;
 use svg::node::element::path::{Command, Data};
 use svg::parser::Event;
@@ -127,7 +127,7 @@ fn svg_structure_and_subpaths_match_chains() {
     // One M per visible chain of each kind (all alphas are 1: one opacity level).
     let pcs = pieces(&s, &cam, &segs);
     let chains = chain_pieces(&pcs);
-    for kind in LineType::ALL {
+    for kind in LineSet::DEFAULT.iter() {
         let want = chains
             .iter()
             .filter(|c| pcs[c[0].piece].kind == kind && pcs[c[0].piece].visible)

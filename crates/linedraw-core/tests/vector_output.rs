@@ -388,7 +388,7 @@ fn svg_taper_outline_has_twice_the_vertices_and_full_width_in_the_middle() {
         taper: true,
         ..VectorOptions::default()
     };
-    opts.style.contour.width_px = width;
+    opts.style.for_kind_mut(LineType::Contour).width_px = width;
     // A straight stroke sampled every pixel, and a circular arc sampled every 0.7 degrees.
     let straight: Vec<(f32, f32)> = (0..=200).map(|i| (50.0 + i as f32, 100.0)).collect();
     let arc: Vec<(f32, f32)> = (0..=200)

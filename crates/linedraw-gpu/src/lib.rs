@@ -289,11 +289,7 @@ impl GpuSegment {
 
     /// As a [`Segment`].
     pub fn to_segment(&self) -> Segment {
-        let kind = match self.kind & 0xff {
-            0 => LineType::Contour,
-            1 => LineType::Suggestive,
-            _ => LineType::Boundary,
-        };
+        let kind = LineType::from_id((self.kind & 0xff) as u8).unwrap_or(LineType::Boundary);
         Segment {
             kind,
             face: self.face,
@@ -709,9 +705,9 @@ impl GpuExtractor {
         };
         let eu = ExtractUniform {
             flags: [
-                params.contours as u32,
-                params.suggestive as u32,
-                params.boundaries as u32,
+                params.lines.contains(LineType::Contour) as u32,
+                params.lines.contains(LineType::Suggestive) as u32,
+                params.lines.contains(LineType::Boundary) as u32,
                 s.face_count,
             ],
             misc: [

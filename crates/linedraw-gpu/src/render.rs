@@ -527,7 +527,8 @@ impl GpuRenderer {
         let mut radius = [0.0f32; 4];
         let mut thin = [0.0f32; 4];
         let mut color = [[0.0f32; 4]; 3];
-        for kind in LineType::ALL {
+        // Only contours, suggestive contours and boundaries are extracted on the GPU so far.
+        for kind in LineType::ALL.into_iter().take(3) {
             let t = kind as usize;
             let ls = st.for_kind(kind);
             radius[t] = if ls.width_px > 0.0 {

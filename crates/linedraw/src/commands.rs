@@ -9,7 +9,7 @@ use linedraw_core::render::{
     DrawOptions, HiddenLines, Shading, SurfaceRef, render_png, render_svg,
 };
 use linedraw_core::view::{FieldParams, ViewFields};
-use linedraw_core::{LineType, Mesh, Surface, io, shapes};
+use linedraw_core::{LineSet, LineType, Mesh, Surface, io, shapes};
 use serde_json::json;
 use std::fmt::Write as _;
 use std::io::Write as _;
@@ -90,18 +90,9 @@ fn line_params(
     eye: Vec3,
 ) -> Result<(FieldParams, ExtractParams)> {
     let mut e = ExtractParams {
-        contours: false,
-        suggestive: false,
-        boundaries: false,
+        lines: a.lines.iter().copied().collect(),
         ..ExtractParams::default()
     };
-    for kind in &a.lines {
-        match kind {
-            LineType::Contour => e.contours = true,
-            LineType::Suggestive => e.suggestive = true,
-            LineType::Boundary => e.boundaries = true,
-        }
-    }
     if let Some(fs) = a.feature_size {
         if !(fs.is_finite() && fs > 0.0) {
             bail!("--feature-size must be a positive number, got {fs}");
@@ -274,12 +265,8 @@ fn render(a: RenderArgs) -> Result<()> {
         if !(w.is_finite() && w > 0.0 && w < 1000.0) {
             bail!("--width must be a positive number of pixels, got {w}");
         }
-        let scale = w / opts.style.contour.width_px;
-        for s in [
-            &mut opts.style.contour,
-            &mut opts.style.suggestive,
-            &mut opts.style.boundary,
-        ] {
+        let scale = w / opts.style.for_kind(LineType::Contour).width_px;
+        for s in &mut opts.style.lines {
             s.width_px *= scale;
         }
     }
@@ -687,7 +674,7 @@ fn bench(a: BenchArgs) -> Result<()> {
     let eye0 = default_eye(s) - c;
     let fp = FieldParams::default();
     let ep = ExtractParams {
-        boundaries: false,
+        lines: LineSet::DEFAULT.without(LineType::Boundary),
         ..ExtractParams::default()
     };
     let mut fields = ViewFields::default();

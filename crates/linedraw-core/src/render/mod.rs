@@ -69,12 +69,8 @@ pub struct LineStyle {
 /// Colours, widths and opacities of a drawing.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Style {
-    /// Occluding contours.
-    pub contour: LineStyle,
-    /// Suggestive contours.
-    pub suggestive: LineStyle,
-    /// Mesh boundaries.
-    pub boundary: LineStyle,
+    /// Line style per line type, indexed by the type id (`kind as usize`).
+    pub lines: [LineStyle; LineType::COUNT],
     /// Canvas colour, sRGB 8 bit.
     pub background: [u8; 3],
     /// Opacity in [0, 1] that hidden parts of lines are drawn with (when they are drawn at all).
@@ -84,31 +80,24 @@ pub struct Style {
 impl Style {
     /// The line style of a line type.
     pub fn for_kind(&self, k: LineType) -> &LineStyle {
-        match k {
-            LineType::Contour => &self.contour,
-            LineType::Suggestive => &self.suggestive,
-            LineType::Boundary => &self.boundary,
-        }
+        &self.lines[k as usize]
+    }
+
+    /// The line style of a line type, to change it.
+    pub fn for_kind_mut(&mut self, k: LineType) -> &mut LineStyle {
+        &mut self.lines[k as usize]
     }
 }
 
 impl Default for Style {
-    /// Contours black 2.0 px, suggestive contours dark gray 1.5 px, boundaries blue 1.5 px, white
-    /// background, hidden lines at 35 % opacity.
+    /// Each type's [`LineType::default_style`] (contours black 2.0 px, suggestive contours dark
+    /// gray 1.5 px, boundaries blue 1.5 px, ...), white background, hidden lines at 35 % opacity.
     fn default() -> Self {
         Style {
-            contour: LineStyle {
-                width_px: 2.0,
-                color: [0, 0, 0],
-            },
-            suggestive: LineStyle {
-                width_px: 1.5,
-                color: [64, 64, 64],
-            },
-            boundary: LineStyle {
-                width_px: 1.5,
-                color: [40, 80, 200],
-            },
+            lines: LineType::ALL.map(|k| {
+                let (width_px, color) = k.default_style();
+                LineStyle { width_px, color }
+            }),
             background: [255, 255, 255],
             hidden_opacity: 0.35,
         }

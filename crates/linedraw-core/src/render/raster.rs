@@ -52,7 +52,7 @@ pub(super) fn draw_rgb(
 
     // Strokes per line type.
     let dashes = dash_phases(pieces, opts.hidden);
-    let mut strokes: [Vec<Stroke>; 3] = Default::default();
+    let mut strokes: [Vec<Stroke>; LineType::COUNT] = Default::default();
     for (i, p) in pieces.iter().enumerate() {
         let opacity = if p.visible {
             1.0
@@ -83,8 +83,8 @@ pub(super) fn draw_rgb(
 
     // Bin strokes into bands of rows.
     let nbands = h.div_ceil(BAND_ROWS);
-    let mut bins: [Vec<Vec<u32>>; 3] = Default::default();
-    let mut radius = [0.0f32; 3];
+    let mut bins: [Vec<Vec<u32>>; LineType::COUNT] = Default::default();
+    let mut radius = [0.0f32; LineType::COUNT];
     for k in LineType::ALL {
         let t = k as usize;
         let lw = style.for_kind(k).width_px;

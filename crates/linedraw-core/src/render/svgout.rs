@@ -2,7 +2,7 @@
 
 use super::raster::DASH_PX;
 use super::{DrawOptions, HiddenLines, Piece, chain_pieces};
-use crate::lines::LineType;
+use crate::lines::{LineSet, LineType};
 use std::fmt::Write;
 use svg::Document;
 use svg::node::element::{Group, Path, Rectangle};
@@ -74,7 +74,7 @@ pub(super) fn write_svg(pieces: &[Piece], width: u32, height: u32, opts: &DrawOp
 
     // Subpath data per (kind, visible, level).
     let nl = OPACITY_LEVELS as usize;
-    let mut data = vec![String::new(); 3 * 2 * nl];
+    let mut data = vec![String::new(); LineType::COUNT * 2 * nl];
     let slot =
         |p: &Piece, lv: u32| (p.kind as usize * 2 + usize::from(!p.visible)) * nl + lv as usize;
     for chain in chain_pieces(pieces) {
@@ -106,6 +106,14 @@ pub(super) fn write_svg(pieces: &[Piece], width: u32, height: u32, opts: &DrawOp
             if !visible && opts.hidden == HiddenLines::None {
                 continue;
             }
+            // rtsc's three default types always get their groups; other types only where
+            // they drew something.
+            let base = (kind as usize * 2 + usize::from(!visible)) * nl;
+            if !LineSet::DEFAULT.contains(kind)
+                && data[base..base + nl].iter().all(|d| d.is_empty())
+            {
+                continue;
+            }
             let id = format!(
                 "{}-{}",
                 kind.long_name(),
@@ -128,7 +136,6 @@ pub(super) fn write_svg(pieces: &[Piece], width: u32, height: u32, opts: &DrawOp
                     );
                 }
             }
-            let base = (kind as usize * 2 + usize::from(!visible)) * nl;
             for lv in 1..OPACITY_LEVELS {
                 let d = std::mem::take(&mut data[base + lv as usize]);
                 if d.is_empty() {

@@ -124,7 +124,21 @@ pub struct Chainer {
     used: Vec<bool>,
     steps: Vec<Step>,
     walks: Vec<(u32, u32, bool)>,
-    bdy: Vec<(u32, u32)>,
+    /// Ends of lines along mesh edges: ((kind, vertex), end).
+    bdy: Vec<(u64, u32)>,
+    /// Ends of field lines other than contours and suggestive contours: (kind, edge, end).
+    others: Vec<(u8, u32, u32)>,
+}
+
+/// Slot of a contour (0) or suggestive contour (1) end in the per-edge table; other field
+/// lines are paired by sorting instead.
+#[inline]
+fn slot_kind(kind: LineType) -> Option<usize> {
+    match kind {
+        LineType::Contour => Some(0),
+        LineType::Suggestive => Some(1),
+        _ => None,
+    }
 }
 
 impl Chainer {
@@ -146,8 +160,7 @@ impl Chainer {
         let out = self.run(segs, topo);
         // Clear the slots this call used, so that they are all 0 for the next.
         for s in segs {
-            if s.kind != LineType::Boundary {
-                let sc = (s.kind == LineType::Suggestive) as usize;
+            if let Some(sc) = slot_kind(s.kind) {
                 for e in s.edge {
                     if let Some(sl) = self.slots.get_mut(2 * e as usize + sc)
                         && e != NO_EDGE
@@ -174,6 +187,7 @@ impl Chainer {
             steps,
             walks,
             bdy,
+            others,
             ..
         } = self;
         key.clear();
@@ -190,10 +204,21 @@ impl Chainer {
         slots.resize(2 * nedges, 0);
         // Boundary ends: (vertex, end), sorted and paired per vertex below.
         bdy.clear();
+        others.clear();
         for (i, s) in segs.iter().enumerate() {
-            match s.kind {
-                LineType::Contour | LineType::Suggestive => {
-                    let sc = (s.kind == LineType::Suggestive) as usize;
+            if s.kind.lies_on_mesh_edges() {
+                if let Some(vs) = boundary_vertices(s, topo)
+                    && vs.iter().all(|&v| (v as usize) < nverts)
+                {
+                    for k in 0..2 {
+                        key[2 * i + k] = vs[k];
+                        bdy.push(((s.kind as u64) << 32 | vs[k] as u64, (2 * i + k) as u32));
+                    }
+                }
+                continue;
+            }
+            match slot_kind(s.kind) {
+                Some(sc) => {
                     for k in 0..2 {
                         let e = s.edge[k];
                         if e == NO_EDGE || e as usize >= nedges {
@@ -212,16 +237,23 @@ impl Chainer {
                         }
                     }
                 }
-                LineType::Boundary => {
-                    if let Some(vs) = boundary_vertices(s, topo)
-                        && vs.iter().all(|&v| (v as usize) < nverts)
-                    {
-                        for k in 0..2 {
-                            key[2 * i + k] = vs[k];
-                            bdy.push((vs[k], (2 * i + k) as u32));
+                None => {
+                    for k in 0..2 {
+                        let e = s.edge[k];
+                        if e != NO_EDGE && (e as usize) < nedges {
+                            key[2 * i + k] = e;
+                            others.push((s.kind as u8, e, (2 * i + k) as u32));
                         }
                     }
                 }
+            }
+        }
+        // Other field lines: the first two ends of one kind on one edge join (in segment
+        // order, as the slot table does for contours).
+        others.sort_unstable();
+        for group in others.chunk_by(|a, b| a.0 == b.0 && a.1 == b.1) {
+            if let [a, b, ..] = group {
+                pair(a.2 as usize, b.2 as usize, partner);
             }
         }
         // At each vertex, pair the boundary segments arriving there (end 1) with those leaving
@@ -453,7 +485,7 @@ fn chain_key(
     segs: &[Segment],
 ) -> (u32, bool) {
     let min_edge = match kind {
-        LineType::Boundary => steps
+        k if k.lies_on_mesh_edges() => steps
             .iter()
             .map(|s| segs[s.seg as usize].edge[0])
             .min()

@@ -9,7 +9,7 @@
 //! [`super::pdf`].
 
 use super::Stroke;
-use crate::lines::LineType;
+use crate::lines::{LineSet, LineType};
 use crate::render::{HiddenLines, LineStyle, Style};
 use glam::Vec2;
 use std::fmt::Write;
@@ -151,8 +151,9 @@ fn clamp01(x: f32) -> f32 {
     if x > 0.0 { x.min(1.0) } else { 0.0 }
 }
 
-/// Splits strokes into layers in drawing order (contour, suggestive, boundary; visible then
-/// hidden; hidden layers only when drawn), each with its paths.
+/// Splits strokes into layers in drawing order ([`LineType::ALL`]'s; visible then hidden; hidden
+/// layers only when drawn; types beyond [`LineSet::DEFAULT`] only when they have paths), each
+/// with its paths.
 pub(super) fn layers(strokes: &[Stroke], opts: &VectorOptions) -> Vec<Layer> {
     let mut out = Vec::new();
     for kind in LineType::ALL {
@@ -192,7 +193,11 @@ pub(super) fn layers(strokes: &[Stroke], opts: &VectorOptions) -> Vec<Layer> {
                 .flat_map(|s| stroke_paths(s, &layer, opts))
                 .collect();
             layer.paths = paths;
-            out.push(layer);
+            // rtsc's three default types always get their layers (a stable structure for
+            // editors); other types only where they drew something.
+            if LineSet::DEFAULT.contains(kind) || !layer.paths.is_empty() {
+                out.push(layer);
+            }
         }
     }
     out
