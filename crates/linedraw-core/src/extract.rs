@@ -7,6 +7,7 @@
 //! segment the test fields are interpolated as rtsc's `draw_face_isoline2` does, so that a
 //! segment can be cut partway where the test changes sign.
 
+use crate::features::{FeatureContext as Features, FeatureFields, FeatureParams, any_feature};
 use crate::lines::{LineSet, LineType, NO_EDGE, Segment};
 use crate::surface::Surface;
 use crate::view::ViewFields;
@@ -29,6 +30,8 @@ pub struct ExtractParams {
     /// The paper's θc (eq. 3), degrees: keep suggestive contours only where the angle between
     /// n and v exceeds it; 0 disables.
     pub theta_c_deg: f32,
+    /// Thresholds and levels of the curvature-based lines ([`crate::features`]).
+    pub features: FeatureParams,
 }
 
 impl Default for ExtractParams {
@@ -37,6 +40,7 @@ impl Default for ExtractParams {
             lines: LineSet::DEFAULT,
             fade: 0.03,
             theta_c_deg: 0.0,
+            features: FeatureParams::default(),
         }
     }
 }
@@ -46,6 +50,8 @@ impl Default for ExtractParams {
 #[derive(Clone, Debug, Default)]
 pub struct Extractor {
     chunks: Vec<Chunk>,
+    /// Per-view fields of the curvature-based lines, computed only when one is selected.
+    features: FeatureFields,
 }
 
 impl Extractor {
@@ -54,8 +60,15 @@ impl Extractor {
         Self::default()
     }
 
-    /// Extracts the lines of `surf` for the view whose `fields` were computed last.
+    /// Extracts the lines of `surf` for the view whose `fields` were computed last. The
+    /// curvature-based types ([`crate::features`]) first compute their own per-view fields
+    /// here, in parallel, when any of them is selected.
     pub fn extract(&mut self, surf: &Surface, fields: &ViewFields, params: &ExtractParams) {
+        let with_features = any_feature(params.lines);
+        if with_features {
+            self.features
+                .compute(surf, fields, params.lines, &params.features);
+        }
         let nchunks = surf.faces.len().div_ceil(CHUNK);
         self.chunks.resize_with(nchunks, Chunk::default);
         let fs2 = fields.feature_size * fields.feature_size;
@@ -74,6 +87,16 @@ impl Extractor {
             theta_c: (params.theta_c_deg > 0.0).then_some(cos_theta_c),
             // The t_d test (eq. 5) applies when the fields were computed with a t_d.
             td: fields.params.td > 0.0,
+            features: with_features.then(|| {
+                Features::new(
+                    surf,
+                    fields,
+                    &self.features,
+                    params.lines,
+                    &params.features,
+                    params.fade,
+                )
+            }),
         };
         self.chunks
             .par_iter_mut()
@@ -111,8 +134,8 @@ impl Extractor {
 /// The reusable buffers of one chunk of faces.
 #[derive(Clone, Debug, Default)]
 struct Chunk {
-    /// The chunk's segments: boundaries, contours, then suggestive contours, each in face
-    /// order.
+    /// The chunk's segments: boundaries, contours, suggestive contours, then the
+    /// curvature-based lines, each in face order.
     segs: Vec<Segment>,
     /// Contour crossings of the chunk's faces, before trimming.
     contour: Vec<Crossing>,
@@ -143,7 +166,7 @@ pub fn extract_view(
     out
 }
 
-struct FaceContext<'a> {
+pub(crate) struct FaceContext<'a> {
     surf: &'a Surface,
     vals: &'a [[f32; 4]],
     signs: &'a [u8],
@@ -151,6 +174,8 @@ struct FaceContext<'a> {
     fade: f32,
     theta_c: Option<f32>,
     td: bool,
+    /// The curvature-based lines, when any is selected.
+    features: Option<Features<'a>>,
 }
 
 /// Which corner of a face is the lone one of f's sign pattern (rtsc's three cases, tried in
@@ -158,7 +183,7 @@ struct FaceContext<'a> {
 /// f is strictly positive somewhere and strictly negative somewhere. A table indexed by the
 /// masks of positive and negative corners; a NaN anywhere gives none.
 #[inline(always)]
-fn lone_corner(f: [f32; 3]) -> Option<usize> {
+pub(crate) fn lone_corner(f: [f32; 3]) -> Option<usize> {
     let pos = (f[0] > 0.0) as usize | ((f[1] > 0.0) as usize) << 1 | ((f[2] > 0.0) as usize) << 2;
     let neg = (f[0] < 0.0) as usize | ((f[1] < 0.0) as usize) << 1 | ((f[2] < 0.0) as usize) << 2;
     let nan = f[0].is_nan() | f[1].is_nan() | f[2].is_nan();
@@ -167,7 +192,7 @@ fn lone_corner(f: [f32; 3]) -> Option<usize> {
 }
 
 /// The corners of a face starting from corner r: (r, r + 1, r + 2) mod 3.
-const ROTATE: [[usize; 3]; 3] = [[0, 1, 2], [1, 2, 0], [2, 0, 1]];
+pub(crate) const ROTATE: [[usize; 3]; 3] = [[0, 1, 2], [1, 2, 0], [2, 0, 1]];
 
 /// [`lone_corner`]'s table: entry `pos | neg << 3` is the lone corner, or 3 for none.
 const LONE_CORNER: [u8; 64] = {
@@ -198,7 +223,7 @@ const LONE_CORNER: [u8; 64] = {
 /// A zero of the main field on two edges of a face (the edges from the lone corner `r`), with
 /// the edge weights and the tests interpolated there.
 #[derive(Clone, Copy, Debug)]
-struct Crossing {
+pub(crate) struct Crossing {
     face: u32,
     r: usize,
     w: [f32; 2],
@@ -321,6 +346,12 @@ impl FaceContext<'_> {
         for x in suggestive.iter() {
             Self::emit(LineType::Suggestive, x, self.fade, segs);
         }
+        // The curvature-based lines, face by face.
+        if let Some(fc) = &self.features {
+            for f in range {
+                fc.face(f, segs);
+            }
+        }
     }
 
     /// The contour and suggestive-contour crossings of a face that passed the quick rejection.
@@ -369,6 +400,7 @@ impl FaceContext<'_> {
         }
     }
 
+    #[inline(always)]
     fn crossing(
         &self,
         f: usize,
@@ -377,40 +409,13 @@ impl FaceContext<'_> {
         num: [f32; 3],
         den: Option<[f32; 3]>,
     ) -> Crossing {
-        let t = self.surf.faces[f];
-        let [i0, i1, i2] = ROTATE[r];
-        // Zero crossing t = f(a) / (f(a) - f(b)) along the edges r→r+1 and r→r+2.
-        let w = [val[i0] / (val[i0] - val[i1]), val[i0] / (val[i0] - val[i2])];
-        let pos = &self.surf.positions;
-        let (p0, p1, p2) = (
-            pos[t[i0] as usize],
-            pos[t[i1] as usize],
-            pos[t[i2] as usize],
-        );
-        let fe = self.surf.topology.face_edges[f];
-        let mut x = Crossing {
-            face: f as u32,
-            r,
-            w,
-            p: [(1.0 - w[0]) * p0 + w[0] * p1, (1.0 - w[1]) * p0 + w[1] * p2],
-            // Face edge j joins corners j and j + 1: edge r→r+1 is r, edge r→r+2 is r+2.
-            edge: [fe[i0], fe[i2]],
-            num: [0.0; 2],
-            den: [1.0, 1.0],
-            extra: [[0.0; 2]; 2],
-            n_extra: 0,
-        };
-        x.num = x.interp(num);
-        if let Some(d) = den {
-            x.den = x.interp(d);
-        }
-        x
+        crossing(self.surf, f, r, val, num, den)
     }
 
     /// Emits the valid pieces of the crossing's segment: where num and den have the same sign
     /// (rtsc's `draw_face_isoline2`, including its ordering of the two zero crossings), then
     /// clipped to where each further test (linear along the segment) is ≥ 0.
-    fn emit(kind: LineType, x: &Crossing, fade: f32, out: &mut Vec<Segment>) {
+    pub(crate) fn emit(kind: LineType, x: &Crossing, fade: f32, out: &mut Vec<Segment>) {
         let extra = &x.extra[..x.n_extra];
         let ([n1, n2], [d1, d2]) = (x.num, x.den);
         let valid1 = (n1 >= 0.0) == (d1 >= 0.0);
@@ -484,7 +489,7 @@ impl FaceContext<'_> {
     /// Appends the piece [lo, hi] of the crossing's segment (parameters from its first end),
     /// with rtsc's fade alpha = num / (den · fade + num) at each end, or 1 without fade.
     #[inline]
-    fn push_piece(
+    pub(crate) fn push_piece(
         kind: LineType,
         x: &Crossing,
         lo: f32,
@@ -526,6 +531,48 @@ impl FaceContext<'_> {
             alpha: [a.2, b.2],
         });
     }
+}
+
+/// The zero crossing of `val` (the corner values of face `f`, lone corner `r`) on the two
+/// edges from that corner, with the test fields `num` and `den` (den = 1 when `None`)
+/// interpolated to its ends.
+#[inline(always)]
+pub(crate) fn crossing(
+    surf: &Surface,
+    f: usize,
+    r: usize,
+    val: [f32; 3],
+    num: [f32; 3],
+    den: Option<[f32; 3]>,
+) -> Crossing {
+    let t = surf.faces[f];
+    let [i0, i1, i2] = ROTATE[r];
+    // Zero crossing t = f(a) / (f(a) - f(b)) along the edges r→r+1 and r→r+2.
+    let w = [val[i0] / (val[i0] - val[i1]), val[i0] / (val[i0] - val[i2])];
+    let pos = &surf.positions;
+    let (p0, p1, p2) = (
+        pos[t[i0] as usize],
+        pos[t[i1] as usize],
+        pos[t[i2] as usize],
+    );
+    let fe = surf.topology.face_edges[f];
+    let mut x = Crossing {
+        face: f as u32,
+        r,
+        w,
+        p: [(1.0 - w[0]) * p0 + w[0] * p1, (1.0 - w[1]) * p0 + w[1] * p2],
+        // Face edge j joins corners j and j + 1: edge r→r+1 is r, edge r→r+2 is r+2.
+        edge: [fe[i0], fe[i2]],
+        num: [0.0; 2],
+        den: [1.0, 1.0],
+        extra: [[0.0; 2]; 2],
+        n_extra: 0,
+    };
+    x.num = x.interp(num);
+    if let Some(d) = den {
+        x.den = x.interp(d);
+    }
+    x
 }
 
 #[cfg(test)]

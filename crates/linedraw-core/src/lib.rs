@@ -17,6 +17,7 @@ pub mod curvature;
 pub mod error;
 pub mod extract;
 pub mod feature_size;
+pub mod features;
 pub mod io;
 pub mod linalg;
 pub mod lines;

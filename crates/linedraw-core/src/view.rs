@@ -174,6 +174,8 @@ pub struct ViewFields {
     pub params: FieldParams,
     /// The feature size used (object units).
     pub feature_size: f32,
+    /// The view the values were computed for (`None` before the first `compute`).
+    pub viewpoint: Option<Viewpoint>,
 }
 
 /// What the per-vertex kernel needs besides the surface: the view and both thresholds
@@ -276,6 +278,7 @@ impl ViewFields {
         self.signs.resize(nv, 0);
         self.params = params;
         self.feature_size = surf.feature_size;
+        self.viewpoint = Some(vp);
         let fs2 = surf.feature_size * surf.feature_size;
         let kernel = Kernel {
             vp,
