@@ -47,7 +47,11 @@ pub enum Command {
 /// Which lines to draw and their thresholds (dimensionless, in rtsc's units).
 #[derive(Args, Debug, Clone)]
 pub struct LineArgs {
-    /// Line types, comma separated: c (contours), sc (suggestive contours), bdy (boundaries).
+    /// Line types, comma separated: c (contours), sc (suggestive contours), bdy (boundaries),
+    /// ridge, valley, ar (apparent ridges), phr / phv (principal highlights, ridge / valley),
+    /// sh (suggestive highlights), k0 (K = 0), h0 (H = 0), dwkr (DwKr = --sug-thresh), iso
+    /// (isophotes), topo (topographic lines), and the edge lines sil, crease, material, isect;
+    /// long names (apparent-ridge, isophote, ...) work too.
     #[arg(
         long,
         value_name = "LIST",
@@ -75,6 +79,55 @@ pub struct LineArgs {
     /// centre, r its radius (t_d defaults to 0.02 when this is on and --td is 0).
     #[arg(long)]
     pub lod: bool,
+    /// Ridges and valleys (rtsc's rv_thresh): draw where |curv1| > V / feature_size, faded
+    /// as k / (k + threshold) above it (--fade 0 turns off the fading of every type).
+    #[arg(long, value_name = "V", default_value_t = 0.1)]
+    pub rv_thresh: f32,
+    /// Apparent ridges (rtsc's ar_thresh): draw where q1 > V / feature_size², faded likewise.
+    #[arg(long, value_name = "V", default_value_t = 0.1)]
+    pub ar_thresh: f32,
+    /// Principal highlights (rtsc's ph_thresh): draw where (curv1² - curv2²)·n·v >
+    /// V / feature_size², faded likewise.
+    #[arg(long, value_name = "V", default_value_t = 0.04)]
+    pub ph_thresh: f32,
+    /// Suggestive highlights (rtsc's sh_thresh): keep where -tanθ·DwKr > V / feature_size²,
+    /// faded as suggestive contours are (--fade).
+    #[arg(long, value_name = "V", default_value_t = 0.02)]
+    pub sh_thresh: f32,
+    /// Isophotes (rtsc's niso): lines of n·l = k/N for k = 0..N-1 and of n·l = -k/N for
+    /// k = 1..N-1.
+    #[arg(long, value_name = "N", default_value_t = 20)]
+    pub niso: u32,
+    /// Direction towards the light of the isophotes (need not be unit length), in the frame
+    /// --light-frame names; the default is a headlight.
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true, default_value = "0,0,1")]
+    pub light: Vec3,
+    /// Frame of --light: camera (x right, y up, z towards the viewer, as rtsc's light widget)
+    /// or world (object space).
+    #[arg(long, value_enum, default_value = "camera")]
+    pub light_frame: LightFrame,
+    /// Topographic lines (rtsc's ntopo): N levels of depth along the camera axis, 2r/N apart
+    /// across the bounding sphere (radius r).
+    #[arg(long, value_name = "N", default_value_t = 20)]
+    pub ntopo: u32,
+    /// Topographic lines (rtsc's topo_offset): shift the levels by V spacings (towards the
+    /// viewer for V > 0).
+    #[arg(
+        long,
+        value_name = "V",
+        default_value_t = 0.0,
+        allow_hyphen_values = true
+    )]
+    pub topo_offset: f32,
+}
+
+/// The frame a light direction is given in.
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq)]
+pub enum LightFrame {
+    /// The camera's: x right, y up, z from the looked-at point towards the eye.
+    Camera,
+    /// Object space.
+    World,
 }
 
 /// Where the camera is.

@@ -5,6 +5,7 @@ use anyhow::{Context, Result, bail};
 use glam::Vec3;
 use linedraw_core::camera::{Camera, Projection, fit_fov_y_deg};
 use linedraw_core::extract::{ExtractParams, Extractor, extract_view};
+use linedraw_core::features::FeatureParams;
 use linedraw_core::render::{
     DrawOptions, HiddenLines, Shading, SurfaceRef, render_png, render_svg,
 };
@@ -83,11 +84,13 @@ fn load_model(spec: &str) -> Result<Model> {
     })
 }
 
-/// The field and extraction parameters of the command line, for a view from `eye`.
+/// The field and extraction parameters of the command line, for a view from `eye` with the
+/// camera frame `basis` = (right, up, forward), object space.
 fn line_params(
     a: &LineArgs,
     surf: &mut Surface,
     eye: Vec3,
+    basis: (Vec3, Vec3, Vec3),
 ) -> Result<(FieldParams, ExtractParams)> {
     let mut e = ExtractParams {
         lines: a.lines.iter().copied().collect(),
@@ -104,6 +107,10 @@ fn line_params(
         ("--fade", a.fade),
         ("--td", a.td),
         ("--theta-c", a.theta_c),
+        ("--rv-thresh", a.rv_thresh),
+        ("--ar-thresh", a.ar_thresh),
+        ("--ph-thresh", a.ph_thresh),
+        ("--sh-thresh", a.sh_thresh),
     ] {
         if !v.is_finite() || v < 0.0 {
             bail!("{name} must be a non-negative number, got {v}");
@@ -111,6 +118,17 @@ fn line_params(
     }
     if a.theta_c >= 90.0 {
         bail!("--theta-c must be below 90 degrees, got {}", a.theta_c);
+    }
+    for (name, n) in [("--niso", a.niso), ("--ntopo", a.ntopo)] {
+        if !(1..=10_000).contains(&n) {
+            bail!("{name} must be between 1 and 10000, got {n}");
+        }
+    }
+    if !a.topo_offset.is_finite() {
+        bail!("--topo-offset must be a finite number");
+    }
+    if a.light.length_squared() == 0.0 {
+        bail!("--light must not be the zero vector");
     }
     let mut td = a.td;
     if a.lod {
@@ -123,6 +141,22 @@ fn line_params(
     }
     e.fade = a.fade;
     e.theta_c_deg = a.theta_c;
+    let (right, up, forward) = basis;
+    let light = match a.light_frame {
+        LightFrame::Camera => a.light.x * right + a.light.y * up - a.light.z * forward,
+        LightFrame::World => a.light,
+    };
+    e.features = FeatureParams {
+        rv_thresh: a.rv_thresh,
+        ar_thresh: a.ar_thresh,
+        ph_thresh: a.ph_thresh,
+        sh_thresh: a.sh_thresh,
+        niso: a.niso,
+        light: Some(light.normalize()),
+        ntopo: a.ntopo,
+        topo_offset: a.topo_offset,
+        view_axis: Some(-forward),
+    };
     Ok((
         FieldParams {
             sug_thresh: a.sug_thresh,
@@ -130,6 +164,20 @@ fn line_params(
         },
         e,
     ))
+}
+
+/// The camera frame (right, up, forward) of a view from `eye` at the bounding-sphere centre
+/// with +y up, as the `lines` command looks.
+fn default_basis(surf: &Surface, eye: Vec3) -> (Vec3, Vec3, Vec3) {
+    Camera {
+        eye,
+        target: surf.bsphere.center,
+        up: Vec3::Y,
+        projection: Projection::Perspective { fov_y_deg: 60.0 },
+        width: 1,
+        height: 1,
+    }
+    .basis()
 }
 
 /// The per-view work on the GPU, where the backend asks for it and an adapter exists.
@@ -223,7 +271,7 @@ fn render(a: RenderArgs) -> Result<()> {
     let spec = a.model.as_deref().unwrap_or("builtin:blob");
     let mut m = load_model(spec)?;
     let cam = camera(&a.camera, &m.surf, a.size)?;
-    let (fp, ep) = line_params(&a.lines, &mut m.surf, cam.eye)?;
+    let (fp, ep) = line_params(&a.lines, &mut m.surf, cam.eye, cam.basis())?;
     let mut gpu = gpu_extractor(a.backend.backend, &m.surf)?;
     let segs = extract_on(&mut gpu, &m.surf, cam.viewpoint(), fp, &ep)?;
     let output = a
@@ -469,7 +517,8 @@ fn depth_strokes(
 fn lines(a: LinesArgs) -> Result<()> {
     let mut m = load_model(&a.model)?;
     let eye = a.eye.unwrap_or_else(|| default_eye(&m.surf));
-    let (fp, ep) = line_params(&a.lines, &mut m.surf, eye)?;
+    let basis = default_basis(&m.surf, eye);
+    let (fp, ep) = line_params(&a.lines, &mut m.surf, eye, basis)?;
     let mut gpu = gpu_extractor(a.backend.backend, &m.surf)?;
     let segs = extract_on(
         &mut gpu,
