@@ -18,7 +18,14 @@ fn run(threads: usize) -> (Surface, Vec<Segment>) {
             &s,
             Viewpoint::Eye(Vec3::new(1.0, 2.0, 6.0)),
             FieldParams::default(),
-            &ExtractParams::default(),
+            &ExtractParams {
+                // Every field line, the curvature-based ones with their per-view passes too.
+                lines: linedraw_core::LineSet::DEFAULT
+                    .iter()
+                    .chain(linedraw_core::features::FEATURE_TYPES.iter())
+                    .collect(),
+                ..ExtractParams::default()
+            },
         );
         (s, segs)
     })
