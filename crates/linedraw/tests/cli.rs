@@ -432,3 +432,196 @@ fn gpu_and_cpu_backends_print_the_same_lines() {
     ]));
     assert_eq!(auto, cpu);
 }
+
+/// The data rows of a `lines` TSV, split into fields.
+fn tsv_rows(tsv: &str) -> Vec<Vec<String>> {
+    tsv.lines()
+        .filter(|l| !l.starts_with('#'))
+        .map(|l| l.split('\t').map(str::to_string).collect())
+        .collect()
+}
+
+#[test]
+fn lines_prints_every_curvature_line_type_by_short_and_long_name() {
+    let names = [
+        "ridge", "valley", "ar", "phr", "phv", "sh", "k0", "h0", "dwkr", "iso", "topo",
+    ];
+    let tsv = stdout(&linedraw(&[
+        "lines",
+        "builtin:blob",
+        "--eye",
+        "0.5,1,4",
+        "--lines",
+        &names.join(","),
+        // The blob is smooth: its valleys and valley highlights are faint, below rtsc's
+        // default thresholds.
+        "--rv-thresh",
+        "0.02",
+        "--ph-thresh",
+        "0",
+    ]));
+    let rows = tsv_rows(&tsv);
+    let types: std::collections::BTreeSet<_> = rows.iter().map(|r| r[0].as_str()).collect();
+    let want: std::collections::BTreeSet<_> = names.into_iter().collect();
+    assert_eq!(types, want, "every selected type and only those");
+    for r in &rows {
+        assert_eq!(r.len(), 9, "{r:?}");
+        let alpha: Vec<f32> = [&r[7], &r[8]].iter().map(|v| v.parse().unwrap()).collect();
+        assert!(alpha.iter().all(|a| (0.0..=1.0).contains(a)), "{r:?}");
+    }
+    // Long names select the same lines; JSON carries faces and the mesh edges the ends lie on.
+    for (short, long) in [
+        ("ar", "apparent-ridge"),
+        ("phr", "highlight-ridge"),
+        ("sh", "suggestive-highlight"),
+        ("k0", "parabolic"),
+        ("h0", "mean-zero"),
+        ("dwkr", "dwkr-threshold"),
+        ("iso", "isophote"),
+        ("topo", "topographic"),
+    ] {
+        let by = |n: &str| stdout(&linedraw(&["lines", "builtin:blob", "--lines", n]));
+        assert_eq!(by(short), by(long), "{short} / {long}");
+    }
+    let j = stdout(&linedraw(&[
+        "lines",
+        "builtin:blob",
+        "--lines",
+        "valley,iso",
+        "--rv-thresh",
+        "0.02",
+        "--format",
+        "json",
+    ]));
+    let v: serde_json::Value = serde_json::from_str(&j).unwrap();
+    let segs = v["segments"].as_array().unwrap();
+    assert!(segs.iter().any(|s| s["type"] == "valley"));
+    assert!(segs.iter().any(|s| s["type"] == "iso"));
+    // Isophote ends always lie on mesh edges; valley ends too unless they meet a face's
+    // centroid (three crossings in one face).
+    assert!(
+        segs.iter()
+            .filter(|s| s["type"] == "iso")
+            .all(|s| s["edges"][0].is_u64() && s["edges"][1].is_u64())
+    );
+    assert!(segs.iter().all(|s| s["edges"][0].is_u64()));
+}
+
+#[test]
+fn isophote_light_frames_and_topographic_levels_on_the_unit_sphere() {
+    let rows = |extra: &[&str]| {
+        let mut a = vec!["lines", "builtin:sphere", "--eye", "0,0,5"];
+        a.extend_from_slice(extra);
+        tsv_rows(&stdout(&linedraw(&a)))
+    };
+    // Seen from +z with +y up, the camera frame is the world frame: x right, z to the viewer.
+    for l in ["1,0,0", "0,0.6,0.8", "0,0,1"] {
+        let cam = rows(&["--lines", "iso", "--niso", "4", "--light", l]);
+        let world = rows(&[
+            "--lines",
+            "iso",
+            "--niso",
+            "4",
+            "--light",
+            l,
+            "--light-frame",
+            "world",
+        ]);
+        assert!(!cam.is_empty());
+        assert_eq!(cam, world, "light {l}");
+    }
+    // Light along +x: n·l = x on the unit sphere, so every end lies at x = ±k/4.
+    let iso = rows(&[
+        "--lines",
+        "iso",
+        "--niso",
+        "4",
+        "--light",
+        "1,0,0",
+        "--light-frame",
+        "world",
+    ]);
+    for r in &iso {
+        for x in [&r[1], &r[4]] {
+            let x: f32 = x.parse().unwrap();
+            let level = (x * 4.0).round() / 4.0;
+            assert!((x - level).abs() < 2e-3 && level.abs() < 1.0, "{r:?}");
+        }
+    }
+    // Topographic lines: 4 levels across the sphere (radius 1) along z, offset by half a
+    // spacing: z = 2 (k + 0.5) / 4 - 1 = -0.75, -0.25, 0.25, 0.75; the back ones are culled.
+    let topo = rows(&["--lines", "topo", "--ntopo", "4", "--topo-offset", "0.5"]);
+    let mut seen = std::collections::BTreeSet::new();
+    for r in &topo {
+        for z in [&r[3], &r[6]] {
+            let z: f32 = z.parse().unwrap();
+            let k = ((z + 1.0) * 2.0 - 0.5).round();
+            assert!((z - (2.0 * (k + 0.5) / 4.0 - 1.0)).abs() < 1e-3, "{r:?}");
+            seen.insert(k as i32);
+        }
+    }
+    assert_eq!(seen.into_iter().collect::<Vec<_>>(), [2, 3]);
+}
+
+#[test]
+fn curvature_line_flags_are_documented_checked_and_rendered() {
+    let help = stdout(&linedraw(&["render", "--help"]));
+    for flag in [
+        "--rv-thresh",
+        "--ar-thresh",
+        "--ph-thresh",
+        "--sh-thresh",
+        "--niso",
+        "--light",
+        "--light-frame",
+        "--ntopo",
+        "--topo-offset",
+    ] {
+        assert!(help.contains(flag), "{flag} missing from --help");
+    }
+    for bad in [
+        &["--niso", "0"][..],
+        &["--ntopo", "0"],
+        &["--light", "0,0,0"],
+        &["--rv-thresh", "nan"],
+        &["--topo-offset", "inf"],
+    ] {
+        let mut a = vec!["lines", "builtin:sphere", "--lines", "iso,topo,ridge"];
+        a.extend_from_slice(bad);
+        let o = linedraw(&a);
+        assert_eq!(o.status.code(), Some(1), "{bad:?} accepted");
+    }
+    // A raised threshold removes lines; the default draws some.
+    let n = |t: &str| {
+        tsv_rows(&stdout(&linedraw(&[
+            "lines",
+            "builtin:blob",
+            "--lines",
+            "ridge,valley",
+            "--rv-thresh",
+            t,
+        ])))
+        .len()
+    };
+    assert!(n("0.1") > n("1") && n("1000") == 0);
+    // Every new type draws into a PNG.
+    let d = tmpdir("curvlines");
+    let png = d.join("all.png");
+    stdout(&linedraw(&[
+        "render",
+        "-o",
+        png.to_str().unwrap(),
+        "--size",
+        "240x160",
+        "--lines",
+        "c,ridge,valley,ar,phr,phv,sh,k0,h0,dwkr,iso,topo",
+    ]));
+    let (w, h, px) = png_size(&std::fs::read(&png).unwrap());
+    assert_eq!((w, h), (240, 160));
+    // Coloured pixels: the types' default colours, not just black contours.
+    let coloured = px
+        .chunks(px.len() / (w * h) as usize)
+        .filter(|p| p[0].abs_diff(p[1]) > 40 || p[1].abs_diff(p[2]) > 40)
+        .count();
+    assert!(coloured > 200, "{coloured} coloured pixels");
+}
