@@ -57,6 +57,21 @@ fn extraction(b: Bencher, name: &str) {
     b.bench_local(|| ex.extract(&s, &f, &params));
 }
 
+/// Extraction of every curvature-based line type (ridges ... topographic lines), their
+/// per-view fields included, without contours.
+#[divan::bench(args = MODELS, sample_count = 50)]
+fn extraction_curvature_lines(b: Bencher, name: &str) {
+    let Some(s) = surface(name) else { return };
+    let mut f = ViewFields::default();
+    f.compute(&s, view(&s, 0.0), FieldParams::default());
+    let mut ex = Extractor::new();
+    let params = ExtractParams {
+        lines: linedraw_core::features::FEATURE_TYPES,
+        ..ExtractParams::default()
+    };
+    b.bench_local(|| ex.extract(&s, &f, &params));
+}
+
 #[divan::bench(sample_count = 10)]
 fn load_and_prepare_igea(b: Bencher) {
     let Some(path) = models::model_path("igea.ply") else {
