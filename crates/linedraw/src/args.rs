@@ -118,7 +118,8 @@ pub struct RenderArgs {
     /// Hidden parts of lines: none (removed), dashed, or show (drawn faint).
     #[arg(long, value_enum, default_value = "none")]
     pub hidden: Hidden,
-    /// Base mesh under the lines (PNG): none, gray (Lambertian) or toon.
+    /// Base mesh under the lines (PNG): none, gray (Lambertian), toon, or gooch (cool-to-warm,
+    /// blue to yellow by n·v with a headlight).
     #[arg(long, value_enum, default_value = "none")]
     pub shading: ShadingArg,
     /// Line width of contours in pixels (other types scale with it).
@@ -317,6 +318,7 @@ pub enum ShadingArg {
     None,
     Gray,
     Toon,
+    Gooch,
 }
 
 /// Parses `X,Y,Z`.

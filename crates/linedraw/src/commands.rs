@@ -267,6 +267,7 @@ fn render(a: RenderArgs) -> Result<()> {
             ShadingArg::None => Shading::None,
             ShadingArg::Gray => Shading::Gray,
             ShadingArg::Toon => Shading::Toon,
+            ShadingArg::Gooch => Shading::Gooch,
         },
         ..DrawOptions::default()
     };

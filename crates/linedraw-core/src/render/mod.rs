@@ -55,6 +55,27 @@ pub enum Shading {
     /// The gray shading quantised to three flat levels (toon shading): 0.45 where |n·v| < 0.3,
     /// 0.7 where |n·v| < 0.75, 0.92 elsewhere.
     Toon,
+    /// Gooch cool-to-warm shading with a headlight at the eye (Gooch et al. 1998): see
+    /// [`gooch`] for the formula, which the GPU renderer uses too.
+    Gooch,
+}
+
+/// Gooch shading's cool colour (where the surface turns away from the light: blue, linear
+/// RGB in [0, 1]), `k_blue + 0.2 · k_d` with `k_blue = (0, 0, 0.55)` and the diffuse gray
+/// `k_d = 0.75`.
+pub const GOOCH_COOL: [f32; 3] = [0.15, 0.15, 0.70];
+/// Gooch shading's warm colour (facing the light: yellow), `k_yellow + 0.6 · k_d` with
+/// `k_yellow = (0.45, 0.45, 0)` and `k_d = 0.75`.
+pub const GOOCH_WARM: [f32; 3] = [0.90, 0.90, 0.45];
+
+/// Gooch shading with a headlight (the light is at the eye, so n·l = n·v): with
+/// `t = (1 + |n·v|) / 2`, the colour `t · GOOCH_WARM + (1 - t) · GOOCH_COOL`, per channel.
+/// |n·v| (two-sided, as [`Shading::Gray`]) is clamped to [0, 1]; silhouettes (n·v = 0) get the
+/// halfway colour, surfaces facing the eye the warm one. The one definition of the formula:
+/// `shaders/depth.wgsl` of linedraw-gpu computes the same from the same constants.
+pub fn gooch(ndotv: f32) -> [f32; 3] {
+    let t = 0.5 * (1.0 + ndotv.abs().min(1.0));
+    std::array::from_fn(|i| t * GOOCH_WARM[i] + (1.0 - t) * GOOCH_COOL[i])
 }
 
 /// How one kind of line is drawn.

@@ -326,6 +326,12 @@ fn shade(
                         0.92
                     }
                 }
+                Shading::Gooch => {
+                    if ndv.is_finite() {
+                        *px = super::gooch(ndv);
+                    }
+                    continue;
+                }
                 _ => GRAY_MIN + GRAY_RANGE * ndv,
             };
             if g.is_finite() {
