@@ -22,15 +22,29 @@
 //!
 //! # Sizes
 //!
-//! Every input lives in its own storage buffer of 16 bytes per vertex or per face, so a mesh
-//! fits while `16 · max(vertices, faces)` is within the device's
-//! `max_storage_buffer_binding_size` (128 MiB on lavapipe: 8,388,608 vertices and faces). A
-//! larger mesh is refused by [`GpuSurface::upload`] with [`GpuError::TooLarge`]; nothing is
-//! split. The segment buffer holds the worst case, 3 segments a face for contours and
-//! suggestive contours (one contour piece, up to two suggestive pieces) plus one per boundary
-//! side, clamped to the binding limit; when clamped (about 930,000 faces on lavapipe) and a
-//! view produces more segments than fit, [`GpuExtractor::extract`] returns
-//! [`GpuError::SegmentOverflow`] instead of a partial result.
+//! No binding may exceed the device's `max_storage_buffer_binding_size` (128 MiB on
+//! lavapipe). [`GpuSurface::upload`] keeps the whole mesh in one range when its per-vertex
+//! and per-face buffers (16 bytes an element, one attribute a buffer) and its worst-case
+//! segment buffer (48 bytes a segment, 3 a face plus boundary sides) all fit; otherwise it
+//! splits the faces into consecutive ranges that each fit, each range with its own copy of the
+//! vertices its faces use (about half as many as faces for a mesh in scan order), its own
+//! fields, segment buffer, append counter and indirect draw arguments. The extraction then
+//! runs range by range (the range's first face index in its uniform, so segments carry global
+//! face ids) and [`render::GpuRenderer`] draws each range's segments by its own indirect draw.
+//! On lavapipe a range holds up to 932,067 faces.
+//!
+//! Segment buffers start small (an eighth of the faces, plus boundary sides, plus 1024) and
+//! grow: after a view the append counters are read back, and a range whose counter passed its
+//! capacity gets a larger buffer ([`GpuExtractor::ensure_capacity`]);
+//! [`GpuExtractor::extract`] then runs the view again, the renderer redraws, and on an
+//! interactive path the next frame holds everything. A segment is never lost silently.
+//!
+//! # Errors
+//!
+//! Every wait polls the device in short steps and returns [`GpuError::DeviceLost`] as soon
+//! as the device-lost callback has fired (or [`GpuContext::destroy`] was called); out of
+//! memory and validation errors are caught in error scopes around buffer and pipeline
+//! creation.
 
 #![warn(missing_docs)]
 
@@ -46,8 +60,16 @@ pub mod render;
 
 /// WGSL source of the per-vertex fields pass.
 pub const FIELDS_WGSL: &str = include_str!("shaders/fields.wgsl");
-/// WGSL source of the per-face extraction pass.
-pub const EXTRACT_WGSL: &str = include_str!("shaders/extract.wgsl");
+/// WGSL of the segment output interface (`struct Seg`, the segment buffer and counter
+/// bindings, `append_segment`), which every extraction shader starts with.
+pub const SEGMENTS_WGSL: &str = include_str!("shaders/segments.wgsl");
+/// WGSL source of the per-face extraction pass (segments.wgsl, then extract.wgsl).
+pub const EXTRACT_WGSL: &str = concat!(
+    include_str!("shaders/segments.wgsl"),
+    include_str!("shaders/extract.wgsl")
+);
+/// WGSL source of the one-thread pass writing a range's indirect draw arguments.
+pub const ARGS_WGSL: &str = include_str!("shaders/args.wgsl");
 
 /// Invocations per workgroup of both passes (the shaders' `@workgroup_size`).
 pub const WORKGROUP_SIZE: u32 = 64;
@@ -55,8 +77,12 @@ pub const WORKGROUP_SIZE: u32 = 64;
 /// Bytes of one segment record on the GPU.
 const SEG_BYTES: u64 = std::mem::size_of::<GpuSegment>() as u64;
 
-/// How long a wait for the device may take before it counts as hung.
-const WAIT_TIMEOUT: Duration = Duration::from_secs(120);
+/// How long a wait for the device may take before it counts as hung (a last resort: waits
+/// return at once when the device is lost).
+const WAIT_TIMEOUT: Duration = Duration::from_secs(300);
+
+/// Step of the polling loop of every wait: how soon a lost device is noticed.
+const POLL_STEP: Duration = Duration::from_millis(50);
 
 /// What can go wrong on the GPU path.
 #[derive(Debug, thiserror::Error)]
@@ -86,7 +112,8 @@ pub enum GpuError {
         /// The limit it exceeds.
         limit: u64,
     },
-    /// The view produced more segments than the (limit-clamped) segment buffer holds.
+    /// A face range produced more segments than its buffer holds (the buffer has grown since;
+    /// run the view again), or more than its worst case (a bug).
     #[error("{count} segments do not fit the segment buffer of {capacity}")]
     SegmentOverflow {
         /// Segments the view produced.
@@ -183,8 +210,23 @@ impl GpuContext {
         })
     }
 
+    /// Destroys the device: every later call on this context (and the extractors and
+    /// renderers made from it) returns [`GpuError::DeviceLost`] instead of touching it.
+    pub fn destroy(&self) {
+        self.lost
+            .lock()
+            .unwrap()
+            .get_or_insert_with(|| "destroyed by GpuContext::destroy".into());
+        self.device.destroy();
+    }
+
+    /// Whether the device is lost (the device-lost callback fired, or [`Self::destroy`]).
+    pub fn is_lost(&self) -> bool {
+        self.lost.lock().unwrap().is_some()
+    }
+
     /// An error reported since the last check: device loss first, then uncaptured errors.
-    fn check(&self) -> Result<(), GpuError> {
+    pub(crate) fn check(&self) -> Result<(), GpuError> {
         if let Some(m) = self.lost.lock().unwrap().clone() {
             return Err(GpuError::DeviceLost(m));
         }
@@ -194,22 +236,48 @@ impl GpuContext {
         Ok(())
     }
 
-    /// Blocks until the queue's work is done (bounded by a timeout).
-    fn wait(&self) -> Result<(), GpuError> {
-        self.device
-            .poll(wgpu::PollType::Wait {
+    /// Polls the device in steps of [`POLL_STEP`] until `done` says so, returning early with
+    /// [`GpuError::DeviceLost`] once the device is lost; a device that neither finishes nor
+    /// reports loss within [`WAIT_TIMEOUT`] counts as hung.
+    fn poll_until(&self, mut done: impl FnMut() -> bool) -> Result<(), GpuError> {
+        let start = std::time::Instant::now();
+        loop {
+            self.check()?;
+            let r = self.device.poll(wgpu::PollType::Wait {
                 submission_index: None,
-                timeout: Some(WAIT_TIMEOUT),
-            })
-            .map_err(|e| match e {
-                wgpu::PollError::Timeout => GpuError::Timeout(WAIT_TIMEOUT),
-                e => GpuError::Wgpu(e.to_string()),
-            })?;
-        self.check()
+                timeout: Some(POLL_STEP),
+            });
+            self.check()?;
+            match r {
+                Ok(_) | Err(wgpu::PollError::Timeout) => {}
+                Err(e) => return Err(classify(e.to_string())),
+            }
+            if done() {
+                return Ok(());
+            }
+            if start.elapsed() > WAIT_TIMEOUT {
+                return Err(GpuError::Timeout(WAIT_TIMEOUT));
+            }
+        }
+    }
+
+    /// Blocks until the queue's work is done (see [`Self::poll_until`]).
+    pub fn wait(&self) -> Result<(), GpuError> {
+        let mut idle = false;
+        self.poll_until(|| {
+            // A non-blocking poll that reports an empty queue.
+            idle = idle
+                || matches!(
+                    self.device.poll(wgpu::PollType::Poll),
+                    Ok(wgpu::PollStatus::QueueEmpty)
+                );
+            idle
+        })
     }
 
     /// Runs `f` inside out-of-memory and validation error scopes.
-    fn scoped<T>(&self, f: impl FnOnce() -> T) -> Result<T, GpuError> {
+    pub(crate) fn scoped<T>(&self, f: impl FnOnce() -> T) -> Result<T, GpuError> {
+        self.check()?;
         let oom = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
         let val = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let r = f();
@@ -226,19 +294,28 @@ impl GpuContext {
     }
 
     /// Maps `buf`'s first `bytes` bytes for reading, waits, and returns a copy.
-    fn read_buffer(&self, buf: &wgpu::Buffer, bytes: u64) -> Result<Vec<u8>, GpuError> {
+    pub(crate) fn read_buffer(&self, buf: &wgpu::Buffer, bytes: u64) -> Result<Vec<u8>, GpuError> {
         if bytes == 0 {
             return Ok(Vec::new());
         }
+        self.check()?;
         let (tx, rx) = mpsc::channel();
         buf.map_async(wgpu::MapMode::Read, 0..bytes, move |r| {
             let _ = tx.send(r);
         });
-        self.wait()?;
-        match rx.recv_timeout(WAIT_TIMEOUT) {
-            Ok(Ok(())) => {}
-            Ok(Err(e)) => return Err(GpuError::Wgpu(format!("map failed: {e}"))),
-            Err(_) => return Err(GpuError::Timeout(WAIT_TIMEOUT)),
+        let mut result = None;
+        let waited = self.poll_until(|| {
+            if result.is_none() {
+                result = rx.try_recv().ok();
+            }
+            result.is_some()
+        });
+        if let Err(e) = waited {
+            buf.unmap();
+            return Err(e);
+        }
+        if let Some(Err(e)) = result {
+            return Err(classify(format!("map failed: {e}")));
         }
         let out = {
             let view = buf
@@ -267,7 +344,7 @@ fn classify(msg: String) -> GpuError {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct GpuSegment {
-    /// [`LineType`] as u8 in the low byte; the CPU's emission index within face and type above.
+    /// [`LineType`] id (`as u32`) in the low byte; the CPU's emission index within face and type above.
     pub kind: u32,
     /// Face index.
     pub face: u32,
@@ -289,11 +366,7 @@ impl GpuSegment {
 
     /// As a [`Segment`].
     pub fn to_segment(&self) -> Segment {
-        let kind = match self.kind & 0xff {
-            0 => LineType::Contour,
-            1 => LineType::Suggestive,
-            _ => LineType::Boundary,
-        };
+        let kind = line_type(self.kind & 0xff);
         Segment {
             kind,
             face: self.face,
@@ -302,6 +375,14 @@ impl GpuSegment {
             alpha: self.alpha,
         }
     }
+}
+
+/// The line type of a type id (`LineType as u32`); unknown ids read as the last type.
+fn line_type(id: u32) -> LineType {
+    LineType::ALL
+        .into_iter()
+        .find(|&k| k as u32 == id)
+        .unwrap_or(LineType::ALL[LineType::ALL.len() - 1])
 }
 
 /// The deterministic order [`GpuExtractor::extract`] returns: by face, then line type
@@ -332,92 +413,180 @@ struct ExtractUniform {
     vals: [f32; 4],
 }
 
-/// A prepared [`Surface`] on the GPU: its per-vertex and per-face inputs, uploaded once, and
-/// the per-frame output buffers.
+/// How [`GpuSurface::upload_with`] lays the mesh out. The defaults take the device's limits.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct UploadOptions {
+    /// Largest storage binding in bytes (default and upper bound: the device's
+    /// `max_storage_buffer_binding_size` and `max_buffer_size`). A smaller value splits small
+    /// meshes into face ranges, for tests of the split.
+    pub max_binding_bytes: Option<u64>,
+    /// Segments each face range's segment buffer starts with (default: an eighth of its faces
+    /// plus its boundary sides plus 1024, at most its worst case); the buffer grows when a
+    /// view needs more.
+    pub initial_segments: Option<u32>,
+}
+
+/// One face range of a [`GpuSurface`]: its faces, its own copy of the vertices they use, and
+/// its own fields, segment buffer, counter and indirect draw arguments. Every buffer is within
+/// the storage-binding limit, including the segment buffer at its worst case.
 #[derive(Debug)]
-pub struct GpuSurface {
-    /// Vertex count.
-    pub vertex_count: u32,
-    /// Face count.
-    pub face_count: u32,
-    /// The surface's feature size (object units); thresholds are scaled by its square.
-    pub feature_size: f32,
-    /// Segments the segment buffer holds.
-    pub segment_capacity: u32,
+pub(crate) struct Chunk {
+    /// Global index of the first face.
+    pub(crate) face_base: u32,
+    /// Faces in the range.
+    pub(crate) face_count: u32,
+    /// Vertices in the range's vertex arrays.
+    pub(crate) vertex_count: u32,
+    /// Global index of each local vertex; `None` when the range's vertex arrays are the
+    /// mesh's own (a single range).
+    vertex_ids: Option<Vec<u32>>,
+    /// Most segments the range can produce in one view (3 a face plus its boundary sides).
+    worst: u32,
     /// Position xyz, curv1 (vec4 per vertex).
-    pos_k1: wgpu::Buffer,
+    pub(crate) pos_k1: wgpu::Buffer,
     /// Normal xyz, curv2.
-    nrm_k2: wgpu::Buffer,
+    pub(crate) nrm_k2: wgpu::Buffer,
     /// pdir1 xyz, 0.
     pdir1: wgpu::Buffer,
     /// pdir2 xyz, 0.
     pdir2: wgpu::Buffer,
     /// C111, C112, C122, C222.
     dcurv: wgpu::Buffer,
-    /// Corner vertices and boundary side bits (`vec4<u32>` per face).
-    faces: wgpu::Buffer,
-    /// Edge ids of the three sides, 0 (`vec4<u32>` per face).
+    /// Local corner vertices and boundary side bits (`vec4<u32>` per face).
+    pub(crate) faces: wgpu::Buffer,
+    /// Global edge ids of the three sides, 0 (`vec4<u32>` per face).
     face_edges: wgpu::Buffer,
-    /// Output: `[ndotv, kr, sctest_num, td_test]` per vertex.
+    /// Output: `[ndotv, kr, sctest_num, td_test]` per local vertex.
     fields: wgpu::Buffer,
-    /// Output: segment records.
-    segments: wgpu::Buffer,
-    /// Output: the append counter (one atomic u32).
+    /// Output: segment records; its length is the capacity.
+    pub(crate) segments: wgpu::Buffer,
+    /// Segments `segments` holds.
+    pub(crate) capacity: u32,
+    /// Output: the append counter (one atomic u32, 16 bytes).
     counter: wgpu::Buffer,
+    /// Output: the line pass's indirect draw arguments (`draw_indirect` layout).
+    pub(crate) args: wgpu::Buffer,
+    fields_uniform: wgpu::Buffer,
+    extract_uniform: wgpu::Buffer,
 }
 
+/// A prepared [`Surface`] on the GPU, uploaded once: split into face ranges whose every buffer
+/// (per-vertex and per-face inputs, fields, segments) is within the device's storage-binding
+/// limit. Most meshes are one range; see the crate documentation.
+#[derive(Debug)]
+pub struct GpuSurface {
+    /// Vertex count of the mesh.
+    pub vertex_count: u32,
+    /// Face count of the mesh.
+    pub face_count: u32,
+    /// The surface's feature size (object units); thresholds are scaled by its square.
+    pub feature_size: f32,
+    pub(crate) chunks: Vec<Chunk>,
+    /// Storage-binding limit the layout was made for, bytes.
+    binding_limit: u64,
+    /// Distinguishes surfaces (and their buffer generations) for cached bind groups.
+    pub(crate) id: u64,
+    /// Bumped whenever a segment buffer is replaced.
+    pub(crate) generation: u64,
+}
+
+/// Worst-case segments of a face: one contour piece, two suggestive pieces, its boundary sides.
+fn worst_segments(boundary_sides: u8) -> u64 {
+    3 + boundary_sides.count_ones() as u64
+}
+
+/// Splits faces `0..nf` into ranges `(first, end)` such that each range's worst-case segments
+/// fit `max_segs`, and its faces and distinct vertices fit `max_elems` each.
+fn face_ranges(
+    faces: &[[u32; 3]],
+    boundary_sides: &[u8],
+    nv: usize,
+    max_segs: u64,
+    max_elems: u64,
+) -> Vec<(usize, usize)> {
+    let mut stamp = vec![u32::MAX; nv];
+    let mut out = Vec::new();
+    let (mut start, mut segs, mut verts) = (0usize, 0u64, 0u64);
+    for (f, t) in faces.iter().enumerate() {
+        let w = worst_segments(boundary_sides[f]);
+        let fresh = t
+            .iter()
+            .enumerate()
+            .filter(|&(j, &v)| stamp[v as usize] != out.len() as u32 && !t[..j].contains(&v))
+            .count() as u64;
+        let n = (f - start) as u64;
+        if n > 0 && (segs + w > max_segs || n + 1 > max_elems || verts + fresh > max_elems) {
+            out.push((start, f));
+            (start, segs, verts) = (f, 0, 0);
+        }
+        let id = out.len() as u32;
+        for &v in t {
+            if stamp[v as usize] != id {
+                stamp[v as usize] = id;
+                verts += 1;
+            }
+        }
+        segs += w;
+    }
+    if start < faces.len() || faces.is_empty() {
+        out.push((start, faces.len()));
+    }
+    out
+}
+
+static NEXT_SURFACE_ID: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+
 impl GpuSurface {
-    /// Uploads everything the per-view passes need. Fails with [`GpuError::TooLarge`] when a
-    /// buffer would exceed the device's storage-binding or buffer size limit.
+    /// Uploads everything the per-view passes need, laid out for the device's limits.
     pub fn upload(ctx: &GpuContext, surf: &Surface) -> Result<GpuSurface, GpuError> {
+        Self::upload_with(ctx, surf, UploadOptions::default())
+    }
+
+    /// [`GpuSurface::upload`] with explicit layout options. Fails with
+    /// [`GpuError::TooLarge`] only when the binding limit cannot hold even one face's data
+    /// (below 288 bytes), and with [`GpuError::OutOfMemory`] when the device cannot allocate.
+    pub fn upload_with(
+        ctx: &GpuContext,
+        surf: &Surface,
+        opts: UploadOptions,
+    ) -> Result<GpuSurface, GpuError> {
+        ctx.check()?;
         let limits = ctx.device.limits();
-        let limit = limits
+        let device_limit = limits
             .max_storage_buffer_binding_size
             .min(limits.max_buffer_size);
+        let limit = opts
+            .max_binding_bytes
+            .unwrap_or(device_limit)
+            .min(device_limit);
+        let max_segs = limit / SEG_BYTES;
+        let max_elems = limit / 16;
+        if max_segs < 6 {
+            return Err(GpuError::TooLarge {
+                what: "one face's segments",
+                bytes: 6 * SEG_BYTES,
+                limit,
+            });
+        }
         let nv = surf.vertex_count();
         let nf = surf.face_count();
-        let check = |what: &'static str, bytes: u64| {
-            if bytes > limit {
-                Err(GpuError::TooLarge { what, bytes, limit })
-            } else {
-                Ok(())
-            }
+        let topo = &surf.topology;
+        let bsides = &topo.boundary_sides;
+        let total_worst: u64 = bsides.iter().map(|&b| worst_segments(b)).sum();
+        let single = nv as u64 <= max_elems && nf as u64 <= max_elems && total_worst <= max_segs;
+        let ranges = if single {
+            vec![(0, nf)]
+        } else {
+            face_ranges(&surf.faces, bsides, nv, max_segs, max_elems)
         };
-        check("the per-vertex buffers", nv as u64 * 16)?;
-        check("the per-face buffers", nf as u64 * 16)?;
         let c = &surf.curvature;
         let v4 = |a: Vec3, w: f32| [a.x, a.y, a.z, w];
-        let pos_k1: Vec<[f32; 4]> = (0..nv).map(|i| v4(surf.positions[i], c.curv1[i])).collect();
-        let nrm_k2: Vec<[f32; 4]> = (0..nv).map(|i| v4(surf.normals[i], c.curv2[i])).collect();
-        let pdir1: Vec<[f32; 4]> = c.pdir1.iter().map(|&d| v4(d, 0.0)).collect();
-        let pdir2: Vec<[f32; 4]> = c.pdir2.iter().map(|&d| v4(d, 0.0)).collect();
-        let topo = &surf.topology;
-        let faces: Vec<[u32; 4]> = (0..nf)
-            .map(|f| {
-                let t = surf.faces[f];
-                [t[0], t[1], t[2], topo.boundary_sides[f] as u32]
-            })
-            .collect();
-        let face_edges: Vec<[u32; 4]> = topo
-            .face_edges
-            .iter()
-            .map(|e| [e[0], e[1], e[2], 0])
-            .collect();
-        // Worst case: 1 contour + 2 suggestive pieces a face, plus its boundary sides.
-        let worst: u64 = nf as u64 * 3
-            + topo
-                .boundary_sides
-                .iter()
-                .map(|b| b.count_ones() as u64)
-                .sum::<u64>();
-        let capacity = worst.min(limit / SEG_BYTES).min(u32::MAX as u64) as u32;
-        let storage = wgpu::BufferUsages::STORAGE;
         let dev = &ctx.device;
+        let storage = wgpu::BufferUsages::STORAGE;
         let input = |label: &str, data: &[u8]| {
-            let size = (data.len() as u64).max(16);
             let buf = dev.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(label),
-                size,
+                size: (data.len() as u64).max(16),
                 usage: storage | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             });
@@ -434,66 +603,258 @@ impl GpuSurface {
                 mapped_at_creation: false,
             })
         };
-        let gs = ctx.scoped(|| GpuSurface {
+        let uniform = |label: &str, size: u64| {
+            dev.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            })
+        };
+        let mut local = vec![u32::MAX; if single { 0 } else { nv }];
+        let mut chunks = Vec::with_capacity(ranges.len());
+        for &(f0, f1) in &ranges {
+            // The range's vertices: the mesh's own for a single range, else those its faces
+            // use, in first-use order.
+            let (ids, tris): (Option<Vec<u32>>, Vec<[u32; 4]>) = if single {
+                let tris = (f0..f1)
+                    .map(|f| {
+                        let t = surf.faces[f];
+                        [t[0], t[1], t[2], bsides[f] as u32]
+                    })
+                    .collect();
+                (None, tris)
+            } else {
+                let mut ids = Vec::new();
+                let tris = (f0..f1)
+                    .map(|f| {
+                        let t = surf.faces[f].map(|v| {
+                            let l = &mut local[v as usize];
+                            if *l == u32::MAX || ids.get(*l as usize) != Some(&v) {
+                                *l = ids.len() as u32;
+                                ids.push(v);
+                            }
+                            *l
+                        });
+                        [t[0], t[1], t[2], bsides[f] as u32]
+                    })
+                    .collect();
+                (Some(ids), tris)
+            };
+            let gather = |f: &dyn Fn(usize) -> [f32; 4]| -> Vec<[f32; 4]> {
+                match &ids {
+                    None => (0..nv).map(f).collect(),
+                    Some(ids) => ids.iter().map(|&v| f(v as usize)).collect(),
+                }
+            };
+            let pos_k1 = gather(&|i| v4(surf.positions[i], c.curv1[i]));
+            let nrm_k2 = gather(&|i| v4(surf.normals[i], c.curv2[i]));
+            let pdir1 = gather(&|i| v4(c.pdir1[i], 0.0));
+            let pdir2 = gather(&|i| v4(c.pdir2[i], 0.0));
+            let dcurv = gather(&|i| surf.dcurv[i]);
+            let face_edges: Vec<[u32; 4]> = topo.face_edges[f0..f1]
+                .iter()
+                .map(|e| [e[0], e[1], e[2], 0])
+                .collect();
+            let worst: u64 = bsides[f0..f1].iter().map(|&b| worst_segments(b)).sum();
+            let nfc = (f1 - f0) as u64;
+            let bdy: u64 = bsides[f0..f1].iter().map(|b| b.count_ones() as u64).sum();
+            let capacity = opts
+                .initial_segments
+                .map_or(nfc / 8 + bdy + 1024, u64::from)
+                .clamp(1, worst.max(1)) as u32;
+            let vcount = pos_k1.len() as u64;
+            chunks.push(ctx.scoped(|| Chunk {
+                face_base: f0 as u32,
+                face_count: nfc as u32,
+                vertex_count: vcount as u32,
+                worst: worst as u32,
+                pos_k1: input("pos_k1", bytemuck::cast_slice(&pos_k1)),
+                nrm_k2: input("nrm_k2", bytemuck::cast_slice(&nrm_k2)),
+                pdir1: input("pdir1", bytemuck::cast_slice(&pdir1)),
+                pdir2: input("pdir2", bytemuck::cast_slice(&pdir2)),
+                dcurv: input("dcurv", bytemuck::cast_slice(&dcurv)),
+                faces: input("faces", bytemuck::cast_slice(&tris)),
+                face_edges: input("face_edges", bytemuck::cast_slice(&face_edges)),
+                fields: output("fields", vcount * 16, wgpu::BufferUsages::empty()),
+                segments: segment_buffer(dev, capacity),
+                capacity,
+                counter: output("counter", 16, wgpu::BufferUsages::COPY_DST),
+                args: dev.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("line draw args"),
+                    size: 16,
+                    usage: storage | wgpu::BufferUsages::INDIRECT,
+                    mapped_at_creation: false,
+                }),
+                fields_uniform: uniform(
+                    "fields params",
+                    std::mem::size_of::<FieldsUniform>() as u64,
+                ),
+                extract_uniform: uniform(
+                    "extract params",
+                    std::mem::size_of::<ExtractUniform>() as u64,
+                ),
+                vertex_ids: ids,
+            })?);
+        }
+        ctx.queue.submit([]);
+        Ok(GpuSurface {
             vertex_count: nv as u32,
             face_count: nf as u32,
             feature_size: surf.feature_size,
-            segment_capacity: capacity,
-            pos_k1: input("pos_k1", bytemuck::cast_slice(&pos_k1)),
-            nrm_k2: input("nrm_k2", bytemuck::cast_slice(&nrm_k2)),
-            pdir1: input("pdir1", bytemuck::cast_slice(&pdir1)),
-            pdir2: input("pdir2", bytemuck::cast_slice(&pdir2)),
-            dcurv: input("dcurv", bytemuck::cast_slice(&surf.dcurv)),
-            faces: input("faces", bytemuck::cast_slice(&faces)),
-            face_edges: input("face_edges", bytemuck::cast_slice(&face_edges)),
-            fields: output("fields", nv as u64 * 16, wgpu::BufferUsages::empty()),
-            segments: output(
-                "segments",
-                capacity as u64 * SEG_BYTES,
-                wgpu::BufferUsages::empty(),
-            ),
-            counter: output("counter", 4, wgpu::BufferUsages::COPY_DST),
-        })?;
-        ctx.queue.submit([]);
-        Ok(gs)
+            chunks,
+            binding_limit: limit,
+            id: NEXT_SURFACE_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
+            generation: 0,
+        })
     }
+
+    /// Number of face ranges the mesh was split into (1 unless a buffer would exceed the
+    /// storage-binding limit).
+    pub fn range_count(&self) -> usize {
+        self.chunks.len()
+    }
+
+    /// Segments the segment buffers hold now, over all ranges (they grow as views need).
+    pub fn segment_capacity(&self) -> u64 {
+        self.chunks.iter().map(|c| c.capacity as u64).sum()
+    }
+
+    /// The storage-binding limit the layout keeps every buffer within, bytes.
+    pub fn binding_limit(&self) -> u64 {
+        self.binding_limit
+    }
+}
+
+/// A segment buffer of `capacity` records.
+fn segment_buffer(dev: &wgpu::Device, capacity: u32) -> wgpu::Buffer {
+    dev.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("segments"),
+        size: capacity.max(1) as u64 * SEG_BYTES,
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+        mapped_at_creation: false,
+    })
 }
 
 /// GPU time of the two passes of the last [`GpuExtractor::run`], from timestamp queries.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PassTimings {
-    /// The fields pass.
+    /// The fields pass (every face range).
     pub fields: Duration,
-    /// The extraction pass.
+    /// The extraction pass (every face range), with the indirect-argument writes.
     pub extract: Duration,
 }
 
-/// Timestamp queries, where the device has them.
+/// Timestamp queries, where the device has them: `count` of them, resolved and copied to a
+/// mappable buffer at the end of each submission that writes them.
 #[derive(Debug)]
-struct Timestamps {
-    set: wgpu::QuerySet,
+pub(crate) struct Timestamps {
+    pub(crate) set: wgpu::QuerySet,
     resolve: wgpu::Buffer,
     staging: wgpu::Buffer,
+    count: u32,
     period_ns: f32,
 }
 
-/// The per-view GPU pipeline of one [`GpuSurface`]: both compute pipelines, their bind
-/// groups, uniforms and read-back buffers, all created once (read-back staging grows when a
-/// view needs more room than any before it, and is kept).
+impl Timestamps {
+    /// `count` timestamp queries, where the device has the feature.
+    pub(crate) fn new(ctx: &GpuContext, count: u32) -> Option<Timestamps> {
+        let dev = &ctx.device;
+        let bytes = 8 * count as u64;
+        dev.features()
+            .contains(wgpu::Features::TIMESTAMP_QUERY)
+            .then(|| Timestamps {
+                set: dev.create_query_set(&wgpu::QuerySetDescriptor {
+                    label: Some("pass timestamps"),
+                    ty: wgpu::QueryType::Timestamp,
+                    count,
+                }),
+                resolve: dev.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("timestamp resolve"),
+                    size: bytes,
+                    usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+                    mapped_at_creation: false,
+                }),
+                staging: dev.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("timestamp staging"),
+                    size: bytes,
+                    usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                }),
+                count,
+                period_ns: ctx.queue.get_timestamp_period(),
+            })
+    }
+
+    /// Writes for a compute pass between queries `b` and `b + 1`.
+    pub(crate) fn compute(&self, b: u32) -> wgpu::ComputePassTimestampWrites<'_> {
+        wgpu::ComputePassTimestampWrites {
+            query_set: &self.set,
+            beginning_of_pass_write_index: Some(b),
+            end_of_pass_write_index: Some(b + 1),
+        }
+    }
+
+    /// Writes for a render pass between queries `b` and `b + 1`.
+    pub(crate) fn render(&self, b: u32) -> wgpu::RenderPassTimestampWrites<'_> {
+        wgpu::RenderPassTimestampWrites {
+            query_set: &self.set,
+            beginning_of_pass_write_index: Some(b),
+            end_of_pass_write_index: Some(b + 1),
+        }
+    }
+
+    /// Records the resolve and the copy to the mappable buffer.
+    pub(crate) fn resolve(&self, enc: &mut wgpu::CommandEncoder) {
+        enc.resolve_query_set(&self.set, 0..self.count, &self.resolve, 0);
+        enc.copy_buffer_to_buffer(&self.resolve, 0, &self.staging, 0, 8 * self.count as u64);
+    }
+
+    /// The durations between queries (2i, 2i + 1), waiting for the submission.
+    pub(crate) fn read(&self, ctx: &GpuContext) -> Result<Vec<Duration>, GpuError> {
+        let b = ctx.read_buffer(&self.staging, 8 * self.count as u64)?;
+        let ts: Vec<u64> = bytemuck::pod_collect_to_vec(&b);
+        Ok(ts
+            .chunks_exact(2)
+            .map(|p| {
+                Duration::from_nanos(
+                    (p[1].saturating_sub(p[0]) as f64 * self.period_ns as f64) as u64,
+                )
+            })
+            .collect())
+    }
+}
+
+/// Bind groups of one face range.
+#[derive(Debug)]
+struct ChunkBinds {
+    fields: wgpu::BindGroup,
+    extract: wgpu::BindGroup,
+    args: wgpu::BindGroup,
+}
+
+/// The per-view GPU pipeline of one [`GpuSurface`]: the compute pipelines, their bind
+/// groups and read-back buffers, created once (a face range's segment buffer and its bind
+/// groups are replaced when a view needs more room than it has; read-back staging grows
+/// likewise and is kept).
 #[derive(Debug)]
 pub struct GpuExtractor {
     ctx: GpuContext,
     surf: GpuSurface,
     fields_pipeline: wgpu::ComputePipeline,
     extract_pipeline: wgpu::ComputePipeline,
-    fields_bind: wgpu::BindGroup,
-    extract_bind: wgpu::BindGroup,
-    fields_uniform: wgpu::Buffer,
-    extract_uniform: wgpu::Buffer,
+    args_pipeline: wgpu::ComputePipeline,
+    binds: Vec<ChunkBinds>,
     count_staging: wgpu::Buffer,
+    /// Per-range counts of the last read-back.
+    counts: Vec<u32>,
     seg_staging: Option<wgpu::Buffer>,
     max_workgroups_x: u32,
     timestamps: Option<Timestamps>,
+    /// Views re-run because a segment buffer was too small (for tests and reports).
+    pub regrows: u32,
+    /// The first range's (count, capacity) that the last read-back found overflowing.
+    overflow: Option<(u32, u32)>,
 }
 
 /// Workgroup grid for `n` invocations: (x, y, invocations per row), x at most `max_x`.
@@ -504,6 +865,28 @@ fn grid(n: u32, max_x: u32) -> (u32, u32, u32) {
     } else {
         (max_x, groups.div_ceil(max_x), max_x * WORKGROUP_SIZE)
     }
+}
+
+/// A bind group of `p`'s group 0 from buffers in binding order.
+pub(crate) fn bind_buffers(
+    dev: &wgpu::Device,
+    label: &str,
+    layout: &wgpu::BindGroupLayout,
+    bufs: &[&wgpu::Buffer],
+) -> wgpu::BindGroup {
+    let entries: Vec<wgpu::BindGroupEntry> = bufs
+        .iter()
+        .enumerate()
+        .map(|(i, b)| wgpu::BindGroupEntry {
+            binding: i as u32,
+            resource: b.as_entire_binding(),
+        })
+        .collect();
+    dev.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some(label),
+        layout,
+        entries: &entries,
+    })
 }
 
 impl GpuExtractor {
@@ -524,22 +907,26 @@ impl GpuExtractor {
         surf: GpuSurface,
         max_x: u32,
     ) -> Result<GpuExtractor, GpuError> {
+        ctx.check()?;
         let dev = &ctx.device;
         let max_x = max_x.clamp(1, dev.limits().max_compute_workgroups_per_dimension);
         let max_y = dev.limits().max_compute_workgroups_per_dimension;
-        for (what, n) in [
-            ("the fields dispatch", surf.vertex_count),
-            ("the extraction dispatch", surf.face_count),
-        ] {
-            let (_, y, _) = grid(n, max_x);
-            if y > max_y {
-                return Err(GpuError::TooLarge {
-                    what,
-                    bytes: n as u64,
-                    limit: max_x as u64 * max_y as u64 * WORKGROUP_SIZE as u64,
-                });
+        for c in &surf.chunks {
+            for (what, n) in [
+                ("the fields dispatch", c.vertex_count),
+                ("the extraction dispatch", c.face_count),
+            ] {
+                let (_, y, _) = grid(n, max_x);
+                if y > max_y {
+                    return Err(GpuError::TooLarge {
+                        what,
+                        bytes: n as u64,
+                        limit: max_x as u64 * max_y as u64 * WORKGROUP_SIZE as u64,
+                    });
+                }
             }
         }
+        let n = surf.chunks.len();
         ctx.scoped(|| {
             let pipeline = |label: &str, src: &str| {
                 let module = dev.create_shader_module(wgpu::ShaderModuleDescriptor {
@@ -555,108 +942,74 @@ impl GpuExtractor {
                     cache: None,
                 })
             };
-            let fields_pipeline = pipeline("fields", FIELDS_WGSL);
-            let extract_pipeline = pipeline("extract", EXTRACT_WGSL);
-            let uniform = |label: &str, size: u64| {
-                dev.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some(label),
-                    size,
-                    usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-                    mapped_at_creation: false,
-                })
-            };
-            let fields_uniform =
-                uniform("fields params", std::mem::size_of::<FieldsUniform>() as u64);
-            let extract_uniform = uniform(
-                "extract params",
-                std::mem::size_of::<ExtractUniform>() as u64,
-            );
-            let bind = |label: &str, p: &wgpu::ComputePipeline, bufs: &[&wgpu::Buffer]| {
-                let entries: Vec<wgpu::BindGroupEntry> = bufs
-                    .iter()
-                    .enumerate()
-                    .map(|(i, b)| wgpu::BindGroupEntry {
-                        binding: i as u32,
-                        resource: b.as_entire_binding(),
-                    })
-                    .collect();
-                dev.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some(label),
-                    layout: &p.get_bind_group_layout(0),
-                    entries: &entries,
-                })
-            };
-            let s = &surf;
-            let fields_bind = bind(
-                "fields",
-                &fields_pipeline,
-                &[
-                    &fields_uniform,
-                    &s.pos_k1,
-                    &s.nrm_k2,
-                    &s.pdir1,
-                    &s.pdir2,
-                    &s.dcurv,
-                    &s.fields,
-                ],
-            );
-            let extract_bind = bind(
-                "extract",
-                &extract_pipeline,
-                &[
-                    &extract_uniform,
-                    &s.faces,
-                    &s.face_edges,
-                    &s.pos_k1,
-                    &s.fields,
-                    &s.segments,
-                    &s.counter,
-                ],
-            );
-            let count_staging = dev.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("count staging"),
-                size: 16,
-                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            });
-            let timestamps = dev
-                .features()
-                .contains(wgpu::Features::TIMESTAMP_QUERY)
-                .then(|| Timestamps {
-                    set: dev.create_query_set(&wgpu::QuerySetDescriptor {
-                        label: Some("pass timestamps"),
-                        ty: wgpu::QueryType::Timestamp,
-                        count: 4,
-                    }),
-                    resolve: dev.create_buffer(&wgpu::BufferDescriptor {
-                        label: Some("timestamp resolve"),
-                        size: 32,
-                        usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
-                        mapped_at_creation: false,
-                    }),
-                    staging: dev.create_buffer(&wgpu::BufferDescriptor {
-                        label: Some("timestamp staging"),
-                        size: 32,
-                        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-                        mapped_at_creation: false,
-                    }),
-                    period_ns: ctx.queue.get_timestamp_period(),
-                });
-            GpuExtractor {
+            let mut ex = GpuExtractor {
                 ctx: ctx.clone(),
-                surf,
-                fields_pipeline,
-                extract_pipeline,
-                fields_bind,
-                extract_bind,
-                fields_uniform,
-                extract_uniform,
-                count_staging,
+                fields_pipeline: pipeline("fields", FIELDS_WGSL),
+                extract_pipeline: pipeline("extract", EXTRACT_WGSL),
+                args_pipeline: pipeline("indirect args", ARGS_WGSL),
+                binds: Vec::with_capacity(n),
+                count_staging: dev.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("count staging"),
+                    size: 4 * n.max(1) as u64,
+                    usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                }),
+                counts: vec![0; n],
                 seg_staging: None,
                 max_workgroups_x: max_x,
-                timestamps,
+                timestamps: Timestamps::new(ctx, 4),
+                regrows: 0,
+                overflow: None,
+                surf,
+            };
+            for i in 0..n {
+                let b = ex.chunk_binds(i);
+                ex.binds.push(b);
             }
+            ex
         })
+    }
+
+    /// The bind groups of range `i`.
+    fn chunk_binds(&self, i: usize) -> ChunkBinds {
+        let dev = &self.ctx.device;
+        let c = &self.surf.chunks[i];
+        ChunkBinds {
+            fields: bind_buffers(
+                dev,
+                "fields",
+                &self.fields_pipeline.get_bind_group_layout(0),
+                &[
+                    &c.fields_uniform,
+                    &c.pos_k1,
+                    &c.nrm_k2,
+                    &c.pdir1,
+                    &c.pdir2,
+                    &c.dcurv,
+                    &c.fields,
+                ],
+            ),
+            extract: bind_buffers(
+                dev,
+                "extract",
+                &self.extract_pipeline.get_bind_group_layout(0),
+                &[
+                    &c.extract_uniform,
+                    &c.faces,
+                    &c.face_edges,
+                    &c.pos_k1,
+                    &c.fields,
+                    &c.segments,
+                    &c.counter,
+                ],
+            ),
+            args: bind_buffers(
+                dev,
+                "indirect args",
+                &self.args_pipeline.get_bind_group_layout(0),
+                &[&c.segments, &c.counter, &c.args],
+            ),
+        }
     }
 
     /// The uploaded surface.
@@ -669,120 +1022,171 @@ impl GpuExtractor {
         &self.ctx
     }
 
-    /// The segment buffer (records of [`GpuSegment`]; the first [`Self::segment_count`] are
-    /// valid after a [`Self::run`]), for drawing from it directly.
-    pub fn segment_buffer(&self) -> &wgpu::Buffer {
-        &self.surf.segments
-    }
-
-    /// The append counter (one u32), e.g. to build an indirect draw from it.
-    pub fn counter_buffer(&self) -> &wgpu::Buffer {
-        &self.surf.counter
-    }
-
-    /// Records and submits both passes for the view (fields, then extraction into the segment
-    /// buffer), without waiting or reading anything back.
-    pub fn run(
+    /// Records both passes for the view into `enc` (fields, then extraction into each face
+    /// range's segment buffer, then each range's indirect draw arguments), after writing the
+    /// ranges' uniforms. Nothing is submitted.
+    pub fn encode(
         &mut self,
+        enc: &mut wgpu::CommandEncoder,
         vp: Viewpoint,
         fields: FieldParams,
         params: &ExtractParams,
     ) -> Result<(), GpuError> {
+        self.ctx.check()?;
         let s = &self.surf;
         let fs2 = s.feature_size * s.feature_size;
         let (eye, dir, persp) = match vp {
             Viewpoint::Eye(c) => (c, Vec3::ZERO, 1.0f32),
             Viewpoint::Direction(d) => (Vec3::ZERO, d, 0.0f32),
         };
-        let (fx, fy, fwidth) = grid(s.vertex_count, self.max_workgroups_x);
-        let (ex, ey, ewidth) = grid(s.face_count, self.max_workgroups_x);
-        let fu = FieldsUniform {
-            eye: [eye.x, eye.y, eye.z, persp],
-            dir: [dir.x, dir.y, dir.z, 0.0],
-            thresh: [fields.sug_thresh / fs2, fields.td / fs2, 0.0, 0.0],
-            counts: [s.vertex_count, fwidth, 0, 0],
-        };
         let fade = if params.fade > 0.0 {
             params.fade / fs2
         } else {
             0.0
         };
-        let eu = ExtractUniform {
-            flags: [
-                params.contours as u32,
-                params.suggestive as u32,
-                params.boundaries as u32,
-                s.face_count,
-            ],
-            misc: [
-                ewidth,
-                s.segment_capacity,
-                (params.theta_c_deg > 0.0) as u32,
-                (fields.td > 0.0) as u32,
-            ],
-            vals: [fade, params.theta_c_deg.to_radians().cos(), 0.0, 0.0],
-        };
         let q = &self.ctx.queue;
-        q.write_buffer(&self.fields_uniform, 0, bytemuck::bytes_of(&fu));
-        q.write_buffer(&self.extract_uniform, 0, bytemuck::bytes_of(&eu));
+        for c in &s.chunks {
+            let (_, _, fwidth) = grid(c.vertex_count, self.max_workgroups_x);
+            let (_, _, ewidth) = grid(c.face_count, self.max_workgroups_x);
+            let fu = FieldsUniform {
+                eye: [eye.x, eye.y, eye.z, persp],
+                dir: [dir.x, dir.y, dir.z, 0.0],
+                thresh: [fields.sug_thresh / fs2, fields.td / fs2, 0.0, 0.0],
+                counts: [c.vertex_count, fwidth, 0, 0],
+            };
+            let eu = ExtractUniform {
+                flags: [
+                    params.contours as u32,
+                    params.suggestive as u32,
+                    params.boundaries as u32,
+                    c.face_count,
+                ],
+                misc: [
+                    ewidth,
+                    c.face_base,
+                    (params.theta_c_deg > 0.0) as u32,
+                    (fields.td > 0.0) as u32,
+                ],
+                vals: [fade, params.theta_c_deg.to_radians().cos(), 0.0, 0.0],
+            };
+            q.write_buffer(&c.fields_uniform, 0, bytemuck::bytes_of(&fu));
+            q.write_buffer(&c.extract_uniform, 0, bytemuck::bytes_of(&eu));
+            enc.clear_buffer(&c.counter, 0, None);
+        }
+        let ts = self.timestamps.as_ref();
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("fields"),
+                timestamp_writes: ts.map(|t| t.compute(0)),
+            });
+            pass.set_pipeline(&self.fields_pipeline);
+            for (c, b) in s.chunks.iter().zip(&self.binds) {
+                let (fx, fy, _) = grid(c.vertex_count, self.max_workgroups_x);
+                if fx > 0 {
+                    pass.set_bind_group(0, &b.fields, &[]);
+                    pass.dispatch_workgroups(fx, fy, 1);
+                }
+            }
+        }
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("extract"),
+                timestamp_writes: ts.map(|t| t.compute(2)),
+            });
+            pass.set_pipeline(&self.extract_pipeline);
+            for (c, b) in s.chunks.iter().zip(&self.binds) {
+                let (ex, ey, _) = grid(c.face_count, self.max_workgroups_x);
+                if ex > 0 {
+                    pass.set_bind_group(0, &b.extract, &[]);
+                    pass.dispatch_workgroups(ex, ey, 1);
+                }
+            }
+            pass.set_pipeline(&self.args_pipeline);
+            for b in &self.binds {
+                pass.set_bind_group(0, &b.args, &[]);
+                pass.dispatch_workgroups(1, 1, 1);
+            }
+        }
+        if let Some(t) = ts {
+            t.resolve(enc);
+        }
+        Ok(())
+    }
+
+    /// Records and submits both passes for the view (see [`Self::encode`]), without waiting
+    /// or reading anything back.
+    pub fn run(
+        &mut self,
+        vp: Viewpoint,
+        fields: FieldParams,
+        params: &ExtractParams,
+    ) -> Result<(), GpuError> {
         let mut enc = self
             .ctx
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("linedraw view"),
             });
-        enc.clear_buffer(&s.counter, 0, None);
-        let ts = self.timestamps.as_ref();
-        let writes = |b: u32| {
-            ts.map(|t| wgpu::ComputePassTimestampWrites {
-                query_set: &t.set,
-                beginning_of_pass_write_index: Some(b),
-                end_of_pass_write_index: Some(b + 1),
-            })
-        };
-        {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("fields"),
-                timestamp_writes: writes(0),
-            });
-            pass.set_pipeline(&self.fields_pipeline);
-            pass.set_bind_group(0, &self.fields_bind, &[]);
-            if fx > 0 {
-                pass.dispatch_workgroups(fx, fy, 1);
-            }
-        }
-        {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("extract"),
-                timestamp_writes: writes(2),
-            });
-            pass.set_pipeline(&self.extract_pipeline);
-            pass.set_bind_group(0, &self.extract_bind, &[]);
-            if ex > 0 {
-                pass.dispatch_workgroups(ex, ey, 1);
-            }
-        }
-        if let Some(t) = ts {
-            enc.resolve_query_set(&t.set, 0..4, &t.resolve, 0);
-            enc.copy_buffer_to_buffer(&t.resolve, 0, &t.staging, 0, 32);
-        }
-        q.submit([enc.finish()]);
+        self.encode(&mut enc, vp, fields, params)?;
+        self.ctx.queue.submit([enc.finish()]);
         self.ctx.check()
     }
 
-    /// Number of segments the last [`Self::run`] appended (waits for it). It may exceed
-    /// [`GpuSurface::segment_capacity`] only when the capacity was clamped to a device limit.
-    pub fn segment_count(&self) -> Result<u32, GpuError> {
+    /// Reads every range's append counter (waits for the last submission) and grows the
+    /// segment buffers that were too small, to the count with some room (never beyond the
+    /// range's worst case, which the binding limit holds). Returns whether any grew: then the
+    /// last view lost segments and must be run again; the next run holds them all.
+    pub fn ensure_capacity(&mut self) -> Result<bool, GpuError> {
+        let n = self.surf.chunks.len();
         let mut enc = self
             .ctx
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("count read-back"),
             });
-        enc.copy_buffer_to_buffer(&self.surf.counter, 0, &self.count_staging, 0, 4);
+        for (i, c) in self.surf.chunks.iter().enumerate() {
+            enc.copy_buffer_to_buffer(&c.counter, 0, &self.count_staging, 4 * i as u64, 4);
+        }
         self.ctx.queue.submit([enc.finish()]);
-        let b = self.ctx.read_buffer(&self.count_staging, 4)?;
-        Ok(u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+        let b = self.ctx.read_buffer(&self.count_staging, 4 * n as u64)?;
+        for (dst, src) in self.counts.iter_mut().zip(b.chunks_exact(4)) {
+            *dst = u32::from_le_bytes([src[0], src[1], src[2], src[3]]);
+        }
+        let mut grew = false;
+        self.overflow = None;
+        for i in 0..n {
+            let (count, c) = (self.counts[i], &self.surf.chunks[i]);
+            if count <= c.capacity {
+                continue;
+            }
+            self.overflow.get_or_insert((count, c.capacity));
+            if count > c.worst {
+                return Err(GpuError::SegmentOverflow {
+                    count,
+                    capacity: c.worst,
+                });
+            }
+            let cap = (count as u64 + count as u64 / 4 + 256).min(c.worst as u64) as u32;
+            let dev = &self.ctx.device;
+            let buf = self.ctx.scoped(|| segment_buffer(dev, cap))?;
+            let c = &mut self.surf.chunks[i];
+            (c.segments, c.capacity) = (buf, cap);
+            self.binds[i] = self.ctx.scoped(|| self.chunk_binds(i))?;
+            grew = true;
+        }
+        if grew {
+            self.surf.generation += 1;
+            self.regrows += 1;
+        }
+        Ok(grew)
+    }
+
+    /// Number of segments the last [`Self::run`] appended over all ranges (waits for it,
+    /// growing buffers that were too small as [`Self::ensure_capacity`] does). Counts above a
+    /// range's capacity are included: they are segments that view lost.
+    pub fn segment_count(&mut self) -> Result<u64, GpuError> {
+        self.ensure_capacity()?;
+        Ok(self.counts.iter().map(|&c| c as u64).sum())
     }
 
     /// GPU time of each pass of the last [`Self::run`], where the device has timestamp
@@ -791,20 +1195,16 @@ impl GpuExtractor {
         let Some(t) = &self.timestamps else {
             return Ok(None);
         };
-        let b = self.ctx.read_buffer(&t.staging, 32)?;
-        let ts: &[u64] = bytemuck::cast_slice(&b);
-        let d = |a: u64, b: u64| {
-            Duration::from_nanos((b.saturating_sub(a) as f64 * t.period_ns as f64) as u64)
-        };
+        let d = t.read(&self.ctx)?;
         Ok(Some(PassTimings {
-            fields: d(ts[0], ts[1]),
-            extract: d(ts[2], ts[3]),
+            fields: d[0],
+            extract: d[1],
         }))
     }
 
     /// Runs both passes for the view and returns its segments, sorted by face, then line type,
     /// then the CPU path's emission order within those: the order [`sort_segments`] gives the
-    /// CPU path's output.
+    /// CPU path's output. A view that overflows a segment buffer grows it and runs again.
     pub fn extract(
         &mut self,
         vp: Viewpoint,
@@ -812,75 +1212,97 @@ impl GpuExtractor {
         params: &ExtractParams,
     ) -> Result<Vec<Segment>, GpuError> {
         self.run(vp, fields, params)?;
+        if self.ensure_capacity()? {
+            // The buffers now hold this very view's counts.
+            self.run(vp, fields, params)?;
+        }
         let mut raw = self.read_segments()?;
         raw.sort_unstable_by_key(GpuSegment::key);
         Ok(raw.iter().map(GpuSegment::to_segment).collect())
     }
 
-    /// The raw segment records of the last [`Self::run`], in the GPU's (arbitrary) append
-    /// order (waits for the run).
+    /// The raw segment records of the last [`Self::run`] (range by range, each in the GPU's
+    /// arbitrary append order; waits for the run). Fails with [`GpuError::SegmentOverflow`]
+    /// if a range lost segments (its buffer has grown since: run the view again).
     pub fn read_segments(&mut self) -> Result<Vec<GpuSegment>, GpuError> {
-        let count = self.segment_count()?;
-        let capacity = self.surf.segment_capacity;
-        if count > capacity {
+        if self.ensure_capacity()? {
+            let (count, capacity) = self.overflow.unwrap_or_default();
             return Err(GpuError::SegmentOverflow { count, capacity });
         }
-        let bytes = count as u64 * SEG_BYTES;
-        if bytes == 0 {
-            return Ok(Vec::new());
+        let mut out = Vec::new();
+        for i in 0..self.surf.chunks.len() {
+            let count = self.counts[i];
+            let bytes = count as u64 * SEG_BYTES;
+            if bytes == 0 {
+                continue;
+            }
+            if self.seg_staging.as_ref().is_none_or(|b| b.size() < bytes) {
+                let size = bytes
+                    .next_power_of_two()
+                    .min(self.surf.binding_limit)
+                    .max(bytes);
+                let dev = &self.ctx.device;
+                self.seg_staging = Some(self.ctx.scoped(|| {
+                    dev.create_buffer(&wgpu::BufferDescriptor {
+                        label: Some("segment staging"),
+                        size,
+                        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                        mapped_at_creation: false,
+                    })
+                })?);
+            }
+            let staging = self.seg_staging.as_ref().unwrap();
+            let mut enc = self
+                .ctx
+                .device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                    label: Some("segment read-back"),
+                });
+            enc.copy_buffer_to_buffer(&self.surf.chunks[i].segments, 0, staging, 0, bytes);
+            self.ctx.queue.submit([enc.finish()]);
+            let b = self.ctx.read_buffer(staging, bytes)?;
+            out.extend(bytemuck::pod_collect_to_vec::<u8, GpuSegment>(&b));
         }
-        if self.seg_staging.as_ref().is_none_or(|b| b.size() < bytes) {
-            let size = bytes
-                .next_power_of_two()
-                .min(capacity as u64 * SEG_BYTES)
-                .max(bytes);
-            let dev = &self.ctx.device;
-            self.seg_staging = Some(self.ctx.scoped(|| {
-                dev.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some("segment staging"),
-                    size,
-                    usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-                    mapped_at_creation: false,
-                })
-            })?);
-        }
-        let staging = self.seg_staging.as_ref().unwrap();
-        let mut enc = self
-            .ctx
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("segment read-back"),
-            });
-        enc.copy_buffer_to_buffer(&self.surf.segments, 0, staging, 0, bytes);
-        self.ctx.queue.submit([enc.finish()]);
-        let b = self.ctx.read_buffer(staging, bytes)?;
-        Ok(bytemuck::pod_collect_to_vec(&b))
+        Ok(out)
     }
 
     /// The per-vertex fields of the last [`Self::run`], `[ndotv, kr, sctest_num, td_test]`
-    /// per vertex as in [`linedraw_core::ViewFields::values`] (waits for the run; allocates a
-    /// staging buffer, so meant for tests and debugging).
+    /// per vertex as in [`linedraw_core::ViewFields::values`] (waits for the run; allocates
+    /// staging buffers, so meant for tests and debugging). When the mesh is split into face
+    /// ranges, a vertex no face uses has no fields and reads as NaN.
     pub fn read_fields(&self) -> Result<Vec<[f32; 4]>, GpuError> {
-        let bytes = self.surf.vertex_count as u64 * 16;
-        if bytes == 0 {
-            return Ok(Vec::new());
-        }
+        let mut out = vec![[f32::NAN; 4]; self.surf.vertex_count as usize];
         let dev = &self.ctx.device;
-        let staging = self.ctx.scoped(|| {
-            dev.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("fields staging"),
-                size: bytes,
-                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            })
-        })?;
-        let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("fields read-back"),
-        });
-        enc.copy_buffer_to_buffer(&self.surf.fields, 0, &staging, 0, bytes);
-        self.ctx.queue.submit([enc.finish()]);
-        let b = self.ctx.read_buffer(&staging, bytes)?;
-        Ok(bytemuck::pod_collect_to_vec(&b))
+        for c in &self.surf.chunks {
+            let bytes = c.vertex_count as u64 * 16;
+            if bytes == 0 {
+                continue;
+            }
+            let staging = self.ctx.scoped(|| {
+                dev.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("fields staging"),
+                    size: bytes,
+                    usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                })
+            })?;
+            let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("fields read-back"),
+            });
+            enc.copy_buffer_to_buffer(&c.fields, 0, &staging, 0, bytes);
+            self.ctx.queue.submit([enc.finish()]);
+            let b = self.ctx.read_buffer(&staging, bytes)?;
+            let vals: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&b);
+            match &c.vertex_ids {
+                None => out.copy_from_slice(&vals),
+                Some(ids) => {
+                    for (&v, x) in ids.iter().zip(&vals) {
+                        out[v as usize] = *x;
+                    }
+                }
+            }
+        }
+        Ok(out)
     }
 }
 

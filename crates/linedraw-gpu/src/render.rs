@@ -40,12 +40,15 @@
 //! # Ok::<(), linedraw_gpu::GpuError>(())
 //! ```
 
-use crate::{GpuContext, GpuError, GpuExtractor};
+use crate::{GpuContext, GpuError, GpuExtractor, Timestamps};
 use bytemuck::{Pod, Zeroable};
 use linedraw_core::camera::{Camera, Projection};
 use linedraw_core::lines::LineType;
-use linedraw_core::render::{DrawOptions, HiddenLines, NEAR_DEPTH, Shading};
+use linedraw_core::render::{
+    DrawOptions, GOOCH_COOL, GOOCH_WARM, HiddenLines, NEAR_DEPTH, Shading,
+};
 use linedraw_core::{ExtractParams, FieldParams};
+use std::time::Duration;
 
 /// WGSL source of render pass 1 (the mesh into the depth buffer, optional shading).
 pub const DEPTH_WGSL: &str = concat!(
@@ -58,11 +61,21 @@ pub const LINES_WGSL: &str = concat!(
     include_str!("shaders/lines.wgsl")
 );
 /// WGSL source of the one-thread pass writing the line pass's indirect draw arguments.
-pub const ARGS_WGSL: &str = include_str!("shaders/args.wgsl");
+pub const ARGS_WGSL: &str = crate::ARGS_WGSL;
 
-/// How [`GpuRenderer::render`] draws: the CPU path's options. [`HiddenLines::Dashed`] is drawn
-/// like [`HiddenLines::Show`] (undashed, at the hidden opacity); `depth_bias` is the
-/// slope-scale factor of pass 1's depth bias (plus its relative `units` term, as on the CPU).
+/// Line types the render uniform has a style slot for (`LineType as usize` indexes it).
+pub const MAX_LINE_TYPES: usize = 32;
+
+/// How [`GpuRenderer::render`] draws: the CPU path's options, with the same meaning (hidden
+/// lines none, dashed or shown at [`linedraw_core::render::Style::hidden_opacity`]; shading
+/// none, gray, toon or Gooch); `depth_bias` is the slope-scale factor of pass 1's depth bias
+/// (plus its relative `units` term, as on the CPU).
+///
+/// Dashes: the CPU measures the 4 px dash / 4 px gap pattern along chains of hidden pieces;
+/// the GPU draws segments one by one without chains, so its pattern runs along each
+/// segment's major screen axis (x for segments closer to horizontal, else y), which keeps the
+/// phase continuous from one segment to the next along a line: dashes 4 to 5.7 px long
+/// measured along the line, with gaps alike.
 pub type RenderOptions = DrawOptions;
 
 /// Colour texture format: 8-bit unorm, blended in sRGB values like the CPU path.
@@ -71,8 +84,10 @@ const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 /// Relative `units` term of the depth bias (as in `linedraw_core::render`'s depth buffer).
 const BIAS_UNITS_REL: f32 = 1e-4;
+/// Length of a dash and of a gap, pixels (the CPU's `DASH_PX`).
+const DASH_PX: f32 = 4.0;
 
-/// Uniforms of both render passes (matches `View` in depth.wgsl and lines.wgsl).
+/// Uniforms of both render passes (matches `View` in view.wgsl).
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
 struct ViewUniform {
@@ -82,14 +97,35 @@ struct ViewUniform {
     eye: [f32; 4],
     screen: [f32; 4],
     bg: [f32; 4],
-    radius: [f32; 4],
-    thin: [f32; 4],
-    color: [[f32; 4]; 3],
-    counts: [u32; 4],
+    /// Hidden opacity, dash length (0: undashed), min blending (0/1), 0.
+    misc: [f32; 4],
+    gooch_cool: [f32; 4],
+    gooch_warm: [f32; 4],
+    /// Per line type: rgb, radius; thin factor, 0, 0, 0.
+    styles: [[f32; 8]; MAX_LINE_TYPES],
+}
+
+/// GPU time of the render passes of the last [`GpuRenderer::draw`], from timestamp queries.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RenderTimings {
+    /// Pass 1: the mesh into the depth buffer (shaded if asked).
+    pub depth: Duration,
+    /// Pass 2: the segments (hidden, then visible).
+    pub lines: Duration,
+}
+
+/// Bind groups of one surface's face ranges, kept while its buffers stay the same.
+#[derive(Debug)]
+struct SurfaceBinds {
+    surface: u64,
+    generation: u64,
+    mesh: Vec<wgpu::BindGroup>,
+    lines: Vec<wgpu::BindGroup>,
 }
 
 /// The render passes for images of one size: colour and depth targets, pipelines, uniforms
-/// and the read-back buffer, all created once.
+/// and the read-back buffer, all created once; bind groups are made once per surface (and
+/// again when a segment buffer grows).
 #[derive(Debug)]
 pub struct GpuRenderer {
     ctx: GpuContext,
@@ -99,18 +135,52 @@ pub struct GpuRenderer {
     color: wgpu::Texture,
     depth_view: wgpu::TextureView,
     depth_mod: wgpu::ShaderModule,
+    mesh_layout: wgpu::BindGroupLayout,
+    lines_layout: wgpu::BindGroupLayout,
+    mesh_pipeline_layout: wgpu::PipelineLayout,
     mesh_slope: f32,
     mesh_depth: wgpu::RenderPipeline,
     mesh_shade: wgpu::RenderPipeline,
     /// Blending over, and by minimum (see [`GpuRenderer::render`]).
     lines_visible: [wgpu::RenderPipeline; 2],
     lines_hidden: [wgpu::RenderPipeline; 2],
-    args_pipeline: wgpu::ComputePipeline,
     view_uniform: wgpu::Buffer,
-    caps_uniform: wgpu::Buffer,
-    args: wgpu::Buffer,
     readback: wgpu::Buffer,
     padded_row: u32,
+    binds: Option<SurfaceBinds>,
+    timestamps: Option<Timestamps>,
+}
+
+/// A bind group layout of a uniform at binding 0 and `storage` read-only storage buffers after
+/// it, visible to both stages.
+fn layout(dev: &wgpu::Device, label: &str, storage: u32) -> wgpu::BindGroupLayout {
+    let vf = wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT;
+    let mut entries = vec![wgpu::BindGroupLayoutEntry {
+        binding: 0,
+        visibility: vf,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }];
+    for b in 1..=storage {
+        entries.push(wgpu::BindGroupLayoutEntry {
+            binding: b,
+            visibility: wgpu::ShaderStages::VERTEX,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Storage { read_only: true },
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        });
+    }
+    dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some(label),
+        entries: &entries,
+    })
 }
 
 impl GpuRenderer {
@@ -165,13 +235,23 @@ impl GpuRenderer {
             };
             let depth_mod = module("depth", DEPTH_WGSL);
             let lines_mod = module("lines", LINES_WGSL);
-            let args_mod = module("args", ARGS_WGSL);
+            let mesh_layout = layout(dev, "mesh", 3);
+            let lines_layout = layout(dev, "lines", 1);
+            let pipeline_layout = |l: &wgpu::BindGroupLayout| {
+                dev.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                    label: None,
+                    bind_group_layouts: &[Some(l)],
+                    immediate_size: 0,
+                })
+            };
+            let mesh_pipeline_layout = pipeline_layout(&mesh_layout);
+            let lines_pipeline_layout = pipeline_layout(&lines_layout);
             let pipeline =
                 |label: &str, fs: &str, compare: wgpu::CompareFunction, blend: wgpu::BlendState| {
                     let m = &lines_mod;
                     dev.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                         label: Some(label),
-                        layout: None,
+                        layout: Some(&lines_pipeline_layout),
                         vertex: wgpu::VertexState {
                             module: m,
                             entry_point: Some("vs_main"),
@@ -205,7 +285,8 @@ impl GpuRenderer {
                         cache: None,
                     })
                 };
-            let (mesh_depth, mesh_shade) = mesh_pipelines(dev, &depth_mod, DEFAULT_SLOPE);
+            let (mesh_depth, mesh_shade) =
+                mesh_pipelines(dev, &depth_mod, &mesh_pipeline_layout, DEFAULT_SLOPE);
             let (ge, less) = (
                 wgpu::CompareFunction::GreaterEqual,
                 wgpu::CompareFunction::Less,
@@ -228,14 +309,6 @@ impl GpuRenderer {
                 pipeline("lines hidden", "fs_hidden", less, over),
                 pipeline("lines hidden (min)", "fs_hidden", less, min),
             ];
-            let args_pipeline = dev.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some("indirect args"),
-                layout: None,
-                module: &args_mod,
-                entry_point: Some("main"),
-                compilation_options: Default::default(),
-                cache: None,
-            });
             let buffer = |label: &str, size: u64, usage| {
                 dev.create_buffer(&wgpu::BufferDescriptor {
                     label: Some(label),
@@ -244,7 +317,6 @@ impl GpuRenderer {
                     mapped_at_creation: false,
                 })
             };
-            let uniform = wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST;
             GpuRenderer {
                 ctx: ctx.clone(),
                 width,
@@ -253,22 +325,18 @@ impl GpuRenderer {
                 color,
                 depth_view: depth.create_view(&Default::default()),
                 depth_mod,
+                mesh_layout,
+                lines_layout,
+                mesh_pipeline_layout,
                 mesh_slope: DEFAULT_SLOPE,
                 mesh_depth,
                 mesh_shade,
                 lines_visible,
                 lines_hidden,
-                args_pipeline,
                 view_uniform: buffer(
                     "render view",
                     std::mem::size_of::<ViewUniform>() as u64,
-                    uniform,
-                ),
-                caps_uniform: buffer("args caps", 16, uniform),
-                args: buffer(
-                    "line draw args",
-                    16,
-                    wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::INDIRECT,
+                    wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
                 ),
                 readback: buffer(
                     "image read-back",
@@ -276,6 +344,8 @@ impl GpuRenderer {
                     wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
                 ),
                 padded_row,
+                binds: None,
+                timestamps: Timestamps::new(ctx, 4),
             }
         })
     }
@@ -290,10 +360,11 @@ impl GpuRenderer {
         self.height
     }
 
-    /// Renders one view: runs `ex`'s fields and extraction passes for the camera, builds the
-    /// line pass's indirect arguments from the append counter on the GPU, draws the mesh into
-    /// the depth buffer (pass 1) and the segments over it (pass 2), and reads back the image:
-    /// RGB8, rows from the top, `3 · width · height` bytes.
+    /// Renders one view: runs `ex`'s fields and extraction passes for the camera, draws the
+    /// mesh into the depth buffer (pass 1) and each face range's segments over it by an
+    /// indirect draw (pass 2), and reads back the image: RGB8, rows from the top,
+    /// `3 · width · height` bytes. When a segment buffer was too small for the view it grows
+    /// and the view is drawn again, so no line is missing.
     ///
     /// Lines are blended "over" in general. Without shading, when every line colour is no
     /// lighter than the background in any channel (the default style), each fragment instead
@@ -301,9 +372,7 @@ impl GpuRenderer {
     /// CPU path's maximum coverage per pixel, so that the overlapping caps of chained segments
     /// do not darken their joints.
     ///
-    /// The camera's size must be the renderer's ([`GpuError::Wgpu`] otherwise). Segments
-    /// beyond the buffer's capacity (possible only when it was clamped to a device limit) are
-    /// not drawn.
+    /// The camera's size must be the renderer's ([`GpuError::Wgpu`] otherwise).
     pub fn render(
         &mut self,
         ex: &mut GpuExtractor,
@@ -312,6 +381,63 @@ impl GpuRenderer {
         params: &ExtractParams,
         opts: &RenderOptions,
     ) -> Result<Vec<u8>, GpuError> {
+        self.draw(ex, camera, fields, params, opts)?;
+        if ex.ensure_capacity()? {
+            self.draw(ex, camera, fields, params, opts)?;
+        }
+        let mut enc = self
+            .ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("image read-back"),
+            });
+        enc.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture: &self.color,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &self.readback,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(self.padded_row),
+                    rows_per_image: Some(self.height),
+                },
+            },
+            wgpu::Extent3d {
+                width: self.width,
+                height: self.height,
+                depth_or_array_layers: 1,
+            },
+        );
+        self.ctx.queue.submit([enc.finish()]);
+        let bytes = self.padded_row as u64 * self.height as u64;
+        let raw = self.ctx.read_buffer(&self.readback, bytes)?;
+        let (w, row) = (self.width as usize, self.padded_row as usize);
+        let mut out = Vec::with_capacity(w * self.height as usize * 3);
+        for r in raw.chunks_exact(row) {
+            for px in r[..4 * w].chunks_exact(4) {
+                out.extend_from_slice(&px[..3]);
+            }
+        }
+        Ok(out)
+    }
+
+    /// Records and submits one frame into the renderer's colour target: `ex`'s fields and
+    /// extraction passes, pass 1 and pass 2, with no read-back and no wait (the interactive
+    /// path). Call [`GpuExtractor::ensure_capacity`] between frames to grow segment buffers a
+    /// view overflowed: the next frame then holds every segment.
+    pub fn draw(
+        &mut self,
+        ex: &mut GpuExtractor,
+        camera: &Camera,
+        fields: FieldParams,
+        params: &ExtractParams,
+        opts: &RenderOptions,
+    ) -> Result<(), GpuError> {
+        self.ctx.check()?;
         let (cw, ch) = linedraw_core::render::image_size(camera);
         if (cw, ch) != (self.width, self.height) {
             return Err(GpuError::Wgpu(format!(
@@ -322,12 +448,11 @@ impl GpuRenderer {
         let slope = opts.depth_bias.max(0.0);
         if slope != self.mesh_slope {
             let dev = &self.ctx.device;
-            let (d, s) = self
-                .ctx
-                .scoped(|| mesh_pipelines(dev, &self.depth_mod, slope))?;
+            let (d, s) = self.ctx.scoped(|| {
+                mesh_pipelines(dev, &self.depth_mod, &self.mesh_pipeline_layout, slope)
+            })?;
             (self.mesh_depth, self.mesh_shade, self.mesh_slope) = (d, s, slope);
         }
-        ex.run(camera.viewpoint(), fields, params)?;
         let shaded = opts.shading != Shading::None;
         let darker = opts.style.background;
         let min_blend = !shaded
@@ -335,31 +460,19 @@ impl GpuRenderer {
                 let c = opts.style.for_kind(k).color;
                 (0..3).all(|i| c[i] <= darker[i])
             });
-        let surf = ex.surface();
-        let mut u = self.uniform(camera, opts, surf.segment_capacity);
-        u.counts[1] = min_blend as u32;
-        let q = &self.ctx.queue;
-        q.write_buffer(&self.view_uniform, 0, bytemuck::bytes_of(&u));
-        q.write_buffer(
-            &self.caps_uniform,
-            0,
-            bytemuck::bytes_of(&[surf.segment_capacity, 0, 0, 0]),
-        );
+        let mut u = self.uniform(camera, opts);
+        u.misc[2] = min_blend as u32 as f32;
+        self.ctx
+            .queue
+            .write_buffer(&self.view_uniform, 0, bytemuck::bytes_of(&u));
+        self.bind_surface(ex)?;
         let dev = &self.ctx.device;
-        let bind = |label: &str, layout: wgpu::BindGroupLayout, bufs: &[(u32, &wgpu::Buffer)]| {
-            let entries: Vec<wgpu::BindGroupEntry> = bufs
-                .iter()
-                .map(|&(binding, b)| wgpu::BindGroupEntry {
-                    binding,
-                    resource: b.as_entire_binding(),
-                })
-                .collect();
-            dev.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some(label),
-                layout: &layout,
-                entries: &entries,
-            })
-        };
+        let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("linedraw frame"),
+        });
+        ex.encode(&mut enc, camera.viewpoint(), fields, params)?;
+        let binds = self.binds.as_ref().expect("bound above");
+        let chunks = &ex.surface().chunks;
         let mesh_pipeline = if shaded {
             &self.mesh_shade
         } else {
@@ -368,43 +481,7 @@ impl GpuRenderer {
         let mb = min_blend as usize;
         let (lines_visible, lines_hidden) = (&self.lines_visible[mb], &self.lines_hidden[mb]);
         let hidden = opts.hidden != HiddenLines::None && opts.style.hidden_opacity > 0.0;
-        let (mesh_bind, lines_bind, hidden_bind, args_bind) = self.ctx.scoped(|| {
-            let mesh = [
-                (0, &self.view_uniform),
-                (1, &surf.faces),
-                (2, &surf.pos_k1),
-                (3, &surf.nrm_k2),
-            ];
-            let lines = [(0, &self.view_uniform), (1, &surf.segments)];
-            (
-                bind("mesh", mesh_pipeline.get_bind_group_layout(0), &mesh),
-                bind("lines", lines_visible.get_bind_group_layout(0), &lines),
-                hidden.then(|| {
-                    bind(
-                        "hidden lines",
-                        lines_hidden.get_bind_group_layout(0),
-                        &lines,
-                    )
-                }),
-                bind(
-                    "args",
-                    self.args_pipeline.get_bind_group_layout(0),
-                    &[(0, &self.caps_uniform), (1, &surf.counter), (2, &self.args)],
-                ),
-            )
-        })?;
-        let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("linedraw render"),
-        });
-        {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("indirect args"),
-                timestamp_writes: None,
-            });
-            pass.set_pipeline(&self.args_pipeline);
-            pass.set_bind_group(0, &args_bind, &[]);
-            pass.dispatch_workgroups(1, 1, 1);
-        }
+        let ts = self.timestamps.as_ref();
         let bg = opts.style.background.map(|c| c as f64 / 255.0);
         {
             let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -431,14 +508,16 @@ impl GpuRenderer {
                     }),
                     stencil_ops: None,
                 }),
-                timestamp_writes: None,
+                timestamp_writes: ts.map(|t| t.render(0)),
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            if surf.face_count > 0 {
-                pass.set_pipeline(mesh_pipeline);
-                pass.set_bind_group(0, &mesh_bind, &[]);
-                pass.draw(0..surf.face_count * 3, 0..1);
+            pass.set_pipeline(mesh_pipeline);
+            for (c, b) in chunks.iter().zip(&binds.mesh) {
+                if c.face_count > 0 {
+                    pass.set_bind_group(0, b, &[]);
+                    pass.draw(0..c.face_count * 3, 0..1);
+                }
             }
         }
         {
@@ -461,55 +540,83 @@ impl GpuRenderer {
                     }),
                     stencil_ops: None,
                 }),
-                timestamp_writes: None,
+                timestamp_writes: ts.map(|t| t.render(2)),
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            if let Some(hb) = &hidden_bind {
+            // One indirect draw per face range, its instance count from the range's counter.
+            if hidden {
                 pass.set_pipeline(lines_hidden);
-                pass.set_bind_group(0, hb, &[]);
-                pass.draw_indirect(&self.args, 0);
+                for (c, b) in chunks.iter().zip(&binds.lines) {
+                    pass.set_bind_group(0, b, &[]);
+                    pass.draw_indirect(&c.args, 0);
+                }
             }
             pass.set_pipeline(lines_visible);
-            pass.set_bind_group(0, &lines_bind, &[]);
-            pass.draw_indirect(&self.args, 0);
-        }
-        enc.copy_texture_to_buffer(
-            wgpu::TexelCopyTextureInfo {
-                texture: &self.color,
-                mip_level: 0,
-                origin: wgpu::Origin3d::ZERO,
-                aspect: wgpu::TextureAspect::All,
-            },
-            wgpu::TexelCopyBufferInfo {
-                buffer: &self.readback,
-                layout: wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(self.padded_row),
-                    rows_per_image: Some(self.height),
-                },
-            },
-            wgpu::Extent3d {
-                width: self.width,
-                height: self.height,
-                depth_or_array_layers: 1,
-            },
-        );
-        q.submit([enc.finish()]);
-        let bytes = self.padded_row as u64 * self.height as u64;
-        let raw = self.ctx.read_buffer(&self.readback, bytes)?;
-        let (w, row) = (self.width as usize, self.padded_row as usize);
-        let mut out = Vec::with_capacity(w * self.height as usize * 3);
-        for r in raw.chunks_exact(row) {
-            for px in r[..4 * w].chunks_exact(4) {
-                out.extend_from_slice(&px[..3]);
+            for (c, b) in chunks.iter().zip(&binds.lines) {
+                pass.set_bind_group(0, b, &[]);
+                pass.draw_indirect(&c.args, 0);
             }
         }
-        Ok(out)
+        if let Some(t) = ts {
+            t.resolve(&mut enc);
+        }
+        self.ctx.queue.submit([enc.finish()]);
+        self.ctx.check()
+    }
+
+    /// GPU time of the render passes of the last [`Self::draw`] (or [`Self::render`]), where
+    /// the device has timestamp queries (waits for it).
+    pub fn pass_timings(&self) -> Result<Option<RenderTimings>, GpuError> {
+        let Some(t) = &self.timestamps else {
+            return Ok(None);
+        };
+        let d = t.read(&self.ctx)?;
+        Ok(Some(RenderTimings {
+            depth: d[0],
+            lines: d[1],
+        }))
+    }
+
+    /// Makes the bind groups of `ex`'s face ranges unless those of its current buffers exist.
+    fn bind_surface(&mut self, ex: &GpuExtractor) -> Result<(), GpuError> {
+        let s = ex.surface();
+        if self
+            .binds
+            .as_ref()
+            .is_some_and(|b| b.surface == s.id && b.generation == s.generation)
+        {
+            return Ok(());
+        }
+        let dev = &self.ctx.device;
+        let bind = |layout: &wgpu::BindGroupLayout, bufs: &[&wgpu::Buffer]| {
+            crate::bind_buffers(dev, "render", layout, bufs)
+        };
+        let binds = self.ctx.scoped(|| SurfaceBinds {
+            surface: s.id,
+            generation: s.generation,
+            mesh: s
+                .chunks
+                .iter()
+                .map(|c| {
+                    bind(
+                        &self.mesh_layout,
+                        &[&self.view_uniform, &c.faces, &c.pos_k1, &c.nrm_k2],
+                    )
+                })
+                .collect(),
+            lines: s
+                .chunks
+                .iter()
+                .map(|c| bind(&self.lines_layout, &[&self.view_uniform, &c.segments]))
+                .collect(),
+        })?;
+        self.binds = Some(binds);
+        Ok(())
     }
 
     /// The uniforms of both passes for a camera and options.
-    fn uniform(&self, camera: &Camera, opts: &RenderOptions, capacity: u32) -> ViewUniform {
+    fn uniform(&self, camera: &Camera, opts: &RenderOptions) -> ViewUniform {
         let (right, up, fwd) = camera.basis();
         let h = self.height as f32;
         let (scale, persp, depth_param) = match camera.projection {
@@ -524,28 +631,39 @@ impl GpuRenderer {
         };
         let k = 1.0 + BIAS_UNITS_REL * opts.depth_bias.max(0.0);
         let st = &opts.style;
-        let mut radius = [0.0f32; 4];
-        let mut thin = [0.0f32; 4];
-        let mut color = [[0.0f32; 4]; 3];
+        let mut styles = [[0.0f32; 8]; MAX_LINE_TYPES];
         for kind in LineType::ALL {
-            let t = kind as usize;
             let ls = st.for_kind(kind);
-            radius[t] = if ls.width_px > 0.0 {
+            let radius = if ls.width_px > 0.0 {
                 (0.5 * ls.width_px).clamp(0.5, 1e4)
             } else {
                 0.0
             };
-            thin[t] = ls.width_px.min(1.0);
             let c = ls.color.map(|c| c as f32 / 255.0);
-            color[t] = [c[0], c[1], c[2], 1.0];
+            styles[kind as usize] = [
+                c[0],
+                c[1],
+                c[2],
+                radius,
+                ls.width_px.min(1.0),
+                0.0,
+                0.0,
+                0.0,
+            ];
         }
-        radius[3] = st.hidden_opacity.clamp(0.0, 1.0);
         let bg = st.background.map(|c| c as f32 / 255.0);
         let mode = match opts.shading {
             Shading::None => 0.0,
             Shading::Gray => 1.0,
             Shading::Toon => 2.0,
+            Shading::Gooch => 3.0,
         };
+        let dash = if opts.hidden == HiddenLines::Dashed {
+            DASH_PX
+        } else {
+            0.0
+        };
+        let v4 = |c: [f32; 3]| [c[0], c[1], c[2], 0.0];
         ViewUniform {
             right: [right.x, right.y, right.z, persp],
             up: [up.x, up.y, up.z, scale],
@@ -558,10 +676,10 @@ impl GpuRenderer {
                 2.0 / h,
             ],
             bg: [bg[0], bg[1], bg[2], mode],
-            radius,
-            thin,
-            color,
-            counts: [capacity, 0, 0, 0],
+            misc: [st.hidden_opacity.clamp(0.0, 1.0), dash, 0.0, 0.0],
+            gooch_cool: v4(GOOCH_COOL),
+            gooch_warm: v4(GOOCH_WARM),
+            styles,
         }
     }
 }
@@ -574,6 +692,7 @@ const DEFAULT_SLOPE: f32 = linedraw_core::render::DEFAULT_DEPTH_BIAS;
 fn mesh_pipelines(
     dev: &wgpu::Device,
     module: &wgpu::ShaderModule,
+    layout: &wgpu::PipelineLayout,
     slope: f32,
 ) -> (wgpu::RenderPipeline, wgpu::RenderPipeline) {
     // Reversed depth: the bias pushes the mesh away, towards 0, so it is negative.
@@ -585,7 +704,7 @@ fn mesh_pipelines(
     let make = |label: &str, write_mask| {
         dev.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some(label),
-            layout: None,
+            layout: Some(layout),
             vertex: wgpu::VertexState {
                 module,
                 entry_point: Some("vs_main"),

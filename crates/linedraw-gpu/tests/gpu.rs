@@ -281,3 +281,161 @@ fn dispatch_2d_matches_1d() {
     compare("blob 2D dispatch", &mut two, &s, vp, fp, &ep);
     assert_eq!(two.segment_count().unwrap() as usize, b.len());
 }
+
+/// Meshes past the storage-binding limit: a forced 192 KiB limit splits the bunny (and the
+/// blob) into dozens of face ranges, each with its own vertex copies and segment buffer, and
+/// segment buffers that start at 16 segments must grow; the segments are still the CPU's,
+/// and the fields of every vertex a face uses are too.
+#[test]
+fn split_ranges_match_cpu() {
+    use linedraw_gpu::UploadOptions;
+    let Some(ctx) = context() else { return };
+    let mut shapes = vec![("blob", Surface::prepare(shapes::builtin_blob()))];
+    if let Some(s) = model("stanford-bunny.ply") {
+        shapes.push(("bunny", s));
+    }
+    let opts = UploadOptions {
+        max_binding_bytes: Some(192 * 1024),
+        initial_segments: Some(16),
+    };
+    for (name, s) in &shapes {
+        let gs = GpuSurface::upload_with(&ctx, s, opts).expect("upload");
+        let ranges = gs.range_count();
+        // Every face's worst case (3 segments + boundary sides) fits a 192 KiB buffer.
+        let worst: usize = s
+            .topology
+            .boundary_sides
+            .iter()
+            .map(|b| 3 + b.count_ones() as usize)
+            .sum();
+        assert!(
+            ranges >= worst * 48 / (192 * 1024),
+            "{name}: {ranges} ranges for {worst} worst-case segments"
+        );
+        assert!(ranges >= 2, "{name}: not split");
+        assert!(gs.binding_limit() == 192 * 1024);
+        let mut ex = GpuExtractor::with_max_workgroups_x(&ctx, gs, 3).expect("pipelines");
+        for (i, &vp) in eyes(s).iter().enumerate() {
+            for (j, (fp, ep)) in param_sets().iter().enumerate() {
+                compare(
+                    &format!("{name} split into {ranges} view {i} params {j}"),
+                    &mut ex,
+                    s,
+                    vp,
+                    *fp,
+                    ep,
+                );
+            }
+        }
+        assert!(ex.regrows > 0, "{name}: no segment buffer grew");
+        eprintln!(
+            "{name}: {ranges} ranges, {} regrows, capacity now {}",
+            ex.regrows,
+            ex.surface().segment_capacity()
+        );
+        // Fields: every vertex some face uses, against the CPU's, bit for bit.
+        let vp = eyes(s)[1];
+        ex.run(vp, FieldParams::default(), &ExtractParams::default())
+            .unwrap();
+        let gpu = ex.read_fields().unwrap();
+        let mut cpu = ViewFields::default();
+        cpu.compute(s, vp, FieldParams::default());
+        let mut used = vec![false; s.vertex_count()];
+        for t in &s.faces {
+            for &v in t {
+                used[v as usize] = true;
+            }
+        }
+        let bits = |v: [f32; 4]| v.map(f32::to_bits);
+        for v in 0..s.vertex_count() {
+            if used[v] {
+                assert_eq!(bits(gpu[v]), bits(cpu.values[v]), "{name}: vertex {v}");
+            } else {
+                assert!(gpu[v][0].is_nan(), "{name}: unused vertex {v} has fields");
+            }
+        }
+    }
+}
+
+/// The append counter is checked: a view whose segments overflow a range's buffer is never
+/// returned partial. `read_segments` after a run that overflowed reports the overflow (the
+/// buffer has grown meanwhile), and the next run holds every segment.
+#[test]
+fn overflow_is_reported_then_grown() {
+    use linedraw_gpu::{GpuError, UploadOptions};
+    let Some(ctx) = context() else { return };
+    let s = Surface::prepare(shapes::builtin_blob());
+    let opts = UploadOptions {
+        max_binding_bytes: None,
+        initial_segments: Some(8),
+    };
+    let mut ex = GpuExtractor::new(&ctx, GpuSurface::upload_with(&ctx, &s, opts).unwrap()).unwrap();
+    assert_eq!(ex.surface().segment_capacity(), 8);
+    let vp = eyes(&s)[0];
+    let (fp, ep) = param_sets()[0];
+    let cpu = extract_view(&s, vp, fp, &ep).len();
+    assert!(cpu > 8);
+    ex.run(vp, fp, &ep).unwrap();
+    match ex.read_segments() {
+        Err(GpuError::SegmentOverflow { count, capacity }) => {
+            assert_eq!(count as usize, cpu);
+            assert_eq!(capacity, 8);
+        }
+        other => panic!("expected an overflow, got {:?}", other.map(|v| v.len())),
+    }
+    assert!(ex.surface().segment_capacity() as usize >= cpu);
+    ex.run(vp, fp, &ep).unwrap();
+    assert_eq!(ex.read_segments().unwrap().len(), cpu);
+    assert_eq!(ex.extract(vp, fp, &ep).unwrap().len(), cpu);
+}
+
+/// A destroyed device: extraction, read-back, upload and rendering return
+/// `GpuError::DeviceLost` (the test would hang, not fail, if a wait did not notice).
+#[test]
+fn destroyed_device_is_an_error_not_a_hang() {
+    use linedraw_gpu::GpuError;
+    use linedraw_gpu::render::GpuRenderer;
+    let Some(ctx) = context() else { return };
+    let s = Surface::prepare(shapes::icosphere(1.0, 3));
+    let mut ex = GpuExtractor::new(&ctx, GpuSurface::upload(&ctx, &s).unwrap()).unwrap();
+    let vp = Viewpoint::Eye(Vec3::new(0.0, 0.0, 4.0));
+    let (fp, ep) = param_sets()[0];
+    assert!(!ex.extract(vp, fp, &ep).unwrap().is_empty());
+    let mut r = GpuRenderer::new(&ctx, 64, 48).unwrap();
+    // Work in flight when the device goes.
+    ex.run(vp, fp, &ep).unwrap();
+    ctx.destroy();
+    assert!(ctx.is_lost());
+    let lost = |what: &str, e: Result<(), GpuError>| match e {
+        Err(GpuError::DeviceLost(m)) => eprintln!("{what}: device lost ({m})"),
+        other => panic!("{what}: expected DeviceLost, got {other:?}"),
+    };
+    lost("read_segments", ex.read_segments().map(drop));
+    lost("extract", ex.extract(vp, fp, &ep).map(drop));
+    lost("segment_count", ex.segment_count().map(drop));
+    lost("upload", GpuSurface::upload(&ctx, &s).map(drop));
+    let cam = linedraw_core::Camera::rtsc_default(Vec3::ZERO, 1.0, 64, 48);
+    lost(
+        "render",
+        r.render(&mut ex, &cam, fp, &ep, &Default::default())
+            .map(drop),
+    );
+}
+
+/// The same when the device is destroyed behind the context's back (`wgpu::Device::destroy`):
+/// the device-lost callback sets the flag that every wait checks.
+#[test]
+fn device_lost_callback_is_noticed() {
+    use linedraw_gpu::GpuError;
+    let Some(ctx) = context() else { return };
+    let s = Surface::prepare(shapes::icosphere(1.0, 3));
+    let mut ex = GpuExtractor::new(&ctx, GpuSurface::upload(&ctx, &s).unwrap()).unwrap();
+    let vp = Viewpoint::Eye(Vec3::new(0.0, 0.0, 4.0));
+    let (fp, ep) = param_sets()[0];
+    ctx.device.destroy();
+    match ex.extract(vp, fp, &ep) {
+        Err(GpuError::DeviceLost(m)) => eprintln!("device lost ({m})"),
+        other => panic!("expected DeviceLost, got {:?}", other.map(|v| v.len())),
+    }
+    assert!(ctx.is_lost());
+}

@@ -235,3 +235,51 @@ fn render_shaders_validate() {
         .unwrap_or_else(|e| panic!("{name}: validation error:\n{}", e.emit_to_string(src)));
     }
 }
+
+/// The renderer draws every face range: a bunny split by a forced 192 KiB binding limit (and
+/// segment buffers starting at 16 segments, so the first frame must grow and redraw) gives
+/// the same image as the unsplit upload.
+#[test]
+fn split_ranges_render_alike() {
+    use linedraw_gpu::UploadOptions;
+    let Some(ctx) = context() else { return };
+    let Some(p) = models::model_path("stanford-bunny.ply") else {
+        eprintln!("bunny not found; skipped");
+        return;
+    };
+    let surf = Surface::prepare(io::load(&p).expect("bunny loads"));
+    let (c, r) = (surf.bsphere.center, surf.bsphere.radius);
+    let cam = camera(c + Vec3::new(0.0, 0.0, 5.0 * r), c, 480, 300);
+    let (fp, ep, opts) = (
+        FieldParams::default(),
+        ExtractParams::default(),
+        DrawOptions::default(),
+    );
+    let mut one = GpuExtractor::new(&ctx, GpuSurface::upload(&ctx, &surf).unwrap()).unwrap();
+    let split = GpuSurface::upload_with(
+        &ctx,
+        &surf,
+        UploadOptions {
+            max_binding_bytes: Some(192 * 1024),
+            initial_segments: Some(16),
+        },
+    )
+    .unwrap();
+    assert!(split.range_count() > 10);
+    let mut many = GpuExtractor::new(&ctx, split).unwrap();
+    let mut r = GpuRenderer::new(&ctx, 480, 300).unwrap();
+    let a = r.render(&mut one, &cam, fp, &ep, &opts).unwrap();
+    let b = r.render(&mut many, &cam, fp, &ep, &opts).unwrap();
+    assert!(many.regrows > 0);
+    let dark_a = dark(&a).iter().filter(|x| **x).count();
+    assert!(dark_a > 500, "{dark_a} dark pixels");
+    let differ = a
+        .chunks_exact(3)
+        .zip(b.chunks_exact(3))
+        .filter(|(x, y)| x != y)
+        .count();
+    assert_eq!(
+        differ, 0,
+        "{differ} pixels differ between split and unsplit"
+    );
+}

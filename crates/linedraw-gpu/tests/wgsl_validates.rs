@@ -19,4 +19,5 @@ fn validate(name: &str, src: &str) {
 fn wgsl_validates() {
     validate("fields.wgsl", linedraw_gpu::FIELDS_WGSL);
     validate("extract.wgsl", linedraw_gpu::EXTRACT_WGSL);
+    validate("args.wgsl", linedraw_gpu::ARGS_WGSL);
 }

@@ -1,7 +1,7 @@
 // Render pass 1: the mesh into the depth buffer (reversed z: 1 near, 0 far), by vertex
 // pulling from the GpuSurface storage buffers, three vertices a face, non-indexed. The
 // projection is linedraw_core::camera::Projector::project (pixels, origin top-left, y down)
-// mapped to NDC. The fragment stage shades (gray Lambert with a headlight, or toon) when the
+// mapped to NDC. The fragment stage shades (gray Lambert with a headlight, toon, or Gooch cool-to-warm) when the
 // pipeline writes colour; the depth-only pipeline masks colour writes.
 
 // `struct View` and binding 0 come from view.wgsl.
@@ -59,6 +59,11 @@ fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
         v = normalize(V.eye.xyz - in.p);
     }
     let ndv = min(abs(dot(n, v)), 1.0);
+    if mode == 3u {
+        // Gooch with a headlight: linedraw_core::render::gooch.
+        let t = 0.5 * (1.0 + ndv);
+        return vec4<f32>(t * V.gooch_warm.xyz + (1.0 - t) * V.gooch_cool.xyz, 1.0);
+    }
     var g = 0.35 + 0.6 * ndv;
     if mode == 2u {
         if ndv < 0.3 {

@@ -2,51 +2,31 @@
 // same order of floating-point operations, appending segments with atomicAdd.
 
 struct Params {
-    // x: contours on, y: suggestive on, z: boundaries on, w: face count.
+    // x: contours on, y: suggestive on, z: boundaries on, w: face count of the range.
     flags: vec4<u32>,
-    // x: invocations per dispatch row, y: segment capacity, z: θc test on, w: t_d test on.
+    // x: invocations per dispatch row, y: global index of the range's first face, z: θc test
+    // on, w: t_d test on.
     misc: vec4<u32>,
     // x: fade / fs² (0: none), y: cos θc.
     vals: vec4<f32>,
 }
 
-// One segment; `kind` holds the line type in its low byte and the CPU's emission index within
-// the face and type above it.
-struct Seg {
-    kind: u32,
-    face: u32,
-    p0x: f32,
-    p0y: f32,
-    p0z: f32,
-    p1x: f32,
-    p1y: f32,
-    p1z: f32,
-    e0: u32,
-    e1: u32,
-    a0: f32,
-    a1: f32,
-}
-
-struct Counter {
-    n: atomic<u32>,
-}
-
 @group(0) @binding(0) var<uniform> P: Params;
-// Corner vertices, boundary side bits.
+// Per face of the range (extraction runs in face ranges, each with its own copy of the
+// vertices it uses, so that no binding exceeds the device's limit): corner vertices (indices
+// into the range's vertex arrays), boundary side bits.
 @group(0) @binding(1) var<storage, read> faces: array<vec4<u32>>;
-// Edge ids of the face's sides j → j + 1.
+// Global edge ids of the face's sides j → j + 1.
 @group(0) @binding(2) var<storage, read> face_edges: array<vec4<u32>>;
 // Position xyz (w: curv1, unused here).
 @group(0) @binding(3) var<storage, read> pos_k1: array<vec4<f32>>;
 // [ndotv, kr, sctest_num, td_test] per vertex.
 @group(0) @binding(4) var<storage, read> fields: array<vec4<f32>>;
-@group(0) @binding(5) var<storage, read_write> segs: array<Seg>;
-@group(0) @binding(6) var<storage, read_write> counter: Counter;
+// Bindings 5 and 6 (the segment buffer and its counter) come from segments.wgsl.
 
 const CONTOUR: u32 = 0u;
 const SUGGESTIVE: u32 = 1u;
 const BOUNDARY: u32 = 2u;
-const NO_EDGE: u32 = 0xffffffffu;
 
 const NDOTV_POS: u32 = 1u;
 const NDOTV_NEG: u32 = 2u;
@@ -116,7 +96,7 @@ fn crossing(f: u32, t: vec4<u32>, r: u32, val: array<f32, 3>, num: array<f32, 3>
     let i2 = (r + 2u) % 3u;
     var tv = array<u32, 3>(t.x, t.y, t.z);
     var x: Crossing;
-    x.face = f;
+    x.face = P.misc.y + f;
     x.r = r;
     x.w = vec2<f32>(val[i0] / (val[i0] - val[i1]), val[i0] / (val[i0] - val[i2]));
     let p0 = pos_k1[tv[i0]].xyz;
@@ -136,31 +116,20 @@ fn crossing(f: u32, t: vec4<u32>, r: u32, val: array<f32, 3>, num: array<f32, 3>
     return x;
 }
 
-fn append(s: Seg) {
-    let i = atomicAdd(&counter.n, 1u);
-    if i < P.misc.y {
-        segs[i] = s;
-    }
-}
-
 // push_piece: the piece [lo, hi] of the crossing's segment with rtsc's fade alpha.
 fn push_piece(kind: u32, x: Crossing, lo: f32, hi: f32, fade: f32) {
-    var s: Seg;
-    s.kind = kind;
-    s.face = x.face;
     let a = lerp3(x.p0, x.p1, lo);
     let b = lerp3(x.p0, x.p1, hi);
-    s.p0x = a.x;
-    s.p0y = a.y;
-    s.p0z = a.z;
-    s.p1x = b.x;
-    s.p1y = b.y;
-    s.p1z = b.z;
-    s.e0 = end_edge(x, lo);
-    s.e1 = end_edge(x, hi);
-    s.a0 = end_alpha(x, lo, fade);
-    s.a1 = end_alpha(x, hi, fade);
-    append(s);
+    append_segment(make_seg(
+        kind,
+        x.face,
+        a,
+        b,
+        end_edge(x, lo),
+        end_edge(x, hi),
+        end_alpha(x, lo, fade),
+        end_alpha(x, hi, fade),
+    ));
 }
 
 fn end_edge(x: Crossing, s: f32) -> u32 {
@@ -276,6 +245,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let t = faces[f];
     let bdy = t.w;
+    let gf = P.misc.y + f;
     let v0 = fields[t.x];
     let v1 = fields[t.y];
     let v2 = fields[t.z];
@@ -305,22 +275,9 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         var fea = array<u32, 3>(fe.x, fe.y, fe.z);
         for (var j = 0u; j < 3u; j++) {
             if (bdy & (1u << j)) != 0u {
-                var s: Seg;
-                s.kind = BOUNDARY | (j << 8u);
-                s.face = f;
                 let a = pos_k1[tv[j]].xyz;
                 let b = pos_k1[tv[(j + 1u) % 3u]].xyz;
-                s.p0x = a.x;
-                s.p0y = a.y;
-                s.p0z = a.z;
-                s.p1x = b.x;
-                s.p1y = b.y;
-                s.p1z = b.z;
-                s.e0 = fea[j];
-                s.e1 = fea[j];
-                s.a0 = 1.0;
-                s.a1 = 1.0;
-                append(s);
+                append_segment(make_seg(BOUNDARY | (j << 8u), gf, a, b, fea[j], fea[j], 1.0, 1.0));
             }
         }
     }

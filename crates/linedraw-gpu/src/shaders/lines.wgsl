@@ -55,11 +55,11 @@ fn vs_main(@builtin(vertex_index) vid: u32, @builtin(instance_index) iid: u32) -
     let s0 = segs[3u * iid];
     let s1 = segs[3u * iid + 1u];
     let s2 = segs[3u * iid + 2u];
-    let kind = min(bitcast<u32>(s0.x) & 0xffu, 2u);
+    let kind = min(bitcast<u32>(s0.x) & 0xffu, 31u);
     var e0 = to_eye(vec3<f32>(s0.z, s0.w, s1.x));
     var e1 = to_eye(s1.yzw);
     var al = clamp(s2.zw, vec2<f32>(0.0), vec2<f32>(1.0));
-    let r = V.radius[kind];
+    let r = V.styles[kind].color.w;
     if r <= 0.0 || (al.x <= 0.0 && al.y <= 0.0) {
         return culled();
     }
@@ -110,7 +110,18 @@ fn vs_main(@builtin(vertex_index) vid: u32, @builtin(instance_index) iid: u32) -
     return out;
 }
 
-fn shade(in: VsOut, opacity: f32) -> vec4<f32> {
+// linedraw_core's dash_mask: 1 on dashes, 0 in gaps, a one-pixel ramp between, at arc length
+// `s` (pixels) of a pattern of `dl` on, `dl` off.
+fn dash_mask(s: f32, dl: f32) -> f32 {
+    let p = 2.0 * dl;
+    let u = s - p * floor(s / p);
+    if u < dl {
+        return clamp(min(u, dl - u) + 0.5, 0.0, 1.0);
+    }
+    return clamp(0.5 - min(u - dl, p - u), 0.0, 1.0);
+}
+
+fn shade(in: VsOut, opacity: f32, dashed: bool) -> vec4<f32> {
     let a = in.ab.xy;
     let d = in.ab.zw - a;
     let l2 = dot(d, d);
@@ -121,22 +132,28 @@ fn shade(in: VsOut, opacity: f32) -> vec4<f32> {
     let p = in.clip.xy - a;
     let t = clamp(dot(p, d) * inv, 0.0, 1.0);
     let dist = length(p - d * t);
-    let r = V.radius[in.kind];
+    let st = V.styles[in.kind];
+    let r = st.color.w;
     var v = r + 0.5 - dist;
     if v <= 0.0 {
         discard;
     }
-    v = min(v, 1.0) * V.thin[in.kind] * opacity * mix(in.alpha.x, in.alpha.y, t);
+    v = min(v, 1.0) * st.size.x * opacity * mix(in.alpha.x, in.alpha.y, t);
+    if dashed {
+        // The dash pattern along the segment's major screen axis, continuous from segment
+        // to segment (see RenderOptions in render.rs).
+        let dl = V.misc.y;
+        var s = in.clip.y;
+        if abs(d.x) >= abs(d.y) {
+            s = in.clip.x;
+        }
+        v *= dash_mask(s, dl);
+    }
     if v <= 0.0 {
         discard;
     }
-    var col = V.color0.xyz;
-    if in.kind == 1u {
-        col = V.color1.xyz;
-    } else if in.kind == 2u {
-        col = V.color2.xyz;
-    }
-    if V.counts.y == 1u {
+    let col = st.color.xyz;
+    if V.misc.z > 0.5 {
         // Min blending: the colour over the background.
         return vec4<f32>(mix(V.bg.xyz, col, v), 1.0);
     }
@@ -145,10 +162,10 @@ fn shade(in: VsOut, opacity: f32) -> vec4<f32> {
 
 @fragment
 fn fs_visible(in: VsOut) -> @location(0) vec4<f32> {
-    return shade(in, 1.0);
+    return shade(in, 1.0, false);
 }
 
 @fragment
 fn fs_hidden(in: VsOut) -> @location(0) vec4<f32> {
-    return shade(in, V.radius.w);
+    return shade(in, V.misc.x, V.misc.y > 0.0);
 }

@@ -14,18 +14,24 @@ struct View {
     eye: vec4<f32>,
     // Image centre (pixels), 2 / width, 2 / height.
     screen: vec4<f32>,
-    // Background rgb; w: shading (0 none, 1 gray, 2 toon).
+    // Background rgb; w: shading (0 none, 1 gray, 2 toon, 3 Gooch).
     bg: vec4<f32>,
-    // Line radius (pixels) per type; w: hidden opacity.
-    radius: vec4<f32>,
-    // Thin-line factor min(width, 1) per type.
-    thin: vec4<f32>,
-    // Colour per type, rgb.
-    color0: vec4<f32>,
-    color1: vec4<f32>,
-    color2: vec4<f32>,
-    // x: segment capacity; y: 1 for min blending (the colour over the background).
-    counts: vec4<u32>,
+    // x: hidden opacity; y: dash length in pixels (0: hidden lines undashed); z: 1 for min
+    // blending (the colour over the background).
+    misc: vec4<f32>,
+    // Gooch shading's cool and warm colours (linedraw_core::render::GOOCH_COOL, GOOCH_WARM).
+    gooch_cool: vec4<f32>,
+    gooch_warm: vec4<f32>,
+    // Per line type id (`LineType as usize`, up to 32 types).
+    styles: array<LineStyle, 32>,
+}
+
+// How one line type is drawn.
+struct LineStyle {
+    // rgb; w: radius in pixels (0: not drawn).
+    color: vec4<f32>,
+    // x: thin-line factor min(width, 1).
+    size: vec4<f32>,
 }
 
 @group(0) @binding(0) var<uniform> V: View;
