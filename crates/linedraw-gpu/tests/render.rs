@@ -283,3 +283,142 @@ fn split_ranges_render_alike() {
         "{differ} pixels differ between split and unsplit"
     );
 }
+
+/// GPU and CPU images of one view with the given options.
+fn both_with(
+    ctx: &GpuContext,
+    surf: &Surface,
+    cam: &Camera,
+    opts: &DrawOptions,
+) -> (Vec<u8>, Vec<u8>) {
+    let (fp, ep) = (FieldParams::default(), ExtractParams::default());
+    let mut ex = GpuExtractor::new(ctx, GpuSurface::upload(ctx, surf).unwrap()).unwrap();
+    let mut r = GpuRenderer::new(ctx, cam.width, cam.height).unwrap();
+    let gpu = r.render(&mut ex, cam, fp, &ep, opts).expect("GPU render");
+    let segs = extract_view(surf, cam.viewpoint(), fp, &ep);
+    let sref = SurfaceRef {
+        positions: &surf.positions,
+        normals: &surf.normals,
+        faces: &surf.faces,
+    };
+    (gpu, render_rgb(&sref, &segs, cam, opts))
+}
+
+/// Mean absolute difference per channel, 0..255.
+fn mean_diff(a: &[u8], b: &[u8]) -> f64 {
+    let s: u64 = a.iter().zip(b).map(|(x, y)| x.abs_diff(*y) as u64).sum();
+    s as f64 / a.len() as f64
+}
+
+/// Shaded base meshes: gray, toon and Gooch on the GPU against the CPU raster. With the lines
+/// off, the mean colour difference between GPU and CPU (per channel, over the image) is at most
+/// a tenth of the difference the shading itself makes to the CPU image (they differ at the
+/// silhouette's anti-aliasing and where toon bands fall between interpolated normals). With
+/// the lines on, the pixels the lines darken (by over 40 levels a channel on average against
+/// the same renderer's lines-off image) overlap with IoU ≥ 0.7. Gooch must be visibly
+/// cool-to-warm: bluish pixels at the silhouette and yellowish ones facing the eye, in both.
+#[test]
+fn shading_matches_cpu() {
+    use linedraw_core::render::Shading;
+    let Some(ctx) = context() else { return };
+    let surf = Surface::prepare(shapes::builtin_blob());
+    let (c, r) = (surf.bsphere.center, surf.bsphere.radius);
+    let cam = camera(c + Vec3::new(0.0, 0.0, 5.0 * r), c, 480, 360);
+    let (_, cpu_plain) = both_with(&ctx, &surf, &cam, &DrawOptions::default());
+    for shading in [Shading::Gray, Shading::Toon, Shading::Gooch] {
+        let opts = DrawOptions {
+            shading,
+            ..Default::default()
+        };
+        let mut bare = opts;
+        for k in linedraw_core::lines::LineType::ALL {
+            let w = match k {
+                linedraw_core::lines::LineType::Contour => &mut bare.style.contour,
+                linedraw_core::lines::LineType::Suggestive => &mut bare.style.suggestive,
+                linedraw_core::lines::LineType::Boundary => &mut bare.style.boundary,
+            };
+            w.width_px = 0.0;
+        }
+        let (gpu, cpu) = both_with(&ctx, &surf, &cam, &opts);
+        let (gpu_bare, cpu_bare) = both_with(&ctx, &surf, &cam, &bare);
+        let d = mean_diff(&gpu_bare, &cpu_bare);
+        let effect = mean_diff(&cpu_bare, &cpu_plain);
+        let darkened = |with: &[u8], without: &[u8]| -> Vec<bool> {
+            with.chunks_exact(3)
+                .zip(without.chunks_exact(3))
+                .map(|(a, b)| {
+                    let (sa, sb) = (
+                        a.iter().map(|&x| x as i32).sum::<i32>(),
+                        b.iter().map(|&x| x as i32).sum::<i32>(),
+                    );
+                    sb - sa > 120
+                })
+                .collect()
+        };
+        let v = iou(&darkened(&gpu, &gpu_bare), &darkened(&cpu, &cpu_bare));
+        eprintln!(
+            "{shading:?}: mean |GPU - CPU| {d:.2}/255 (shading itself {effect:.1}), line IoU {v:.3}"
+        );
+        assert!(effect > 3.0, "{shading:?} draws no base mesh");
+        assert!(
+            d <= 0.1 * effect,
+            "{shading:?}: mean difference {d}, shading itself {effect}"
+        );
+        assert!(v >= 0.7, "{shading:?}: IoU {v}");
+        if shading == Shading::Gooch {
+            let bluish = |img: &[u8]| {
+                img.chunks_exact(3)
+                    .filter(|p| p[2] as i32 > p[0] as i32 + 40)
+                    .count()
+            };
+            let yellowish = |img: &[u8]| {
+                img.chunks_exact(3)
+                    .filter(|p| p[0] as i32 > p[2] as i32 + 40 && p[1] as i32 > p[2] as i32 + 40)
+                    .count()
+            };
+            for (name, img) in [("GPU", &gpu_bare), ("CPU", &cpu_bare)] {
+                let (b, y) = (bluish(img), yellowish(img));
+                eprintln!("Gooch {name}: {b} bluish, {y} yellowish pixels");
+                assert!(b > 500 && y > 5000, "{name}: {b} bluish, {y} yellowish");
+            }
+        }
+    }
+}
+
+/// Dashed hidden lines: the hidden square behind the sphere drawn dashed covers about half the
+/// pixels it covers drawn solid (4 px dash, 4 px gap), on both renderers, and the GPU's dashed
+/// coverage is within 30 % of the CPU's (the GPU measures dashes along each segment's major
+/// axis, the CPU along the line); the visible lines match.
+#[test]
+fn dashed_hidden_lines_match_cpu() {
+    let Some(ctx) = context() else { return };
+    let cam = camera(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO, 320, 240);
+    let surf = sphere_and_square(-2.0);
+    let tint = |rgb: &[u8]| {
+        rgb.chunks_exact(3)
+            .filter(|p| p[2] as i32 > p[0] as i32 + 20 && p[0] > 128)
+            .count()
+    };
+    let mut counts = Vec::new();
+    for hidden in [HiddenLines::Show, HiddenLines::Dashed] {
+        let opts = DrawOptions {
+            hidden,
+            ..Default::default()
+        };
+        let (gpu, cpu) = both_with(&ctx, &surf, &cam, &opts);
+        let (g, c) = (tint(&gpu), tint(&cpu));
+        eprintln!("{hidden:?}: hidden-line pixels GPU {g}, CPU {c}");
+        counts.push((g as f64, c as f64));
+        let v = iou(&dark(&gpu), &dark(&cpu));
+        assert!(v >= 0.7, "{hidden:?}: visible-line IoU {v}");
+    }
+    let ((gs, cs), (gd, cd)) = (counts[0], counts[1]);
+    assert!(cs > 100.0 && gs > 100.0);
+    for (name, r) in [("GPU", gd / gs), ("CPU", cd / cs)] {
+        assert!((0.3..=0.7).contains(&r), "{name}: dashed/solid {r:.2}");
+    }
+    assert!(
+        gd > 0.7 * cd && gd < 1.3 * cd,
+        "dashed GPU {gd} vs CPU {cd}"
+    );
+}

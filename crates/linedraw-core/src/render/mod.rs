@@ -69,12 +69,14 @@ pub const GOOCH_COOL: [f32; 3] = [0.15, 0.15, 0.70];
 pub const GOOCH_WARM: [f32; 3] = [0.90, 0.90, 0.45];
 
 /// Gooch shading with a headlight (the light is at the eye, so n·l = n·v): with
-/// `t = (1 + |n·v|) / 2`, the colour `t · GOOCH_WARM + (1 - t) · GOOCH_COOL`, per channel.
-/// |n·v| (two-sided, as [`Shading::Gray`]) is clamped to [0, 1]; silhouettes (n·v = 0) get the
-/// halfway colour, surfaces facing the eye the warm one. The one definition of the formula:
+/// `t = |n·v|` (two-sided, as [`Shading::Gray`], clamped to [0, 1]), the colour
+/// `t · GOOCH_WARM + (1 - t) · GOOCH_COOL`, per channel: cool blue at the silhouette
+/// (n·v = 0), warm yellow where the surface faces the eye. Gooch et al. blend by
+/// `(1 + n·l) / 2` for a light off to the side; with a headlight every visible point has
+/// n·l ≥ 0, so the full blend range is spent on `|n·v|` instead. The one definition of the formula:
 /// `shaders/depth.wgsl` of linedraw-gpu computes the same from the same constants.
 pub fn gooch(ndotv: f32) -> [f32; 3] {
-    let t = 0.5 * (1.0 + ndotv.abs().min(1.0));
+    let t = ndotv.abs().min(1.0);
     std::array::from_fn(|i| t * GOOCH_WARM[i] + (1.0 - t) * GOOCH_COOL[i])
 }
 

@@ -61,7 +61,7 @@ fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
     let ndv = min(abs(dot(n, v)), 1.0);
     if mode == 3u {
         // Gooch with a headlight: linedraw_core::render::gooch.
-        let t = 0.5 * (1.0 + ndv);
+        let t = ndv;
         return vec4<f32>(t * V.gooch_warm.xyz + (1.0 - t) * V.gooch_cool.xyz, 1.0);
     }
     var g = 0.35 + 0.6 * ndv;
