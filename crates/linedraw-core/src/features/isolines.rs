@@ -16,9 +16,14 @@ use crate::surface::Surface;
 
 /// rtsc's topographic scale and offset: depth' = depth · ntopo / 2r + ntopo / 2 - topo_offset,
 /// whose level k (k = 0 .. ntopo-1) is where depth' = k.
-pub(crate) fn topo_scale(surf: &Surface, p: &FeatureParams) -> (f32, f32) {
+pub fn topo_scale(surf: &Surface, p: &FeatureParams) -> (f32, f32) {
+    topo_scale_for(surf.bsphere.radius, p)
+}
+
+/// [`topo_scale`] for a bounding sphere of radius `radius` (object units).
+pub fn topo_scale_for(radius: f32, p: &FeatureParams) -> (f32, f32) {
     let n = p.ntopo as f32;
-    (0.5 / surf.bsphere.radius * n, 0.5 * n - p.topo_offset)
+    (0.5 / radius * n, 0.5 * n - p.topo_offset)
 }
 
 /// The K = 0, H = 0 and DwKr = threshold segments of face `f` (those selected).

@@ -50,6 +50,26 @@ pub const fn any_feature(lines: LineSet) -> bool {
     lines.bits() & FEATURE_TYPES.bits() != 0
 }
 
+/// The most segments one face can carry for the types of this module in `lines` (three for
+/// the ridge-like types that can meet at a face's centroid, two pieces of a suggestive
+/// highlight, one a level for the others).
+pub fn max_segments_per_face(lines: LineSet, params: &FeatureParams) -> u64 {
+    let per = |k: LineType| -> u64 {
+        match k {
+            LineType::Ridge | LineType::Valley | LineType::ApparentRidge => 3,
+            LineType::SuggestiveHighlight => 2,
+            LineType::Isophote => (2 * params.niso as u64).saturating_sub(1),
+            LineType::Topo => params.ntopo as u64,
+            _ => 1,
+        }
+    };
+    lines
+        .iter()
+        .filter(|&k| FEATURE_TYPES.contains(k))
+        .map(per)
+        .sum()
+}
+
 /// Controls of the curvature-based lines, with rtsc's names and defaults. Thresholds are
 /// dimensionless: multiples of the feature size's powers, as rtsc's sliders are.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -102,15 +122,25 @@ impl Default for FeatureParams {
 impl FeatureParams {
     /// The unit camera axis (target → eye) for the view `vp` of `surf`.
     pub fn view_axis_for(&self, surf: &Surface, vp: Viewpoint) -> Vec3 {
-        self.view_axis.unwrap_or(match vp {
-            Viewpoint::Eye(c) => (c - surf.bsphere.center).normalize_or(Vec3::Z),
-            Viewpoint::Direction(d) => d,
-        })
+        self.view_axis_at(surf.bsphere.center, vp)
     }
 
     /// The unit light direction (towards the light) for the view `vp` of `surf`.
     pub fn light_for(&self, surf: &Surface, vp: Viewpoint) -> Vec3 {
-        self.light.unwrap_or_else(|| self.view_axis_for(surf, vp))
+        self.light_at(surf.bsphere.center, vp)
+    }
+
+    /// [`Self::view_axis_for`] for a surface whose bounding sphere is centred at `center`.
+    pub fn view_axis_at(&self, center: Vec3, vp: Viewpoint) -> Vec3 {
+        self.view_axis.unwrap_or(match vp {
+            Viewpoint::Eye(c) => (c - center).normalize_or(Vec3::Z),
+            Viewpoint::Direction(d) => d,
+        })
+    }
+
+    /// [`Self::light_for`] for a surface whose bounding sphere is centred at `center`.
+    pub fn light_at(&self, center: Vec3, vp: Viewpoint) -> Vec3 {
+        self.light.unwrap_or_else(|| self.view_axis_at(center, vp))
     }
 }
 
