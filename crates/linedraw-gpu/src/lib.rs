@@ -56,7 +56,10 @@ use std::sync::mpsc;
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
+mod features;
 pub mod render;
+
+pub use features::{FEATURE_FIELDS_WGSL, FEATURES_WGSL};
 
 /// WGSL source of the per-vertex fields pass.
 pub const FIELDS_WGSL: &str = include_str!("shaders/fields.wgsl");
@@ -124,6 +127,9 @@ pub enum GpuError {
     /// wgpu reported another error (validation, mapping).
     #[error("wgpu error: {0}")]
     Wgpu(String),
+    /// The request cannot be met on the GPU path for this mesh.
+    #[error("not supported on the GPU: {0}")]
+    Unsupported(String),
 }
 
 /// A wgpu device and queue, with the adapter's description.
@@ -340,6 +346,10 @@ fn classify(msg: String) -> GpuError {
     }
 }
 
+/// [`GpuExtractor::read_feature_fields`]'s result: `[q1, shtest, C111, n·v]` and
+/// `[t1 xyz, D_t1 q1]` per vertex.
+pub type FeatureFieldsReadback = (Vec<[f32; 4]>, Vec<[f32; 4]>);
+
 /// One segment as the extraction pass writes it (48 bytes).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
@@ -488,6 +498,8 @@ pub struct GpuSurface {
     pub(crate) id: u64,
     /// Bumped whenever a segment buffer is replaced.
     pub(crate) generation: u64,
+    /// What the curvature-based lines need beyond the ranges' buffers.
+    pub(crate) features: features::FeatureSource,
 }
 
 /// Worst-case segments of a face: one contour piece, two suggestive pieces, its boundary sides.
@@ -706,6 +718,7 @@ impl GpuSurface {
             binding_limit: limit,
             id: NEXT_SURFACE_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
             generation: 0,
+            features: features::FeatureSource::new(surf, single),
         })
     }
 
@@ -855,6 +868,10 @@ pub struct GpuExtractor {
     pub regrows: u32,
     /// The first range's (count, capacity) that the last read-back found overflowing.
     overflow: Option<(u32, u32)>,
+    /// The curvature-based lines' pipelines and buffers, made when a view first selects one.
+    features: Option<features::FeatureGpu>,
+    /// Worst-case segments a face adds for the curvature-based types of the last encode.
+    feature_extra: u64,
 }
 
 /// Workgroup grid for `n` invocations: (x, y, invocations per row), x at most `max_x`.
@@ -960,6 +977,8 @@ impl GpuExtractor {
                 timestamps: Timestamps::new(ctx, 4),
                 regrows: 0,
                 overflow: None,
+                features: None,
+                feature_extra: 0,
                 surf,
             };
             for i in 0..n {
@@ -1033,6 +1052,19 @@ impl GpuExtractor {
         params: &ExtractParams,
     ) -> Result<(), GpuError> {
         self.ctx.check()?;
+        // The curvature-based lines: their pipelines and buffers on first use, then the
+        // view's uniforms.
+        let with_features = linedraw_core::features::any_feature(params.lines);
+        self.feature_extra = features::extra_per_face(params);
+        if with_features {
+            if self.features.is_none() {
+                self.features = Some(features::FeatureGpu::new(&self.ctx, &self.surf)?);
+            }
+            if let Some(g) = self.features.as_mut() {
+                g.prepare(&self.ctx, &self.surf, vp, params, self.max_workgroups_x)?;
+            }
+        }
+        let feat = self.features.as_ref().filter(|_| with_features);
         let s = &self.surf;
         let fs2 = s.feature_size * s.feature_size;
         let (eye, dir, persp) = match vp {
@@ -1087,6 +1119,9 @@ impl GpuExtractor {
                     pass.dispatch_workgroups(fx, fy, 1);
                 }
             }
+            if let Some(g) = feat {
+                g.dispatch_fields(&mut pass, s, self.max_workgroups_x);
+            }
         }
         {
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
@@ -1100,6 +1135,9 @@ impl GpuExtractor {
                     pass.set_bind_group(0, &b.extract, &[]);
                     pass.dispatch_workgroups(ex, ey, 1);
                 }
+            }
+            if let Some(g) = feat {
+                g.dispatch_extract(&mut pass, s, self.max_workgroups_x);
             }
             pass.set_pipeline(&self.args_pipeline);
             for b in &self.binds {
@@ -1160,13 +1198,17 @@ impl GpuExtractor {
                 continue;
             }
             self.overflow.get_or_insert((count, c.capacity));
-            if count > c.worst {
+            // The worst case, with the curvature-based types' segments, within the binding
+            // limit.
+            let worst = (c.worst as u64 + c.face_count as u64 * self.feature_extra)
+                .min(self.surf.binding_limit / SEG_BYTES) as u32;
+            if count > worst {
                 return Err(GpuError::SegmentOverflow {
                     count,
-                    capacity: c.worst,
+                    capacity: worst,
                 });
             }
-            let cap = (count as u64 + count as u64 / 4 + 256).min(c.worst as u64) as u32;
+            let cap = (count as u64 + count as u64 / 4 + 256).min(worst as u64) as u32;
             let dev = &self.ctx.device;
             let buf = self.ctx.scoped(|| segment_buffer(dev, cap))?;
             let c = &mut self.surf.chunks[i];
@@ -1264,6 +1306,17 @@ impl GpuExtractor {
             out.extend(bytemuck::pod_collect_to_vec::<u8, GpuSegment>(&b));
         }
         Ok(out)
+    }
+
+    /// The curvature-based lines' per-vertex fields of the last [`Self::run`] that selected
+    /// one of them, for a mesh in one face range: `[q1, shtest, C111, n·v]` and
+    /// `[t1 xyz, D_t1 q1]` per vertex, as in [`linedraw_core::features::FeatureFields`]
+    /// (waits; allocates staging buffers: for tests and debugging). `None` before such a run.
+    pub fn read_feature_fields(&self) -> Result<Option<FeatureFieldsReadback>, GpuError> {
+        match &self.features {
+            None => Ok(None),
+            Some(g) => g.read(&self.ctx, &self.surf).map(Some),
+        }
     }
 
     /// The per-vertex fields of the last [`Self::run`], `[ndotv, kr, sctest_num, td_test]`
