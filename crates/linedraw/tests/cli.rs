@@ -625,3 +625,33 @@ fn curvature_line_flags_are_documented_checked_and_rendered() {
         .count();
     assert!(coloured > 200, "{coloured} coloured pixels");
 }
+
+#[test]
+fn gpu_backend_prints_the_cpu_curvature_lines() {
+    // Apparent ridges aside (their finite differences agree to a tolerance, not to the bit),
+    // the GPU prints the CPU's lines exactly.
+    let args = |backend: &str| {
+        linedraw(&[
+            "lines",
+            "builtin:torus",
+            "--eye",
+            "0.5,-2,2.5",
+            "--backend",
+            backend,
+            "--lines",
+            "c,sc,ridge,valley,phr,phv,sh,k0,h0,dwkr,iso,topo",
+            "--rv-thresh",
+            "0.01",
+        ])
+    };
+    let gpu = args("gpu");
+    if !gpu.status.success() {
+        let err = String::from_utf8_lossy(&gpu.stderr);
+        assert!(err.contains("no GPU adapter"), "{err}");
+        eprintln!("skipping: no GPU adapter ({})", err.trim());
+        return;
+    }
+    let cpu = stdout(&args("cpu"));
+    assert!(tsv_rows(&cpu).len() > 1000);
+    assert_eq!(String::from_utf8(gpu.stdout).unwrap(), cpu);
+}
