@@ -544,3 +544,40 @@ fn feature_lines_chain_through_shared_edges_and_do_not_change_the_default_lines(
         );
     }
 }
+
+#[test]
+fn isophote_chains_stay_on_one_level_where_levels_share_edges() {
+    // A coarse sphere and many levels: n·l changes by more than 1/niso across many edges, so
+    // several levels cross one edge; each chain must still follow a single level.
+    let r = 1.0f32;
+    let s = Surface::prepare(icosphere(r, 3));
+    let niso = 20u32;
+    let light = Vec3::new(0.3, 0.9, 0.3).normalize();
+    let fp = FeatureParams {
+        niso,
+        light: Some(light),
+        ..FeatureParams::default()
+    };
+    let segs = lines(&s, FROM_Z, &[LineType::Isophote], fp);
+    let multi = segs
+        .iter()
+        .flat_map(|g| g.edge)
+        .filter(|e| segs.iter().flat_map(|h| h.edge).filter(|x| x == e).count() > 2)
+        .count();
+    assert!(multi > 0, "the test needs edges crossed by several levels");
+    let chains = linedraw_core::vector::chain::chain_segments(&segs, &s.topology);
+    let level = |p: Vec3| (p.dot(light) / r * niso as f32).round();
+    let mut joined = 0;
+    for c in &chains {
+        let l0 = level(c.points[0]);
+        for &p in &c.points {
+            assert_eq!(level(p), l0, "chain {} leaves its level at {p}", c.id);
+        }
+        joined += c.points.len().saturating_sub(2);
+    }
+    assert!(
+        joined > segs.len() / 2,
+        "{joined} joints for {} segments",
+        segs.len()
+    );
+}

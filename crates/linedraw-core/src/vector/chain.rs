@@ -9,6 +9,12 @@
 //!   face side j that lies on the edge); they join through their shared mesh vertex, which is
 //!   found from the topology alone (the face's corners of the edge's two vertices).
 //!
+//! * The other field lines (ridges, isophotes, ...) join like contours, ends of one kind on
+//!   one edge, but only ends of different faces: lines of several levels (isophotes,
+//!   topographic lines) can cross one edge more than once, so where more than two such ends
+//!   share an edge each joins the nearest end of another face (the same crossing seen from
+//!   both sides; distance only breaks that tie).
+//!
 //! Where more than two contour (or suggestive) ends meet on one edge — a non-manifold edge,
 //! or a suggestive contour cut exactly on an edge — the first two in segment order are joined
 //! and the others are left as chain ends. At a vertex where boundary loops touch (a "bowtie")
@@ -248,12 +254,28 @@ impl Chainer {
                 }
             }
         }
-        // Other field lines: the first two ends of one kind on one edge join (in segment
-        // order, as the slot table does for contours).
+        // Other field lines: ends of one kind on one edge join across the edge's faces. Most
+        // edges hold two; lines of several levels (isophotes, topographic lines) may put
+        // more on one edge, and two ends of one face there are always different levels: each
+        // end, in segment order, joins the nearest free end of another face.
         others.sort_unstable();
         for group in others.chunk_by(|a, b| a.0 == b.0 && a.1 == b.1) {
-            if let [a, b, ..] = group {
-                pair(a.2 as usize, b.2 as usize, partner);
+            let at = |e: u32| segs[e as usize / 2].p[e as usize % 2];
+            let face = |e: u32| segs[e as usize / 2].face;
+            for (i, a) in group.iter().enumerate() {
+                if partner[a.2 as usize] != NONE {
+                    continue;
+                }
+                let near = group[i + 1..]
+                    .iter()
+                    .filter(|b| partner[b.2 as usize] == NONE && face(b.2) != face(a.2))
+                    .min_by(|x, y| {
+                        let (dx, dy) = (at(x.2).distance(at(a.2)), at(y.2).distance(at(a.2)));
+                        dx.total_cmp(&dy)
+                    });
+                if let Some(b) = near {
+                    pair(a.2 as usize, b.2 as usize, partner);
+                }
             }
         }
         // At each vertex, pair the boundary segments arriving there (end 1) with those leaving
