@@ -159,6 +159,21 @@ impl GpuContext {
             ..Default::default()
         }))
         .map_err(|e| GpuError::DeviceRequest(e.to_string()))?;
+        Ok(Self::from_device(device, queue, adapter.get_info()))
+    }
+
+    /// Wraps a device and queue opened elsewhere (for example by a window's renderer, so that
+    /// the line drawing is rendered on the device that presents it). Installs a device-lost
+    /// callback and an uncaptured-error handler on `device` (replacing any installed before),
+    /// whose errors the next GPU call reports as a [`GpuError`] instead of panicking.
+    ///
+    /// The buffers and passes of this crate size themselves from `device.limits()`; a device
+    /// opened with low limits refuses large meshes with [`GpuError::TooLarge`].
+    pub fn from_device(
+        device: wgpu::Device,
+        queue: wgpu::Queue,
+        adapter_info: wgpu::AdapterInfo,
+    ) -> GpuContext {
         let lost = Arc::new(Mutex::new(None));
         let l = lost.clone();
         device.set_device_lost_callback(move |reason, msg| {
@@ -174,13 +189,13 @@ impl GpuContext {
                 *slot = Some(e.to_string());
             }
         }));
-        Ok(GpuContext {
+        GpuContext {
             device,
             queue,
-            adapter_info: adapter.get_info(),
+            adapter_info,
             lost,
             uncaptured,
-        })
+        }
     }
 
     /// An error reported since the last check: device loss first, then uncaptured errors.

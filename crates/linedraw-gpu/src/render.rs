@@ -290,6 +290,13 @@ impl GpuRenderer {
         self.height
     }
 
+    /// The colour target [`Self::draw`] renders into (RGBA8 unorm, `COPY_SRC` and
+    /// `RENDER_ATTACHMENT`), for copying the image elsewhere on the GPU, e.g. into a
+    /// window's texture, without a read-back.
+    pub fn color_texture(&self) -> &wgpu::Texture {
+        &self.color
+    }
+
     /// Renders one view: runs `ex`'s fields and extraction passes for the camera, builds the
     /// line pass's indirect arguments from the append counter on the GPU, draws the mesh into
     /// the depth buffer (pass 1) and the segments over it (pass 2), and reads back the image:
@@ -312,6 +319,20 @@ impl GpuRenderer {
         params: &ExtractParams,
         opts: &RenderOptions,
     ) -> Result<Vec<u8>, GpuError> {
+        self.draw(ex, camera, fields, params, opts)?;
+        self.read_back()
+    }
+
+    /// [`Self::render`] without the read-back: records and submits the extraction and both
+    /// render passes into [`Self::color_texture`], without waiting for them.
+    pub fn draw(
+        &mut self,
+        ex: &mut GpuExtractor,
+        camera: &Camera,
+        fields: FieldParams,
+        params: &ExtractParams,
+        opts: &RenderOptions,
+    ) -> Result<(), GpuError> {
         let (cw, ch) = linedraw_core::render::image_size(camera);
         if (cw, ch) != (self.width, self.height) {
             return Err(GpuError::Wgpu(format!(
@@ -474,6 +495,19 @@ impl GpuRenderer {
             pass.set_bind_group(0, &lines_bind, &[]);
             pass.draw_indirect(&self.args, 0);
         }
+        q.submit([enc.finish()]);
+        self.ctx.check()
+    }
+
+    /// Reads back the colour target (waits for the last [`Self::draw`]): RGB8, rows from the
+    /// top, `3 · width · height` bytes.
+    pub fn read_back(&self) -> Result<Vec<u8>, GpuError> {
+        let mut enc = self
+            .ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("linedraw read-back"),
+            });
         enc.copy_texture_to_buffer(
             wgpu::TexelCopyTextureInfo {
                 texture: &self.color,
@@ -495,7 +529,7 @@ impl GpuRenderer {
                 depth_or_array_layers: 1,
             },
         );
-        q.submit([enc.finish()]);
+        self.ctx.queue.submit([enc.finish()]);
         let bytes = self.padded_row as u64 * self.height as u64;
         let raw = self.ctx.read_buffer(&self.readback, bytes)?;
         let (w, row) = (self.width as usize, self.padded_row as usize);
