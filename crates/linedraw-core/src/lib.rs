@@ -15,6 +15,7 @@ pub mod camera;
 pub mod coherence;
 pub mod curvature;
 pub mod error;
+pub mod export;
 pub mod extract;
 pub mod feature_size;
 pub mod io;

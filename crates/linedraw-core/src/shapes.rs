@@ -134,6 +134,20 @@ pub fn builtin_blob() -> Mesh {
     m
 }
 
+/// Names of the built-in shapes (`builtin:NAME` on the command line), the default first.
+pub const BUILTIN_NAMES: [&str; 3] = ["blob", "sphere", "torus"];
+
+/// A built-in shape by name: `blob` ([`builtin_blob`]), `sphere` (a level-6 icosphere of
+/// radius 1) or `torus` (radii 1 and 0.35, 256 x 96); `None` for another name.
+pub fn builtin(name: &str) -> Option<Mesh> {
+    match name {
+        "blob" => Some(builtin_blob()),
+        "sphere" => Some(icosphere(1.0, 6)),
+        "torus" => Some(torus(1.0, 0.35, 256, 96)),
+        _ => None,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -293,6 +293,16 @@ pub enum ImageFormat {
     Png,
 }
 
+impl From<ImageFormat> for linedraw_core::export::ImageFormat {
+    fn from(f: ImageFormat) -> Self {
+        match f {
+            ImageFormat::Svg => Self::Svg,
+            ImageFormat::Pdf => Self::Pdf,
+            ImageFormat::Png => Self::Png,
+        }
+    }
+}
+
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq)]
 pub enum TextFormat {
     Tsv,

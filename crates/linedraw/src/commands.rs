@@ -4,10 +4,9 @@ use crate::args::*;
 use anyhow::{Context, Result, bail};
 use glam::Vec3;
 use linedraw_core::camera::{Camera, Projection, fit_fov_y_deg};
+use linedraw_core::export::{ExportError, VectorSettings, Visibility, export_image};
 use linedraw_core::extract::{ExtractParams, Extractor, extract_view};
-use linedraw_core::render::{
-    DrawOptions, HiddenLines, Shading, SurfaceRef, render_png, render_svg,
-};
+use linedraw_core::render::{DrawOptions, HiddenLines, Shading, SurfaceRef};
 use linedraw_core::view::{FieldParams, ViewFields};
 use linedraw_core::{LineType, Mesh, Surface, io, shapes};
 use serde_json::json;
@@ -40,11 +39,8 @@ struct Model {
 /// Loads a mesh file or a built-in shape.
 fn load_mesh(spec: &str) -> Result<(String, Mesh)> {
     if let Some(name) = spec.strip_prefix("builtin:") {
-        let mesh = match name {
-            "blob" => shapes::builtin_blob(),
-            "sphere" => shapes::icosphere(1.0, 6),
-            "torus" => shapes::torus(1.0, 0.35, 256, 96),
-            _ => bail!("unknown built-in shape '{name}' (expected blob, sphere or torus)"),
+        let Some(mesh) = shapes::builtin(name) else {
+            bail!("unknown built-in shape '{name}' (expected blob, sphere or torus)");
         };
         return Ok((name.to_string(), mesh));
     }
@@ -283,32 +279,46 @@ fn render(a: RenderArgs) -> Result<()> {
             s.width_px *= scale;
         }
     }
-    let s = &m.surf;
-    let sref = SurfaceRef {
-        positions: &s.positions,
-        normals: &s.normals,
-        faces: &s.faces,
-    };
     let v = &a.vector;
-    if v.qi && (v.visibility == VisibilityArg::Depth || format == ImageFormat::Png) {
-        bail!("--qi needs exact visibility (vector output with --visibility exact)");
-    }
-    let bytes = match format {
-        ImageFormat::Png => match gpu.as_mut() {
-            // On the GPU: depth pre-pass, then the segments straight from GPU memory as
-            // instanced quads by an indirect draw, read back once for the file.
-            Some(g) => {
-                let (w, h) = linedraw_core::render::image_size(&cam);
-                let mut r = linedraw_gpu::render::GpuRenderer::new(g.context(), w, h)?;
-                let rgb = r.render(g, &cam, fp, &ep, &opts)?;
-                linedraw_core::render::encode_png(&rgb, w, h)
-            }
-            None => render_png(&sref, &segs, &cam, &opts),
-        },
-        ImageFormat::Svg if v.visibility == VisibilityArg::Depth && !v.plotter => {
-            render_svg(&sref, &segs, &cam, &opts).into_bytes()
+    for (name, x) in [
+        ("--merge-tol", v.merge_tol),
+        ("--min-length", v.min_length),
+        ("--simplify", v.simplify),
+        ("--margin", v.margin),
+    ] {
+        if !(x.is_finite() && x >= 0.0) {
+            bail!("{name} must be a non-negative number, got {x}");
         }
-        ImageFormat::Svg | ImageFormat::Pdf => vector_drawing(s, &segs, &cam, &opts, v, format)?,
+    }
+    if let Some(mm) = v.width_mm
+        && !(mm.is_finite() && mm > 0.0)
+    {
+        bail!("--width-mm must be a positive number, got {mm}");
+    }
+    let vs = vector_settings(v);
+    let bytes = match (format, gpu.as_mut()) {
+        // On the GPU: depth pre-pass, then the segments straight from GPU memory as instanced
+        // quads by an indirect draw, read back once for the file.
+        (ImageFormat::Png, Some(g)) if !v.qi => {
+            let (w, h) = linedraw_core::render::image_size(&cam);
+            let mut r = linedraw_gpu::render::GpuRenderer::new(g.context(), w, h)?;
+            let rgb = r.render(g, &cam, fp, &ep, &opts)?;
+            linedraw_core::render::encode_png(&rgb, w, h)
+        }
+        _ => {
+            let out = export_image(&m.surf, &segs, &cam, &opts, &vs, format.into()).map_err(
+                |e| match e {
+                    ExportError::QiNeedsExact => anyhow::anyhow!(
+                        "--qi needs exact visibility (vector output with --visibility exact)"
+                    ),
+                    e => e.into(),
+                },
+            )?;
+            if let Some(report) = out.plotter_report {
+                eprintln!("{report}");
+            }
+            out.bytes
+        }
     };
     write_output(Some(&output), &bytes)?;
     if output != Path::new("-") {
@@ -323,160 +333,24 @@ fn render(a: RenderArgs) -> Result<()> {
     Ok(())
 }
 
-/// The vector pipeline: chains, exact visibility (or the depth buffer), plotter order, then
-/// SVG or PDF.
-fn vector_drawing(
-    s: &Surface,
-    segs: &[linedraw_core::Segment],
-    cam: &Camera,
-    opts: &DrawOptions,
-    v: &VectorArgs,
-    format: ImageFormat,
-) -> Result<Vec<u8>> {
-    use linedraw_core::render::DepthBuffer;
-    use linedraw_core::vector::{bvh::Bvh, chain, fill, pdf, plotter, svg, visibility};
-    for (name, x) in [
-        ("--merge-tol", v.merge_tol),
-        ("--min-length", v.min_length),
-        ("--simplify", v.simplify),
-        ("--margin", v.margin),
-    ] {
-        if !(x.is_finite() && x >= 0.0) {
-            bail!("{name} must be a non-negative number, got {x}");
-        }
-    }
-    let sref = SurfaceRef {
-        positions: &s.positions,
-        normals: &s.normals,
-        faces: &s.faces,
-    };
-    let (w, h) = linedraw_core::render::image_size(cam);
-    let depth_buffer = || {
-        let mut d = DepthBuffer::new(w, h);
-        d.set_bias(opts.depth_bias);
-        d.rasterize(&sref, &cam.projector());
-        d
-    };
-    let chains = chain::chain_segments(segs, &s.topology);
-    let mut strokes = match v.visibility {
-        VisibilityArg::Exact => {
-            let bvh = Bvh::new(&s.positions, &s.faces);
-            let vo = visibility::VisibilityOptions {
-                qi: v.qi,
-                ..Default::default()
-            };
-            visibility::strokes(&chains, &sref, &bvh, cam, &vo)
-        }
-        VisibilityArg::Depth => depth_strokes(&chains, cam, &depth_buffer()),
-    };
-    if opts.hidden == HiddenLines::None {
-        strokes.retain(|st| st.visible);
-    }
-    if v.plotter {
-        let po = plotter::PlotterOptions {
-            merge_tol_px: v.merge_tol,
-            min_length_px: v.min_length,
-            simplify_tol_px: v.simplify,
-            ..Default::default()
-        };
-        let (ordered, report) = plotter::plot_order(strokes, &po);
-        eprintln!("{report}");
-        strokes = ordered;
-    }
-    let fill = v
-        .fill
-        .map(|colour| (colour, fill::silhouette_polygons(&depth_buffer())));
-    let units = match v.width_mm {
-        Some(mm) if mm.is_finite() && mm > 0.0 => svg::Units::PageWidthMm(mm),
-        Some(mm) => bail!("--width-mm must be a positive number, got {mm}"),
-        None => svg::Units::Px,
-    };
-    let vo = svg::VectorOptions {
-        style: opts.style,
-        hidden: opts.hidden,
-        units,
+/// The vector settings of the command line (validated by the caller).
+fn vector_settings(v: &VectorArgs) -> VectorSettings {
+    VectorSettings {
+        visibility: match v.visibility {
+            VisibilityArg::Exact => Visibility::Exact,
+            VisibilityArg::Depth => Visibility::Depth,
+        },
+        qi: v.qi,
         taper: v.taper,
-        fill,
-        ..Default::default()
-    };
-    Ok(match format {
-        ImageFormat::Pdf => {
-            let (pw, ph) = v.page;
-            // Landscape when the drawing is wider than tall.
-            let size_mm = if (w > h) == (pw > ph) {
-                (pw, ph)
-            } else {
-                (ph, pw)
-            };
-            let page = pdf::PageOptions {
-                size_mm,
-                margin_mm: v.margin,
-                fit: true,
-            };
-            if 2.0 * v.margin >= size_mm.0.min(size_mm.1) {
-                bail!(
-                    "--margin {} mm leaves no room on a {}x{} mm page",
-                    v.margin,
-                    size_mm.0,
-                    size_mm.1
-                );
-            }
-            pdf::strokes_to_pdf(&strokes, w, h, &vo, &page)
-        }
-        _ => svg::strokes_to_svg(&strokes, w, h, &vo).into_bytes(),
-    })
-}
-
-/// Strokes from chains by the depth-buffer test (the `--visibility depth` choice for vector
-/// output): each chain segment is split where the depth test changes, and consecutive pieces
-/// of a chain with the same visibility make one stroke.
-fn depth_strokes(
-    chains: &[linedraw_core::vector::Chain],
-    cam: &Camera,
-    depth: &linedraw_core::render::DepthBuffer,
-) -> Vec<linedraw_core::vector::Stroke> {
-    use linedraw_core::render::split_visibility;
-    use linedraw_core::vector::Stroke;
-    let proj = cam.projector();
-    let mut out = Vec::new();
-    let mut pieces = Vec::new();
-    for ch in chains {
-        let n = ch.points.len();
-        let nseg = if ch.closed { n } else { n.saturating_sub(1) };
-        let segs: Vec<linedraw_core::Segment> = (0..nseg)
-            .map(|i| linedraw_core::Segment {
-                kind: ch.kind,
-                face: ch.faces[i],
-                p: [ch.points[i], ch.points[(i + 1) % n]],
-                edge: [linedraw_core::NO_EDGE; 2],
-                alpha: [ch.alpha[i], ch.alpha[(i + 1) % n]],
-            })
-            .collect();
-        split_visibility(&segs, &proj, depth, &mut pieces);
-        let mut cur: Option<Stroke> = None;
-        for p in &pieces {
-            match &mut cur {
-                Some(st) if st.visible == p.visible && st.points.last() == Some(&p.a) => {
-                    st.points.push(p.b);
-                    st.alpha.push(p.alpha[1]);
-                }
-                _ => {
-                    out.extend(cur.take());
-                    cur = Some(Stroke {
-                        kind: ch.kind,
-                        chain: ch.id,
-                        visible: p.visible,
-                        qi: u32::from(!p.visible),
-                        closed: false,
-                        points: vec![p.a, p.b],
-                        alpha: vec![p.alpha[0], p.alpha[1]],
-                    });
-                }
-            }
-        }
-        out.extend(cur);
+        fill: v.fill,
+        width_mm: v.width_mm,
+        page_mm: v.page,
+        margin_mm: v.margin,
+        plotter: v.plotter,
+        merge_tol_px: v.merge_tol,
+        min_length_px: v.min_length,
+        simplify_px: v.simplify,
     }
-    out
 }
 
 fn lines(a: LinesArgs) -> Result<()> {
