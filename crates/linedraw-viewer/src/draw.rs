@@ -1,0 +1,226 @@
+//! Drawing the live view into a texture the central panel shows: on the GPU (the window's own
+//! wgpu device: extraction, depth pre-pass and lines into an offscreen target, copied on the
+//! GPU into a texture registered with egui-wgpu; nothing but the 4-byte segment count and the
+//! pass timestamps comes back) or on the CPU (fields, extraction and raster on every core,
+//! uploaded as an egui texture).
+
+use eframe::egui;
+use eframe::egui_wgpu;
+use linedraw_core::extract::{ExtractParams, Extractor};
+use linedraw_core::render::{DrawOptions, SurfaceRef, render_rgb};
+use linedraw_core::view::{FieldParams, ViewFields};
+use linedraw_core::{Camera, Segment, Surface};
+use linedraw_gpu::render::GpuRenderer;
+use linedraw_gpu::{GpuContext, GpuError, GpuExtractor};
+use std::sync::Arc;
+use std::time::Instant;
+
+/// Figures of the last drawn frame.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FrameStats {
+    /// Per-vertex fields, milliseconds (GPU: from timestamp queries, where the device has
+    /// them).
+    pub fields_ms: Option<f64>,
+    /// Per-face extraction, milliseconds.
+    pub extract_ms: Option<f64>,
+    /// Drawing: the CPU raster, or on the GPU the wall time from submitting every pass to
+    /// their completion (fields and extraction included).
+    pub draw_ms: f64,
+    /// Uploading the CPU image to its texture, milliseconds (0 on the GPU).
+    pub upload_ms: f64,
+    /// Segments extracted.
+    pub segments: u64,
+}
+
+/// The GPU drawer: an offscreen renderer of the view's size and the display texture.
+pub struct GpuDrawer {
+    ctx: GpuContext,
+    egui_renderer: Arc<egui::mutex::RwLock<egui_wgpu::Renderer>>,
+    renderer: Option<GpuRenderer>,
+    display: Option<Display>,
+}
+
+/// The texture egui samples, and its id.
+struct Display {
+    texture: wgpu::Texture,
+    id: egui::TextureId,
+}
+
+impl GpuDrawer {
+    /// A drawer on `ctx` (the window's device), registering its textures with `egui_renderer`.
+    pub fn new(
+        ctx: GpuContext,
+        egui_renderer: Arc<egui::mutex::RwLock<egui_wgpu::Renderer>>,
+    ) -> GpuDrawer {
+        GpuDrawer {
+            ctx,
+            egui_renderer,
+            renderer: None,
+            display: None,
+        }
+    }
+
+    /// The device context.
+    pub fn context(&self) -> &GpuContext {
+        &self.ctx
+    }
+
+    /// Draws one view of `ex`'s surface; returns the texture to show and the figures. The
+    /// offscreen target and the display texture are created again only when the size changes.
+    pub fn draw(
+        &mut self,
+        ex: &mut GpuExtractor,
+        cam: &Camera,
+        fp: FieldParams,
+        ep: &ExtractParams,
+        opts: &DrawOptions,
+    ) -> Result<(egui::TextureId, FrameStats), GpuError> {
+        let (w, h) = (cam.width, cam.height);
+        if self
+            .renderer
+            .as_ref()
+            .is_none_or(|r| (r.width(), r.height()) != (w, h))
+        {
+            self.renderer = None;
+            self.renderer = Some(GpuRenderer::new(&self.ctx, w, h)?);
+            self.resize_display(w, h);
+        }
+        let (Some(r), Some(d)) = (self.renderer.as_mut(), self.display.as_ref()) else {
+            unreachable!("both are made above");
+        };
+        let t0 = Instant::now();
+        r.draw(ex, cam, fp, ep, opts)?;
+        let dev = &self.ctx.device;
+        let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("viewer display copy"),
+        });
+        enc.copy_texture_to_texture(
+            r.color_texture().as_image_copy(),
+            d.texture.as_image_copy(),
+            wgpu::Extent3d {
+                width: w,
+                height: h,
+                depth_or_array_layers: 1,
+            },
+        );
+        self.ctx.queue.submit([enc.finish()]);
+        // Waits for the passes: the count is what the panel shows.
+        let segments = ex.segment_count()? as u64;
+        let draw_ms = t0.elapsed().as_secs_f64() * 1e3;
+        let t = ex.pass_timings()?;
+        Ok((
+            d.id,
+            FrameStats {
+                fields_ms: t.map(|t| t.fields.as_secs_f64() * 1e3),
+                extract_ms: t.map(|t| t.extract.as_secs_f64() * 1e3),
+                draw_ms,
+                upload_ms: 0.0,
+                segments,
+            },
+        ))
+    }
+
+    /// (Re)creates the display texture at `w` x `h` and points its egui id at it.
+    fn resize_display(&mut self, w: u32, h: u32) {
+        let texture = self.ctx.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("viewer display"),
+            size: wgpu::Extent3d {
+                width: w,
+                height: h,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Rgba8Unorm,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        });
+        let view = texture.create_view(&Default::default());
+        let mut er = self.egui_renderer.write();
+        let id = match &self.display {
+            Some(d) => {
+                er.update_egui_texture_from_wgpu_texture(
+                    &self.ctx.device,
+                    &view,
+                    wgpu::FilterMode::Nearest,
+                    d.id,
+                );
+                d.id
+            }
+            None => er.register_native_texture(&self.ctx.device, &view, wgpu::FilterMode::Nearest),
+        };
+        self.display = Some(Display { texture, id });
+    }
+}
+
+impl Drop for GpuDrawer {
+    fn drop(&mut self) {
+        if let Some(d) = &self.display {
+            self.egui_renderer.write().free_texture(&d.id);
+        }
+    }
+}
+
+/// The CPU drawer: buffers reused from frame to frame and the texture.
+#[derive(Default)]
+pub struct CpuDrawer {
+    fields: ViewFields,
+    extractor: Extractor,
+    segs: Vec<Segment>,
+    texture: Option<egui::TextureHandle>,
+}
+
+impl CpuDrawer {
+    /// Draws one view of `surf` into the texture; returns its id and the figures.
+    pub fn draw(
+        &mut self,
+        ctx: &egui::Context,
+        surf: &Surface,
+        cam: &Camera,
+        fp: FieldParams,
+        ep: &ExtractParams,
+        opts: &DrawOptions,
+    ) -> (egui::TextureId, FrameStats) {
+        let t0 = Instant::now();
+        self.fields.compute(surf, cam.viewpoint(), fp);
+        let t1 = Instant::now();
+        self.extractor.extract(surf, &self.fields, ep);
+        self.segs.clear();
+        self.extractor.collect_into(&mut self.segs);
+        let t2 = Instant::now();
+        let sref = SurfaceRef {
+            positions: &surf.positions,
+            normals: &surf.normals,
+            faces: &surf.faces,
+        };
+        let rgb = render_rgb(&sref, &self.segs, cam, opts);
+        let t3 = Instant::now();
+        let (w, h) = linedraw_core::render::image_size(cam);
+        let image = egui::ColorImage::from_rgb([w as usize, h as usize], &rgb);
+        let options = egui::TextureOptions::NEAREST;
+        let id = match &mut self.texture {
+            Some(t) => {
+                t.set(image, options);
+                t.id()
+            }
+            None => {
+                let t = ctx.load_texture("linedraw view", image, options);
+                let id = t.id();
+                self.texture = Some(t);
+                id
+            }
+        };
+        let ms = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e3;
+        (
+            id,
+            FrameStats {
+                fields_ms: Some(ms(t0, t1)),
+                extract_ms: Some(ms(t1, t2)),
+                draw_ms: ms(t2, t3),
+                upload_ms: ms(t3, Instant::now()),
+                segments: self.segs.len() as u64,
+            },
+        )
+    }
+}
