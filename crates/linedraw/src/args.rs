@@ -42,6 +42,29 @@ pub enum Command {
     /// Measure temporal coherence: how much visible line length appears and disappears from
     /// frame to frame along a camera path, with and without fade and level of detail.
     Coherence(CoherenceArgs),
+    /// Open the interactive viewer: the live line drawing in a window (eframe, wgpu), drawn on
+    /// the GPU or the CPU. See the README's Viewer section for mouse and keys.
+    View(ViewArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct ViewArgs {
+    /// Mesh file or builtin:NAME (default: builtin:blob).
+    pub model: Option<String>,
+    /// Where the per-view work runs: auto (the window's GPU when it can run compute shaders,
+    /// else the CPU), gpu (an error where it cannot) or cpu.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub backend: Backend,
+    /// Screenshot file (PNG). With --frames: saved after N frames, then the viewer exits. F12
+    /// saves numbered screenshots next to it (FILE_STEM-1.png, FILE_STEM-2.png, ...).
+    #[arg(long, value_name = "FILE")]
+    pub screenshot: Option<PathBuf>,
+    /// Draw N frames with the model loaded, save the screenshot and exit (needs --screenshot).
+    #[arg(long, value_name = "N", requires = "screenshot")]
+    pub frames: Option<u32>,
+    /// Window size in points.
+    #[arg(long, value_name = "WxH", value_parser = parse_size, default_value = "1280x800")]
+    pub size: (u32, u32),
 }
 
 /// Which lines to draw and their thresholds (dimensionless, in rtsc's units).

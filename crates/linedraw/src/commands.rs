@@ -25,7 +25,25 @@ pub fn run(cmd: Command) -> Result<()> {
         Command::Bench(a) => bench(a),
         Command::Coherence(a) => coherence(a),
         Command::Subdivide(a) => subdivide(a),
+        Command::View(a) => view(a),
     }
+}
+
+/// Runs the viewer (on the main thread: see `main`).
+pub fn view(a: ViewArgs) -> Result<()> {
+    use linedraw_viewer::{Backend as B, ViewerOptions};
+    linedraw_viewer::run(ViewerOptions {
+        model: a.model,
+        backend: match a.backend {
+            Backend::Auto => B::Auto,
+            Backend::Gpu => B::Gpu,
+            Backend::Cpu => B::Cpu,
+        },
+        screenshot: a.screenshot,
+        frames: a.frames,
+        size: Some(a.size),
+    })?;
+    Ok(())
 }
 
 /// A loaded and prepared model.

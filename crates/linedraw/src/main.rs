@@ -8,6 +8,25 @@ use std::process::ExitCode;
 
 fn main() -> ExitCode {
     let cli = args::Cli::parse();
+    if let args::Command::View(a) = cli.command {
+        // The window's event loop must run on the main thread; the CPU path's parallel
+        // stages use the global pool.
+        if let Some(n) = cli.threads
+            && let Err(e) = rayon::ThreadPoolBuilder::new()
+                .num_threads(n.max(1))
+                .build_global()
+        {
+            eprintln!("linedraw: cannot start the worker threads: {e}");
+            return ExitCode::FAILURE;
+        }
+        return match commands::view(a) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("linedraw: {e:#}");
+                ExitCode::FAILURE
+            }
+        };
+    }
     // The whole command runs on a worker of the pool: each parallel stage then starts without
     // handing work to another thread and waiting for it (about 20 µs a call here, which
     // matters at a fraction of a millisecond a frame).
