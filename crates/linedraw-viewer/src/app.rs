@@ -349,7 +349,7 @@ impl ViewerApp {
                     "Left drag: orbit · right/middle drag: pan · wheel: zoom\n\
                      Arrows: orbit · Shift+arrows: pan · +/−, PgUp/PgDn: zoom\n\
                      R/Home: reset · P: perspective/orthographic · A: turn\n\
-                     1–9: line types in panel order · H: hidden lines · M: shading\n\
+                     1–9: first nine line types · H: hidden lines · M: shading\n\
                      L: level of detail · F12: screenshot · Q/Esc: quit",
                 );
             });
@@ -430,6 +430,14 @@ impl ViewerApp {
             ui.label("extraction");
             ui.label(ms(s.extract_ms));
             ui.end_row();
+            if self.drawing_on_gpu() {
+                ui.label("depth pass");
+                ui.label(ms(s.depth_ms));
+                ui.end_row();
+                ui.label("line pass");
+                ui.label(ms(s.lines_ms));
+                ui.end_row();
+            }
             ui.label(if self.drawing_on_gpu() {
                 "all passes (wall)"
             } else {

@@ -23,6 +23,10 @@ pub struct FrameStats {
     pub fields_ms: Option<f64>,
     /// Per-face extraction, milliseconds.
     pub extract_ms: Option<f64>,
+    /// GPU render pass 1 (the mesh into the depth buffer), milliseconds, from timestamps.
+    pub depth_ms: Option<f64>,
+    /// GPU render pass 2 (the lines), milliseconds, from timestamps.
+    pub lines_ms: Option<f64>,
     /// Drawing: the CPU raster, or on the GPU the wall time from submitting every pass to
     /// their completion (fields and extraction included).
     pub draw_ms: f64,
@@ -90,6 +94,11 @@ impl GpuDrawer {
         };
         let t0 = Instant::now();
         r.draw(ex, cam, fp, ep, opts)?;
+        // A segment buffer that overflowed grows, and the view is drawn again with every
+        // segment (rare: only when a view needs more room than any before it).
+        if ex.ensure_capacity()? {
+            r.draw(ex, cam, fp, ep, opts)?;
+        }
         let dev = &self.ctx.device;
         let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("viewer display copy"),
@@ -105,14 +114,18 @@ impl GpuDrawer {
         );
         self.ctx.queue.submit([enc.finish()]);
         // Waits for the passes: the count is what the panel shows.
-        let segments = ex.segment_count()? as u64;
+        let segments = ex.segment_count()?;
         let draw_ms = t0.elapsed().as_secs_f64() * 1e3;
         let t = ex.pass_timings()?;
+        let rt = r.pass_timings()?;
+        let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
         Ok((
             d.id,
             FrameStats {
-                fields_ms: t.map(|t| t.fields.as_secs_f64() * 1e3),
-                extract_ms: t.map(|t| t.extract.as_secs_f64() * 1e3),
+                fields_ms: t.map(|t| ms(t.fields)),
+                extract_ms: t.map(|t| ms(t.extract)),
+                depth_ms: rt.map(|t| ms(t.depth)),
+                lines_ms: rt.map(|t| ms(t.lines)),
                 draw_ms,
                 upload_ms: 0.0,
                 segments,
@@ -217,6 +230,8 @@ impl CpuDrawer {
             FrameStats {
                 fields_ms: Some(ms(t0, t1)),
                 extract_ms: Some(ms(t1, t2)),
+                depth_ms: None,
+                lines_ms: None,
                 draw_ms: ms(t2, t3),
                 upload_ms: ms(t3, Instant::now()),
                 segments: self.segs.len() as u64,

@@ -2,18 +2,16 @@
 //! how they become the parameters of the per-view fields, the extraction and the drawing.
 
 use linedraw_core::extract::ExtractParams;
-use linedraw_core::lines::LineType;
+use linedraw_core::lines::{LineSet, LineType};
 use linedraw_core::render::{DrawOptions, HiddenLines, LineStyle, Shading, Style};
 use linedraw_core::view::{FieldParams, lod_td};
-
-/// Number of line types ([`LineType::ALL`]).
-pub const LINE_TYPES: usize = LineType::ALL.len();
 
 /// The base shadings the panel offers, with their names, in the order the `M` key cycles.
 pub const SHADINGS: &[(Shading, &str)] = &[
     (Shading::None, "none"),
     (Shading::Gray, "Lambertian"),
     (Shading::Toon, "toon"),
+    (Shading::Gooch, "Gooch"),
 ];
 
 /// The hidden-line modes, with their names, in the order the `H` key cycles.
@@ -29,8 +27,8 @@ pub const LOD_DEFAULT_TD: f32 = 0.02;
 /// Everything the side panel sets. Defaults are `linedraw render`'s.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Settings {
-    /// Per line type (indexed by `LineType as usize`): drawn or not.
-    pub enabled: [bool; LINE_TYPES],
+    /// The line types drawn.
+    pub lines: LineSet,
     /// Suggestive-contour threshold (rtsc's, dimensionless).
     pub sug_thresh: f32,
     /// Suggestive-contour fade (0: off).
@@ -53,12 +51,8 @@ impl Default for Settings {
     fn default() -> Self {
         let e = ExtractParams::default();
         let f = FieldParams::default();
-        let mut enabled = [true; LINE_TYPES];
-        for k in LineType::ALL {
-            enabled[k as usize] = Self::extracts(&e, k);
-        }
         Settings {
-            enabled,
+            lines: e.lines,
             sug_thresh: f.sug_thresh,
             fade: e.fade,
             theta_c: e.theta_c_deg,
@@ -72,23 +66,14 @@ impl Default for Settings {
 }
 
 impl Settings {
-    /// Whether `params` extracts lines of type `k`.
-    fn extracts(params: &ExtractParams, k: LineType) -> bool {
-        match k {
-            LineType::Contour => params.contours,
-            LineType::Suggestive => params.suggestive,
-            LineType::Boundary => params.boundaries,
-        }
-    }
-
     /// Is line type `k` drawn?
     pub fn is_enabled(&self, k: LineType) -> bool {
-        self.enabled[k as usize]
+        self.lines.contains(k)
     }
 
     /// Turns line type `k` on or off.
     pub fn toggle(&mut self, k: LineType) {
-        self.enabled[k as usize] ^= true;
+        self.lines.set(k, !self.lines.contains(k));
     }
 
     /// The field parameters for an eye `eye_distance` from the centre of a model of
@@ -108,9 +93,7 @@ impl Settings {
     /// The extraction parameters.
     pub fn extract_params(&self) -> ExtractParams {
         ExtractParams {
-            contours: self.is_enabled(LineType::Contour),
-            suggestive: self.is_enabled(LineType::Suggestive),
-            boundaries: self.is_enabled(LineType::Boundary),
+            lines: self.lines,
             fade: self.fade.max(0.0),
             theta_c_deg: self.theta_c.clamp(0.0, 89.9),
         }
@@ -128,11 +111,7 @@ impl Settings {
 
     /// The style of line type `k`, to edit.
     pub fn line_style_mut(&mut self, k: LineType) -> &mut LineStyle {
-        match k {
-            LineType::Contour => &mut self.style.contour,
-            LineType::Suggestive => &mut self.style.suggestive,
-            LineType::Boundary => &mut self.style.boundary,
-        }
+        self.style.for_kind_mut(k)
     }
 
     /// Next hidden-line mode (none, dashed, show, none, ...).
@@ -180,7 +159,7 @@ mod tests {
             let before = s.extract_params();
             s.toggle(k);
             assert_ne!(s.extract_params(), before, "{k:?}");
-            assert_eq!(Settings::extracts(&s.extract_params(), k), s.is_enabled(k));
+            assert_eq!(s.extract_params().lines.contains(k), s.is_enabled(k));
             s.toggle(k);
             assert_eq!(s.extract_params(), before);
         }

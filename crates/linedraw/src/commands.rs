@@ -8,7 +8,7 @@ use linedraw_core::export::{ExportError, VectorSettings, Visibility, export_imag
 use linedraw_core::extract::{ExtractParams, Extractor, extract_view};
 use linedraw_core::render::{DrawOptions, HiddenLines, Shading, SurfaceRef};
 use linedraw_core::view::{FieldParams, ViewFields};
-use linedraw_core::{LineType, Mesh, Surface, io, shapes};
+use linedraw_core::{LineSet, LineType, Mesh, Surface, io, shapes};
 use serde_json::json;
 use std::fmt::Write as _;
 use std::io::Write as _;
@@ -104,18 +104,9 @@ fn line_params(
     eye: Vec3,
 ) -> Result<(FieldParams, ExtractParams)> {
     let mut e = ExtractParams {
-        contours: false,
-        suggestive: false,
-        boundaries: false,
+        lines: a.lines.iter().copied().collect(),
         ..ExtractParams::default()
     };
-    for kind in &a.lines {
-        match kind {
-            LineType::Contour => e.contours = true,
-            LineType::Suggestive => e.suggestive = true,
-            LineType::Boundary => e.boundaries = true,
-        }
-    }
     if let Some(fs) = a.feature_size {
         if !(fs.is_finite() && fs > 0.0) {
             bail!("--feature-size must be a positive number, got {fs}");
@@ -281,6 +272,7 @@ fn render(a: RenderArgs) -> Result<()> {
             ShadingArg::None => Shading::None,
             ShadingArg::Gray => Shading::Gray,
             ShadingArg::Toon => Shading::Toon,
+            ShadingArg::Gooch => Shading::Gooch,
         },
         ..DrawOptions::default()
     };
@@ -288,12 +280,8 @@ fn render(a: RenderArgs) -> Result<()> {
         if !(w.is_finite() && w > 0.0 && w < 1000.0) {
             bail!("--width must be a positive number of pixels, got {w}");
         }
-        let scale = w / opts.style.contour.width_px;
-        for s in [
-            &mut opts.style.contour,
-            &mut opts.style.suggestive,
-            &mut opts.style.boundary,
-        ] {
+        let scale = w / opts.style.for_kind(LineType::Contour).width_px;
+        for s in &mut opts.style.lines {
             s.width_px *= scale;
         }
     }
@@ -579,7 +567,7 @@ fn bench(a: BenchArgs) -> Result<()> {
     let eye0 = default_eye(s) - c;
     let fp = FieldParams::default();
     let ep = ExtractParams {
-        boundaries: false,
+        lines: LineSet::DEFAULT.without(LineType::Boundary),
         ..ExtractParams::default()
     };
     let mut fields = ViewFields::default();

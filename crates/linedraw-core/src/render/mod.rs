@@ -55,6 +55,29 @@ pub enum Shading {
     /// The gray shading quantised to three flat levels (toon shading): 0.45 where |n·v| < 0.3,
     /// 0.7 where |n·v| < 0.75, 0.92 elsewhere.
     Toon,
+    /// Gooch cool-to-warm shading with a headlight at the eye (Gooch et al. 1998): see
+    /// [`gooch`] for the formula, which the GPU renderer uses too.
+    Gooch,
+}
+
+/// Gooch shading's cool colour (where the surface turns away from the light: blue, linear
+/// RGB in [0, 1]), `k_blue + 0.2 · k_d` with `k_blue = (0, 0, 0.55)` and the diffuse gray
+/// `k_d = 0.75`.
+pub const GOOCH_COOL: [f32; 3] = [0.15, 0.15, 0.70];
+/// Gooch shading's warm colour (facing the light: yellow), `k_yellow + 0.6 · k_d` with
+/// `k_yellow = (0.45, 0.45, 0)` and `k_d = 0.75`.
+pub const GOOCH_WARM: [f32; 3] = [0.90, 0.90, 0.45];
+
+/// Gooch shading with a headlight (the light is at the eye, so n·l = n·v): with
+/// `t = |n·v|` (two-sided, as [`Shading::Gray`], clamped to [0, 1]), the colour
+/// `t · GOOCH_WARM + (1 - t) · GOOCH_COOL`, per channel: cool blue at the silhouette
+/// (n·v = 0), warm yellow where the surface faces the eye. Gooch et al. blend by
+/// `(1 + n·l) / 2` for a light off to the side; with a headlight every visible point has
+/// n·l ≥ 0, so the full blend range is spent on `|n·v|` instead. The one definition of the formula:
+/// `shaders/depth.wgsl` of linedraw-gpu computes the same from the same constants.
+pub fn gooch(ndotv: f32) -> [f32; 3] {
+    let t = ndotv.abs().min(1.0);
+    std::array::from_fn(|i| t * GOOCH_WARM[i] + (1.0 - t) * GOOCH_COOL[i])
 }
 
 /// How one kind of line is drawn.
@@ -69,12 +92,8 @@ pub struct LineStyle {
 /// Colours, widths and opacities of a drawing.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Style {
-    /// Occluding contours.
-    pub contour: LineStyle,
-    /// Suggestive contours.
-    pub suggestive: LineStyle,
-    /// Mesh boundaries.
-    pub boundary: LineStyle,
+    /// Line style per line type, indexed by the type id (`kind as usize`).
+    pub lines: [LineStyle; LineType::COUNT],
     /// Canvas colour, sRGB 8 bit.
     pub background: [u8; 3],
     /// Opacity in [0, 1] that hidden parts of lines are drawn with (when they are drawn at all).
@@ -84,31 +103,24 @@ pub struct Style {
 impl Style {
     /// The line style of a line type.
     pub fn for_kind(&self, k: LineType) -> &LineStyle {
-        match k {
-            LineType::Contour => &self.contour,
-            LineType::Suggestive => &self.suggestive,
-            LineType::Boundary => &self.boundary,
-        }
+        &self.lines[k as usize]
+    }
+
+    /// The line style of a line type, to change it.
+    pub fn for_kind_mut(&mut self, k: LineType) -> &mut LineStyle {
+        &mut self.lines[k as usize]
     }
 }
 
 impl Default for Style {
-    /// Contours black 2.0 px, suggestive contours dark gray 1.5 px, boundaries blue 1.5 px, white
-    /// background, hidden lines at 35 % opacity.
+    /// Each type's [`LineType::default_style`] (contours black 2.0 px, suggestive contours dark
+    /// gray 1.5 px, boundaries blue 1.5 px, ...), white background, hidden lines at 35 % opacity.
     fn default() -> Self {
         Style {
-            contour: LineStyle {
-                width_px: 2.0,
-                color: [0, 0, 0],
-            },
-            suggestive: LineStyle {
-                width_px: 1.5,
-                color: [64, 64, 64],
-            },
-            boundary: LineStyle {
-                width_px: 1.5,
-                color: [40, 80, 200],
-            },
+            lines: LineType::ALL.map(|k| {
+                let (width_px, color) = k.default_style();
+                LineStyle { width_px, color }
+            }),
             background: [255, 255, 255],
             hidden_opacity: 0.35,
         }
