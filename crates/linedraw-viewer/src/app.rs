@@ -8,7 +8,6 @@ use crate::{Backend, ViewerError, ViewerOptions};
 use eframe::egui;
 use linedraw_core::export::{ImageFormat, VectorSettings, export_image};
 use linedraw_core::lines::LineType;
-use linedraw_core::render::HiddenLines;
 use linedraw_core::{Camera, extract::extract_view};
 use linedraw_gpu::GpuContext;
 use std::collections::VecDeque;
@@ -265,60 +264,80 @@ impl ViewerApp {
     /// Keyboard shortcuts (ignored while a text field has the focus, except F12).
     fn keys(&mut self, ctx: &egui::Context, view_px: (u32, u32)) {
         let typing = ctx.egui_wants_keyboard_input();
-        let events = ctx.input(|i| {
-            i.events
-                .iter()
-                .filter_map(|e| match e {
-                    egui::Event::Key {
-                        key,
-                        pressed: true,
-                        modifiers,
-                        ..
-                    } => Some((*key, *modifiers)),
-                    _ => None,
-                })
-                .collect::<Vec<_>>()
-        });
-        for (key, m) in events {
-            use egui::Key;
-            if key == Key::F12 {
-                self.shots.pending += 1;
-                continue;
-            }
-            if typing {
-                continue;
-            }
-            let o = &mut self.orbit;
-            let k = ORBIT_RAD_PER_KEY;
-            let (w, h) = view_px;
-            let pan = 0.05 * h as f32;
-            match key {
-                Key::ArrowLeft if m.shift => o.pan(-pan, 0.0, w, h),
-                Key::ArrowRight if m.shift => o.pan(pan, 0.0, w, h),
-                Key::ArrowUp if m.shift => o.pan(0.0, -pan, w, h),
-                Key::ArrowDown if m.shift => o.pan(0.0, pan, w, h),
-                Key::ArrowLeft => o.orbit(-k, 0.0),
-                Key::ArrowRight => o.orbit(k, 0.0),
-                Key::ArrowUp => o.orbit(0.0, -k),
-                Key::ArrowDown => o.orbit(0.0, k),
-                Key::Plus | Key::Equals | Key::PageUp => o.zoom(1.0),
-                Key::Minus | Key::PageDown => o.zoom(-1.0),
-                Key::R | Key::Home => o.reset(),
-                Key::P => o.ortho ^= true,
-                Key::H => self.settings.cycle_hidden(),
-                Key::M => self.settings.cycle_shading(),
-                Key::L => self.settings.lod ^= true,
-                Key::A => self.animate ^= true,
-                Key::Q | Key::Escape => ctx.send_viewport_cmd(egui::ViewportCommand::Close),
-                _ => {
-                    if let Some(i) = digit(key)
-                        && let Some(&t) = LineType::ALL.get(i)
-                    {
-                        self.settings.toggle(t);
+        let (mut quit, mut export) = (false, false);
+        ctx.input(|i| {
+            for e in &i.events {
+                if let egui::Event::Key {
+                    key,
+                    pressed: true,
+                    modifiers,
+                    ..
+                } = e
+                {
+                    match self.key(*key, *modifiers, typing, view_px) {
+                        KeyAction::Quit => quit = true,
+                        KeyAction::Export => export = true,
+                        KeyAction::Done => {}
                     }
                 }
             }
+        });
+        if export {
+            self.start_export(ctx);
         }
+        if quit {
+            ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+        }
+    }
+
+    /// One key press.
+    fn key(
+        &mut self,
+        key: egui::Key,
+        m: egui::Modifiers,
+        typing: bool,
+        view: (u32, u32),
+    ) -> KeyAction {
+        use egui::Key;
+        if key == Key::F12 {
+            self.shots.pending += 1;
+            return KeyAction::Done;
+        }
+        if typing {
+            return KeyAction::Done;
+        }
+        let o = &mut self.orbit;
+        let k = ORBIT_RAD_PER_KEY;
+        let (w, h) = view;
+        let pan = 0.05 * h as f32;
+        match key {
+            Key::ArrowLeft if m.shift => o.pan(-pan, 0.0, w, h),
+            Key::ArrowRight if m.shift => o.pan(pan, 0.0, w, h),
+            Key::ArrowUp if m.shift => o.pan(0.0, -pan, w, h),
+            Key::ArrowDown if m.shift => o.pan(0.0, pan, w, h),
+            Key::ArrowLeft => o.orbit(-k, 0.0),
+            Key::ArrowRight => o.orbit(k, 0.0),
+            Key::ArrowUp => o.orbit(0.0, -k),
+            Key::ArrowDown => o.orbit(0.0, k),
+            Key::Plus | Key::Equals | Key::PageUp => o.zoom(1.0),
+            Key::Minus | Key::PageDown => o.zoom(-1.0),
+            Key::R | Key::Home => o.reset(),
+            Key::P => o.ortho ^= true,
+            Key::H => self.settings.cycle_hidden(),
+            Key::M => self.settings.cycle_shading(),
+            Key::L => self.settings.lod ^= true,
+            Key::A => self.animate ^= true,
+            Key::E => return KeyAction::Export,
+            Key::Q | Key::Escape => return KeyAction::Quit,
+            _ => {
+                if let Some(i) = digit(key)
+                    && let Some(&t) = LineType::ALL.get(i)
+                {
+                    self.settings.toggle(t);
+                }
+            }
+        }
+        KeyAction::Done
     }
 
     /// The side panel.
@@ -350,7 +369,7 @@ impl ViewerApp {
                      Arrows: orbit · Shift+arrows: pan · +/−, PgUp/PgDn: zoom\n\
                      R/Home: reset · P: perspective/orthographic · A: turn\n\
                      1–9: first nine line types · H: hidden lines · M: shading\n\
-                     L: level of detail · F12: screenshot · Q/Esc: quit",
+                     L: level of detail · E: export · F12: screenshot · Q/Esc: quit",
                 );
             });
         });
@@ -505,9 +524,6 @@ impl ViewerApp {
                     ui.selectable_value(&mut s.hidden, h, name);
                 }
             });
-        if s.hidden == HiddenLines::Dashed && self.gpu.is_some() {
-            ui.small("(the GPU draws hidden lines undashed, faint)");
-        }
         egui::ComboBox::from_label("shading (M)")
             .selected_text(shading_name(s.shading))
             .show_ui(ui, |ui| {
@@ -531,7 +547,10 @@ impl ViewerApp {
             );
             let busy = self.export_job.is_some();
             if ui
-                .add_enabled(!busy && self.model.is_some(), egui::Button::new("Export"))
+                .add_enabled(
+                    !busy && self.model.is_some(),
+                    egui::Button::new("Export (E)"),
+                )
                 .clicked()
             {
                 self.start_export(ctx);
@@ -578,6 +597,9 @@ impl ViewerApp {
     /// Exports the current view with the settings of `linedraw render` (exact visibility for
     /// SVG and PDF, the depth buffer for PNG) on a background thread.
     fn start_export(&mut self, ctx: &egui::Context) {
+        if self.export_job.is_some() {
+            return;
+        }
         let Some(m) = &self.model else { return };
         let Some((key, _)) = self.last else { return };
         let path = PathBuf::from(self.export_path.trim());
@@ -769,6 +791,16 @@ impl ViewerApp {
             });
         }
     }
+}
+
+/// What a key press leaves to do after the input is read.
+enum KeyAction {
+    /// Nothing more.
+    Done,
+    /// Export the current view.
+    Export,
+    /// Close the window.
+    Quit,
 }
 
 /// The line type index of a digit key 1–9.

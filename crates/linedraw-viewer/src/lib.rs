@@ -8,8 +8,8 @@
 //! Mouse: left drag orbits, right or middle drag pans, the wheel zooms. Keys: arrows orbit,
 //! Shift+arrows pan, `+`/`-` zoom, `R` resets, `P` toggles perspective/orthographic, `1`–`9`
 //! toggle the line types in [`linedraw_core::LineType::ALL`] order, `H` cycles hidden lines,
-//! `M` cycles shading, `L` toggles level of detail, `A` turns the model continuously, `F12`
-//! saves a screenshot, `Q`/`Esc` quits.
+//! `M` cycles shading, `L` toggles level of detail, `A` turns the model continuously, `E`
+//! exports the view, `F12` saves a screenshot, `Q`/`Esc` quits.
 //!
 //! Screenshots are deterministic for tests: with [`ViewerOptions::frames`] the viewer saves
 //! [`ViewerOptions::screenshot`] after that many frames drawn with the model loaded and exits;

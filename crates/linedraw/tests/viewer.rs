@@ -285,6 +285,7 @@ fn screenshots_show_the_drawing_and_keys_change_it() {
     let base = dir.join("key.png");
     let mut child = viewer(&x.display, &["builtin:sphere", "--screenshot"])
         .arg(&base)
+        .current_dir(&dir)
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()
@@ -316,6 +317,30 @@ fn screenshots_show_the_drawing_and_keys_change_it() {
     wait_for_file(&numbered(1), &mut child);
     let a1 = area(&read_png(&numbered(1)));
     assert_sphere_drawing(&a1, "first F12 screenshot");
+
+    // E exports the view (to sphere.svg, the default export path) through the render
+    // command's code: the same file as `linedraw render` at the view's size.
+    xdotool(&["key", "e"]);
+    let exported = dir.join("sphere.svg");
+    wait_for_file(&exported, &mut child);
+    let svg = std::fs::read_to_string(&exported).unwrap();
+    let attr = |name: &str| -> String {
+        let at = svg.find(&format!(" {name}=\"")).expect("svg size") + name.len() + 3;
+        svg[at..].split('"').next().unwrap().to_string()
+    };
+    let size = format!("{}x{}", attr("width"), attr("height"));
+    let rendered = dir.join("render.svg");
+    let out = run({
+        let mut c = Command::new(env!("CARGO_BIN_EXE_linedraw"));
+        c.args(["render", "builtin:sphere", "--size", &size, "-o"])
+            .arg(&rendered);
+        c
+    });
+    assert!(out.status.success(), "render: {out:?}");
+    assert!(
+        svg == std::fs::read_to_string(&rendered).unwrap(),
+        "the viewer's export ({size}) differs from linedraw render's"
+    );
 
     // 1 turns contours off: a sphere has no other lines, the drawing goes blank.
     xdotool(&["key", "1", "F12"]);
