@@ -418,17 +418,18 @@ impl ViewerApp {
         });
         ui.small("or drop a mesh file on the window");
         if let Some(l) = &self.loading {
-            ui.horizontal(|ui| {
-                ui.spinner();
-                ui.label(format!(
+            ui.spinner();
+            ui.add(
+                egui::Label::new(format!(
                     "{} ({:.1} s)",
                     l.stage,
                     l.started.elapsed().as_secs_f64()
-                ));
-            });
+                ))
+                .wrap(),
+            );
         }
         if let Some(e) = &self.load_error {
-            ui.colored_label(egui::Color32::DARK_RED, e);
+            ui.add(egui::Label::new(egui::RichText::new(e).color(egui::Color32::DARK_RED)).wrap());
         }
     }
 
@@ -579,7 +580,9 @@ impl ViewerApp {
                 ui.label(m);
             }
             Some(Err(e)) => {
-                ui.colored_label(egui::Color32::DARK_RED, e);
+                ui.add(
+                    egui::Label::new(egui::RichText::new(e).color(egui::Color32::DARK_RED)).wrap(),
+                );
             }
             None => {}
         }
