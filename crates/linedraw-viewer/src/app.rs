@@ -752,7 +752,8 @@ impl ViewerApp {
             }
             self.shots.status = Some(r);
         }
-        if self.last.is_none() || self.loading.is_some() && self.model.is_none() {
+        if self.last.is_none() {
+            // No drawing yet (the first model is still loading): keep frames coming.
             if self.shots.frames.is_some() || self.shots.pending > 0 {
                 ctx.request_repaint();
             }
