@@ -58,6 +58,8 @@ use std::time::Duration;
 
 pub mod render;
 
+pub use wgpu;
+
 /// WGSL source of the per-vertex fields pass.
 pub const FIELDS_WGSL: &str = include_str!("shaders/fields.wgsl");
 /// WGSL of the segment output interface (`struct Seg`, the segment buffer and counter
@@ -1187,6 +1189,12 @@ impl GpuExtractor {
     pub fn segment_count(&mut self) -> Result<u64, GpuError> {
         self.ensure_capacity()?;
         Ok(self.counts.iter().map(|&c| c as u64).sum())
+    }
+
+    /// Segments over all ranges at the last counter read-back ([`Self::ensure_capacity`],
+    /// [`Self::segment_count`]), including any a range lost.
+    pub fn last_segment_count(&self) -> u64 {
+        self.counts.iter().map(|&c| c as u64).sum()
     }
 
     /// GPU time of each pass of the last [`Self::run`], where the device has timestamp

@@ -467,10 +467,15 @@ impl GpuRenderer {
             .write_buffer(&self.view_uniform, 0, bytemuck::bytes_of(&u));
         self.bind_surface(ex)?;
         let dev = &self.ctx.device;
+        // The compute passes in a command buffer of their own, submitted with the render
+        // passes'.
+        let mut cenc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("linedraw view"),
+        });
+        ex.encode(&mut cenc, camera.viewpoint(), fields, params)?;
         let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("linedraw frame"),
         });
-        ex.encode(&mut enc, camera.viewpoint(), fields, params)?;
         let binds = self.binds.as_ref().expect("bound above");
         let chunks = &ex.surface().chunks;
         let mesh_pipeline = if shaded {
@@ -483,23 +488,26 @@ impl GpuRenderer {
         let hidden = opts.hidden != HiddenLines::None && opts.style.hidden_opacity > 0.0;
         let ts = self.timestamps.as_ref();
         let bg = opts.style.background.map(|c| c as f64 / 255.0);
+        let clear = wgpu::LoadOp::Clear(wgpu::Color {
+            r: bg[0],
+            g: bg[1],
+            b: bg[2],
+            a: 1.0,
+        });
+        // Unshaded, pass 1 writes depth only and pass 2 clears the colour.
+        let shaded_target = [Some(wgpu::RenderPassColorAttachment {
+            view: &self.color_view,
+            depth_slice: None,
+            resolve_target: None,
+            ops: wgpu::Operations {
+                load: clear,
+                store: wgpu::StoreOp::Store,
+            },
+        })];
         {
             let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("pass 1: mesh"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &self.color_view,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color {
-                            r: bg[0],
-                            g: bg[1],
-                            b: bg[2],
-                            a: 1.0,
-                        }),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
+                color_attachments: if shaded { &shaded_target } else { &[] },
                 depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                     view: &self.depth_view,
                     depth_ops: Some(wgpu::Operations {
@@ -528,7 +536,7 @@ impl GpuRenderer {
                     depth_slice: None,
                     resolve_target: None,
                     ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Load,
+                        load: if shaded { wgpu::LoadOp::Load } else { clear },
                         store: wgpu::StoreOp::Store,
                     },
                 })],
@@ -561,7 +569,7 @@ impl GpuRenderer {
         if let Some(t) = ts {
             t.resolve(&mut enc);
         }
-        self.ctx.queue.submit([enc.finish()]);
+        self.ctx.queue.submit([cenc.finish(), enc.finish()]);
         self.ctx.check()
     }
 
@@ -701,7 +709,13 @@ fn mesh_pipelines(
         slope_scale: -slope,
         clamp: 0.0,
     };
-    let make = |label: &str, write_mask| {
+    let targets = [Some(wgpu::ColorTargetState {
+        format: COLOR_FORMAT,
+        blend: None,
+        write_mask: wgpu::ColorWrites::ALL,
+    })];
+    // The depth-only pipeline has no fragment stage: depth is all it writes.
+    let make = |label: &str, shaded: bool| {
         dev.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some(label),
             layout: Some(layout),
@@ -724,22 +738,15 @@ fn mesh_pipelines(
                 bias,
             }),
             multisample: Default::default(),
-            fragment: Some(wgpu::FragmentState {
+            fragment: shaded.then(|| wgpu::FragmentState {
                 module,
                 entry_point: Some("fs_main"),
                 compilation_options: Default::default(),
-                targets: &[Some(wgpu::ColorTargetState {
-                    format: COLOR_FORMAT,
-                    blend: None,
-                    write_mask,
-                })],
+                targets: &targets,
             }),
             multiview_mask: None,
             cache: None,
         })
     };
-    (
-        make("mesh depth", wgpu::ColorWrites::empty()),
-        make("mesh shaded", wgpu::ColorWrites::ALL),
-    )
+    (make("mesh depth", false), make("mesh shaded", true))
 }

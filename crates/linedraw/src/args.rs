@@ -237,11 +237,26 @@ pub struct InfoArgs {
 
 #[derive(Args, Debug)]
 pub struct BenchArgs {
-    /// Mesh file or builtin:NAME.
-    pub model: String,
+    /// Mesh file or builtin:NAME (not with --table1).
+    #[arg(required_unless_present = "table1", conflicts_with = "table1")]
+    pub model: Option<String>,
     /// Number of views (the camera turns 0.5° per frame about +y through the centre).
-    #[arg(long, value_name = "N", default_value_t = 200)]
-    pub frames: usize,
+    /// Default: 200; with --table1, 20 per row on a hardware GPU and 3 on a software one
+    /// (lavapipe).
+    #[arg(long, value_name = "N")]
+    pub frames: Option<usize>,
+    /// Print the paper's Table 1 (Zhao et al. 2009) measured here, on the GPU: the bunny
+    /// (69,451 faces), the dragon (the shared 100,000-face one; the paper's has 197,664),
+    /// Igea after one Loop level (1,074,744) and the brain after three (2,352,128). Per row:
+    /// GPU ms of each pass from timestamp queries (fields, extraction, depth pass, line
+    /// pass), the whole frame's wall time and frames per second rendering offscreen at
+    /// --size (each frame: fields, extraction, depth, lines; waited for), and the paper's fps
+    /// on a GeForce 8800 GTS. Needs --backend gpu (or auto with an adapter).
+    #[arg(long)]
+    pub table1: bool,
+    /// Image size of --table1's frames, pixels.
+    #[arg(long, value_name = "WxH", value_parser = parse_size, default_value = "1440x900")]
+    pub size: (u32, u32),
     /// Output format.
     #[arg(long, value_enum, default_value = "text")]
     pub format: InfoFormat,

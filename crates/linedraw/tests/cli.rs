@@ -432,3 +432,137 @@ fn gpu_and_cpu_backends_print_the_same_lines() {
     ]));
     assert_eq!(auto, cpu);
 }
+
+#[test]
+fn bench_table1_prints_every_row_with_numbers() {
+    if model("stanford-bunny.ply").is_none() {
+        return;
+    }
+    let o = linedraw(&[
+        "bench",
+        "--table1",
+        "--backend",
+        "gpu",
+        "--frames",
+        "1",
+        "--size",
+        "96x60",
+    ]);
+    if !o.status.success() {
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains("no GPU adapter"), "{err}");
+        eprintln!("skipping: no GPU adapter ({})", err.trim());
+        return;
+    }
+    let text = String::from_utf8(o.stdout).unwrap();
+    eprintln!("{text}");
+    let lines: Vec<&str> = text.lines().collect();
+    assert!(
+        lines[0].starts_with("Table 1") && lines[0].contains("96x60"),
+        "{}",
+        lines[0]
+    );
+    let header: Vec<&str> = lines[1].split_whitespace().collect();
+    assert_eq!(
+        header,
+        [
+            "model",
+            "faces",
+            "segments",
+            "fields_ms",
+            "extract_ms",
+            "depth_ms",
+            "lines_ms",
+            "frame_ms",
+            "fps",
+            "paper_fps"
+        ]
+    );
+    let rows = [
+        ("bunny", 69_451, Some(113.0)),
+        ("dragon", 100_000, Some(86.9)),
+        ("igea x4", 1_074_744, None),
+        ("brain x64", 2_352_128, Some(6.68)),
+    ];
+    for (line, (name, faces, paper)) in lines[2..].iter().zip(rows) {
+        let rest = line.strip_prefix(name).unwrap_or_else(|| panic!("{line}"));
+        let cols: Vec<&str> = rest.split_whitespace().collect();
+        assert_eq!(cols.len(), 9, "{line}");
+        assert_eq!(cols[0].parse::<u64>().unwrap(), faces, "{line}");
+        assert!(cols[1].parse::<f64>().unwrap() > 100.0, "{line}: segments");
+        // Pass times are "-" only where the device has no timestamp queries.
+        for c in &cols[2..6] {
+            assert!(*c == "-" || c.parse::<f64>().unwrap() >= 0.0, "{line}: {c}");
+        }
+        let (frame, fps) = (
+            cols[6].parse::<f64>().unwrap(),
+            cols[7].parse::<f64>().unwrap(),
+        );
+        // fps = 1000 / frame_ms, up to the printed rounding (2 decimals each).
+        assert!(
+            frame > 0.0 && (fps - 1000.0 / frame).abs() <= 0.006 + fps * 0.0051 / frame,
+            "{line}"
+        );
+        match paper {
+            Some(p) => assert_eq!(cols[8].parse::<f64>().unwrap(), p, "{line}"),
+            None => assert_eq!(cols[8], "-", "{line}"),
+        }
+    }
+    assert!(lines.len() >= 6);
+    // --table1 measures the GPU: the CPU backend is a usage error.
+    let cpu = linedraw(&["bench", "--table1", "--backend", "cpu"]);
+    assert_eq!(cpu.status.code(), Some(1));
+}
+
+#[test]
+fn gpu_png_with_gooch_and_dashed_hidden_lines() {
+    let d = tmpdir("gpu-gooch");
+    let png = d.join("blob.png");
+    let o = linedraw(&[
+        "render",
+        "-o",
+        png.to_str().unwrap(),
+        "--size",
+        "240x160",
+        "--shading",
+        "gooch",
+        "--hidden",
+        "dashed",
+        "--backend",
+        "gpu",
+    ]);
+    if !o.status.success() {
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains("no GPU adapter"), "{err}");
+        eprintln!("skipping: no GPU adapter ({})", err.trim());
+        return;
+    }
+    let (w, h, px) = png_size(&std::fs::read(&png).unwrap());
+    assert_eq!((w, h), (240, 160));
+    // Gooch: bluish and yellowish pixels; lines: dark ones.
+    let n = |f: &dyn Fn(&[u8]) -> bool| px.chunks_exact(3).filter(|p| f(p)).count();
+    assert!(n(&|p| p[2] as i32 > p[0] as i32 + 40) > 50);
+    assert!(n(&|p| p[0] as i32 > p[2] as i32 + 40) > 500);
+    assert!(n(&|p| (p[0] as u32 + p[1] as u32 + p[2] as u32) < 150) > 100);
+    // The CPU draws the same kind of picture.
+    let cpu = d.join("cpu.png");
+    stdout(&linedraw(&[
+        "render",
+        "-o",
+        cpu.to_str().unwrap(),
+        "--size",
+        "240x160",
+        "--shading",
+        "gooch",
+        "--hidden",
+        "dashed",
+    ]));
+    let (_, _, cpx) = png_size(&std::fs::read(&cpu).unwrap());
+    let diff: u64 = px
+        .iter()
+        .zip(&cpx)
+        .map(|(a, b)| a.abs_diff(*b) as u64)
+        .sum();
+    let mean = diff as f64 / px.len() as f64;
+    assert!(mean < 3.0, "mean GPU/CPU difference {mean}");
+}
