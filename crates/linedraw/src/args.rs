@@ -249,9 +249,11 @@ pub struct BenchArgs {
     /// (69,451 faces), the dragon (the shared 100,000-face one; the paper's has 197,664),
     /// Igea after one Loop level (1,074,744) and the brain after three (2,352,128). Per row:
     /// GPU ms of each pass from timestamp queries (fields, extraction, depth pass, line
-    /// pass), the whole frame's wall time and frames per second rendering offscreen at
-    /// --size (each frame: fields, extraction, depth, lines; waited for), and the paper's fps
-    /// on a GeForce 8800 GTS. Needs --backend gpu (or auto with an adapter).
+    /// pass; the compute passes timed by the same views on a second, compute-only device, as
+    /// lavapipe's timestamps go wrong once a device has drawn), the whole frame's wall time
+    /// and frames per second rendering offscreen at --size (each frame: fields, extraction,
+    /// depth, lines; waited for), and the paper's fps on a GeForce 8800 GTS. Needs --backend
+    /// gpu (or auto with an adapter).
     #[arg(long)]
     pub table1: bool,
     /// Image size of --table1's frames, pixels.
