@@ -566,3 +566,31 @@ fn gpu_png_with_gooch_and_dashed_hidden_lines() {
     let mean = diff as f64 / px.len() as f64;
     assert!(mean < 3.0, "mean GPU/CPU difference {mean}");
 }
+
+#[test]
+fn without_an_adapter_gpu_fails_clearly_and_auto_falls_back() {
+    // Vulkan only, with no Vulkan driver to load: no adapter at all.
+    let run = |backend: &str| {
+        Command::new(env!("CARGO_BIN_EXE_linedraw"))
+            .args(["lines", "builtin:sphere", "--backend", backend])
+            .env("WGPU_BACKEND", "vulkan")
+            .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
+            .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
+            .output()
+            .expect("run linedraw")
+    };
+    let gpu = run("gpu");
+    let err = String::from_utf8_lossy(&gpu.stderr);
+    assert_eq!(gpu.status.code(), Some(1), "{err}");
+    assert!(err.contains("--backend gpu: no GPU adapter"), "{err}");
+    let auto = run("auto");
+    let err = String::from_utf8_lossy(&auto.stderr);
+    assert!(auto.status.success(), "{err}");
+    let notices: Vec<&str> = err
+        .lines()
+        .filter(|l| l.contains("using the CPU"))
+        .collect();
+    assert_eq!(notices.len(), 1, "{err}");
+    let cpu = stdout(&linedraw(&["lines", "builtin:sphere", "--backend", "cpu"]));
+    assert_eq!(String::from_utf8(auto.stdout).unwrap(), cpu);
+}
