@@ -381,10 +381,10 @@ impl GpuSegment {
 
 /// The line type of a type id (`LineType as u32`); unknown ids read as the last type.
 fn line_type(id: u32) -> LineType {
-    LineType::ALL
-        .into_iter()
-        .find(|&k| k as u32 == id)
-        .unwrap_or(LineType::ALL[LineType::ALL.len() - 1])
+    u8::try_from(id)
+        .ok()
+        .and_then(LineType::from_id)
+        .unwrap_or(LineType::ALL[LineType::COUNT - 1])
 }
 
 /// The deterministic order [`GpuExtractor::extract`] returns: by face, then line type
@@ -1058,9 +1058,9 @@ impl GpuExtractor {
             };
             let eu = ExtractUniform {
                 flags: [
-                    params.contours as u32,
-                    params.suggestive as u32,
-                    params.boundaries as u32,
+                    params.lines.contains(LineType::Contour) as u32,
+                    params.lines.contains(LineType::Suggestive) as u32,
+                    params.lines.contains(LineType::Boundary) as u32,
                     c.face_count,
                 ],
                 misc: [

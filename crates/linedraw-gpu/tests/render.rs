@@ -331,12 +331,7 @@ fn shading_matches_cpu() {
             ..Default::default()
         };
         let mut bare = opts;
-        for k in linedraw_core::lines::LineType::ALL {
-            let w = match k {
-                linedraw_core::lines::LineType::Contour => &mut bare.style.contour,
-                linedraw_core::lines::LineType::Suggestive => &mut bare.style.suggestive,
-                linedraw_core::lines::LineType::Boundary => &mut bare.style.boundary,
-            };
+        for w in &mut bare.style.lines {
             w.width_px = 0.0;
         }
         let (gpu, cpu) = both_with(&ctx, &surf, &cam, &opts);
