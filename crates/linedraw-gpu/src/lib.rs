@@ -50,7 +50,7 @@
 
 use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
-use linedraw_core::lines::{LineType, Segment};
+use linedraw_core::lines::{LineSet, LineType, Segment};
 use linedraw_core::{ExtractParams, FieldParams, Surface, Viewpoint};
 use std::sync::mpsc;
 use std::sync::{Arc, Mutex};
@@ -72,6 +72,11 @@ pub const EXTRACT_WGSL: &str = concat!(
 );
 /// WGSL source of the one-thread pass writing a range's indirect draw arguments.
 pub const ARGS_WGSL: &str = include_str!("shaders/args.wgsl");
+
+/// The line types extract.wgsl emits. A shader for a further type appends through
+/// `append_segment` (segments.wgsl) and adds its type here; asking [`GpuExtractor`] for a type
+/// outside this set is [`GpuError::UnsupportedLines`], never a silently missing line.
+pub const GPU_LINE_TYPES: LineSet = LineSet::DEFAULT;
 
 /// Invocations per workgroup of both passes (the shaders' `@workgroup_size`).
 pub const WORKGROUP_SIZE: u32 = 64;
@@ -123,6 +128,9 @@ pub enum GpuError {
         /// Segments the buffer holds.
         capacity: u32,
     },
+    /// The extraction parameters ask for line types the GPU shaders do not extract yet.
+    #[error("the GPU path does not extract {0} lines yet (use --backend cpu)")]
+    UnsupportedLines(String),
     /// wgpu reported another error (validation, mapping).
     #[error("wgpu error: {0}")]
     Wgpu(String),
@@ -1035,6 +1043,9 @@ impl GpuExtractor {
         params: &ExtractParams,
     ) -> Result<(), GpuError> {
         self.ctx.check()?;
+        if let Some(k) = params.lines.iter().find(|&k| !GPU_LINE_TYPES.contains(k)) {
+            return Err(GpuError::UnsupportedLines(k.long_name().to_string()));
+        }
         let s = &self.surf;
         let fs2 = s.feature_size * s.feature_size;
         let (eye, dir, persp) = match vp {

@@ -65,6 +65,7 @@ pub const ARGS_WGSL: &str = crate::ARGS_WGSL;
 
 /// Line types the render uniform has a style slot for (`LineType as usize` indexes it).
 pub const MAX_LINE_TYPES: usize = 32;
+const _: () = assert!(LineType::COUNT <= MAX_LINE_TYPES);
 
 /// How [`GpuRenderer::render`] draws: the CPU path's options, with the same meaning (hidden
 /// lines none, dashed or shown at [`linedraw_core::render::Style::hidden_opacity`]; shading

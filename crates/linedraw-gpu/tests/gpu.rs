@@ -439,3 +439,32 @@ fn device_lost_callback_is_noticed() {
     }
     assert!(ctx.is_lost());
 }
+
+/// Line types the shaders do not extract are an error, not a drawing missing them.
+#[test]
+fn unsupported_line_types_are_refused() {
+    use linedraw_core::LineSet;
+    use linedraw_gpu::{GPU_LINE_TYPES, GpuError};
+    let Some(ctx) = context() else { return };
+    let s = Surface::prepare(shapes::icosphere(1.0, 2));
+    let mut ex = GpuExtractor::new(&ctx, GpuSurface::upload(&ctx, &s).unwrap()).unwrap();
+    let vp = Viewpoint::Eye(Vec3::new(0.0, 0.0, 4.0));
+    let other = LineType::ALL
+        .into_iter()
+        .find(|&k| !GPU_LINE_TYPES.contains(k))
+        .expect("a type the GPU lacks");
+    let ep = ExtractParams {
+        lines: LineSet::DEFAULT.with(other),
+        ..Default::default()
+    };
+    match ex.extract(vp, FieldParams::default(), &ep) {
+        Err(GpuError::UnsupportedLines(name)) => assert_eq!(name, other.long_name()),
+        r => panic!("expected UnsupportedLines, got {:?}", r.map(|v| v.len())),
+    }
+    // The supported ones still work on the same extractor.
+    assert!(
+        !ex.extract(vp, FieldParams::default(), &ExtractParams::default())
+            .unwrap()
+            .is_empty()
+    );
+}

@@ -820,12 +820,14 @@ fn table1(a: &BenchArgs) -> Result<()> {
     let dir = linedraw_core::models::models_dir()
         .context("the shared models are not found (set LINEDRAW_MODELS to their directory)")?;
     let fp = FieldParams::default();
-    let ep = ExtractParams {
-        boundaries: false,
-        ..ExtractParams::default()
-    };
+    let ep = ExtractParams::default();
     let opts = DrawOptions::default();
     let mut rows = Vec::new();
+    // The paper's lines: occluding and suggestive contours.
+    let ep = ExtractParams {
+        lines: LineSet::DEFAULT.without(LineType::Boundary),
+        ..ep
+    };
     for row in &TABLE1 {
         let path = dir.join(row.file);
         let mesh = io::load(&path).with_context(|| format!("{}", path.display()))?;
