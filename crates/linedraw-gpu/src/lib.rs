@@ -129,7 +129,7 @@ pub enum GpuError {
         capacity: u32,
     },
     /// The extraction parameters ask for line types the GPU shaders do not extract yet.
-    #[error("the GPU path does not extract {0} lines yet (use --backend cpu)")]
+    #[error("the GPU path does not extract {0} lines yet")]
     UnsupportedLines(String),
     /// wgpu reported another error (validation, mapping).
     #[error("wgpu error: {0}")]
