@@ -305,8 +305,19 @@ impl GpuContext {
 
     /// Maps `buf`'s first `bytes` bytes for reading, waits, and returns a copy.
     pub(crate) fn read_buffer(&self, buf: &wgpu::Buffer, bytes: u64) -> Result<Vec<u8>, GpuError> {
+        self.with_mapped(buf, bytes, <[u8]>::to_vec)
+    }
+
+    /// Maps `buf`'s first `bytes` bytes for reading, waits, and hands them to `f` (no copy:
+    /// what the per-frame read-backs use).
+    pub(crate) fn with_mapped<T>(
+        &self,
+        buf: &wgpu::Buffer,
+        bytes: u64,
+        f: impl FnOnce(&[u8]) -> T,
+    ) -> Result<T, GpuError> {
         if bytes == 0 {
-            return Ok(Vec::new());
+            return Ok(f(&[]));
         }
         self.check()?;
         let (tx, rx) = mpsc::channel();
@@ -331,7 +342,7 @@ impl GpuContext {
             let view = buf
                 .get_mapped_range(0..bytes)
                 .map_err(|e| GpuError::Wgpu(e.to_string()))?;
-            view.to_vec()
+            f(&view)
         };
         buf.unmap();
         Ok(out)
@@ -755,8 +766,9 @@ pub struct PassTimings {
     pub extract: Duration,
 }
 
-/// Timestamp queries, where the device has them: `count` of them, resolved and copied to a
-/// mappable buffer at the end of each submission that writes them.
+/// Timestamp queries, where the device has them: four (the beginning and end of two
+/// passes), resolved and copied to a mappable buffer at the end of each submission that
+/// writes them.
 #[derive(Debug)]
 pub(crate) struct Timestamps {
     pub(crate) set: wgpu::QuerySet,
@@ -767,8 +779,9 @@ pub(crate) struct Timestamps {
 }
 
 impl Timestamps {
-    /// `count` timestamp queries, where the device has the feature.
-    pub(crate) fn new(ctx: &GpuContext, count: u32) -> Option<Timestamps> {
+    /// Four timestamp queries (two passes), where the device has the feature.
+    pub(crate) fn new(ctx: &GpuContext) -> Option<Timestamps> {
+        let count = 4;
         let dev = &ctx.device;
         let bytes = 8 * count as u64;
         dev.features()
@@ -820,18 +833,16 @@ impl Timestamps {
         enc.copy_buffer_to_buffer(&self.resolve, 0, &self.staging, 0, 8 * self.count as u64);
     }
 
-    /// The durations between queries (2i, 2i + 1), waiting for the submission.
-    pub(crate) fn read(&self, ctx: &GpuContext) -> Result<Vec<Duration>, GpuError> {
-        let b = ctx.read_buffer(&self.staging, 8 * self.count as u64)?;
-        let ts: Vec<u64> = bytemuck::pod_collect_to_vec(&b);
-        Ok(ts
-            .chunks_exact(2)
-            .map(|p| {
-                Duration::from_nanos(
-                    (p[1].saturating_sub(p[0]) as f64 * self.period_ns as f64) as u64,
-                )
-            })
-            .collect())
+    /// The durations between queries 0 and 1, and 2 and 3, waiting for the submission.
+    pub(crate) fn read(&self, ctx: &GpuContext) -> Result<[Duration; 2], GpuError> {
+        ctx.with_mapped(&self.staging, 8 * self.count as u64, |b| {
+            let t = |i: usize| u64::from_le_bytes(b[8 * i..8 * i + 8].try_into().unwrap());
+            let d = |a: usize| {
+                let ns = t(a + 1).saturating_sub(t(a)) as f64 * self.period_ns as f64;
+                Duration::from_nanos(ns as u64)
+            };
+            [d(0), d(2)]
+        })
     }
 }
 
@@ -967,7 +978,7 @@ impl GpuExtractor {
                 counts: vec![0; n],
                 seg_staging: None,
                 max_workgroups_x: max_x,
-                timestamps: Timestamps::new(ctx, 4),
+                timestamps: Timestamps::new(ctx),
                 regrows: 0,
                 overflow: None,
                 surf,
@@ -1161,10 +1172,13 @@ impl GpuExtractor {
             enc.copy_buffer_to_buffer(&c.counter, 0, &self.count_staging, 4 * i as u64, 4);
         }
         self.ctx.queue.submit([enc.finish()]);
-        let b = self.ctx.read_buffer(&self.count_staging, 4 * n as u64)?;
-        for (dst, src) in self.counts.iter_mut().zip(b.chunks_exact(4)) {
-            *dst = u32::from_le_bytes([src[0], src[1], src[2], src[3]]);
-        }
+        let counts = &mut self.counts;
+        self.ctx
+            .with_mapped(&self.count_staging, 4 * n as u64, |b| {
+                for (dst, src) in counts.iter_mut().zip(b.chunks_exact(4)) {
+                    *dst = u32::from_le_bytes([src[0], src[1], src[2], src[3]]);
+                }
+            })?;
         let mut grew = false;
         self.overflow = None;
         for i in 0..n {

@@ -346,7 +346,7 @@ impl GpuRenderer {
                 ),
                 padded_row,
                 binds: None,
-                timestamps: Timestamps::new(ctx, 4),
+                timestamps: Timestamps::new(ctx),
             }
         })
     }
