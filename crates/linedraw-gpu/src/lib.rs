@@ -52,6 +52,7 @@ use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
 use linedraw_core::lines::{LineSet, LineType, Segment};
 use linedraw_core::{ExtractParams, FieldParams, Surface, Viewpoint};
+use std::sync::atomic::Ordering::Relaxed;
 use std::sync::mpsc;
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
@@ -876,7 +877,25 @@ pub struct GpuExtractor {
     pub regrows: u32,
     /// The first range's (count, capacity) that the last read-back found overflowing.
     overflow: Option<(u32, u32)>,
+    /// The interactive path's counter read-back, which never waits.
+    watch: CountWatch,
 }
+
+/// Non-blocking counter read-back for the interactive path: a frame copies the counters into
+/// `staging` and maps it; a later frame reads it once the map is done.
+#[derive(Debug)]
+struct CountWatch {
+    staging: wgpu::Buffer,
+    /// [`WATCH_IDLE`], [`WATCH_ARMED`] (copy recorded), [`WATCH_PENDING`] (mapping),
+    /// [`WATCH_READY`] (mapped) or [`WATCH_FAILED`].
+    state: Arc<std::sync::atomic::AtomicU8>,
+}
+
+const WATCH_IDLE: u8 = 0;
+const WATCH_ARMED: u8 = 1;
+const WATCH_PENDING: u8 = 2;
+const WATCH_READY: u8 = 3;
+const WATCH_FAILED: u8 = 4;
 
 /// Workgroup grid for `n` invocations: (x, y, invocations per row), x at most `max_x`.
 fn grid(n: u32, max_x: u32) -> (u32, u32, u32) {
@@ -981,6 +1000,15 @@ impl GpuExtractor {
                 timestamps: Timestamps::new(ctx),
                 regrows: 0,
                 overflow: None,
+                watch: CountWatch {
+                    staging: dev.create_buffer(&wgpu::BufferDescriptor {
+                        label: Some("count watch"),
+                        size: 4 * n.max(1) as u64,
+                        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                        mapped_at_creation: false,
+                    }),
+                    state: Arc::new(std::sync::atomic::AtomicU8::new(WATCH_IDLE)),
+                },
                 surf,
             };
             for i in 0..n {
@@ -1134,7 +1162,62 @@ impl GpuExtractor {
         if let Some(t) = ts {
             t.resolve(enc);
         }
+        if self.watch.state.load(Relaxed) == WATCH_IDLE {
+            for (i, c) in s.chunks.iter().enumerate() {
+                enc.copy_buffer_to_buffer(&c.counter, 0, &self.watch.staging, 4 * i as u64, 4);
+            }
+            self.watch.state.store(WATCH_ARMED, Relaxed);
+        }
         Ok(())
+    }
+
+    /// The interactive path's capacity check, which never waits: call it after submitting a
+    /// command buffer made by [`Self::encode`] ([`Self::run`] and
+    /// [`crate::render::GpuRenderer::draw`] do). It starts mapping the counters that
+    /// submission copies out, and once an earlier mapping is done grows the segment buffers
+    /// that view overflowed, so that the following frames hold every segment. Returns whether
+    /// a buffer grew.
+    pub fn after_submit(&mut self) -> Result<bool, GpuError> {
+        let st = self.watch.state.clone();
+        match st.load(Relaxed) {
+            WATCH_ARMED => {
+                st.store(WATCH_PENDING, Relaxed);
+                let n = self.surf.chunks.len() as u64;
+                self.watch
+                    .staging
+                    .map_async(wgpu::MapMode::Read, 0..4 * n, move |r| {
+                        st.store(if r.is_ok() { WATCH_READY } else { WATCH_FAILED }, Relaxed);
+                    });
+                // Lets wgpu run the callback of a map that finished meanwhile.
+                let _ = self.ctx.device.poll(wgpu::PollType::Poll);
+                Ok(false)
+            }
+            WATCH_PENDING => {
+                let _ = self.ctx.device.poll(wgpu::PollType::Poll);
+                Ok(false)
+            }
+            WATCH_READY => {
+                {
+                    let view = self
+                        .watch
+                        .staging
+                        .get_mapped_range(..)
+                        .map_err(|e| GpuError::Wgpu(e.to_string()))?;
+                    for (dst, src) in self.counts.iter_mut().zip(view.chunks_exact(4)) {
+                        *dst = u32::from_le_bytes([src[0], src[1], src[2], src[3]]);
+                    }
+                }
+                self.watch.staging.unmap();
+                st.store(WATCH_IDLE, Relaxed);
+                self.grow_to_counts()
+            }
+            WATCH_FAILED => {
+                st.store(WATCH_IDLE, Relaxed);
+                self.ctx.check()?;
+                Ok(false)
+            }
+            _ => Ok(false),
+        }
     }
 
     /// Records and submits both passes for the view (see [`Self::encode`]), without waiting
@@ -1153,7 +1236,8 @@ impl GpuExtractor {
             });
         self.encode(&mut enc, vp, fields, params)?;
         self.ctx.queue.submit([enc.finish()]);
-        self.ctx.check()
+        self.ctx.check()?;
+        self.after_submit().map(drop)
     }
 
     /// Reads every range's append counter (waits for the last submission) and grows the
@@ -1179,6 +1263,12 @@ impl GpuExtractor {
                     *dst = u32::from_le_bytes([src[0], src[1], src[2], src[3]]);
                 }
             })?;
+        self.grow_to_counts()
+    }
+
+    /// Grows every range's segment buffer that is smaller than its entry in `self.counts`.
+    fn grow_to_counts(&mut self) -> Result<bool, GpuError> {
+        let n = self.surf.chunks.len();
         let mut grew = false;
         self.overflow = None;
         for i in 0..n {

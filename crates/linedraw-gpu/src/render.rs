@@ -428,8 +428,9 @@ impl GpuRenderer {
 
     /// Records and submits one frame into the renderer's colour target: `ex`'s fields and
     /// extraction passes, pass 1 and pass 2, with no read-back and no wait (the interactive
-    /// path). Call [`GpuExtractor::ensure_capacity`] between frames to grow segment buffers a
-    /// view overflowed: the next frame then holds every segment.
+    /// path). Segment buffers a view overflowed grow a frame or two later without any wait
+    /// ([`GpuExtractor::after_submit`]); [`GpuExtractor::ensure_capacity`] checks at once, at
+    /// the cost of waiting for the frame.
     pub fn draw(
         &mut self,
         ex: &mut GpuExtractor,
@@ -571,7 +572,8 @@ impl GpuRenderer {
             t.resolve(&mut enc);
         }
         self.ctx.queue.submit([cenc.finish(), enc.finish()]);
-        self.ctx.check()
+        self.ctx.check()?;
+        ex.after_submit().map(drop)
     }
 
     /// GPU time of the render passes of the last [`Self::draw`] (or [`Self::render`]), where

@@ -417,3 +417,38 @@ fn dashed_hidden_lines_match_cpu() {
         "dashed GPU {gd} vs CPU {cd}"
     );
 }
+
+/// The interactive path: frames drawn with `draw` (no read-back, no capacity wait) grow
+/// segment buffers that start too small within a couple of frames, after which a frame holds
+/// every segment (the blocking check then finds nothing to grow).
+#[test]
+fn interactive_frames_grow_without_waiting() {
+    use linedraw_gpu::UploadOptions;
+    let Some(ctx) = context() else { return };
+    let surf = Surface::prepare(shapes::builtin_blob());
+    let (c, r) = (surf.bsphere.center, surf.bsphere.radius);
+    let cam = camera(c + Vec3::new(0.0, 0.0, 5.0 * r), c, 160, 120);
+    let (fp, ep, opts) = (
+        FieldParams::default(),
+        ExtractParams::default(),
+        DrawOptions::default(),
+    );
+    let opts_up = UploadOptions {
+        max_binding_bytes: Some(64 * 1024),
+        initial_segments: Some(4),
+    };
+    let gs = GpuSurface::upload_with(&ctx, &surf, opts_up).unwrap();
+    assert!(gs.range_count() > 1);
+    let mut ex = GpuExtractor::new(&ctx, gs).unwrap();
+    let mut rd = GpuRenderer::new(&ctx, 160, 120).unwrap();
+    for _ in 0..3 {
+        rd.draw(&mut ex, &cam, fp, &ep, &opts).unwrap();
+        // What the display's frame pacing would do: the frame finishes meanwhile.
+        ctx.wait().unwrap();
+    }
+    assert!(ex.regrows > 0, "no buffer grew");
+    rd.draw(&mut ex, &cam, fp, &ep, &opts).unwrap();
+    assert!(!ex.ensure_capacity().unwrap(), "a frame still overflowed");
+    let cpu = extract_view(&surf, cam.viewpoint(), fp, &ep).len() as u64;
+    assert_eq!(ex.last_segment_count(), cpu);
+}
