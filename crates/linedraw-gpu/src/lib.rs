@@ -36,8 +36,10 @@
 //! Segment buffers start small (an eighth of the faces, plus boundary sides, plus 1024) and
 //! grow: after a view the append counters are read back, and a range whose counter passed its
 //! capacity gets a larger buffer ([`GpuExtractor::ensure_capacity`]);
-//! [`GpuExtractor::extract`] then runs the view again, the renderer redraws, and on an
-//! interactive path the next frame holds everything. A segment is never lost silently.
+//! [`GpuExtractor::extract`] then runs the view again and the renderer redraws; on the
+//! interactive path ([`render::GpuRenderer::draw`]) the counters are mapped without waiting
+//! ([`GpuExtractor::after_submit`]) and a frame or two later holds everything. A segment is
+//! never lost silently.
 //!
 //! # Errors
 //!
@@ -1445,6 +1447,46 @@ mod tests {
         let n = 65_535 * 64 + 1;
         let (x, y, w) = grid(n, 65_535);
         assert_eq!((x, y, w), (65_535, 2, 65_535 * 64));
+    }
+
+    #[test]
+    fn error_messages_are_sorted() {
+        assert!(matches!(
+            classify("Not enough memory left: Out of Memory".into()),
+            GpuError::OutOfMemory(_)
+        ));
+        assert!(matches!(
+            classify("Parent device is lost".into()),
+            GpuError::DeviceLost(_)
+        ));
+        assert!(matches!(
+            classify("Validation Error: bad binding".into()),
+            GpuError::Wgpu(_)
+        ));
+    }
+
+    #[test]
+    fn face_ranges_keep_every_range_within_the_limits() {
+        // A strip of 100 faces over 102 vertices, faces 10..20 with a boundary side each.
+        let faces: Vec<[u32; 3]> = (0..100u32).map(|f| [f, f + 1, f + 2]).collect();
+        let mut bsides = vec![0u8; 100];
+        for b in &mut bsides[10..20] {
+            *b = 1;
+        }
+        let r = face_ranges(&faces, &bsides, 102, 30, 12);
+        assert_eq!(r.first().unwrap().0, 0);
+        assert_eq!(r.last().unwrap().1, 100);
+        for w in r.windows(2) {
+            assert_eq!(w[0].1, w[1].0, "ranges are consecutive");
+        }
+        for &(a, b) in &r {
+            let segs: u64 = bsides[a..b].iter().map(|&x| worst_segments(x)).sum();
+            let mut verts: Vec<u32> = faces[a..b].iter().flatten().copied().collect();
+            verts.sort_unstable();
+            verts.dedup();
+            assert!(segs <= 30 && b - a <= 12 && verts.len() <= 12, "{a}..{b}");
+        }
+        assert_eq!(face_ranges(&[], &[], 0, 30, 12), vec![(0, 0)]);
     }
 
     #[test]

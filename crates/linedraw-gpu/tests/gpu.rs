@@ -468,3 +468,19 @@ fn unsupported_line_types_are_refused() {
             .is_empty()
     );
 }
+
+/// A binding limit that cannot hold even one face's worst case is refused up front.
+#[test]
+fn impossible_binding_limit_is_too_large() {
+    use linedraw_gpu::{GpuError, UploadOptions};
+    let Some(ctx) = context() else { return };
+    let s = Surface::prepare(shapes::icosphere(1.0, 1));
+    let opts = UploadOptions {
+        max_binding_bytes: Some(200),
+        initial_segments: None,
+    };
+    match GpuSurface::upload_with(&ctx, &s, opts) {
+        Err(GpuError::TooLarge { limit, .. }) => assert_eq!(limit, 200),
+        r => panic!("expected TooLarge, got {:?}", r.map(|g| g.range_count())),
+    }
+}
