@@ -9,7 +9,7 @@ use eframe::egui;
 use linedraw_core::export::{ImageFormat, VectorSettings, export_image};
 use linedraw_core::lines::LineType;
 use linedraw_core::{Camera, extract::extract_view};
-use linedraw_gpu::GpuContext;
+use linedraw_gpu::{GPU_LINE_TYPES, GpuContext};
 use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{self, Receiver};
@@ -390,7 +390,10 @@ impl ViewerApp {
                     m.prepare_time.as_secs_f64() * 1e3
                 ));
                 let backend = match (&self.gpu, &m.gpu) {
-                    (Some(g), Some(_)) => format!("GPU: {}", g.context().adapter_info.name),
+                    (Some(g), Some(_)) if self.drawing_on_gpu() => {
+                        format!("GPU: {}", g.context().adapter_info.name)
+                    }
+                    (Some(_), Some(_)) => "CPU (a line type on is not on the GPU path)".into(),
                     _ => "CPU".to_string(),
                 };
                 ui.label(format!("drawing on the {backend}"));
@@ -459,7 +462,7 @@ impl ViewerApp {
                 ui.end_row();
             }
             ui.label(if self.drawing_on_gpu() {
-                "all passes (wall)"
+                "record + submit"
             } else {
                 "raster"
             });
@@ -484,8 +487,16 @@ impl ViewerApp {
         });
     }
 
+    /// Whether the view is drawn on the GPU: a GPU drawer, the model uploaded, and only line
+    /// types the GPU extracts ([`GPU_LINE_TYPES`]; the others are drawn on the CPU).
     fn drawing_on_gpu(&self) -> bool {
-        self.gpu.is_some() && self.model.as_ref().is_some_and(|m| m.gpu.is_some())
+        self.gpu.is_some()
+            && self.model.as_ref().is_some_and(|m| m.gpu.is_some())
+            && self
+                .settings
+                .lines
+                .iter()
+                .all(|k| GPU_LINE_TYPES.contains(k))
     }
 
     fn lines_section(&mut self, ui: &mut egui::Ui) {
@@ -721,8 +732,15 @@ impl ViewerApp {
         );
         let ep = self.settings.extract_params();
         let opts = self.settings.draw_options();
+        // Screenshot frames are drawn exactly (waiting for the GPU); see GpuDrawer::draw.
+        let exact = self.shots.pending > 0 || self.shots.frames.is_some();
+        let gpu_types = self
+            .settings
+            .lines
+            .iter()
+            .all(|k| GPU_LINE_TYPES.contains(k));
         let drawn = match (&mut self.gpu, &mut m.gpu) {
-            (Some(g), Some(ex)) => g.draw(ex, &camera, fp, &ep, &opts),
+            (Some(g), Some(ex)) if gpu_types => g.draw(ex, &camera, fp, &ep, &opts, exact),
             _ => Ok(self.cpu.draw(ctx, surf, &camera, fp, &ep, &opts)),
         };
         match drawn {

@@ -27,12 +27,13 @@ pub struct FrameStats {
     pub depth_ms: Option<f64>,
     /// GPU render pass 2 (the lines), milliseconds, from timestamps.
     pub lines_ms: Option<f64>,
-    /// Drawing: the CPU raster, or on the GPU the wall time from submitting every pass to
-    /// their completion (fields and extraction included).
+    /// Drawing: the CPU raster, or on the GPU the CPU time recording and submitting every
+    /// pass (plus waiting for them on frames that read timestamps or are screenshots).
     pub draw_ms: f64,
     /// Uploading the CPU image to its texture, milliseconds (0 on the GPU).
     pub upload_ms: f64,
-    /// Segments extracted.
+    /// Segments extracted (on the GPU between screenshots: at the latest counter read-back,
+    /// a frame or two old).
     pub segments: u64,
 }
 
@@ -42,7 +43,14 @@ pub struct GpuDrawer {
     egui_renderer: Arc<egui::mutex::RwLock<egui_wgpu::Renderer>>,
     renderer: Option<GpuRenderer>,
     display: Option<Display>,
+    /// Frames drawn.
+    frames: u64,
+    /// The last timestamps read: fields, extraction, depth pass, line pass (ms).
+    timings: (Option<f64>, Option<f64>, Option<f64>, Option<f64>),
 }
+
+/// Interactive frames read the GPU timestamps (which waits for the frame) once per this many.
+pub const TIMING_EVERY: u64 = 10;
 
 /// The texture egui samples, and its id.
 struct Display {
@@ -61,6 +69,8 @@ impl GpuDrawer {
             egui_renderer,
             renderer: None,
             display: None,
+            frames: 0,
+            timings: (None, None, None, None),
         }
     }
 
@@ -71,6 +81,13 @@ impl GpuDrawer {
 
     /// Draws one view of `ex`'s surface; returns the texture to show and the figures. The
     /// offscreen target and the display texture are created again only when the size changes.
+    ///
+    /// Interactive frames (`exact` false) never wait for the GPU: a segment buffer the view
+    /// overflowed grows a frame or two later ([`GpuExtractor::after_submit`]), the segment
+    /// count is the latest one read back, and the pass timestamps are read every
+    /// [`TIMING_EVERY`] frames. An `exact` frame (one a screenshot is taken of) waits: it grows
+    /// overflowed buffers and draws again at once, so that no segment is missing, and reads the
+    /// count and the timings of this very frame.
     pub fn draw(
         &mut self,
         ex: &mut GpuExtractor,
@@ -78,6 +95,7 @@ impl GpuDrawer {
         fp: FieldParams,
         ep: &ExtractParams,
         opts: &DrawOptions,
+        exact: bool,
     ) -> Result<(egui::TextureId, FrameStats), GpuError> {
         let (w, h) = (cam.width, cam.height);
         if self
@@ -94,9 +112,7 @@ impl GpuDrawer {
         };
         let t0 = Instant::now();
         r.draw(ex, cam, fp, ep, opts)?;
-        // A segment buffer that overflowed grows, and the view is drawn again with every
-        // segment (rare: only when a view needs more room than any before it).
-        if ex.ensure_capacity()? {
+        if exact && ex.ensure_capacity()? {
             r.draw(ex, cam, fp, ep, opts)?;
         }
         let dev = &self.ctx.device;
@@ -113,19 +129,33 @@ impl GpuDrawer {
             },
         );
         self.ctx.queue.submit([enc.finish()]);
-        // Waits for the passes: the count is what the panel shows.
-        let segments = ex.segment_count()?;
-        let draw_ms = t0.elapsed().as_secs_f64() * 1e3;
-        let t = ex.pass_timings()?;
-        let rt = r.pass_timings()?;
+        self.frames += 1;
+        let segments = if exact {
+            ex.segment_count()?
+        } else {
+            ex.last_segment_count()
+        };
         let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
+        if exact || self.frames % TIMING_EVERY == 1 {
+            // Waits for this frame.
+            let t = ex.pass_timings()?;
+            let rt = r.pass_timings()?;
+            self.timings = (
+                t.map(|t| ms(t.fields)),
+                t.map(|t| ms(t.extract)),
+                rt.map(|t| ms(t.depth)),
+                rt.map(|t| ms(t.lines)),
+            );
+        }
+        let draw_ms = t0.elapsed().as_secs_f64() * 1e3;
+        let (fields_ms, extract_ms, depth_ms, lines_ms) = self.timings;
         Ok((
             d.id,
             FrameStats {
-                fields_ms: t.map(|t| ms(t.fields)),
-                extract_ms: t.map(|t| ms(t.extract)),
-                depth_ms: rt.map(|t| ms(t.depth)),
-                lines_ms: rt.map(|t| ms(t.lines)),
+                fields_ms,
+                extract_ms,
+                depth_ms,
+                lines_ms,
                 draw_ms,
                 upload_ms: 0.0,
                 segments,
