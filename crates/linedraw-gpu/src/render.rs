@@ -65,6 +65,7 @@ pub const ARGS_WGSL: &str = crate::ARGS_WGSL;
 
 /// Line types the render uniform has a style slot for (`LineType as usize` indexes it).
 pub const MAX_LINE_TYPES: usize = 32;
+const _: () = assert!(LineType::COUNT <= MAX_LINE_TYPES);
 
 /// How [`GpuRenderer::render`] draws: the CPU path's options, with the same meaning (hidden
 /// lines none, dashed or shown at [`linedraw_core::render::Style::hidden_opacity`]; shading
@@ -345,7 +346,7 @@ impl GpuRenderer {
                 ),
                 padded_row,
                 binds: None,
-                timestamps: Timestamps::new(ctx, 4),
+                timestamps: Timestamps::new(ctx),
             }
         })
     }
@@ -358,6 +359,13 @@ impl GpuRenderer {
     /// Image height, pixels.
     pub fn height(&self) -> u32 {
         self.height
+    }
+
+    /// The colour target [`Self::draw`] renders into (RGBA8 unorm, `COPY_SRC` and
+    /// `RENDER_ATTACHMENT`), for copying the image elsewhere on the GPU, e.g. into a
+    /// window's texture, without a read-back.
+    pub fn color_texture(&self) -> &wgpu::Texture {
+        &self.color
     }
 
     /// Renders one view: runs `ex`'s fields and extraction passes for the camera, draws the
@@ -427,8 +435,9 @@ impl GpuRenderer {
 
     /// Records and submits one frame into the renderer's colour target: `ex`'s fields and
     /// extraction passes, pass 1 and pass 2, with no read-back and no wait (the interactive
-    /// path). Call [`GpuExtractor::ensure_capacity`] between frames to grow segment buffers a
-    /// view overflowed: the next frame then holds every segment.
+    /// path). Segment buffers a view overflowed grow a frame or two later without any wait
+    /// ([`GpuExtractor::after_submit`]); [`GpuExtractor::ensure_capacity`] checks at once, at
+    /// the cost of waiting for the frame.
     pub fn draw(
         &mut self,
         ex: &mut GpuExtractor,
@@ -467,10 +476,15 @@ impl GpuRenderer {
             .write_buffer(&self.view_uniform, 0, bytemuck::bytes_of(&u));
         self.bind_surface(ex)?;
         let dev = &self.ctx.device;
+        // The compute passes in a command buffer of their own, submitted with the render
+        // passes'.
+        let mut cenc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("linedraw view"),
+        });
+        ex.encode(&mut cenc, camera.viewpoint(), fields, params)?;
         let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("linedraw frame"),
         });
-        ex.encode(&mut enc, camera.viewpoint(), fields, params)?;
         let binds = self.binds.as_ref().expect("bound above");
         let chunks = &ex.surface().chunks;
         let mesh_pipeline = if shaded {
@@ -483,23 +497,26 @@ impl GpuRenderer {
         let hidden = opts.hidden != HiddenLines::None && opts.style.hidden_opacity > 0.0;
         let ts = self.timestamps.as_ref();
         let bg = opts.style.background.map(|c| c as f64 / 255.0);
+        let clear = wgpu::LoadOp::Clear(wgpu::Color {
+            r: bg[0],
+            g: bg[1],
+            b: bg[2],
+            a: 1.0,
+        });
+        // Unshaded, pass 1 writes depth only and pass 2 clears the colour.
+        let shaded_target = [Some(wgpu::RenderPassColorAttachment {
+            view: &self.color_view,
+            depth_slice: None,
+            resolve_target: None,
+            ops: wgpu::Operations {
+                load: clear,
+                store: wgpu::StoreOp::Store,
+            },
+        })];
         {
             let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("pass 1: mesh"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &self.color_view,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color {
-                            r: bg[0],
-                            g: bg[1],
-                            b: bg[2],
-                            a: 1.0,
-                        }),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
+                color_attachments: if shaded { &shaded_target } else { &[] },
                 depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                     view: &self.depth_view,
                     depth_ops: Some(wgpu::Operations {
@@ -528,7 +545,7 @@ impl GpuRenderer {
                     depth_slice: None,
                     resolve_target: None,
                     ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Load,
+                        load: if shaded { wgpu::LoadOp::Load } else { clear },
                         store: wgpu::StoreOp::Store,
                     },
                 })],
@@ -561,8 +578,9 @@ impl GpuRenderer {
         if let Some(t) = ts {
             t.resolve(&mut enc);
         }
-        self.ctx.queue.submit([enc.finish()]);
-        self.ctx.check()
+        self.ctx.queue.submit([cenc.finish(), enc.finish()]);
+        self.ctx.check()?;
+        ex.after_submit().map(drop)
     }
 
     /// GPU time of the render passes of the last [`Self::draw`] (or [`Self::render`]), where
@@ -701,7 +719,13 @@ fn mesh_pipelines(
         slope_scale: -slope,
         clamp: 0.0,
     };
-    let make = |label: &str, write_mask| {
+    let targets = [Some(wgpu::ColorTargetState {
+        format: COLOR_FORMAT,
+        blend: None,
+        write_mask: wgpu::ColorWrites::ALL,
+    })];
+    // The depth-only pipeline has no fragment stage: depth is all it writes.
+    let make = |label: &str, shaded: bool| {
         dev.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some(label),
             layout: Some(layout),
@@ -724,22 +748,15 @@ fn mesh_pipelines(
                 bias,
             }),
             multisample: Default::default(),
-            fragment: Some(wgpu::FragmentState {
+            fragment: shaded.then(|| wgpu::FragmentState {
                 module,
                 entry_point: Some("fs_main"),
                 compilation_options: Default::default(),
-                targets: &[Some(wgpu::ColorTargetState {
-                    format: COLOR_FORMAT,
-                    blend: None,
-                    write_mask,
-                })],
+                targets: &targets,
             }),
             multiview_mask: None,
             cache: None,
         })
     };
-    (
-        make("mesh depth", wgpu::ColorWrites::empty()),
-        make("mesh shaded", wgpu::ColorWrites::ALL),
-    )
+    (make("mesh depth", false), make("mesh shaded", true))
 }

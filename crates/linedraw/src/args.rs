@@ -42,6 +42,29 @@ pub enum Command {
     /// Measure temporal coherence: how much visible line length appears and disappears from
     /// frame to frame along a camera path, with and without fade and level of detail.
     Coherence(CoherenceArgs),
+    /// Open the interactive viewer: the live line drawing in a window (eframe, wgpu), drawn on
+    /// the GPU or the CPU. See the README's Viewer section for mouse and keys.
+    View(ViewArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct ViewArgs {
+    /// Mesh file or builtin:NAME (default: builtin:blob).
+    pub model: Option<String>,
+    /// Where the per-view work runs: auto (the window's GPU when it can run compute shaders,
+    /// else the CPU), gpu (an error where it cannot) or cpu.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub backend: Backend,
+    /// Screenshot file (PNG). With --frames: saved after N frames, then the viewer exits. F12
+    /// saves numbered screenshots next to it (FILE_STEM-1.png, FILE_STEM-2.png, ...).
+    #[arg(long, value_name = "FILE")]
+    pub screenshot: Option<PathBuf>,
+    /// Draw N frames with the model loaded, save the screenshot and exit (needs --screenshot).
+    #[arg(long, value_name = "N", requires = "screenshot")]
+    pub frames: Option<u32>,
+    /// Window size in points.
+    #[arg(long, value_name = "WxH", value_parser = parse_size, default_value = "1280x800")]
+    pub size: (u32, u32),
 }
 
 /// Which lines to draw and their thresholds (dimensionless, in rtsc's units).
@@ -290,11 +313,28 @@ pub struct InfoArgs {
 
 #[derive(Args, Debug)]
 pub struct BenchArgs {
-    /// Mesh file or builtin:NAME.
-    pub model: String,
+    /// Mesh file or builtin:NAME (not with --table1).
+    #[arg(required_unless_present = "table1", conflicts_with = "table1")]
+    pub model: Option<String>,
     /// Number of views (the camera turns 0.5° per frame about +y through the centre).
-    #[arg(long, value_name = "N", default_value_t = 200)]
-    pub frames: usize,
+    /// Default: 200; with --table1, 20 per row on a hardware GPU and 3 on a software one
+    /// (lavapipe).
+    #[arg(long, value_name = "N")]
+    pub frames: Option<usize>,
+    /// Print the paper's Table 1 (Zhao et al. 2009) measured here, on the GPU: the bunny
+    /// (69,451 faces), the dragon (the shared 100,000-face one; the paper's has 197,664),
+    /// Igea after one Loop level (1,074,744) and the brain after three (2,352,128). Per row:
+    /// GPU ms of each pass from timestamp queries (fields, extraction, depth pass, line
+    /// pass; the compute passes timed by the same views on a second, compute-only device, as
+    /// lavapipe's timestamps go wrong once a device has drawn), the whole frame's wall time
+    /// and frames per second rendering offscreen at --size (each frame: fields, extraction,
+    /// depth, lines; waited for), and the paper's fps on a GeForce 8800 GTS. Needs --backend
+    /// gpu (or auto with an adapter).
+    #[arg(long)]
+    pub table1: bool,
+    /// Image size of --table1's frames, pixels.
+    #[arg(long, value_name = "WxH", value_parser = parse_size, default_value = "1440x900")]
+    pub size: (u32, u32),
     /// Output format.
     #[arg(long, value_enum, default_value = "text")]
     pub format: InfoFormat,
@@ -345,6 +385,16 @@ pub enum ImageFormat {
     Svg,
     Pdf,
     Png,
+}
+
+impl From<ImageFormat> for linedraw_core::export::ImageFormat {
+    fn from(f: ImageFormat) -> Self {
+        match f {
+            ImageFormat::Svg => Self::Svg,
+            ImageFormat::Pdf => Self::Pdf,
+            ImageFormat::Png => Self::Png,
+        }
+    }
 }
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq)]
