@@ -1,10 +1,11 @@
 //! Apparent ridges (Judd, Durand and Adelson, "Apparent ridges for line drawing", SIGGRAPH
 //! 2007), as rtsc computes them: per vertex the view-dependent curvature operator Q = S P⁻¹
 //! (S the shape operator, P the projection onto the image plane), q1 the largest eigenvalue of
-//! QᵀQ and t1 its direction; D_t1 q1 estimated from the faces around the vertex; per face the
-//! line where t1 oriented by D_t1 q1 flips, kept where q1 > ar_thresh / fs² and where the
-//! oriented directions point towards the segment. No back-face culling (rtsc draws apparent
-//! ridges on faces just past the contour too).
+//! QᵀQ (rtsc's name: the squared largest view-dependent curvature) and t1 its direction;
+//! D_t1 q1 estimated from the faces around the vertex; per face the line where t1 oriented by
+//! D_t1 q1 flips, kept where q1 > ar_thresh / fs² and where the oriented directions point
+//! towards the segment. No back-face culling (rtsc draws apparent ridges on faces just past
+//! the contour too).
 
 use super::{CHUNK, FeatureContext, FeatureFields, RidgeSegments, count, view_vector};
 use crate::camera::Viewpoint;

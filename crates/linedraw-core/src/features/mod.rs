@@ -161,11 +161,14 @@ pub(crate) fn view_vector(vp: Viewpoint, p: Vec3) -> Vec3 {
 /// that needs it is selected. Buffers are kept between frames (they grow, never shrink).
 #[derive(Clone, Debug, Default)]
 pub struct FeatureFields {
-    /// Apparent ridges: q1, the largest view-dependent curvature (1 / object units).
+    /// Apparent ridges: rtsc's q1, the largest eigenvalue of QᵀQ (Q the view-dependent
+    /// curvature operator): the square of the largest view-dependent curvature (1 / object
+    /// units²).
     pub q1: Vec<f32>,
     /// Apparent ridges: t1, its unit direction, object space.
     pub t1: Vec<Vec3>,
-    /// Apparent ridges: D_t1 q1, q1's derivative along t1 (1 / object units²).
+    /// Apparent ridges: D_t1 q1, q1's derivative along t1 in the image plane (1 / object
+    /// units³).
     pub dt1q1: Vec<f32>,
     /// Suggestive highlights: rtsc's `shtest_num` = -sinθ·DwKr - sh_thresh/fs² · n·v (its
     /// denominator is n·v).
