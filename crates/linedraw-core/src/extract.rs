@@ -29,6 +29,26 @@ pub struct ExtractParams {
     /// The paper's θc (eq. 3), degrees: keep suggestive contours only where the angle between
     /// n and v exceeds it; 0 disables.
     pub theta_c_deg: f32,
+    /// Crease threshold, degrees: a mesh edge is a crease when the angle between its two face
+    /// normals exceeds it (0 flat; see [`crate::edges`]). Default [`DEFAULT_CREASE_ANGLE_DEG`].
+    pub crease_angle_deg: f32,
+}
+
+/// Default [`ExtractParams::crease_angle_deg`]: 30°, i.e. faces meeting at less than 150°
+/// (Freestyle's default, a face angle of 134.43°, is 45.57° here).
+pub const DEFAULT_CREASE_ANGLE_DEG: f32 = 30.0;
+
+impl ExtractParams {
+    /// The crease threshold in radians as the extraction compares it (the angle clamped to
+    /// [0°, 180°]; NaN counts as 180°, no creases).
+    pub fn crease_threshold(&self) -> f32 {
+        let d = if self.crease_angle_deg.is_nan() {
+            180.0
+        } else {
+            self.crease_angle_deg.clamp(0.0, 180.0)
+        };
+        d.to_radians()
+    }
 }
 
 impl Default for ExtractParams {
@@ -37,6 +57,7 @@ impl Default for ExtractParams {
             lines: LineSet::DEFAULT,
             fade: 0.03,
             theta_c_deg: 0.0,
+            crease_angle_deg: DEFAULT_CREASE_ANGLE_DEG,
         }
     }
 }
@@ -74,6 +95,12 @@ impl Extractor {
             theta_c: (params.theta_c_deg > 0.0).then_some(cos_theta_c),
             // The t_d test (eq. 5) applies when the fields were computed with a t_d.
             td: fields.params.td > 0.0,
+            crease: params
+                .lines
+                .contains(LineType::Crease)
+                .then(|| params.crease_threshold()),
+            material: params.lines.contains(LineType::Material)
+                && !surf.edge_lines.material_sides.is_empty(),
         };
         self.chunks
             .par_iter_mut()
@@ -111,8 +138,8 @@ impl Extractor {
 /// The reusable buffers of one chunk of faces.
 #[derive(Clone, Debug, Default)]
 struct Chunk {
-    /// The chunk's segments: boundaries, contours, then suggestive contours, each in face
-    /// order.
+    /// The chunk's segments: edge lines (per face: boundaries, creases, material boundaries),
+    /// contours, then suggestive contours, each in face order.
     segs: Vec<Segment>,
     /// Contour crossings of the chunk's faces, before trimming.
     contour: Vec<Crossing>,
@@ -122,12 +149,22 @@ struct Chunk {
     bits: Vec<u8>,
 }
 
-/// Candidate flags: may carry a contour, a suggestive contour, has boundary sides.
+/// Candidate flags: may carry a contour, a suggestive contour, has edge-line sides
+/// (boundaries, creases, material boundaries).
 const MAY_C: u8 = 1;
 const MAY_SC: u8 = 2;
 const HAS_BDY: u8 = 4;
 
-/// Convenience: fields and extraction for one view, returning the segments.
+/// The line types along mesh edges a face emits, in emission order, with the bit shift of
+/// their sides in [`FaceContext::edge_sides`].
+const EDGE_KINDS: [(LineType, usize); 3] = [
+    (LineType::Boundary, 0),
+    (LineType::Crease, 3),
+    (LineType::Material, 6),
+];
+
+/// Convenience: fields and extraction for one view, returning the segments, the global line
+/// types (intersection lines, exterior silhouette) included ([`crate::global`]).
 pub fn extract_view(
     surf: &Surface,
     vp: crate::camera::Viewpoint,
@@ -137,9 +174,14 @@ pub fn extract_view(
     let mut fields = ViewFields::default();
     fields.compute(surf, vp, fparams);
     let mut ex = Extractor::new();
-    ex.extract(surf, &fields, eparams);
+    let per_face = ExtractParams {
+        lines: crate::global::per_face_lines(eparams.lines),
+        ..*eparams
+    };
+    ex.extract(surf, &fields, &per_face);
     let mut out = Vec::new();
     ex.collect_into(&mut out);
+    crate::global::add_global_lines(surf, vp, eparams.lines, &mut out);
     out
 }
 
@@ -151,6 +193,10 @@ struct FaceContext<'a> {
     fade: f32,
     theta_c: Option<f32>,
     td: bool,
+    /// Crease threshold (radians), when creases are on.
+    crease: Option<f32>,
+    /// Whether material boundaries are on (and the mesh has groups).
+    material: bool,
 }
 
 /// Which corner of a face is the lone one of f's sign pattern (rtsc's three cases, tried in
@@ -269,6 +315,13 @@ impl FaceContext<'_> {
             let bd = ((b != 0) as u8).wrapping_neg() & b_on;
             *bits = c | sc | bd;
         }
+        // Creases and material boundaries: faces owning such a side are candidates too.
+        if self.crease.is_some() || self.material {
+            for (k, bits) in chunk.bits.iter_mut().enumerate() {
+                let e = self.edge_sides(range.start + k, bdy[k]);
+                *bits |= ((e != 0) as u8).wrapping_neg() & HAS_BDY;
+            }
+        }
         // Pass 3: the zero crossings of the candidates, skipping eight rejected faces at a
         // time. Gathered first and cut afterwards, so that the iterations are independent and
         // their memory and division latencies overlap.
@@ -294,22 +347,21 @@ impl FaceContext<'_> {
                     self.crossings(f, flags, contour, suggestive);
                 }
                 if flags & HAS_BDY != 0 {
-                    let (t, topo, sides) = (
-                        self.surf.faces[f],
-                        &self.surf.topology,
-                        bdy[f - range.start],
-                    );
-                    for j in (0..3).filter(|j| sides & (1 << j) != 0) {
-                        segs.push(Segment {
-                            kind: LineType::Boundary,
-                            face: f as u32,
-                            p: [
-                                self.surf.positions[t[j] as usize],
-                                self.surf.positions[t[(j + 1) % 3] as usize],
-                            ],
-                            edge: [topo.face_edges[f][j]; 2],
-                            alpha: [1.0, 1.0],
-                        });
+                    let (t, topo) = (self.surf.faces[f], &self.surf.topology);
+                    let sides = self.edge_sides(f, bdy[f - range.start]);
+                    for (kind, shift) in EDGE_KINDS {
+                        for j in (0..3usize).filter(|j| sides & (1 << (j + shift)) != 0) {
+                            segs.push(Segment {
+                                kind,
+                                face: f as u32,
+                                p: [
+                                    self.surf.positions[t[j] as usize],
+                                    self.surf.positions[t[(j + 1) % 3] as usize],
+                                ],
+                                edge: [topo.face_edges[f][j]; 2],
+                                alpha: [1.0, 1.0],
+                            });
+                        }
                     }
                 }
             }
@@ -321,6 +373,26 @@ impl FaceContext<'_> {
         for x in suggestive.iter() {
             Self::emit(LineType::Suggestive, x, self.fade, segs);
         }
+    }
+
+    /// The edge-line sides of face `f` whose boundary side bits are `bdy`: bits 0-2 its
+    /// boundary sides, 3-5 its crease sides, 6-8 its material sides (side j at bit j + shift,
+    /// see [`EDGE_KINDS`]), each only where that line type is on.
+    #[inline]
+    fn edge_sides(&self, f: usize, bdy: u8) -> u32 {
+        let el = &self.surf.edge_lines;
+        let b = if self.params.lines.contains(LineType::Boundary) {
+            bdy as u32
+        } else {
+            0
+        };
+        let c = self.crease.map_or(0, |th| el.crease_sides(f, th) as u32);
+        let m = if self.material {
+            el.material_sides(f) as u32
+        } else {
+            0
+        };
+        b | c << 3 | m << 6
     }
 
     /// The contour and suggestive-contour crossings of a face that passed the quick rejection.

@@ -16,6 +16,12 @@ pub struct Mesh {
     /// Per-vertex unit normals stored in the file, if it had them for every vertex
     /// (kept by preparation instead of computing them).
     pub normals: Option<Vec<Vec3>>,
+    /// Per-face group id (material or group), one per face, if the file names groups: OBJ
+    /// `usemtl` (or, in files without any `usemtl`, `g` / `o`), or a PLY integer face property
+    /// (see [`crate::io`]). Ids number the distinct names in order of first appearance; faces
+    /// before the first statement form a group of their own. Edges between faces of different
+    /// groups are material boundaries ([`crate::LineType::Material`]). `None` costs nothing.
+    pub groups: Option<Vec<u32>>,
 }
 
 impl Mesh {
@@ -25,6 +31,7 @@ impl Mesh {
             positions,
             faces,
             normals: None,
+            groups: None,
         }
     }
 

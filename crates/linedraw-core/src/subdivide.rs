@@ -14,7 +14,8 @@ use crate::topology::Topology;
 use glam::Vec3;
 use rayon::prelude::*;
 
-/// One level of Loop subdivision. Stored normals are dropped (they no longer apply).
+/// One level of Loop subdivision. Stored normals are dropped (they no longer apply); each
+/// face's four children keep its group.
 pub fn loop_subdivide(mesh: &Mesh) -> Mesh {
     let nv = mesh.positions.len();
     let topo = Topology::build(nv, &mesh.faces);
@@ -85,7 +86,12 @@ pub fn loop_subdivide(mesh: &Mesh) -> Mesh {
             [[a, ab, ca], [ab, b, bc], [ca, bc, c], [ab, bc, ca]]
         })
         .collect();
-    Mesh::new(positions, faces)
+    let mut out = Mesh::new(positions, faces);
+    out.groups = mesh
+        .groups
+        .as_ref()
+        .map(|g| g.iter().flat_map(|&x| [x; 4]).collect());
+    out
 }
 
 /// `levels` levels of [`loop_subdivide`].

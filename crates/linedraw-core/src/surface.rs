@@ -3,13 +3,17 @@
 
 use crate::bsphere::{Sphere, smallest_enclosing_sphere};
 use crate::curvature::{Curvature, curvatures, dcurv};
+use crate::edges::EdgeLines;
 use crate::feature_size::feature_size;
 use crate::mesh::Mesh;
 use crate::normals::{normalize_or_x, vertex_normals};
 use crate::pointareas::{corner_areas, point_areas};
+use crate::lines::Segment;
 use crate::topology::Topology;
+use crate::vector::bvh::Bvh;
 use crate::view::ViewInputs;
 use glam::Vec3;
+use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
 /// A mesh with its per-vertex differential quantities, object space.
@@ -21,6 +25,10 @@ pub struct Surface {
     pub faces: Vec<[u32; 3]>,
     /// Connectivity.
     pub topology: Topology,
+    /// Per-face group ids from the file ([`Mesh::groups`]), if it had them.
+    pub groups: Option<Vec<u32>>,
+    /// Dihedral angles and material sides of the mesh edges (creases, material boundaries).
+    pub edge_lines: EdgeLines,
     /// Unit vertex normals (from the file if it had them, else trimesh2's weighting).
     pub normals: Vec<Vec3>,
     /// Voronoi area of each vertex (object units squared).
@@ -38,6 +46,10 @@ pub struct Surface {
     pub view_inputs: ViewInputs,
     /// Wall-clock time of each preparation stage.
     pub timings: PrepareTimings,
+    /// The ray-casting hierarchy over the faces, built on first use ([`Surface::bvh`]).
+    bvh: OnceLock<Bvh>,
+    /// The intersection lines, computed on first use ([`Surface::intersections`]).
+    intersections: OnceLock<Vec<Segment>>,
 }
 
 /// How long each preparation stage took.
@@ -45,7 +57,7 @@ pub struct Surface {
 pub struct PrepareTimings {
     /// Topology (adjacency, edges, components).
     pub topology: Duration,
-    /// Normals and Voronoi areas.
+    /// Normals and Voronoi areas (the edge lines' dihedral angles beside them).
     pub normals: Duration,
     /// Curvatures and principal directions.
     pub curvature: Duration,
@@ -67,6 +79,7 @@ impl Surface {
             positions,
             faces,
             normals: file_normals,
+            groups,
         } = mesh;
         let nv = positions.len();
         let t0 = Instant::now();
@@ -80,12 +93,18 @@ impl Surface {
             },
         );
         let t1 = Instant::now();
-        let (normals, ca) = rayon::join(
-            || match file_normals {
-                Some(n) if n.len() == nv => n.into_iter().map(normalize_or_x).collect(),
-                _ => vertex_normals(&positions, &faces, &topology),
+        let groups = groups.filter(|g| g.len() == faces.len());
+        let ((normals, ca), edge_lines) = rayon::join(
+            || {
+                rayon::join(
+                    || match file_normals {
+                        Some(n) if n.len() == nv => n.into_iter().map(normalize_or_x).collect(),
+                        _ => vertex_normals(&positions, &faces, &topology),
+                    },
+                    || corner_areas(&positions, &faces),
+                )
             },
-            || corner_areas(&positions, &faces),
+            || EdgeLines::build(&positions, &faces, &topology, groups.as_deref()),
         );
         let pa = point_areas(&ca, &topology, nv);
         let t2 = Instant::now();
@@ -105,6 +124,8 @@ impl Surface {
             positions,
             faces,
             topology,
+            groups,
+            edge_lines,
             normals,
             point_areas: pa,
             curvature,
@@ -119,7 +140,22 @@ impl Surface {
                 bsphere: bsphere_time,
                 total: t5 - t0,
             },
+            bvh: OnceLock::new(),
+            intersections: OnceLock::new(),
         }
+    }
+
+    /// The bounding-volume hierarchy over the faces (object space), built on the first call
+    /// (in parallel) and kept.
+    pub fn bvh(&self) -> &Bvh {
+        self.bvh.get_or_init(|| Bvh::new(&self.positions, &self.faces))
+    }
+
+    /// The intersection lines of the surface ([`crate::intersect::intersection_lines`]),
+    /// computed on the first call and kept: they do not depend on the view.
+    pub fn intersections(&self) -> &[Segment] {
+        self.intersections
+            .get_or_init(|| crate::intersect::intersection_lines(self))
     }
 
     /// Number of vertices.

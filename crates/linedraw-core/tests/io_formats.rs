@@ -44,6 +44,7 @@ fn ply_expected() -> Mesh {
             v(0.0, 0.0, -1.0),
             v(0.0, 1.0, 0.0),
         ]),
+        groups: None,
     }
 }
 

@@ -170,6 +170,7 @@ fn quad_mesh() -> linedraw_core::Mesh {
         ],
         faces: vec![[0, 1, 2], [0, 2, 3]],
         normals: Some(vec![Vec3::Z; 4]),
+        groups: None,
     }
 }
 

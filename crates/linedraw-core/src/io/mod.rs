@@ -26,7 +26,7 @@ pub enum Format {
     /// Stanford PLY: `ascii`, `binary_little_endian` or `binary_big_endian` 1.0, with `face`
     /// and/or trimesh2 `tristrips` elements.
     Ply,
-    /// Wavefront OBJ (only `v` and `f` statements are used).
+    /// Wavefront OBJ (`v` and `f` statements, and `usemtl`, `g`, `o` for face groups).
     Obj,
     /// Geomview OFF (`OFF`, `COFF`, `NOFF`, `STOFF` ... ASCII variants).
     Off,
@@ -125,12 +125,17 @@ pub fn load_bytes(bytes: &[u8], format: Format, path: &Path) -> Result<Mesh, Loa
 ///
 /// Layout: `element vertex` with `float x, y, z` (plus `float nx, ny, nz` when the mesh has one
 /// stored normal per vertex), `element face` with `list uchar int vertex_indices` (`uint` if an
-/// index exceeds `i32::MAX`). Loading the result gives back the same mesh, bit for bit.
+/// index exceeds `i32::MAX`) and, when the mesh has one group id per face, `uint group`. Loading
+/// the result gives back the same mesh, bit for bit.
 pub fn write_ply(mesh: &Mesh) -> Vec<u8> {
     let normals = mesh
         .normals
         .as_ref()
         .filter(|n| n.len() == mesh.positions.len());
+    let groups = mesh
+        .groups
+        .as_ref()
+        .filter(|g| g.len() == mesh.faces.len());
     let wide = mesh.faces.iter().flatten().any(|&i| i > i32::MAX as u32);
     let per_vertex = if normals.is_some() { 24 } else { 12 };
     let mut out =
@@ -148,6 +153,9 @@ pub fn write_ply(mesh: &Mesh) -> Vec<u8> {
     } else {
         "property list uchar int vertex_indices\n"
     });
+    if groups.is_some() {
+        header.push_str("property uint group\n");
+    }
     header.push_str("end_header\n");
     out.extend_from_slice(header.as_bytes());
     for (i, p) in mesh.positions.iter().enumerate() {
@@ -160,10 +168,13 @@ pub fn write_ply(mesh: &Mesh) -> Vec<u8> {
             }
         }
     }
-    for f in &mesh.faces {
+    for (k, f) in mesh.faces.iter().enumerate() {
         out.push(3);
         for i in f {
             out.extend_from_slice(&i.to_le_bytes());
+        }
+        if let Some(g) = groups {
+            out.extend_from_slice(&g[k].to_le_bytes());
         }
     }
     out

@@ -1,4 +1,12 @@
-//! Wavefront OBJ reader: `v` and `f` statements; everything else is ignored.
+//! Wavefront OBJ reader: `v`, `f`, `usemtl`, `g` and `o` statements; everything else is
+//! ignored.
+//!
+//! Groups ([`Mesh::groups`]): when the file has any `usemtl` statement, each face's group is
+//! its material (the name given by the last `usemtl` before it); otherwise, when it has any `g`
+//! or `o` statement, its group name (the rest of the last such line, several names included;
+//! `g` alone is the group `default`); otherwise the mesh has no groups. Ids number the distinct
+//! names in order of first appearance; faces before the first statement form the group of the
+//! empty name. `usemtl` without a name is an error.
 //!
 //! `v x y z [w]` (extra columns such as vertex colours ignored); `f` corners written `i`,
 //! `i/t`, `i/t/n` or `i//n`, 1-based or negative (relative to the vertices read so far);
@@ -11,6 +19,59 @@ use super::{
 use crate::error::LoadError;
 use crate::mesh::Mesh;
 use glam::Vec3;
+use std::collections::HashMap;
+
+/// The groups of an OBJ file being read: the current material and group names, and the id of
+/// every face under either rule (both are kept, since which applies is known only at the end).
+#[derive(Default)]
+struct Groups {
+    /// Distinct names seen for each rule, in order of first appearance: material, group.
+    ids: [HashMap<Vec<u8>, u32>; 2],
+    /// The current id under each rule.
+    current: [u32; 2],
+    /// Per face, the id under each rule.
+    faces: [Vec<u32>; 2],
+    /// Whether any statement of each rule was seen.
+    seen: [bool; 2],
+}
+
+impl Groups {
+    /// Starts `name` under rule `r` (0 material, 1 group) for the faces that follow.
+    fn set(&mut self, r: usize, name: &[u8]) {
+        if !self.seen[r] {
+            self.seen[r] = true;
+            // Faces so far got id 0, the empty name's.
+            self.ids[r].insert(Vec::new(), 0);
+        }
+        let n = self.ids[r].len() as u32;
+        self.current[r] = *self.ids[r].entry(name.to_vec()).or_insert(n);
+    }
+
+    /// Records the groups of `n` new faces.
+    fn faces(&mut self, n: usize) {
+        for r in 0..2 {
+            let c = self.current[r];
+            self.faces[r].extend(std::iter::repeat_n(c, n));
+        }
+    }
+
+    /// The per-face ids of the rule that applies, if any.
+    fn finish(self) -> Option<Vec<u32>> {
+        let [m, g] = self.faces;
+        match self.seen {
+            [true, _] => Some(m),
+            [false, true] => Some(g),
+            _ => None,
+        }
+    }
+}
+
+/// The rest of a statement after its keyword, trimmed (a name may contain spaces).
+fn rest_of(line: &[u8], keyword: &[u8]) -> Vec<u8> {
+    let t = super::trim_start(line);
+    let t = super::trim_start(&t[keyword.len().min(t.len())..]);
+    trim_end(t).to_vec()
+}
 
 /// Whether the text has a line starting with `v ` (looked for in the first 64 KiB).
 pub(super) fn looks_like_obj(bytes: &[u8]) -> bool {
@@ -26,6 +87,7 @@ pub(super) fn parse(bytes: &[u8], ctx: Ctx) -> Result<Mesh, LoadError> {
     // Positive indices referring to vertices defined later in the file: (line, raw, index).
     let mut forward: Vec<(usize, i64, u64)> = Vec::new();
     let mut joined: Vec<u8> = Vec::new();
+    let mut groups = Groups::default();
     let mut lines = bytes.split(|&b| b == b'\n').enumerate();
     while let Some((i, raw)) = lines.next() {
         let line_no = i + 1;
@@ -122,7 +184,20 @@ pub(super) fn parse(bytes: &[u8], ctx: Ctx) -> Result<Mesh, LoadError> {
                         format!("face with {} corners (needs at least 3)", corners.len()),
                     ));
                 }
+                let before = faces.len();
                 push_polygon(&mut faces, &corners);
+                groups.faces(faces.len() - before);
+            }
+            Some(b"usemtl") => {
+                let name = rest_of(line, b"usemtl");
+                if name.is_empty() {
+                    return Err(ctx.err(loc(), "'usemtl' without a material name"));
+                }
+                groups.set(0, &name);
+            }
+            Some(kw @ (b"g" | b"o")) => {
+                let name = rest_of(line, kw);
+                groups.set(1, if name.is_empty() { b"default" } else { &name });
             }
             _ => {}
         }
@@ -134,5 +209,7 @@ pub(super) fn parse(bytes: &[u8], ctx: Ctx) -> Result<Mesh, LoadError> {
             format!("vertex index {raw} out of range (file has {nv} vertices)"),
         ));
     }
-    Ok(Mesh::new(positions, faces))
+    let mut mesh = Mesh::new(positions, faces);
+    mesh.groups = groups.finish();
+    Ok(mesh)
 }

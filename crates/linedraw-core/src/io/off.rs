@@ -159,5 +159,6 @@ pub(super) fn parse(bytes: &[u8], ctx: Ctx) -> Result<Mesh, LoadError> {
         positions,
         faces,
         normals: stored,
+        groups: None,
     })
 }

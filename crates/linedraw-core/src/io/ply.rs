@@ -4,6 +4,12 @@
 //! ignored), `face` (list `vertex_indices` or `vertex_index`, fan-triangulated) and trimesh2
 //! `tristrips` (one index list, strips separated by -1, unrolled as trimesh2 does). Any other
 //! element is skipped, in binary too, list properties included.
+//!
+//! Face groups ([`Mesh::groups`]): the first of [`GROUP_PROPERTIES`] that the `face` element
+//! has, an integer scalar property, gives each face its group id (a polygon's triangles share
+//! it; faces from `tristrips` get group 0). Ids must lie in 0 ..= 4294967295; a negative or
+//! larger id is an error naming the face (and line, in ASCII files), and a group property of a
+//! floating-point or list type is an error naming the header.
 
 use super::{
     Ctx, Tokens, capacity, parse_f32, parse_f64, parse_i64, parse_u64, push_polygon, show,
@@ -11,6 +17,17 @@ use super::{
 use crate::error::LoadError;
 use crate::mesh::Mesh;
 use glam::Vec3;
+
+/// Face properties read as the face's group id, in order of preference (Blender and assimp
+/// write `material_index`; segmentation data sets `segment` or `label`).
+pub const GROUP_PROPERTIES: [&str; 6] = [
+    "material_index",
+    "material",
+    "group",
+    "segment",
+    "part",
+    "label",
+];
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Scalar {
@@ -432,6 +449,8 @@ struct Out<'c> {
     normals: Option<Vec<Vec3>>,
     faces: Vec<[u32; 3]>,
     corners: Vec<u32>,
+    /// Per-face group ids, when the face element has a group property.
+    groups: Option<Vec<u32>>,
 }
 
 impl Out<'_> {
@@ -598,17 +617,34 @@ fn read_vertices_fixed(
     Ok(())
 }
 
-/// Reads a face element, any encoding.
+/// Reads a face element, any encoding; `group` is the index of its group property, if any.
 fn read_faces<S: Source>(
     src: &mut S,
     el: &Element,
     list: usize,
+    group: Option<usize>,
     out: &mut Out,
 ) -> Result<(), LoadError> {
     for i in 0..el.count {
+        let before = out.faces.len();
+        let mut gid = 0u32;
         for (k, prop) in el.props.iter().enumerate() {
             let loc = || format!("face {i}");
             match prop.kind {
+                Kind::Scalar(t) if Some(k) == group => {
+                    let g = src.int(t).map_err(|e| out.read_err(src, loc(), e))?;
+                    gid = u32::try_from(g).map_err(|_| {
+                        out.ctx.err(
+                            loc(),
+                            format!(
+                                "group id {g} in '{}' out of range (0 to {}){}",
+                                prop.name,
+                                u32::MAX,
+                                src.here()
+                            ),
+                        )
+                    })?;
+                }
                 Kind::List { count, item } if k == list => {
                     let n = src.int(count).map_err(|e| out.read_err(src, loc(), e))?;
                     if n < 3 {
@@ -628,8 +664,31 @@ fn read_faces<S: Source>(
                 kind => skip_property(src, kind).map_err(|e| out.read_err(src, loc(), e))?,
             }
         }
+        let n = out.faces.len() - before;
+        if let Some(g) = &mut out.groups {
+            g.resize(before, 0);
+            g.extend(std::iter::repeat_n(gid, n));
+        }
     }
     Ok(())
+}
+
+/// The group property of a face element (see [`GROUP_PROPERTIES`]), which must be an integer
+/// scalar.
+fn group_property(el: &Element, ctx: Ctx) -> Result<Option<usize>, LoadError> {
+    let Some(k) = GROUP_PROPERTIES.iter().find_map(|n| el.find(&[n])) else {
+        return Ok(None);
+    };
+    match el.props[k].kind {
+        Kind::Scalar(t) if t.is_int() => Ok(Some(k)),
+        _ => Err(ctx.err(
+            "header",
+            format!(
+                "face property '{}' (a group id) must be an integer scalar",
+                el.props[k].name
+            ),
+        )),
+    }
 }
 
 /// Binary face element made of only a `uchar`-counted list of 4-byte indices (the common case).
@@ -787,7 +846,7 @@ fn skip_element<S: Source>(src: &mut S, el: &Element, out: &Out) -> Result<(), L
 #[derive(Clone, Copy)]
 enum Role {
     Vertex,
-    Face(usize),
+    Face(usize, Option<usize>),
     Strips(usize),
     Skip,
 }
@@ -855,7 +914,7 @@ pub(super) fn parse(bytes: &[u8], ctx: Ctx) -> Result<Mesh, LoadError> {
     for el in &header.elements {
         roles.push(match el.name.as_str() {
             "vertex" => Role::Vertex,
-            "face" => Role::Face(index_list(el, ctx)?),
+            "face" => Role::Face(index_list(el, ctx)?, group_property(el, ctx)?),
             "tristrips" => Role::Strips(index_list(el, ctx)?),
             _ => Role::Skip,
         });
@@ -891,7 +950,7 @@ pub(super) fn parse(bytes: &[u8], ctx: Ctx) -> Result<Mesh, LoadError> {
         .elements
         .iter()
         .zip(&roles)
-        .filter(|(_, r)| matches!(r, Role::Face(_)))
+        .filter(|(_, r)| matches!(r, Role::Face(..)))
         .fold(0u64, |n, (e, _)| n.saturating_add(e.count));
     let nv_cap = capacity(vertex.count, body.len(), vertex.min_item(ascii));
     let mut out = Out {
@@ -901,6 +960,10 @@ pub(super) fn parse(bytes: &[u8], ctx: Ctx) -> Result<Mesh, LoadError> {
         normals: has_normals.then(|| Vec::with_capacity(nv_cap)),
         faces: Vec::with_capacity(capacity(face_count, body.len(), 4)),
         corners: Vec::new(),
+        groups: roles
+            .iter()
+            .any(|r| matches!(r, Role::Face(_, Some(_))))
+            .then(Vec::new),
     };
 
     match header.encoding {
@@ -911,7 +974,7 @@ pub(super) fn parse(bytes: &[u8], ctx: Ctx) -> Result<Mesh, LoadError> {
             for (el, role) in header.elements.iter().zip(&roles) {
                 match *role {
                     Role::Vertex => read_vertices(&mut src, el, &mut out)?,
-                    Role::Face(k) => read_faces(&mut src, el, k, &mut out)?,
+                    Role::Face(k, g) => read_faces(&mut src, el, k, g, &mut out)?,
                     Role::Strips(k) => read_strips(&mut src, el, k, &mut out)?,
                     Role::Skip => skip_element(&mut src, el, &out)?,
                 }
@@ -929,7 +992,7 @@ pub(super) fn parse(bytes: &[u8], ctx: Ctx) -> Result<Mesh, LoadError> {
                         Some(stride) => read_vertices_fixed(&mut src, el, stride, &mut out)?,
                         None => read_vertices(&mut src, el, &mut out)?,
                     },
-                    Role::Face(k) => match (el.props.len(), el.props[k].kind) {
+                    Role::Face(k, g) => match (el.props.len(), el.props[k].kind) {
                         (
                             1,
                             Kind::List {
@@ -937,7 +1000,7 @@ pub(super) fn parse(bytes: &[u8], ctx: Ctx) -> Result<Mesh, LoadError> {
                                 item: item @ (Scalar::I32 | Scalar::U32),
                             },
                         ) => read_faces_fast(&mut src, el, item, &mut out)?,
-                        _ => read_faces(&mut src, el, k, &mut out)?,
+                        _ => read_faces(&mut src, el, k, g, &mut out)?,
                     },
                     Role::Strips(k) => read_strips(&mut src, el, k, &mut out)?,
                     Role::Skip => match el.fixed_stride() {
@@ -965,9 +1028,15 @@ pub(super) fn parse(bytes: &[u8], ctx: Ctx) -> Result<Mesh, LoadError> {
             }
         }
     }
+    // Faces from tristrips (or a second face element without groups) get group 0.
+    let groups = out.groups.map(|mut g| {
+        g.resize(out.faces.len(), 0);
+        g
+    });
     Ok(Mesh {
         positions: out.positions,
         faces: out.faces,
         normals: out.normals,
+        groups,
     })
 }

@@ -561,6 +561,42 @@ impl Bvh {
         }
     }
 
+    /// Calls `visit(face, corners)` for every triangle whose bounding box overlaps the box
+    /// `[min, max]` (object space, bounds inclusive), in a fixed order (depth first, left
+    /// child first, leaf order). For pairwise tests such as triangle–triangle intersection.
+    pub fn for_each_overlap(&self, min: Vec3, max: Vec3, mut visit: impl FnMut(u32, &[Vec3; 3])) {
+        if self.nodes.is_empty() || !min.is_finite() || !max.is_finite() {
+            return;
+        }
+        let overlaps = |lo: Vec3, hi: Vec3| lo.cmple(max).all() && hi.cmpge(min).all();
+        let mut stack = [0u32; STACK];
+        let mut sp = 0usize;
+        let mut i = 0u32;
+        loop {
+            let n = &self.nodes[i as usize];
+            if overlaps(n.min, n.max) {
+                if n.b & INTERIOR != 0 {
+                    stack[sp] = i + n.a;
+                    sp += 1;
+                    i += 1;
+                    continue;
+                }
+                for t in &self.tris[n.a as usize..(n.a + n.b) as usize] {
+                    let lo = t.v[0].min(t.v[1]).min(t.v[2]);
+                    let hi = t.v[0].max(t.v[1]).max(t.v[2]);
+                    if overlaps(lo, hi) {
+                        visit(t.face, &t.v);
+                    }
+                }
+            }
+            if sp == 0 {
+                return;
+            }
+            sp -= 1;
+            i = stack[sp];
+        }
+    }
+
     /// How many triangles the open segment `from` → `to` (object space) crosses, counting up
     /// to `max` (the count stops there). Faces for which `skip(face)` is true are ignored;
     /// `skip` is only called for faces the segment crosses. Crossings within

@@ -9,6 +9,12 @@
 //!   face side j that lies on the edge); they join through their shared mesh vertex, which is
 //!   found from the topology alone (the face's corners of the edge's two vertices).
 //!
+//! * Intersection lines ([`crate::intersect`]) end where a mesh edge pierces a face: two ends
+//!   of intersection segments join when they lie on the same edge at the same point (bit for
+//!   bit, which the piercing computation guarantees for the same edge and face).
+//! * Silhouette pieces chain like the lines they come from: pieces of contours by edge, whole
+//!   boundary edges by vertex.
+//!
 //! Where more than two contour (or suggestive) ends meet on one edge — a non-manifold edge,
 //! or a suggestive contour cut exactly on an edge — the first two in segment order are joined
 //! and the others are left as chain ends. At a vertex where boundary loops touch (a "bowtie")
@@ -126,8 +132,9 @@ pub struct Chainer {
     walks: Vec<(u32, u32, bool)>,
     /// Ends of lines along mesh edges: ((kind, vertex), end).
     bdy: Vec<(u64, u32)>,
-    /// Ends of field lines other than contours and suggestive contours: (kind, edge, end).
-    others: Vec<(u8, u32, u32)>,
+    /// Ends of field lines other than contours and suggestive contours: (kind, edge, position
+    /// bits (intersection lines only, else 0), end).
+    others: Vec<(u8, u32, [u32; 3], u32)>,
 }
 
 /// Slot of a contour (0) or suggestive contour (1) end in the per-edge table; other field
@@ -206,7 +213,7 @@ impl Chainer {
         bdy.clear();
         others.clear();
         for (i, s) in segs.iter().enumerate() {
-            if s.kind.lies_on_mesh_edges() {
+            if runs_along_edge(s) {
                 if let Some(vs) = boundary_vertices(s, topo)
                     && vs.iter().all(|&v| (v as usize) < nverts)
                 {
@@ -242,7 +249,14 @@ impl Chainer {
                         let e = s.edge[k];
                         if e != NO_EDGE && (e as usize) < nedges {
                             key[2 * i + k] = e;
-                            others.push((s.kind as u8, e, (2 * i + k) as u32));
+                            // Intersection ends on one edge are distinct piercings unless
+                            // they are the same point (see `crate::intersect`).
+                            let bits = if s.kind == LineType::Intersection {
+                                s.p[k].to_array().map(f32::to_bits)
+                            } else {
+                                [0; 3]
+                            };
+                            others.push((s.kind as u8, e, bits, (2 * i + k) as u32));
                         }
                     }
                 }
@@ -251,9 +265,9 @@ impl Chainer {
         // Other field lines: the first two ends of one kind on one edge join (in segment
         // order, as the slot table does for contours).
         others.sort_unstable();
-        for group in others.chunk_by(|a, b| a.0 == b.0 && a.1 == b.1) {
+        for group in others.chunk_by(|a, b| a.0 == b.0 && a.1 == b.1 && a.2 == b.2) {
             if let [a, b, ..] = group {
-                pair(a.2 as usize, b.2 as usize, partner);
+                pair(a.3 as usize, b.3 as usize, partner);
             }
         }
         // At each vertex, pair the boundary segments arriving there (end 1) with those leaving
@@ -384,6 +398,15 @@ impl Chainer {
             })
             .collect()
     }
+}
+
+/// True for segments that run along a whole mesh edge from vertex to vertex: those of the
+/// types that [lie on mesh edges](LineType::lies_on_mesh_edges), and silhouette pieces of
+/// boundaries (both ends on the same edge, see [`crate::silhouette`]).
+#[inline]
+fn runs_along_edge(s: &Segment) -> bool {
+    s.kind.lies_on_mesh_edges()
+        || (s.kind == LineType::Silhouette && s.edge[0] == s.edge[1] && s.edge[0] != NO_EDGE)
 }
 
 /// The mesh vertices at `p[0]` and `p[1]` of a boundary segment: the segment lies on face side
