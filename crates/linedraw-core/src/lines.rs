@@ -52,7 +52,7 @@ impl LineType {
     /// How many line types exist (the length of [`LineType::ALL`]).
     pub const COUNT: usize = 18;
 
-    /// Every line type, in type-id order (also the drawing order: later types draw on top).
+    /// Every line type, in type-id order.
     pub const ALL: [LineType; LineType::COUNT] = [
         LineType::Contour,
         LineType::Suggestive,
@@ -73,6 +73,23 @@ impl LineType {
         LineType::Material,
         LineType::Intersection,
     ];
+
+    /// Every line type in drawing order (later types draw on top): the exterior silhouette
+    /// first, under everything (drawn thick, it shows as an outline around the other lines),
+    /// then the others in type-id order.
+    pub const DRAW_ORDER: [LineType; LineType::COUNT] = {
+        let mut t = [LineType::Silhouette; LineType::COUNT];
+        let mut i = 0;
+        let mut k = 1;
+        while i < LineType::COUNT {
+            if !matches!(LineType::ALL[i], LineType::Silhouette) {
+                t[k] = LineType::ALL[i];
+                k += 1;
+            }
+            i += 1;
+        }
+        t
+    };
 
     /// The line type with this type id (`kind as u8`), if any.
     pub fn from_id(id: u8) -> Option<LineType> {
@@ -276,6 +293,10 @@ mod tests {
             }
         }
         assert_eq!(LineType::from_id(LineType::COUNT as u8), None);
+        let mut order = LineType::DRAW_ORDER;
+        assert_eq!(order[0], LineType::Silhouette);
+        order.sort();
+        assert_eq!(order, LineType::ALL, "each type once");
     }
 
     #[test]

@@ -50,13 +50,16 @@ pub const VIEW_OFFSET: f32 = 1e-3;
 pub const BISECT_STEPS: u32 = 9;
 
 /// The silhouette segments of the view from `vp`, from the contour and boundary segments in
-/// `segs` (others are ignored), in their order. Runs in parallel on the rayon pool.
+/// `segs` (others are ignored), in order of (face, line type) of the segment they come from
+/// and, within those, the order of `segs` (so that both backends, which order segments
+/// differently within a face, give the same list). Runs in parallel on the rayon pool.
 pub fn silhouette(surf: &Surface, vp: Viewpoint, segs: &[Segment]) -> Vec<Segment> {
-    let cands: Vec<&Segment> = segs
+    let mut cands: Vec<&Segment> = segs
         .iter()
         .filter(|s| matches!(s.kind, LineType::Contour | LineType::Boundary))
         .filter(|s| (s.face as usize) < surf.faces.len())
         .collect();
+    cands.sort_by_key(|s| (s.face, s.kind));
     if cands.is_empty() {
         return Vec::new();
     }

@@ -47,7 +47,11 @@ pub enum Command {
 /// Which lines to draw and their thresholds (dimensionless, in rtsc's units).
 #[derive(Args, Debug, Clone)]
 pub struct LineArgs {
-    /// Line types, comma separated: c (contours), sc (suggestive contours), bdy (boundaries).
+    /// Line types, comma separated: c (contours), sc (suggestive contours), bdy (boundaries),
+    /// crease (edges whose faces meet at more than --crease-angle), material (edges between
+    /// faces of different OBJ materials/groups or PLY face groups), isect (where the surface
+    /// pierces itself), sil (exterior silhouette: the outline against the background), and
+    /// rtsc's ridge, valley, ar, phr, phv, sh, k0, h0, dwkr, iso, topo.
     #[arg(
         long,
         value_name = "LIST",
@@ -71,6 +75,11 @@ pub struct LineArgs {
     /// The paper's t_d (eq. 5): keep where sin²θ·DwKr > V / feature_size²; 0 disables.
     #[arg(long, value_name = "V", default_value_t = 0.0)]
     pub td: f32,
+    /// Crease threshold in degrees: an edge is a crease where the angle between its two face
+    /// normals exceeds it (0 = flat; Freestyle's default crease angle of 134.43° between the
+    /// faces is 45.57 here).
+    #[arg(long, value_name = "DEG", default_value_t = linedraw_core::extract::DEFAULT_CREASE_ANGLE_DEG)]
+    pub crease_angle: f32,
     /// Level of detail: scale t_d by (d / 5r)², d the eye's distance from the bounding-sphere
     /// centre, r its radius (t_d defaults to 0.02 when this is on and --td is 0).
     #[arg(long)]

@@ -112,6 +112,13 @@ fn line_params(
     if a.theta_c >= 90.0 {
         bail!("--theta-c must be below 90 degrees, got {}", a.theta_c);
     }
+    if !(0.0..=180.0).contains(&a.crease_angle) {
+        bail!(
+            "--crease-angle must be between 0 and 180 degrees, got {}",
+            a.crease_angle
+        );
+    }
+    e.crease_angle_deg = a.crease_angle;
     let mut td = a.td;
     if a.lod {
         let base = if td > 0.0 { td } else { 0.02 };
@@ -155,6 +162,8 @@ fn gpu_extractor(b: Backend, surf: &Surface) -> Result<Option<linedraw_gpu::GpuE
 
 /// Fields and extraction for one view on the chosen backend, in the GPU path's order (face,
 /// then line type), which the CPU output is sorted into too, so both backends print alike.
+/// The global types (intersection lines, exterior silhouette) are computed on the CPU after
+/// either backend's per-face extraction.
 fn extract_on(
     gpu: &mut Option<linedraw_gpu::GpuExtractor>,
     surf: &Surface,
@@ -162,14 +171,20 @@ fn extract_on(
     fp: FieldParams,
     ep: &ExtractParams,
 ) -> Result<Vec<linedraw_core::Segment>> {
-    Ok(match gpu {
-        Some(g) => g.extract(vp, fp, ep)?,
-        None => {
-            let mut segs = extract_view(surf, vp, fp, ep);
-            linedraw_gpu::sort_segments(&mut segs);
+    let mut segs = match gpu {
+        Some(g) => {
+            let per_face = ExtractParams {
+                lines: linedraw_core::global::per_face_lines(ep.lines),
+                ..*ep
+            };
+            let mut segs = g.extract(vp, fp, &per_face)?;
+            linedraw_core::global::add_global_lines(surf, vp, ep.lines, &mut segs);
             segs
         }
-    })
+        None => extract_view(surf, vp, fp, ep),
+    };
+    linedraw_gpu::sort_segments(&mut segs);
+    Ok(segs)
 }
 
 fn default_eye(surf: &Surface) -> Vec3 {
@@ -283,14 +298,17 @@ fn render(a: RenderArgs) -> Result<()> {
     let bytes = match format {
         ImageFormat::Png => match gpu.as_mut() {
             // On the GPU: depth pre-pass, then the segments straight from GPU memory as
-            // instanced quads by an indirect draw, read back once for the file.
-            Some(g) => {
+            // instanced quads by an indirect draw, read back once for the file. The global
+            // types are not in GPU memory: with them, the CPU draws the segments.
+            Some(g)
+                if (ep.lines.bits() & linedraw_core::global::GLOBAL.bits()) == 0 =>
+            {
                 let (w, h) = linedraw_core::render::image_size(&cam);
                 let mut r = linedraw_gpu::render::GpuRenderer::new(g.context(), w, h)?;
                 let rgb = r.render(g, &cam, fp, &ep, &opts)?;
                 linedraw_core::render::encode_png(&rgb, w, h)
             }
-            None => render_png(&sref, &segs, &cam, &opts),
+            _ => render_png(&sref, &segs, &cam, &opts),
         },
         ImageFormat::Svg if v.visibility == VisibilityArg::Depth && !v.plotter => {
             render_svg(&sref, &segs, &cam, &opts).into_bytes()
@@ -321,7 +339,7 @@ fn vector_drawing(
     format: ImageFormat,
 ) -> Result<Vec<u8>> {
     use linedraw_core::render::DepthBuffer;
-    use linedraw_core::vector::{bvh::Bvh, chain, fill, pdf, plotter, svg, visibility};
+    use linedraw_core::vector::{chain, fill, pdf, plotter, svg, visibility};
     for (name, x) in [
         ("--merge-tol", v.merge_tol),
         ("--min-length", v.min_length),
@@ -347,12 +365,11 @@ fn vector_drawing(
     let chains = chain::chain_segments(segs, &s.topology);
     let mut strokes = match v.visibility {
         VisibilityArg::Exact => {
-            let bvh = Bvh::new(&s.positions, &s.faces);
             let vo = visibility::VisibilityOptions {
                 qi: v.qi,
                 ..Default::default()
             };
-            visibility::strokes(&chains, &sref, &bvh, cam, &vo)
+            visibility::strokes(&chains, &sref, s.bvh(), cam, &vo)
         }
         VisibilityArg::Depth => depth_strokes(&chains, cam, &depth_buffer()),
     };

@@ -121,7 +121,7 @@ pub(super) fn draw_rgb(
                 let j0 = band * BAND_ROWS;
                 let nrows = rows.len() / w;
                 let mut cov = vec![0.0f32; rows.len()];
-                for k in LineType::ALL {
+                for k in LineType::DRAW_ORDER {
                     let t = k as usize;
                     let bin = &bins[t][band];
                     if bin.is_empty() {

@@ -100,7 +100,7 @@ pub(super) fn write_svg(pieces: &[Piece], width: u32, height: u32, opts: &DrawOp
         }
     }
 
-    for kind in LineType::ALL {
+    for kind in LineType::DRAW_ORDER {
         let ls = style.for_kind(kind);
         for visible in [true, false] {
             if !visible && opts.hidden == HiddenLines::None {

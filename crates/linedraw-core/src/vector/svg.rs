@@ -151,12 +151,12 @@ fn clamp01(x: f32) -> f32 {
     if x > 0.0 { x.min(1.0) } else { 0.0 }
 }
 
-/// Splits strokes into layers in drawing order ([`LineType::ALL`]'s; visible then hidden; hidden
+/// Splits strokes into layers in drawing order ([`LineType::DRAW_ORDER`]'s; visible then hidden; hidden
 /// layers only when drawn; types beyond [`LineSet::DEFAULT`] only when they have paths), each
 /// with its paths.
 pub(super) fn layers(strokes: &[Stroke], opts: &VectorOptions) -> Vec<Layer> {
     let mut out = Vec::new();
-    for kind in LineType::ALL {
+    for kind in LineType::DRAW_ORDER {
         let ls = *opts.style.for_kind(kind);
         for visible in [true, false] {
             if !visible && opts.hidden == HiddenLines::None {
