@@ -452,10 +452,14 @@ pub(crate) struct Chunk {
     pdir2: wgpu::Buffer,
     /// C111, C112, C122, C222.
     dcurv: wgpu::Buffer,
-    /// Local corner vertices and boundary side bits (`vec4<u32>` per face).
+    /// Local corner vertices and, in `w`, boundary side bits (0-2) and material side bits
+    /// (6-8) (`vec4<u32>` per face).
     pub(crate) faces: wgpu::Buffer,
     /// Global edge ids of the three sides, 0 (`vec4<u32>` per face).
     face_edges: wgpu::Buffer,
+    /// Dihedral angle of each side the face owns, radians, else -1; 0 (`vec4<f32>` per face;
+    /// [`linedraw_core::edges::EdgeLines::side_angle`]).
+    side_angle: wgpu::Buffer,
     /// Output: `[ndotv, kr, sctest_num, td_test]` per local vertex.
     fields: wgpu::Buffer,
     /// Output: segment records; its length is the capacity.
@@ -490,16 +494,36 @@ pub struct GpuSurface {
     pub(crate) generation: u64,
 }
 
-/// Worst-case segments of a face: one contour piece, two suggestive pieces, its boundary sides.
-fn worst_segments(boundary_sides: u8) -> u64 {
-    3 + boundary_sides.count_ones() as u64
+/// Worst-case segments of a face with `edge_sides` sides that may carry edge lines (its
+/// boundary sides, its owned sides that may be creases, its material sides): one contour
+/// piece, two suggestive pieces, one segment per such side.
+fn worst_segments(edge_sides: u8) -> u64 {
+    3 + edge_sides as u64
+}
+
+/// Per face: how many of its sides may carry edge lines (see [`worst_segments`]).
+fn edge_side_counts(surf: &Surface) -> Vec<u8> {
+    let el = &surf.edge_lines;
+    (0..surf.face_count())
+        .map(|f| {
+            let owned = el.side_angle[f].iter().filter(|&&a| a >= 0.0).count() as u8;
+            surf.topology.boundary_sides[f].count_ones() as u8
+                + owned
+                + el.material_sides(f).count_ones() as u8
+        })
+        .collect()
+}
+
+/// The `w` word of a face record: boundary side bits (0-2) and material side bits (6-8).
+fn face_bits(surf: &Surface, f: usize) -> u32 {
+    surf.topology.boundary_sides[f] as u32 | (surf.edge_lines.material_sides(f) as u32) << 6
 }
 
 /// Splits faces `0..nf` into ranges `(first, end)` such that each range's worst-case segments
 /// fit `max_segs`, and its faces and distinct vertices fit `max_elems` each.
 fn face_ranges(
     faces: &[[u32; 3]],
-    boundary_sides: &[u8],
+    edge_sides: &[u8],
     nv: usize,
     max_segs: u64,
     max_elems: u64,
@@ -508,7 +532,7 @@ fn face_ranges(
     let mut out = Vec::new();
     let (mut start, mut segs, mut verts) = (0usize, 0u64, 0u64);
     for (f, t) in faces.iter().enumerate() {
-        let w = worst_segments(boundary_sides[f]);
+        let w = worst_segments(edge_sides[f]);
         let fresh = t
             .iter()
             .enumerate()
@@ -572,12 +596,13 @@ impl GpuSurface {
         let nf = surf.face_count();
         let topo = &surf.topology;
         let bsides = &topo.boundary_sides;
-        let total_worst: u64 = bsides.iter().map(|&b| worst_segments(b)).sum();
+        let esides = edge_side_counts(surf);
+        let total_worst: u64 = esides.iter().map(|&b| worst_segments(b)).sum();
         let single = nv as u64 <= max_elems && nf as u64 <= max_elems && total_worst <= max_segs;
         let ranges = if single {
             vec![(0, nf)]
         } else {
-            face_ranges(&surf.faces, bsides, nv, max_segs, max_elems)
+            face_ranges(&surf.faces, &esides, nv, max_segs, max_elems)
         };
         let c = &surf.curvature;
         let v4 = |a: Vec3, w: f32| [a.x, a.y, a.z, w];
@@ -620,7 +645,7 @@ impl GpuSurface {
                 let tris = (f0..f1)
                     .map(|f| {
                         let t = surf.faces[f];
-                        [t[0], t[1], t[2], bsides[f] as u32]
+                        [t[0], t[1], t[2], face_bits(surf, f)]
                     })
                     .collect();
                 (None, tris)
@@ -636,7 +661,7 @@ impl GpuSurface {
                             }
                             *l
                         });
-                        [t[0], t[1], t[2], bsides[f] as u32]
+                        [t[0], t[1], t[2], face_bits(surf, f)]
                     })
                     .collect();
                 (Some(ids), tris)
@@ -656,7 +681,11 @@ impl GpuSurface {
                 .iter()
                 .map(|e| [e[0], e[1], e[2], 0])
                 .collect();
-            let worst: u64 = bsides[f0..f1].iter().map(|&b| worst_segments(b)).sum();
+            let side_angle: Vec<[f32; 4]> = surf.edge_lines.side_angle[f0..f1]
+                .iter()
+                .map(|a| [a[0], a[1], a[2], 0.0])
+                .collect();
+            let worst: u64 = esides[f0..f1].iter().map(|&b| worst_segments(b)).sum();
             let nfc = (f1 - f0) as u64;
             let bdy: u64 = bsides[f0..f1].iter().map(|b| b.count_ones() as u64).sum();
             let capacity = opts
@@ -676,6 +705,7 @@ impl GpuSurface {
                 dcurv: input("dcurv", bytemuck::cast_slice(&dcurv)),
                 faces: input("faces", bytemuck::cast_slice(&tris)),
                 face_edges: input("face_edges", bytemuck::cast_slice(&face_edges)),
+                side_angle: input("side_angle", bytemuck::cast_slice(&side_angle)),
                 fields: output("fields", vcount * 16, wgpu::BufferUsages::empty()),
                 segments: segment_buffer(dev, capacity),
                 capacity,
@@ -1001,6 +1031,7 @@ impl GpuExtractor {
                     &c.fields,
                     &c.segments,
                     &c.counter,
+                    &c.side_angle,
                 ],
             ),
             args: bind_buffers(
@@ -1058,7 +1089,9 @@ impl GpuExtractor {
                 flags: [
                     params.lines.contains(LineType::Contour) as u32,
                     params.lines.contains(LineType::Suggestive) as u32,
-                    params.lines.contains(LineType::Boundary) as u32,
+                    params.lines.contains(LineType::Boundary) as u32
+                        | (params.lines.contains(LineType::Crease) as u32) << 1
+                        | (params.lines.contains(LineType::Material) as u32) << 2,
                     c.face_count,
                 ],
                 misc: [
@@ -1067,7 +1100,12 @@ impl GpuExtractor {
                     (params.theta_c_deg > 0.0) as u32,
                     (fields.td > 0.0) as u32,
                 ],
-                vals: [fade, params.theta_c_deg.to_radians().cos(), 0.0, 0.0],
+                vals: [
+                    fade,
+                    params.theta_c_deg.to_radians().cos(),
+                    params.crease_threshold(),
+                    0.0,
+                ],
             };
             q.write_buffer(&c.fields_uniform, 0, bytemuck::bytes_of(&fu));
             q.write_buffer(&c.extract_uniform, 0, bytemuck::bytes_of(&eu));

@@ -2,19 +2,20 @@
 // same order of floating-point operations, appending segments with atomicAdd.
 
 struct Params {
-    // x: contours on, y: suggestive on, z: boundaries on, w: face count of the range.
+    // x: contours on, y: suggestive on, z: edge lines on (bit 0 boundaries, 1 creases, 2
+    // material boundaries), w: face count of the range.
     flags: vec4<u32>,
     // x: invocations per dispatch row, y: global index of the range's first face, z: θc test
     // on, w: t_d test on.
     misc: vec4<u32>,
-    // x: fade / fs² (0: none), y: cos θc.
+    // x: fade / fs² (0: none), y: cos θc, z: crease threshold (radians).
     vals: vec4<f32>,
 }
 
 @group(0) @binding(0) var<uniform> P: Params;
 // Per face of the range (extraction runs in face ranges, each with its own copy of the
 // vertices it uses, so that no binding exceeds the device's limit): corner vertices (indices
-// into the range's vertex arrays), boundary side bits.
+// into the range's vertex arrays), boundary side bits (0-2) and material side bits (6-8).
 @group(0) @binding(1) var<storage, read> faces: array<vec4<u32>>;
 // Global edge ids of the face's sides j → j + 1.
 @group(0) @binding(2) var<storage, read> face_edges: array<vec4<u32>>;
@@ -23,10 +24,14 @@ struct Params {
 // [ndotv, kr, sctest_num, td_test] per vertex.
 @group(0) @binding(4) var<storage, read> fields: array<vec4<f32>>;
 // Bindings 5 and 6 (the segment buffer and its counter) come from segments.wgsl.
+// Dihedral angle (radians) of each side j the face owns, -1 for the others (w unused).
+@group(0) @binding(7) var<storage, read> side_angle: array<vec4<f32>>;
 
 const CONTOUR: u32 = 0u;
 const SUGGESTIVE: u32 = 1u;
 const BOUNDARY: u32 = 2u;
+const CREASE: u32 = 15u;
+const MATERIAL: u32 = 16u;
 
 const NDOTV_POS: u32 = 1u;
 const NDOTV_NEG: u32 = 2u;
@@ -264,7 +269,20 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let may_c = P.flags.x != 0u && (bits & c_bits) == c_bits;
     let may_sc = P.flags.y != 0u && (bits & sc_bits) == sc_bits
         && (bits & (SCTEST_POS | NDOTV_NEG)) != 0u;
-    let has_bdy = P.flags.z != 0u && bdy != 0u;
+    // Edge-line sides (extract.rs's edge_sides): boundary bits 0-2, crease 3-5, material 6-8.
+    var sides = 0u;
+    if (P.flags.z & 1u) != 0u {
+        sides |= bdy & 7u;
+    }
+    if (P.flags.z & 2u) != 0u {
+        let a = side_angle[f];
+        let th = P.vals.z;
+        sides |= (u32(a.x > th) | (u32(a.y > th) << 1u) | (u32(a.z > th) << 2u)) << 3u;
+    }
+    if (P.flags.z & 4u) != 0u {
+        sides |= bdy & (7u << 6u);
+    }
+    let has_bdy = sides != 0u;
     if !(may_c || may_sc || has_bdy) {
         return;
     }
@@ -273,11 +291,14 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         var tv = array<u32, 3>(t.x, t.y, t.z);
         let fe = face_edges[f];
         var fea = array<u32, 3>(fe.x, fe.y, fe.z);
-        for (var j = 0u; j < 3u; j++) {
-            if (bdy & (1u << j)) != 0u {
-                let a = pos_k1[tv[j]].xyz;
-                let b = pos_k1[tv[(j + 1u) % 3u]].xyz;
-                append_segment(make_seg(BOUNDARY | (j << 8u), gf, a, b, fea[j], fea[j], 1.0, 1.0));
+        let kinds = array<u32, 3>(BOUNDARY, CREASE, MATERIAL);
+        for (var k = 0u; k < 3u; k++) {
+            for (var j = 0u; j < 3u; j++) {
+                if (sides & (1u << (j + 3u * k))) != 0u {
+                    let a = pos_k1[tv[j]].xyz;
+                    let b = pos_k1[tv[(j + 1u) % 3u]].xyz;
+                    append_segment(make_seg(kinds[k] | (j << 8u), gf, a, b, fea[j], fea[j], 1.0, 1.0));
+                }
             }
         }
     }
