@@ -181,7 +181,7 @@ pub fn extract_view(
     ex.extract(surf, &fields, &per_face);
     let mut out = Vec::new();
     ex.collect_into(&mut out);
-    crate::global::add_global_lines(surf, vp, eparams.lines, &mut out);
+    crate::global::add_global_lines(surf, vp, eparams, &mut out);
     out
 }
 

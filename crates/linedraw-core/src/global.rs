@@ -8,6 +8,7 @@
 //! and drops the candidates that were not requested.
 
 use crate::camera::Viewpoint;
+use crate::extract::ExtractParams;
 use crate::lines::{LineSet, LineType, Segment};
 use crate::surface::Surface;
 
@@ -28,16 +29,22 @@ pub fn per_face_lines(lines: LineSet) -> LineSet {
 }
 
 /// Completes the per-face segments `segs` of the view from `vp` (extracted with
-/// [`per_face_lines`]`(lines)`): appends the intersection lines if `lines` has them, then the
-/// exterior silhouette if asked for, and removes contours and boundaries if `lines` lacks
-/// them. The order of the per-face segments is kept; the global ones follow, each in its
-/// module's order.
-pub fn add_global_lines(surf: &Surface, vp: Viewpoint, lines: LineSet, segs: &mut Vec<Segment>) {
+/// [`per_face_lines`]`(params.lines)`): appends the intersection lines if `params.lines` has
+/// them, then the exterior silhouette if asked for (with `params`' crease threshold for its
+/// outline creases), and removes contours and boundaries if `params.lines` lacks them. The
+/// order of the per-face segments is kept; the global ones follow, each in its module's order.
+pub fn add_global_lines(
+    surf: &Surface,
+    vp: Viewpoint,
+    params: &ExtractParams,
+    segs: &mut Vec<Segment>,
+) {
+    let lines = params.lines;
     if lines.contains(LineType::Intersection) {
         segs.extend_from_slice(surf.intersections());
     }
     if lines.contains(LineType::Silhouette) {
-        let sil = crate::silhouette::silhouette(surf, vp, segs);
+        let sil = crate::silhouette::silhouette(surf, vp, segs, params.crease_threshold());
         segs.retain(|s| lines.contains(s.kind));
         segs.extend(sil);
     }

@@ -5,8 +5,12 @@
 //! # Definition
 //!
 //! The silhouette is made of the parts of the view's occluding contours
-//! ([`LineType::Contour`]) and boundaries ([`LineType::Boundary`]) whose *outer side* is
-//! background: at a point x of such a line, step in the image plane (perpendicular to the line
+//! ([`LineType::Contour`]), boundaries ([`LineType::Boundary`]) and *outline creases* whose
+//! *outer side* is background. An outline crease is a manifold mesh edge whose dihedral angle
+//! exceeds the crease threshold (whether or not creases are drawn) and whose two faces face
+//! opposite ways (one face's normal towards the eye, the other's away): where a CAD part's
+//! sharp edge is its outline, the smooth contour (from interpolated normals) does not follow
+//! it, the crease does. A point of such a line is on the silhouette when at a point x of such a line, step in the image plane (perpendicular to the line
 //! of sight through x) by a small distance δ to the side away from the surface, to q; x is on
 //! the silhouette when the whole line of sight through q (from the eye, or along the viewing
 //! direction, through the whole mesh) meets no face (ray cast against [`Surface::bvh`]).
@@ -14,8 +18,8 @@
 //! * The side away from the surface is, on a contour, the direction of the surface normal
 //!   (interpolated from the vertex normals at x) projected onto the image plane: at an
 //!   occluding contour the surface folds away from the eye on the other side. On a boundary
-//!   it is the image-plane direction perpendicular to the edge, away from the face's third
-//!   corner.
+//!   (and an outline crease, taking its front-facing face) it is the image-plane direction
+//!   perpendicular to the edge, away from the face's third corner.
 //! * δ = max([`EDGE_OFFSET`] × the longest side of the line's face, [`VIEW_OFFSET`] × the
 //!   distance from the eye to x) for perspective views (about 2 pixels at rtsc's default view
 //!   of 1440 x 900); orthographic views use 5 bounding-sphere radii in place of the distance.
@@ -25,8 +29,7 @@
 //! So the outline of a torus seen at an angle is its outer contour plus the contour around its
 //! hole wherever the background shows through the hole; contours in front of the surface (the
 //! near inner rim seen against the far side of the tube) are not silhouette, nor are hidden
-//! lines. Outlines along sharp creases that no contour or boundary follows (a CAD part's edge
-//! seen side-on) are not found.
+//! lines.
 //!
 //! Each candidate segment is tested at its ends and middle; where the test changes, the cut is
 //! placed by bisection ([`BISECT_STEPS`] steps) and the segment keeps its silhouette parts. An
@@ -50,14 +53,24 @@ pub const VIEW_OFFSET: f32 = 1e-3;
 pub const BISECT_STEPS: u32 = 9;
 
 /// The silhouette segments of the view from `vp`, from the contour and boundary segments in
-/// `segs` (others are ignored), in order of (face, line type) of the segment they come from
-/// and, within those, the order of `segs` (so that both backends, which order segments
-/// differently within a face, give the same list). Runs in parallel on the rayon pool.
-pub fn silhouette(surf: &Surface, vp: Viewpoint, segs: &[Segment]) -> Vec<Segment> {
+/// `segs` (others are ignored) and the outline creases for the crease threshold
+/// `crease_threshold` (radians, see [`crate::ExtractParams::crease_threshold`]), in order of
+/// (face, line type) of the segment they come from (outline creases count as boundaries of
+/// their front face) and, within those, the order of `segs` (so that both backends, which
+/// order segments differently within a face, give the same list). Runs in parallel on the
+/// rayon pool.
+pub fn silhouette(
+    surf: &Surface,
+    vp: Viewpoint,
+    segs: &[Segment],
+    crease_threshold: f32,
+) -> Vec<Segment> {
+    let outline = outline_creases(surf, vp, crease_threshold);
     let mut cands: Vec<&Segment> = segs
         .iter()
         .filter(|s| matches!(s.kind, LineType::Contour | LineType::Boundary))
         .filter(|s| (s.face as usize) < surf.faces.len())
+        .chain(&outline)
         .collect();
     cands.sort_by_key(|s| (s.face, s.kind));
     if cands.is_empty() {
@@ -72,6 +85,65 @@ pub fn silhouette(surf: &Surface, vp: Viewpoint, segs: &[Segment]) -> Vec<Segmen
         .par_iter()
         .with_min_len(64)
         .flat_map_iter(|s| t.segment(s))
+        .collect()
+}
+
+/// The outline creases of the view as boundary-like segments of their front-facing face
+/// (`p[0]` at corner j and `p[1]` at corner j + 1 of its side j, both edge ids that edge's).
+fn outline_creases(surf: &Surface, vp: Viewpoint, threshold: f32) -> Vec<Segment> {
+    let topo = &surf.topology;
+    let facing = |f: usize| {
+        let c = surf.faces[f].map(|v| surf.positions[v as usize]);
+        let n = (c[1] - c[0]).cross(c[2] - c[0]);
+        n.dot(vp.view_dir((c[0] + c[1] + c[2]) / 3.0)) > 0.0
+    };
+    (0..surf.faces.len())
+        .into_par_iter()
+        .with_min_len(4096)
+        .flat_map_iter(|f| {
+            let sides = surf.edge_lines.crease_sides(f, threshold);
+            let mut out = Vec::new();
+            if sides == 0 {
+                return out;
+            }
+            let t = surf.faces[f];
+            for j in (0..3).filter(|j| sides & (1 << j) != 0) {
+                let e = topo.face_edges[f][j];
+                if topo.edge_faces[e as usize] != 2 {
+                    continue;
+                }
+                let (a, b) = (t[j], t[(j + 1) % 3]);
+                let Some(g) = topo
+                    .corners(a as usize)
+                    .iter()
+                    .map(|&c| c as usize / 3)
+                    .find(|&h| h != f && surf.faces[h].contains(&b))
+                else {
+                    continue;
+                };
+                let front = match (facing(f), facing(g)) {
+                    (true, false) => f,
+                    (false, true) => g,
+                    _ => continue,
+                };
+                // The front face's side on this edge, in its own winding.
+                let tf = surf.faces[front];
+                let Some(k) = (0..3).find(|&k| topo.face_edges[front][k] == e) else {
+                    continue;
+                };
+                out.push(Segment {
+                    kind: LineType::Boundary,
+                    face: front as u32,
+                    p: [
+                        surf.positions[tf[k] as usize],
+                        surf.positions[tf[(k + 1) % 3] as usize],
+                    ],
+                    edge: [e, e],
+                    alpha: [1.0, 1.0],
+                });
+            }
+            out
+        })
         .collect()
 }
 

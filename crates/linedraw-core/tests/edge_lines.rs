@@ -449,3 +449,47 @@ fn torus_view(s: &Surface, deg: f32) -> (usize, usize, usize) {
     }
     (outer, hole, interior)
 }
+
+#[test]
+fn cube_silhouette_includes_its_outline_creases() {
+    // Seen from a generic eye, a cube's outline is the hexagon of the six edges between a face
+    // turned towards the eye and one turned away; those edges are silhouette, whole.
+    let s = Surface::prepare(cube());
+    let eye = Vec3::new(3.1, 2.3, 4.2);
+    let segs = lines(&s, Viewpoint::Eye(eye), LineSet::only(LineType::Silhouette), 30.0);
+    let whole: BTreeSet<(u32, u32)> = segs
+        .iter()
+        .filter(|g| g.kind == LineType::Silhouette && g.edge[0] == g.edge[1])
+        .map(|g| {
+            let [a, b] = s.topology.edges[g.edge[0] as usize];
+            (a, b)
+        })
+        .collect();
+    let front = |t: &[u32; 3]| {
+        let p = t.map(|v| s.positions[v as usize]);
+        (p[1] - p[0]).cross(p[2] - p[0]).dot(eye - p[0]) > 0.0
+    };
+    let mut by_edge: HashMap<(u32, u32), Vec<bool>> = HashMap::new();
+    for t in &s.faces {
+        for j in 0..3 {
+            let (a, b) = (t[j], t[(j + 1) % 3]);
+            by_edge.entry((a.min(b), a.max(b))).or_default().push(front(t));
+        }
+    }
+    let want: BTreeSet<(u32, u32)> = by_edge
+        .into_iter()
+        .filter(|(_, f)| f.len() == 2 && f[0] != f[1])
+        .map(|(e, _)| e)
+        .collect();
+    assert_eq!(want.len(), 6);
+    assert_eq!(whole, want);
+    // The outline chains into one closed loop through the cube's corners.
+    let outline: Vec<Segment> = segs
+        .iter()
+        .filter(|g| g.edge[0] == g.edge[1])
+        .copied()
+        .collect();
+    let chains = chain_segments(&outline, &s.topology);
+    assert_eq!(chains.len(), 1);
+    assert!(chains[0].closed && chains[0].points.len() == 6);
+}

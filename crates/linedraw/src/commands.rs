@@ -178,7 +178,7 @@ fn extract_on(
                 ..*ep
             };
             let mut segs = g.extract(vp, fp, &per_face)?;
-            linedraw_core::global::add_global_lines(surf, vp, ep.lines, &mut segs);
+            linedraw_core::global::add_global_lines(surf, vp, ep, &mut segs);
             segs
         }
         None => extract_view(surf, vp, fp, ep),
