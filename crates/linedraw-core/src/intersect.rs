@@ -32,7 +32,12 @@ const CHUNK: usize = 1024;
 /// then the other face. Uses (and builds, on first use) [`Surface::bvh`]. Runs in parallel on
 /// the rayon pool; the result does not depend on the number of threads.
 pub fn intersection_lines(surf: &Surface) -> Vec<Segment> {
-    intersections_of(&surf.positions, &surf.faces, &surf.topology.face_edges, surf.bvh())
+    intersections_of(
+        &surf.positions,
+        &surf.faces,
+        &surf.topology.face_edges,
+        surf.bvh(),
+    )
 }
 
 /// [`intersection_lines`] for a face list with its per-face edge ids (`face_edges[f][j]` the
@@ -194,6 +199,9 @@ mod tests {
         // face 0's plane, which the tie rule gives to side 3-5 (not 4-5): y = 0.5.
         let mut ys: Vec<f32> = s.p.iter().map(|p| p.y).collect();
         ys.sort_by(f32::total_cmp);
-        assert!((ys[0] - 0.1).abs() < 1e-6 && (ys[1] - 0.5).abs() < 1e-6, "{ys:?}");
+        assert!(
+            (ys[0] - 0.1).abs() < 1e-6 && (ys[1] - 0.5).abs() < 1e-6,
+            "{ys:?}"
+        );
     }
 }

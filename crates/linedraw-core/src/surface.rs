@@ -5,10 +5,10 @@ use crate::bsphere::{Sphere, smallest_enclosing_sphere};
 use crate::curvature::{Curvature, curvatures, dcurv};
 use crate::edges::EdgeLines;
 use crate::feature_size::feature_size;
+use crate::lines::Segment;
 use crate::mesh::Mesh;
 use crate::normals::{normalize_or_x, vertex_normals};
 use crate::pointareas::{corner_areas, point_areas};
-use crate::lines::Segment;
 use crate::topology::Topology;
 use crate::vector::bvh::Bvh;
 use crate::view::ViewInputs;
@@ -148,7 +148,8 @@ impl Surface {
     /// The bounding-volume hierarchy over the faces (object space), built on the first call
     /// (in parallel) and kept.
     pub fn bvh(&self) -> &Bvh {
-        self.bvh.get_or_init(|| Bvh::new(&self.positions, &self.faces))
+        self.bvh
+            .get_or_init(|| Bvh::new(&self.positions, &self.faces))
     }
 
     /// The intersection lines of the surface ([`crate::intersect::intersection_lines`]),

@@ -377,9 +377,15 @@ fn oblique_torus_silhouette_is_the_outline_and_the_hole_not_the_inner_rim() {
     // the far side of the tube; from 75° the hole is closed.
     let s = Surface::prepare(shapes::torus(1.0, 0.35, 192, 72));
     let (outer, hole, interior) = torus_view(&s, 60.0);
-    assert!(outer > 0 && hole > 0 && interior > 0, "{outer} {hole} {interior}");
+    assert!(
+        outer > 0 && hole > 0 && interior > 0,
+        "{outer} {hole} {interior}"
+    );
     let (outer, hole, interior) = torus_view(&s, 75.0);
-    assert!(outer > 0 && hole == 0 && interior > 0, "{outer} {hole} {interior}");
+    assert!(
+        outer > 0 && hole == 0 && interior > 0,
+        "{outer} {hole} {interior}"
+    );
 }
 
 /// Checks the torus's silhouette seen `deg` degrees off its axis (orthographic) against the
@@ -444,7 +450,10 @@ fn torus_view(s: &Surface, deg: f32) -> (usize, usize, usize) {
         // Hidden contours count as interior too (covered all round).
         if all_covered {
             interior += 1;
-            assert!(!sil_faces.contains(&g.face), "interior contour {m} marked silhouette");
+            assert!(
+                !sil_faces.contains(&g.face),
+                "interior contour {m} marked silhouette"
+            );
         }
     }
     (outer, hole, interior)
@@ -456,7 +465,12 @@ fn cube_silhouette_includes_its_outline_creases() {
     // turned towards the eye and one turned away; those edges are silhouette, whole.
     let s = Surface::prepare(cube());
     let eye = Vec3::new(3.1, 2.3, 4.2);
-    let segs = lines(&s, Viewpoint::Eye(eye), LineSet::only(LineType::Silhouette), 30.0);
+    let segs = lines(
+        &s,
+        Viewpoint::Eye(eye),
+        LineSet::only(LineType::Silhouette),
+        30.0,
+    );
     let whole: BTreeSet<(u32, u32)> = segs
         .iter()
         .filter(|g| g.kind == LineType::Silhouette && g.edge[0] == g.edge[1])
@@ -473,7 +487,10 @@ fn cube_silhouette_includes_its_outline_creases() {
     for t in &s.faces {
         for j in 0..3 {
             let (a, b) = (t[j], t[(j + 1) % 3]);
-            by_edge.entry((a.min(b), a.max(b))).or_default().push(front(t));
+            by_edge
+                .entry((a.min(b), a.max(b)))
+                .or_default()
+                .push(front(t));
         }
     }
     let want: BTreeSet<(u32, u32)> = by_edge

@@ -301,9 +301,7 @@ fn render(a: RenderArgs) -> Result<()> {
             // On the GPU: depth pre-pass, then the segments straight from GPU memory as
             // instanced quads by an indirect draw, read back once for the file. The global
             // types are not in GPU memory: with them, the CPU draws the segments.
-            Some(g)
-                if (ep.lines.bits() & linedraw_core::global::GLOBAL.bits()) == 0 =>
-            {
+            Some(g) if (ep.lines.bits() & linedraw_core::global::GLOBAL.bits()) == 0 => {
                 let (w, h) = linedraw_core::render::image_size(&cam);
                 let mut r = linedraw_gpu::render::GpuRenderer::new(g.context(), w, h)?;
                 let rgb = r.render(g, &cam, fp, &ep, &opts)?;

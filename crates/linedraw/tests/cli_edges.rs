@@ -76,10 +76,20 @@ fn each_new_name_prints_its_lines() {
     // 12 crease edges a cube (the diagonals of its faces are flat).
     let t = run("crease", &[]);
     assert_eq!(count(&t, "crease"), 24, "{t}");
-    assert!(t.lines().filter(|l| !l.starts_with('#')).all(|l| l.starts_with("crease\t")));
+    assert!(
+        t.lines()
+            .filter(|l| !l.starts_with('#'))
+            .all(|l| l.starts_with("crease\t"))
+    );
     // Above 90° no edge is a crease; the long name works too.
-    assert_eq!(count(&run("crease", &["--crease-angle", "95"]), "crease"), 0);
-    assert_eq!(count(&run("crease", &["--crease-angle", "89"]), "crease"), 24);
+    assert_eq!(
+        count(&run("crease", &["--crease-angle", "95"]), "crease"),
+        0
+    );
+    assert_eq!(
+        count(&run("crease", &["--crease-angle", "89"]), "crease"),
+        24
+    );
     // The cubes are separate components of different materials: no edge joins the two.
     assert_eq!(count(&run("material", &[]), "material"), 0);
     // They pierce each other: the intersection is a closed polygon of segments on both.
@@ -116,10 +126,17 @@ fn material_boundaries_from_an_obj_with_two_materials() {
     ]));
     let rows: Vec<&str> = t.lines().filter(|l| l.starts_with("material\t")).collect();
     assert_eq!(rows.len(), 1, "{t}");
-    let v: Vec<f32> = rows[0].split('\t').skip(1).map(|x| x.parse().unwrap()).collect();
+    let v: Vec<f32> = rows[0]
+        .split('\t')
+        .skip(1)
+        .map(|x| x.parse().unwrap())
+        .collect();
     // From (1, 0, 0) to (1, 1, 0), either way round.
     let ends = [[v[0], v[1], v[2]], [v[3], v[4], v[5]]];
-    assert!(ends.contains(&[1.0, 0.0, 0.0]) && ends.contains(&[1.0, 1.0, 0.0]), "{ends:?}");
+    assert!(
+        ends.contains(&[1.0, 0.0, 0.0]) && ends.contains(&[1.0, 1.0, 0.0]),
+        "{ends:?}"
+    );
 }
 
 #[test]

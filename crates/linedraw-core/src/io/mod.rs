@@ -132,10 +132,7 @@ pub fn write_ply(mesh: &Mesh) -> Vec<u8> {
         .normals
         .as_ref()
         .filter(|n| n.len() == mesh.positions.len());
-    let groups = mesh
-        .groups
-        .as_ref()
-        .filter(|g| g.len() == mesh.faces.len());
+    let groups = mesh.groups.as_ref().filter(|g| g.len() == mesh.faces.len());
     let wide = mesh.faces.iter().flatten().any(|&i| i > i32::MAX as u32);
     let per_vertex = if normals.is_some() { 24 } else { 12 };
     let mut out =
