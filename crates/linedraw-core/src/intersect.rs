@@ -41,7 +41,9 @@ pub fn intersection_lines(surf: &Surface) -> Vec<Segment> {
 }
 
 /// [`intersection_lines`] for a face list with its per-face edge ids (`face_edges[f][j]` the
-/// mesh edge of side j, corner j to j + 1) and a [`Bvh`] built over the same faces.
+/// mesh edge of side j, corner j to j + 1) and a [`Bvh`] built over the same faces (faces it
+/// names that are out of range, or have an index out of range or a non-finite corner, are
+/// skipped).
 pub fn intersections_of(
     positions: &[Vec3],
     faces: &[[u32; 3]],
@@ -68,8 +70,12 @@ pub fn intersections_of(
                 let (lo, hi) = (pa[0].min(pa[1]).min(pa[2]), pa[0].max(pa[1]).max(pa[2]));
                 others.clear();
                 bvh.for_each_overlap(lo, hi, |b, _| {
-                    let tb = faces[b as usize];
-                    if (b as usize) > a && !ta.iter().any(|v| tb.contains(v)) {
+                    // (A hierarchy over another face list may name faces out of range.)
+                    if let Some(tb) = faces.get(b as usize)
+                        && (b as usize) > a
+                        && valid(b as usize)
+                        && !ta.iter().any(|v| tb.contains(v))
+                    {
                         others.push(b);
                     }
                 });
@@ -203,5 +209,14 @@ mod tests {
             (ys[0] - 0.1).abs() < 1e-6 && (ys[1] - 0.5).abs() < 1e-6,
             "{ys:?}"
         );
+    }
+
+    #[test]
+    fn mismatched_inputs_do_not_panic() {
+        let positions = vec![Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::new(0.2, 0.2, -1.0)];
+        let faces = vec![[0, 1, 2], [3, 1, 2], [0, 9, 2]];
+        let bvh = Bvh::new(&positions, &[[0, 1, 2], [0, 1, 3], [1, 2, 3], [0, 2, 3]]);
+        let s = intersections_of(&positions, &faces, &[[0, 1, 2]], &bvh);
+        assert!(s.is_empty());
     }
 }
