@@ -34,7 +34,7 @@
 //! Each candidate segment is tested at its ends and middle; where the test changes, the cut is
 //! placed by bisection ([`BISECT_STEPS`] steps) and the segment keeps its silhouette parts. An
 //! uncut piece keeps its segment's edge ids (so silhouette pieces chain as their contours or
-//! boundaries do); a cut end is [`NO_EDGE`](crate::NO_EDGE) (a boundary piece cut anywhere
+//! boundaries do); a cut end is [`NO_EDGE`] (a boundary piece cut anywhere
 //! gets `NO_EDGE` at both ends).
 
 use crate::camera::Viewpoint;
