@@ -36,8 +36,10 @@
 //! Segment buffers start small (an eighth of the faces, plus boundary sides, plus 1024) and
 //! grow: after a view the append counters are read back, and a range whose counter passed its
 //! capacity gets a larger buffer ([`GpuExtractor::ensure_capacity`]);
-//! [`GpuExtractor::extract`] then runs the view again, the renderer redraws, and on an
-//! interactive path the next frame holds everything. A segment is never lost silently.
+//! [`GpuExtractor::extract`] then runs the view again and the renderer redraws; on the
+//! interactive path ([`render::GpuRenderer::draw`]) the counters are mapped without waiting
+//! ([`GpuExtractor::after_submit`]) and a frame or two later holds everything. A segment is
+//! never lost silently.
 //!
 //! # Errors
 //!
@@ -50,13 +52,16 @@
 
 use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
-use linedraw_core::lines::{LineType, Segment};
+use linedraw_core::lines::{LineSet, LineType, Segment};
 use linedraw_core::{ExtractParams, FieldParams, Surface, Viewpoint};
+use std::sync::atomic::Ordering::Relaxed;
 use std::sync::mpsc;
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 pub mod render;
+
+pub use wgpu;
 
 /// WGSL source of the per-vertex fields pass.
 pub const FIELDS_WGSL: &str = include_str!("shaders/fields.wgsl");
@@ -70,6 +75,11 @@ pub const EXTRACT_WGSL: &str = concat!(
 );
 /// WGSL source of the one-thread pass writing a range's indirect draw arguments.
 pub const ARGS_WGSL: &str = include_str!("shaders/args.wgsl");
+
+/// The line types extract.wgsl emits. A shader for a further type appends through
+/// `append_segment` (segments.wgsl) and adds its type here; asking [`GpuExtractor`] for a type
+/// outside this set is [`GpuError::UnsupportedLines`], never a silently missing line.
+pub const GPU_LINE_TYPES: LineSet = LineSet::DEFAULT;
 
 /// Invocations per workgroup of both passes (the shaders' `@workgroup_size`).
 pub const WORKGROUP_SIZE: u32 = 64;
@@ -121,6 +131,9 @@ pub enum GpuError {
         /// Segments the buffer holds.
         capacity: u32,
     },
+    /// The extraction parameters ask for line types the GPU shaders do not extract yet.
+    #[error("the GPU path does not extract {0} lines yet")]
+    UnsupportedLines(String),
     /// wgpu reported another error (validation, mapping).
     #[error("wgpu error: {0}")]
     Wgpu(String),
@@ -295,8 +308,19 @@ impl GpuContext {
 
     /// Maps `buf`'s first `bytes` bytes for reading, waits, and returns a copy.
     pub(crate) fn read_buffer(&self, buf: &wgpu::Buffer, bytes: u64) -> Result<Vec<u8>, GpuError> {
+        self.with_mapped(buf, bytes, <[u8]>::to_vec)
+    }
+
+    /// Maps `buf`'s first `bytes` bytes for reading, waits, and hands them to `f` (no copy:
+    /// what the per-frame read-backs use).
+    pub(crate) fn with_mapped<T>(
+        &self,
+        buf: &wgpu::Buffer,
+        bytes: u64,
+        f: impl FnOnce(&[u8]) -> T,
+    ) -> Result<T, GpuError> {
         if bytes == 0 {
-            return Ok(Vec::new());
+            return Ok(f(&[]));
         }
         self.check()?;
         let (tx, rx) = mpsc::channel();
@@ -321,7 +345,7 @@ impl GpuContext {
             let view = buf
                 .get_mapped_range(0..bytes)
                 .map_err(|e| GpuError::Wgpu(e.to_string()))?;
-            view.to_vec()
+            f(&view)
         };
         buf.unmap();
         Ok(out)
@@ -775,8 +799,9 @@ pub struct PassTimings {
     pub extract: Duration,
 }
 
-/// Timestamp queries, where the device has them: `count` of them, resolved and copied to a
-/// mappable buffer at the end of each submission that writes them.
+/// Timestamp queries, where the device has them: four (the beginning and end of two
+/// passes), resolved and copied to a mappable buffer at the end of each submission that
+/// writes them.
 #[derive(Debug)]
 pub(crate) struct Timestamps {
     pub(crate) set: wgpu::QuerySet,
@@ -787,8 +812,9 @@ pub(crate) struct Timestamps {
 }
 
 impl Timestamps {
-    /// `count` timestamp queries, where the device has the feature.
-    pub(crate) fn new(ctx: &GpuContext, count: u32) -> Option<Timestamps> {
+    /// Four timestamp queries (two passes), where the device has the feature.
+    pub(crate) fn new(ctx: &GpuContext) -> Option<Timestamps> {
+        let count = 4;
         let dev = &ctx.device;
         let bytes = 8 * count as u64;
         dev.features()
@@ -840,18 +866,16 @@ impl Timestamps {
         enc.copy_buffer_to_buffer(&self.resolve, 0, &self.staging, 0, 8 * self.count as u64);
     }
 
-    /// The durations between queries (2i, 2i + 1), waiting for the submission.
-    pub(crate) fn read(&self, ctx: &GpuContext) -> Result<Vec<Duration>, GpuError> {
-        let b = ctx.read_buffer(&self.staging, 8 * self.count as u64)?;
-        let ts: Vec<u64> = bytemuck::pod_collect_to_vec(&b);
-        Ok(ts
-            .chunks_exact(2)
-            .map(|p| {
-                Duration::from_nanos(
-                    (p[1].saturating_sub(p[0]) as f64 * self.period_ns as f64) as u64,
-                )
-            })
-            .collect())
+    /// The durations between queries 0 and 1, and 2 and 3, waiting for the submission.
+    pub(crate) fn read(&self, ctx: &GpuContext) -> Result<[Duration; 2], GpuError> {
+        ctx.with_mapped(&self.staging, 8 * self.count as u64, |b| {
+            let t = |i: usize| u64::from_le_bytes(b[8 * i..8 * i + 8].try_into().unwrap());
+            let d = |a: usize| {
+                let ns = t(a + 1).saturating_sub(t(a)) as f64 * self.period_ns as f64;
+                Duration::from_nanos(ns as u64)
+            };
+            [d(0), d(2)]
+        })
     }
 }
 
@@ -885,7 +909,25 @@ pub struct GpuExtractor {
     pub regrows: u32,
     /// The first range's (count, capacity) that the last read-back found overflowing.
     overflow: Option<(u32, u32)>,
+    /// The interactive path's counter read-back, which never waits.
+    watch: CountWatch,
 }
+
+/// Non-blocking counter read-back for the interactive path: a frame copies the counters into
+/// `staging` and maps it; a later frame reads it once the map is done.
+#[derive(Debug)]
+struct CountWatch {
+    staging: wgpu::Buffer,
+    /// [`WATCH_IDLE`], [`WATCH_ARMED`] (copy recorded), [`WATCH_PENDING`] (mapping),
+    /// [`WATCH_READY`] (mapped) or [`WATCH_FAILED`].
+    state: Arc<std::sync::atomic::AtomicU8>,
+}
+
+const WATCH_IDLE: u8 = 0;
+const WATCH_ARMED: u8 = 1;
+const WATCH_PENDING: u8 = 2;
+const WATCH_READY: u8 = 3;
+const WATCH_FAILED: u8 = 4;
 
 /// Workgroup grid for `n` invocations: (x, y, invocations per row), x at most `max_x`.
 fn grid(n: u32, max_x: u32) -> (u32, u32, u32) {
@@ -987,9 +1029,18 @@ impl GpuExtractor {
                 counts: vec![0; n],
                 seg_staging: None,
                 max_workgroups_x: max_x,
-                timestamps: Timestamps::new(ctx, 4),
+                timestamps: Timestamps::new(ctx),
                 regrows: 0,
                 overflow: None,
+                watch: CountWatch {
+                    staging: dev.create_buffer(&wgpu::BufferDescriptor {
+                        label: Some("count watch"),
+                        size: 4 * n.max(1) as u64,
+                        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                        mapped_at_creation: false,
+                    }),
+                    state: Arc::new(std::sync::atomic::AtomicU8::new(WATCH_IDLE)),
+                },
                 surf,
             };
             for i in 0..n {
@@ -1064,6 +1115,9 @@ impl GpuExtractor {
         params: &ExtractParams,
     ) -> Result<(), GpuError> {
         self.ctx.check()?;
+        if let Some(k) = params.lines.iter().find(|&k| !GPU_LINE_TYPES.contains(k)) {
+            return Err(GpuError::UnsupportedLines(k.long_name().to_string()));
+        }
         let s = &self.surf;
         let fs2 = s.feature_size * s.feature_size;
         let (eye, dir, persp) = match vp {
@@ -1148,7 +1202,62 @@ impl GpuExtractor {
         if let Some(t) = ts {
             t.resolve(enc);
         }
+        if self.watch.state.load(Relaxed) == WATCH_IDLE {
+            for (i, c) in s.chunks.iter().enumerate() {
+                enc.copy_buffer_to_buffer(&c.counter, 0, &self.watch.staging, 4 * i as u64, 4);
+            }
+            self.watch.state.store(WATCH_ARMED, Relaxed);
+        }
         Ok(())
+    }
+
+    /// The interactive path's capacity check, which never waits: call it after submitting a
+    /// command buffer made by [`Self::encode`] ([`Self::run`] and
+    /// [`crate::render::GpuRenderer::draw`] do). It starts mapping the counters that
+    /// submission copies out, and once an earlier mapping is done grows the segment buffers
+    /// that view overflowed, so that the following frames hold every segment. Returns whether
+    /// a buffer grew.
+    pub fn after_submit(&mut self) -> Result<bool, GpuError> {
+        let st = self.watch.state.clone();
+        match st.load(Relaxed) {
+            WATCH_ARMED => {
+                st.store(WATCH_PENDING, Relaxed);
+                let n = self.surf.chunks.len() as u64;
+                self.watch
+                    .staging
+                    .map_async(wgpu::MapMode::Read, 0..4 * n, move |r| {
+                        st.store(if r.is_ok() { WATCH_READY } else { WATCH_FAILED }, Relaxed);
+                    });
+                // Lets wgpu run the callback of a map that finished meanwhile.
+                let _ = self.ctx.device.poll(wgpu::PollType::Poll);
+                Ok(false)
+            }
+            WATCH_PENDING => {
+                let _ = self.ctx.device.poll(wgpu::PollType::Poll);
+                Ok(false)
+            }
+            WATCH_READY => {
+                {
+                    let view = self
+                        .watch
+                        .staging
+                        .get_mapped_range(..)
+                        .map_err(|e| GpuError::Wgpu(e.to_string()))?;
+                    for (dst, src) in self.counts.iter_mut().zip(view.chunks_exact(4)) {
+                        *dst = u32::from_le_bytes([src[0], src[1], src[2], src[3]]);
+                    }
+                }
+                self.watch.staging.unmap();
+                st.store(WATCH_IDLE, Relaxed);
+                self.grow_to_counts()
+            }
+            WATCH_FAILED => {
+                st.store(WATCH_IDLE, Relaxed);
+                self.ctx.check()?;
+                Ok(false)
+            }
+            _ => Ok(false),
+        }
     }
 
     /// Records and submits both passes for the view (see [`Self::encode`]), without waiting
@@ -1167,7 +1276,8 @@ impl GpuExtractor {
             });
         self.encode(&mut enc, vp, fields, params)?;
         self.ctx.queue.submit([enc.finish()]);
-        self.ctx.check()
+        self.ctx.check()?;
+        self.after_submit().map(drop)
     }
 
     /// Reads every range's append counter (waits for the last submission) and grows the
@@ -1186,10 +1296,19 @@ impl GpuExtractor {
             enc.copy_buffer_to_buffer(&c.counter, 0, &self.count_staging, 4 * i as u64, 4);
         }
         self.ctx.queue.submit([enc.finish()]);
-        let b = self.ctx.read_buffer(&self.count_staging, 4 * n as u64)?;
-        for (dst, src) in self.counts.iter_mut().zip(b.chunks_exact(4)) {
-            *dst = u32::from_le_bytes([src[0], src[1], src[2], src[3]]);
-        }
+        let counts = &mut self.counts;
+        self.ctx
+            .with_mapped(&self.count_staging, 4 * n as u64, |b| {
+                for (dst, src) in counts.iter_mut().zip(b.chunks_exact(4)) {
+                    *dst = u32::from_le_bytes([src[0], src[1], src[2], src[3]]);
+                }
+            })?;
+        self.grow_to_counts()
+    }
+
+    /// Grows every range's segment buffer that is smaller than its entry in `self.counts`.
+    fn grow_to_counts(&mut self) -> Result<bool, GpuError> {
+        let n = self.surf.chunks.len();
         let mut grew = false;
         self.overflow = None;
         for i in 0..n {
@@ -1225,6 +1344,12 @@ impl GpuExtractor {
     pub fn segment_count(&mut self) -> Result<u64, GpuError> {
         self.ensure_capacity()?;
         Ok(self.counts.iter().map(|&c| c as u64).sum())
+    }
+
+    /// Segments over all ranges at the last counter read-back ([`Self::ensure_capacity`],
+    /// [`Self::segment_count`]), including any a range lost.
+    pub fn last_segment_count(&self) -> u64 {
+        self.counts.iter().map(|&c| c as u64).sum()
     }
 
     /// GPU time of each pass of the last [`Self::run`], where the device has timestamp
@@ -1360,6 +1485,46 @@ mod tests {
         let n = 65_535 * 64 + 1;
         let (x, y, w) = grid(n, 65_535);
         assert_eq!((x, y, w), (65_535, 2, 65_535 * 64));
+    }
+
+    #[test]
+    fn error_messages_are_sorted() {
+        assert!(matches!(
+            classify("Not enough memory left: Out of Memory".into()),
+            GpuError::OutOfMemory(_)
+        ));
+        assert!(matches!(
+            classify("Parent device is lost".into()),
+            GpuError::DeviceLost(_)
+        ));
+        assert!(matches!(
+            classify("Validation Error: bad binding".into()),
+            GpuError::Wgpu(_)
+        ));
+    }
+
+    #[test]
+    fn face_ranges_keep_every_range_within_the_limits() {
+        // A strip of 100 faces over 102 vertices, faces 10..20 with a boundary side each.
+        let faces: Vec<[u32; 3]> = (0..100u32).map(|f| [f, f + 1, f + 2]).collect();
+        let mut bsides = vec![0u8; 100];
+        for b in &mut bsides[10..20] {
+            *b = 1;
+        }
+        let r = face_ranges(&faces, &bsides, 102, 30, 12);
+        assert_eq!(r.first().unwrap().0, 0);
+        assert_eq!(r.last().unwrap().1, 100);
+        for w in r.windows(2) {
+            assert_eq!(w[0].1, w[1].0, "ranges are consecutive");
+        }
+        for &(a, b) in &r {
+            let segs: u64 = bsides[a..b].iter().map(|&x| worst_segments(x)).sum();
+            let mut verts: Vec<u32> = faces[a..b].iter().flatten().copied().collect();
+            verts.sort_unstable();
+            verts.dedup();
+            assert!(segs <= 30 && b - a <= 12 && verts.len() <= 12, "{a}..{b}");
+        }
+        assert_eq!(face_ranges(&[], &[], 0, 30, 12), vec![(0, 0)]);
     }
 
     #[test]
