@@ -76,10 +76,13 @@ pub const EXTRACT_WGSL: &str = concat!(
 /// WGSL source of the one-thread pass writing a range's indirect draw arguments.
 pub const ARGS_WGSL: &str = include_str!("shaders/args.wgsl");
 
-/// The line types extract.wgsl emits. A shader for a further type appends through
+/// The line types extract.wgsl emits: rtsc's defaults (contours, suggestive contours,
+/// boundaries), creases and material boundaries. A shader for a further type appends through
 /// `append_segment` (segments.wgsl) and adds its type here; asking [`GpuExtractor`] for a type
 /// outside this set is [`GpuError::UnsupportedLines`], never a silently missing line.
-pub const GPU_LINE_TYPES: LineSet = LineSet::DEFAULT;
+pub const GPU_LINE_TYPES: LineSet = LineSet::DEFAULT
+    .with(LineType::Crease)
+    .with(LineType::Material);
 
 /// Invocations per workgroup of both passes (the shaders' `@workgroup_size`).
 pub const WORKGROUP_SIZE: u32 = 64;
