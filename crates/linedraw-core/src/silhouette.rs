@@ -31,6 +31,10 @@
 //! near inner rim seen against the far side of the tube) are not silhouette, nor are hidden
 //! lines.
 //!
+//! The test does not decide the visibility of x itself: where a contour found from
+//! interpolated normals runs just behind a sharp outline crease, both pass, and the drawing's
+//! hidden-line removal (as for every line type) drops the hidden duplicate.
+//!
 //! Each candidate segment is tested at its ends and middle; where the test changes, the cut is
 //! placed by bisection ([`BISECT_STEPS`] steps) and the segment keeps its silhouette parts. An
 //! uncut piece keeps its segment's edge ids (so silhouette pieces chain as their contours or
