@@ -607,6 +607,16 @@ fn info(a: InfoArgs) -> Result<()> {
         (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
         |(lo, hi), &p| (lo.min(p), hi.max(p)),
     );
+    // Face groups (materials) and the edges between them.
+    let groups = s.groups.as_ref().map_or(0, |g| {
+        g.iter().collect::<std::collections::BTreeSet<_>>().len()
+    });
+    let material_edges: u32 = s
+        .edge_lines
+        .material_sides
+        .iter()
+        .map(|b| b.count_ones())
+        .sum();
     let text = match a.format {
         InfoFormat::Json => {
             let doc = json!({
@@ -618,6 +628,8 @@ fn info(a: InfoArgs) -> Result<()> {
                 "boundary_edges": t.boundary_edges,
                 "nonmanifold_edges": t.nonmanifold_edges,
                 "components": t.components,
+                "face_groups": groups,
+                "material_edges": material_edges,
                 "bounding_box": { "min": lo.to_array(), "max": hi.to_array() },
                 "bounding_sphere": { "center": s.bsphere.center.to_array(), "radius": s.bsphere.radius },
                 "feature_size": s.feature_size,
@@ -630,7 +642,7 @@ fn info(a: InfoArgs) -> Result<()> {
         InfoFormat::Text => {
             let c = s.bsphere.center;
             format!(
-                "model                 {}\nvertices              {}\nfaces                 {}\nunreferenced vertices {}\nedges                 {}\nboundary edges        {}\nnon-manifold edges    {}\ncomponents            {}\nbounding box          ({}, {}, {}) to ({}, {}, {})\nbounding sphere       centre ({}, {}, {}) radius {}\nfeature size          {}\nload                  {:.2} ms\nprepare               {:.2} ms on {} threads\n",
+                "model                 {}\nvertices              {}\nfaces                 {}\nunreferenced vertices {}\nedges                 {}\nboundary edges        {}\nnon-manifold edges    {}\ncomponents            {}\nface groups           {}\nmaterial edges        {}\nbounding box          ({}, {}, {}) to ({}, {}, {})\nbounding sphere       centre ({}, {}, {}) radius {}\nfeature size          {}\nload                  {:.2} ms\nprepare               {:.2} ms on {} threads\n",
                 a.model,
                 s.vertex_count(),
                 s.face_count(),
@@ -639,6 +651,8 @@ fn info(a: InfoArgs) -> Result<()> {
                 t.boundary_edges,
                 t.nonmanifold_edges,
                 t.components,
+                groups,
+                material_edges,
                 lo.x,
                 lo.y,
                 lo.z,

@@ -137,6 +137,16 @@ fn material_boundaries_from_an_obj_with_two_materials() {
         ends.contains(&[1.0, 0.0, 0.0]) && ends.contains(&[1.0, 1.0, 0.0]),
         "{ends:?}"
     );
+    // `info` counts the groups and the edges between them.
+    let info = stdout(&linedraw(&[
+        "info",
+        p.to_str().unwrap(),
+        "--format",
+        "json",
+    ]));
+    let doc: serde_json::Value = serde_json::from_str(&info).unwrap();
+    assert_eq!(doc["face_groups"], 2);
+    assert_eq!(doc["material_edges"], 1);
 }
 
 #[test]
