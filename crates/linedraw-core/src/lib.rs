@@ -16,6 +16,7 @@ pub mod coherence;
 pub mod curvature;
 pub mod edges;
 pub mod error;
+pub mod export;
 pub mod extract;
 pub mod feature_size;
 pub mod global;

@@ -361,6 +361,13 @@ impl GpuRenderer {
         self.height
     }
 
+    /// The colour target [`Self::draw`] renders into (RGBA8 unorm, `COPY_SRC` and
+    /// `RENDER_ATTACHMENT`), for copying the image elsewhere on the GPU, e.g. into a
+    /// window's texture, without a read-back.
+    pub fn color_texture(&self) -> &wgpu::Texture {
+        &self.color
+    }
+
     /// Renders one view: runs `ex`'s fields and extraction passes for the camera, draws the
     /// mesh into the depth buffer (pass 1) and each face range's segments over it by an
     /// indirect draw (pass 2), and reads back the image: RGB8, rows from the top,
