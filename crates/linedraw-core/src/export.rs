@@ -15,7 +15,7 @@ use crate::render::{
 };
 use crate::surface::Surface;
 use crate::vector::plotter::PlotReport;
-use crate::vector::{Chain, Stroke, bvh::Bvh, chain, fill, pdf, plotter, svg, visibility};
+use crate::vector::{Chain, Stroke, chain, fill, pdf, plotter, svg, visibility};
 use std::path::Path;
 
 /// An image file format.
@@ -172,12 +172,12 @@ fn vector_drawing(
     let chains = chain::chain_segments(segs, &s.topology);
     let mut strokes = match v.visibility {
         Visibility::Exact => {
-            let bvh = Bvh::new(&s.positions, &s.faces);
             let vo = visibility::VisibilityOptions {
                 qi: v.qi,
                 ..Default::default()
             };
-            visibility::strokes(&chains, &sref, &bvh, cam, &vo)
+            // The surface's own hierarchy (built once; the silhouette may have built it).
+            visibility::strokes(&chains, &sref, s.bvh(), cam, &vo)
         }
         Visibility::Depth => depth_strokes(&chains, cam, &depth_buffer()),
     };

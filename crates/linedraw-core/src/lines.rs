@@ -38,13 +38,19 @@ pub enum LineType {
     Isophote = 12,
     /// Topographic line: a level of depth along the view direction.
     Topo = 13,
-    /// Exterior silhouette: the outline of the whole shape against the background.
+    /// Exterior silhouette: the outline of the whole shape against the background, the parts
+    /// of contours, boundaries and outline creases with background beside them (per view, on
+    /// the CPU: [`crate::silhouette`]).
     Silhouette = 14,
-    /// Crease: a mesh edge whose dihedral angle exceeds a threshold.
+    /// Crease: a mesh edge whose dihedral angle (between its face normals) exceeds
+    /// [`ExtractParams::crease_angle_deg`](crate::ExtractParams::crease_angle_deg)
+    /// ([`crate::edges`]).
     Crease = 15,
-    /// Material or group boundary: a mesh edge between faces of different groups.
+    /// Material or group boundary: a mesh edge between faces of different
+    /// [groups](crate::Mesh::groups).
     Material = 16,
-    /// Intersection line: where two parts of the surface pierce each other.
+    /// Intersection line: where two parts of the surface pierce each other (view-independent,
+    /// on the CPU: [`crate::intersect`]); ends on the mesh edge that pierces.
     Intersection = 17,
 }
 
@@ -52,7 +58,7 @@ impl LineType {
     /// How many line types exist (the length of [`LineType::ALL`]).
     pub const COUNT: usize = 18;
 
-    /// Every line type, in type-id order (also the drawing order: later types draw on top).
+    /// Every line type, in type-id order.
     pub const ALL: [LineType; LineType::COUNT] = [
         LineType::Contour,
         LineType::Suggestive,
@@ -73,6 +79,23 @@ impl LineType {
         LineType::Material,
         LineType::Intersection,
     ];
+
+    /// Every line type in drawing order (later types draw on top): the exterior silhouette
+    /// first, under everything (drawn thick, it shows as an outline around the other lines),
+    /// then the others in type-id order.
+    pub const DRAW_ORDER: [LineType; LineType::COUNT] = {
+        let mut t = [LineType::Silhouette; LineType::COUNT];
+        let mut i = 0;
+        let mut k = 1;
+        while i < LineType::COUNT {
+            if !matches!(LineType::ALL[i], LineType::Silhouette) {
+                t[k] = LineType::ALL[i];
+                k += 1;
+            }
+            i += 1;
+        }
+        t
+    };
 
     /// The line type with this type id (`kind as u8`), if any.
     pub fn from_id(id: u8) -> Option<LineType> {
@@ -276,6 +299,10 @@ mod tests {
             }
         }
         assert_eq!(LineType::from_id(LineType::COUNT as u8), None);
+        let mut order = LineType::DRAW_ORDER;
+        assert_eq!(order[0], LineType::Silhouette);
+        order.sort();
+        assert_eq!(order, LineType::ALL, "each type once");
     }
 
     #[test]

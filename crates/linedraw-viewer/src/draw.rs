@@ -228,9 +228,15 @@ impl CpuDrawer {
         let t0 = Instant::now();
         self.fields.compute(surf, cam.viewpoint(), fp);
         let t1 = Instant::now();
-        self.extractor.extract(surf, &self.fields, ep);
+        // Per-face types here, then the global ones (intersections, silhouette) on the CPU.
+        let per_face = ExtractParams {
+            lines: linedraw_core::global::per_face_lines(ep.lines),
+            ..*ep
+        };
+        self.extractor.extract(surf, &self.fields, &per_face);
         self.segs.clear();
         self.extractor.collect_into(&mut self.segs);
+        linedraw_core::global::add_global_lines(surf, cam.viewpoint(), ep, &mut self.segs);
         let t2 = Instant::now();
         let sref = SurfaceRef {
             positions: &surf.positions,

@@ -96,7 +96,8 @@ impl Settings {
             lines: self.lines,
             fade: self.fade.max(0.0),
             theta_c_deg: self.theta_c.clamp(0.0, 89.9),
-            // The curvature-based lines with rtsc's defaults (headlight, levels centred).
+            // The crease angle, the curvature lines' controls (rtsc's defaults: headlight,
+            // levels centred) and any later controls at their defaults.
             ..ExtractParams::default()
         }
     }

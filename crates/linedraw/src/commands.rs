@@ -144,6 +144,13 @@ fn line_params(
     if a.light.length_squared() == 0.0 {
         bail!("--light must not be the zero vector");
     }
+    if !(0.0..=180.0).contains(&a.crease_angle) {
+        bail!(
+            "--crease-angle must be between 0 and 180 degrees, got {}",
+            a.crease_angle
+        );
+    }
+    e.crease_angle_deg = a.crease_angle;
     let mut td = a.td;
     if a.lod {
         let base = if td > 0.0 { td } else { 0.02 };
@@ -217,6 +224,8 @@ fn gpu_extractor(b: Backend, surf: &Surface) -> Result<Option<linedraw_gpu::GpuE
 
 /// Fields and extraction for one view on the chosen backend, in the GPU path's order (face,
 /// then line type), which the CPU output is sorted into too, so both backends print alike.
+/// The global types (intersection lines, exterior silhouette) are computed on the CPU after
+/// either backend's per-face extraction.
 fn extract_on(
     gpu: &mut Option<linedraw_gpu::GpuExtractor>,
     surf: &Surface,
@@ -224,14 +233,20 @@ fn extract_on(
     fp: FieldParams,
     ep: &ExtractParams,
 ) -> Result<Vec<linedraw_core::Segment>> {
-    Ok(match gpu {
-        Some(g) => g.extract(vp, fp, ep)?,
-        None => {
-            let mut segs = extract_view(surf, vp, fp, ep);
-            linedraw_gpu::sort_segments(&mut segs);
+    let mut segs = match gpu {
+        Some(g) => {
+            let per_face = ExtractParams {
+                lines: linedraw_core::global::per_face_lines(ep.lines),
+                ..*ep
+            };
+            let mut segs = g.extract(vp, fp, &per_face)?;
+            linedraw_core::global::add_global_lines(surf, vp, ep, &mut segs);
             segs
         }
-    })
+        None => extract_view(surf, vp, fp, ep),
+    };
+    linedraw_gpu::sort_segments(&mut segs);
+    Ok(segs)
 }
 
 fn default_eye(surf: &Surface) -> Vec3 {
@@ -352,8 +367,11 @@ fn render(a: RenderArgs) -> Result<()> {
     let vs = vector_settings(v);
     let bytes = match (format, gpu.as_mut()) {
         // On the GPU: depth pre-pass, then the segments straight from GPU memory as instanced
-        // quads by an indirect draw, read back once for the file.
-        (ImageFormat::Png, Some(g)) if !v.qi => {
+        // quads by an indirect draw, read back once for the file. The global types
+        // (intersections, silhouette) are not in GPU memory: with them, the CPU draws.
+        (ImageFormat::Png, Some(g))
+            if !v.qi && (ep.lines.bits() & linedraw_core::global::GLOBAL.bits()) == 0 =>
+        {
             let (w, h) = linedraw_core::render::image_size(&cam);
             let mut r = linedraw_gpu::render::GpuRenderer::new(g.context(), w, h)?;
             let rgb = r.render(g, &cam, fp, &ep, &opts)?;
@@ -533,6 +551,16 @@ fn info(a: InfoArgs) -> Result<()> {
         (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
         |(lo, hi), &p| (lo.min(p), hi.max(p)),
     );
+    // Face groups (materials) and the edges between them.
+    let groups = s.groups.as_ref().map_or(0, |g| {
+        g.iter().collect::<std::collections::BTreeSet<_>>().len()
+    });
+    let material_edges: u32 = s
+        .edge_lines
+        .material_sides
+        .iter()
+        .map(|b| b.count_ones())
+        .sum();
     let text = match a.format {
         InfoFormat::Json => {
             let doc = json!({
@@ -544,6 +572,8 @@ fn info(a: InfoArgs) -> Result<()> {
                 "boundary_edges": t.boundary_edges,
                 "nonmanifold_edges": t.nonmanifold_edges,
                 "components": t.components,
+                "face_groups": groups,
+                "material_edges": material_edges,
                 "bounding_box": { "min": lo.to_array(), "max": hi.to_array() },
                 "bounding_sphere": { "center": s.bsphere.center.to_array(), "radius": s.bsphere.radius },
                 "feature_size": s.feature_size,
@@ -556,7 +586,7 @@ fn info(a: InfoArgs) -> Result<()> {
         InfoFormat::Text => {
             let c = s.bsphere.center;
             format!(
-                "model                 {}\nvertices              {}\nfaces                 {}\nunreferenced vertices {}\nedges                 {}\nboundary edges        {}\nnon-manifold edges    {}\ncomponents            {}\nbounding box          ({}, {}, {}) to ({}, {}, {})\nbounding sphere       centre ({}, {}, {}) radius {}\nfeature size          {}\nload                  {:.2} ms\nprepare               {:.2} ms on {} threads\n",
+                "model                 {}\nvertices              {}\nfaces                 {}\nunreferenced vertices {}\nedges                 {}\nboundary edges        {}\nnon-manifold edges    {}\ncomponents            {}\nface groups           {}\nmaterial edges        {}\nbounding box          ({}, {}, {}) to ({}, {}, {})\nbounding sphere       centre ({}, {}, {}) radius {}\nfeature size          {}\nload                  {:.2} ms\nprepare               {:.2} ms on {} threads\n",
                 a.model,
                 s.vertex_count(),
                 s.face_count(),
@@ -565,6 +595,8 @@ fn info(a: InfoArgs) -> Result<()> {
                 t.boundary_edges,
                 t.nonmanifold_edges,
                 t.components,
+                groups,
+                material_edges,
                 lo.x,
                 lo.y,
                 lo.z,
