@@ -3,7 +3,7 @@
 use crate::draw::{CpuDrawer, FrameStats, GpuDrawer};
 use crate::loader::{Loading, Model};
 use crate::orbit::{ORBIT_RAD_PER_KEY, ORBIT_RAD_PER_PX, OrbitCamera};
-use crate::settings::{HIDDEN, SHADINGS, Settings, hidden_name, shading_name};
+use crate::settings::{HIDDEN, MAX_LEVELS, SHADINGS, Settings, hidden_name, shading_name};
 use crate::{Backend, ViewerError, ViewerOptions};
 use eframe::egui;
 use linedraw_core::export::{ImageFormat, VectorSettings, export_image};
@@ -529,6 +529,20 @@ impl ViewerApp {
         ui.add(egui::Slider::new(&mut s.theta_c, 0.0..=89.0).text("θc (deg)"));
         ui.add(egui::Slider::new(&mut s.td, 0.0..=0.2).text("t_d"));
         ui.checkbox(&mut s.lod, "level of detail by distance (L)");
+        egui::CollapsingHeader::new("further line controls").show(ui, |ui| {
+            let f = &mut s.features;
+            ui.add(egui::Slider::new(&mut f.rv_thresh, 0.0..=1.0).text("ridge/valley threshold"));
+            ui.add(egui::Slider::new(&mut f.ar_thresh, 0.0..=1.0).text("apparent-ridge threshold"));
+            ui.add(egui::Slider::new(&mut f.ph_thresh, 0.0..=0.5).text("highlight threshold"));
+            ui.add(
+                egui::Slider::new(&mut f.sh_thresh, 0.0..=0.5)
+                    .text("suggestive-highlight threshold"),
+            );
+            ui.add(egui::Slider::new(&mut f.niso, 1..=MAX_LEVELS).text("isophote levels"));
+            ui.add(egui::Slider::new(&mut f.ntopo, 1..=MAX_LEVELS).text("topographic levels"));
+            ui.add(egui::Slider::new(&mut f.topo_offset, -1.0..=1.0).text("topographic offset"));
+            ui.add(egui::Slider::new(&mut s.crease_angle, 0.0..=180.0).text("crease angle (deg)"));
+        });
         egui::ComboBox::from_label("hidden lines (H)")
             .selected_text(hidden_name(s.hidden))
             .show_ui(ui, |ui| {

@@ -2,6 +2,7 @@
 //! how they become the parameters of the per-view fields, the extraction and the drawing.
 
 use linedraw_core::extract::ExtractParams;
+use linedraw_core::features::FeatureParams;
 use linedraw_core::lines::{LineSet, LineType};
 use linedraw_core::render::{DrawOptions, HiddenLines, LineStyle, Shading, Style};
 use linedraw_core::view::{FieldParams, lod_td};
@@ -21,6 +22,9 @@ pub const HIDDEN: [(HiddenLines, &str); 3] = [
     (HiddenLines::Show, "show"),
 ];
 
+/// Most isophote or topographic levels the panel offers.
+pub const MAX_LEVELS: u32 = 100;
+
 /// t_d the level of detail starts from when t_d itself is 0 (as `linedraw render --lod`).
 pub const LOD_DEFAULT_TD: f32 = 0.02;
 
@@ -39,6 +43,10 @@ pub struct Settings {
     pub td: f32,
     /// Level of detail: t_d scaled by (d / 5r)².
     pub lod: bool,
+    /// The curvature lines' thresholds and levels (rtsc's controls; a headlight).
+    pub features: FeatureParams,
+    /// Creases: dihedral angles above this, degrees.
+    pub crease_angle: f32,
     /// Hidden parts of lines.
     pub hidden: HiddenLines,
     /// Base mesh under the lines.
@@ -58,6 +66,8 @@ impl Default for Settings {
             theta_c: e.theta_c_deg,
             td: f.td,
             lod: false,
+            features: e.features,
+            crease_angle: e.crease_angle_deg,
             hidden: HiddenLines::None,
             shading: Shading::None,
             style: Style::default(),
@@ -96,8 +106,17 @@ impl Settings {
             lines: self.lines,
             fade: self.fade.max(0.0),
             theta_c_deg: self.theta_c.clamp(0.0, 89.9),
-            // The crease angle, the curvature lines' controls (rtsc's defaults: headlight,
-            // levels centred) and any later controls at their defaults.
+            features: FeatureParams {
+                rv_thresh: self.features.rv_thresh.max(0.0),
+                ar_thresh: self.features.ar_thresh.max(0.0),
+                ph_thresh: self.features.ph_thresh.max(0.0),
+                sh_thresh: self.features.sh_thresh.max(0.0),
+                niso: self.features.niso.min(MAX_LEVELS),
+                ntopo: self.features.ntopo.min(MAX_LEVELS),
+                ..self.features
+            },
+            crease_angle_deg: self.crease_angle.clamp(0.0, 180.0),
+            // Any later controls at their defaults.
             ..ExtractParams::default()
         }
     }
@@ -166,6 +185,21 @@ mod tests {
             s.toggle(k);
             assert_eq!(s.extract_params(), before);
         }
+    }
+
+    #[test]
+    fn line_controls_reach_the_extraction_clamped() {
+        let mut s = Settings::default();
+        s.crease_angle = 45.0;
+        s.features.niso = 1000;
+        s.features.rv_thresh = -1.0;
+        s.features.topo_offset = 0.25;
+        let e = s.extract_params();
+        assert_eq!(e.crease_angle_deg, 45.0);
+        assert_eq!(e.features.niso, MAX_LEVELS);
+        assert_eq!(e.features.rv_thresh, 0.0);
+        assert_eq!(e.features.topo_offset, 0.25);
+        assert_eq!(e.features.ntopo, FeatureParams::default().ntopo);
     }
 
     #[test]
