@@ -123,7 +123,7 @@ impl Extractor {
                 .contains(LineType::Crease)
                 .then(|| params.crease_threshold()),
             material: params.lines.contains(LineType::Material)
-                && !surf.edge_lines.material_sides.is_empty(),
+                && !surf.edge_lines().material_sides.is_empty(),
         };
         self.chunks
             .par_iter_mut()
@@ -411,15 +411,16 @@ impl FaceContext<'_> {
     /// see [`EDGE_KINDS`]), each only where that line type is on.
     #[inline]
     fn edge_sides(&self, f: usize, bdy: u8) -> u32 {
-        let el = &self.surf.edge_lines;
         let b = if self.params.lines.contains(LineType::Boundary) {
             bdy as u32
         } else {
             0
         };
-        let c = self.crease.map_or(0, |th| el.crease_sides(f, th) as u32);
+        let c = self
+            .crease
+            .map_or(0, |th| self.surf.edge_lines().crease_sides(f, th) as u32);
         let m = if self.material {
-            el.material_sides(f) as u32
+            self.surf.edge_lines().material_sides(f) as u32
         } else {
             0
         };

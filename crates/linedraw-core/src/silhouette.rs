@@ -105,7 +105,7 @@ fn outline_creases(surf: &Surface, vp: Viewpoint, threshold: f32) -> Vec<Segment
         .into_par_iter()
         .with_min_len(4096)
         .flat_map_iter(|f| {
-            let sides = surf.edge_lines.crease_sides(f, threshold);
+            let sides = surf.edge_lines().crease_sides(f, threshold);
             let mut out = Vec::new();
             if sides == 0 {
                 return out;

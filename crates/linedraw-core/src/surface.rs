@@ -27,8 +27,6 @@ pub struct Surface {
     pub topology: Topology,
     /// Per-face group ids from the file ([`Mesh::groups`]), if it had them.
     pub groups: Option<Vec<u32>>,
-    /// Dihedral angles and material sides of the mesh edges (creases, material boundaries).
-    pub edge_lines: EdgeLines,
     /// Unit vertex normals (from the file if it had them, else trimesh2's weighting).
     pub normals: Vec<Vec3>,
     /// Voronoi area of each vertex (object units squared).
@@ -50,6 +48,8 @@ pub struct Surface {
     bvh: OnceLock<Bvh>,
     /// The intersection lines, computed on first use ([`Surface::intersections`]).
     intersections: OnceLock<Vec<Segment>>,
+    /// Dihedral angles and material sides, computed on first use ([`Surface::edge_lines`]).
+    edge_lines: OnceLock<EdgeLines>,
 }
 
 /// How long each preparation stage took.
@@ -57,7 +57,7 @@ pub struct Surface {
 pub struct PrepareTimings {
     /// Topology (adjacency, edges, components).
     pub topology: Duration,
-    /// Normals and Voronoi areas (the edge lines' dihedral angles beside them).
+    /// Normals and Voronoi areas.
     pub normals: Duration,
     /// Curvatures and principal directions.
     pub curvature: Duration,
@@ -94,17 +94,12 @@ impl Surface {
         );
         let t1 = Instant::now();
         let groups = groups.filter(|g| g.len() == faces.len());
-        let ((normals, ca), edge_lines) = rayon::join(
-            || {
-                rayon::join(
-                    || match file_normals {
-                        Some(n) if n.len() == nv => n.into_iter().map(normalize_or_x).collect(),
-                        _ => vertex_normals(&positions, &faces, &topology),
-                    },
-                    || corner_areas(&positions, &faces),
-                )
+        let (normals, ca) = rayon::join(
+            || match file_normals {
+                Some(n) if n.len() == nv => n.into_iter().map(normalize_or_x).collect(),
+                _ => vertex_normals(&positions, &faces, &topology),
             },
-            || EdgeLines::build(&positions, &faces, &topology, groups.as_deref()),
+            || corner_areas(&positions, &faces),
         );
         let pa = point_areas(&ca, &topology, nv);
         let t2 = Instant::now();
@@ -125,7 +120,6 @@ impl Surface {
             faces,
             topology,
             groups,
-            edge_lines,
             normals,
             point_areas: pa,
             curvature,
@@ -142,7 +136,22 @@ impl Surface {
             },
             bvh: OnceLock::new(),
             intersections: OnceLock::new(),
+            edge_lines: OnceLock::new(),
         }
+    }
+
+    /// Dihedral angles and material sides of the mesh edges (creases, material boundaries),
+    /// computed on the first call (in parallel) and kept: only drawings with those lines pay
+    /// for them.
+    pub fn edge_lines(&self) -> &EdgeLines {
+        self.edge_lines.get_or_init(|| {
+            EdgeLines::build(
+                &self.positions,
+                &self.faces,
+                &self.topology,
+                self.groups.as_deref(),
+            )
+        })
     }
 
     /// The bounding-volume hierarchy over the faces (object space), built on the first call

@@ -569,7 +569,7 @@ fn worst_segments(edge_sides: u8) -> u64 {
 
 /// Per face: how many of its sides may carry edge lines (see [`worst_segments`]).
 fn edge_side_counts(surf: &Surface) -> Vec<u8> {
-    let el = &surf.edge_lines;
+    let el = surf.edge_lines();
     (0..surf.face_count())
         .map(|f| {
             let owned = el.side_angle[f].iter().filter(|&&a| a >= 0.0).count() as u8;
@@ -582,7 +582,7 @@ fn edge_side_counts(surf: &Surface) -> Vec<u8> {
 
 /// The `w` word of a face record: boundary side bits (0-2) and material side bits (6-8).
 fn face_bits(surf: &Surface, f: usize) -> u32 {
-    surf.topology.boundary_sides[f] as u32 | (surf.edge_lines.material_sides(f) as u32) << 6
+    surf.topology.boundary_sides[f] as u32 | (surf.edge_lines().material_sides(f) as u32) << 6
 }
 
 /// Splits faces `0..nf` into ranges `(first, end)` such that each range's worst-case segments
@@ -747,7 +747,7 @@ impl GpuSurface {
                 .iter()
                 .map(|e| [e[0], e[1], e[2], 0])
                 .collect();
-            let side_angle: Vec<[f32; 4]> = surf.edge_lines.side_angle[f0..f1]
+            let side_angle: Vec<[f32; 4]> = surf.edge_lines().side_angle[f0..f1]
                 .iter()
                 .map(|a| [a[0], a[1], a[2], 0.0])
                 .collect();

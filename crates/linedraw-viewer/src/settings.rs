@@ -116,8 +116,6 @@ impl Settings {
                 ..self.features
             },
             crease_angle_deg: self.crease_angle.clamp(0.0, 180.0),
-            // Any later controls at their defaults.
-            ..ExtractParams::default()
         }
     }
 
@@ -189,11 +187,16 @@ mod tests {
 
     #[test]
     fn line_controls_reach_the_extraction_clamped() {
-        let mut s = Settings::default();
-        s.crease_angle = 45.0;
-        s.features.niso = 1000;
-        s.features.rv_thresh = -1.0;
-        s.features.topo_offset = 0.25;
+        let s = Settings {
+            crease_angle: 45.0,
+            features: FeatureParams {
+                niso: 1000,
+                rv_thresh: -1.0,
+                topo_offset: 0.25,
+                ..FeatureParams::default()
+            },
+            ..Settings::default()
+        };
         let e = s.extract_params();
         assert_eq!(e.crease_angle_deg, 45.0);
         assert_eq!(e.features.niso, MAX_LEVELS);

@@ -556,7 +556,7 @@ fn info(a: InfoArgs) -> Result<()> {
         g.iter().collect::<std::collections::BTreeSet<_>>().len()
     });
     let material_edges: u32 = s
-        .edge_lines
+        .edge_lines()
         .material_sides
         .iter()
         .map(|b| b.count_ones())
