@@ -236,6 +236,11 @@ impl LineSet {
         LineSet(self.0 & !(1 << kind as u32))
     }
 
+    /// The types in either set.
+    pub const fn union(self, other: LineSet) -> LineSet {
+        LineSet(self.0 | other.0)
+    }
+
     /// True if no type is in the set.
     pub const fn is_empty(self) -> bool {
         self.0 == 0

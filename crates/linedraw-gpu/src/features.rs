@@ -19,8 +19,12 @@ use linedraw_core::features::{FeatureParams, isolines::topo_scale_for, max_segme
 use linedraw_core::lines::LineType;
 use linedraw_core::{ExtractParams, Surface, Viewpoint};
 
-/// WGSL of the feature lines' per-view fields (entry points `main` and `dt1q1_main`).
-pub const FEATURE_FIELDS_WGSL: &str = include_str!("shaders/feature_fields.wgsl");
+/// WGSL of the feature lines' per-view fields: vertex_inputs.wgsl, then feature_fields.wgsl
+/// (entry points `main` and `dt1q1_main`).
+pub const FEATURE_FIELDS_WGSL: &str = concat!(
+    include_str!("shaders/vertex_inputs.wgsl"),
+    include_str!("shaders/feature_fields.wgsl")
+);
 /// WGSL of the feature lines' extraction: segments.wgsl, extract.wgsl, then features.wgsl
 /// (entry point `features_main`).
 pub const FEATURES_WGSL: &str = concat!(

@@ -65,8 +65,11 @@ pub mod render;
 pub use features::{FEATURE_FIELDS_WGSL, FEATURES_WGSL};
 pub use wgpu;
 
-/// WGSL source of the per-vertex fields pass.
-pub const FIELDS_WGSL: &str = include_str!("shaders/fields.wgsl");
+/// WGSL source of the per-vertex fields pass (vertex_inputs.wgsl, then fields.wgsl).
+pub const FIELDS_WGSL: &str = concat!(
+    include_str!("shaders/vertex_inputs.wgsl"),
+    include_str!("shaders/fields.wgsl")
+);
 /// WGSL of the segment output interface (`struct Seg`, the segment buffer and counter
 /// bindings, `append_segment`), which every extraction shader starts with.
 pub const SEGMENTS_WGSL: &str = include_str!("shaders/segments.wgsl");
@@ -87,17 +90,7 @@ pub const ARGS_WGSL: &str = include_str!("shaders/args.wgsl");
 pub const GPU_LINE_TYPES: LineSet = LineSet::DEFAULT
     .with(LineType::Crease)
     .with(LineType::Material)
-    .with(LineType::Ridge)
-    .with(LineType::Valley)
-    .with(LineType::ApparentRidge)
-    .with(LineType::HighlightRidge)
-    .with(LineType::HighlightValley)
-    .with(LineType::SuggestiveHighlight)
-    .with(LineType::K0)
-    .with(LineType::H0)
-    .with(LineType::Dwkr)
-    .with(LineType::Isophote)
-    .with(LineType::Topo);
+    .union(linedraw_core::features::FEATURE_TYPES);
 
 /// Invocations per workgroup of both passes (the shaders' `@workgroup_size`).
 pub const WORKGROUP_SIZE: u32 = 64;

@@ -1,31 +1,8 @@
 //! The edge and global line types on the command line: `crease`, `material`, `isect`, `sil`
 //! in `--lines` of `lines` and `render`, and `--crease-angle`.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn linedraw(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_linedraw"))
-        .args(args)
-        .output()
-        .expect("run linedraw")
-}
-
-fn tmpdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("linedraw-edges-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn stdout(o: &Output) -> String {
-    assert!(
-        o.status.success(),
-        "failed: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8(o.stdout.clone()).unwrap()
-}
+mod common;
+use common::{linedraw, stdout, tmpdir};
 
 /// OBJ text of an axis-aligned cube [0, s]³ shifted by `o`, with vertex numbers from `base`
 /// (1-based), under material `mtl`.

@@ -4,26 +4,8 @@
 //   main:       q1 and t1 (apparent ridges), shtest (suggestive highlights), n·v, C111.
 //   dt1q1_main: D_t1 q1 from the faces around each vertex (needs the whole mesh in the range).
 
-struct Params {
-    // xyz: the eye (perspective) or zero; w: 1 for perspective, 0 for a direction.
-    eye: vec4<f32>,
-    // xyz: the constant view direction (orthographic) or zero.
-    dir: vec4<f32>,
-    // x: sh_thresh / fs², y: 1 (see `pm`).
-    thresh: vec4<f32>,
-    // x: vertex count, y: invocations per dispatch row.
-    counts: vec4<u32>,
-}
-
-@group(0) @binding(0) var<uniform> P: Params;
-// The range's per-vertex inputs (as for fields.wgsl): position xyz, curv1.
-@group(0) @binding(1) var<storage, read> pos_k1: array<vec4<f32>>;
-// Normal xyz, curv2.
-@group(0) @binding(2) var<storage, read> nrm_k2: array<vec4<f32>>;
-@group(0) @binding(3) var<storage, read> pdir1: array<vec4<f32>>;
-@group(0) @binding(4) var<storage, read> pdir2: array<vec4<f32>>;
-// C111, C112, C122, C222.
-@group(0) @binding(5) var<storage, read> dcurv: array<vec4<f32>>;
+// Params and bindings 0-5 (the range's per-vertex inputs, as for fields.wgsl):
+// vertex_inputs.wgsl.
 // Output: [q1, shtest, C111, n·v] per vertex.
 @group(0) @binding(6) var<storage, read_write> ff: array<vec4<f32>>;
 // Output: [t1 xyz (object space), D_t1 q1] per vertex.

@@ -2,28 +2,7 @@
 // CPU code's order of operations (no fma: the CPU uses none). One invocation per vertex.
 // Output per vertex: [ndotv, kr, sctest_num, td_test].
 
-struct Params {
-    // xyz: the eye (perspective) or zero; w: 1 for perspective, 0 for a direction.
-    eye: vec4<f32>,
-    // xyz: the constant view direction (orthographic) or zero.
-    dir: vec4<f32>,
-    // x: scthresh = sug_thresh / fs², y: tdthresh = t_d / fs².
-    thresh: vec4<f32>,
-    // x: vertex count, y: invocations per dispatch row (workgroups in x · 64).
-    counts: vec4<u32>,
-}
-
-@group(0) @binding(0) var<uniform> P: Params;
-// Position xyz, curv1.
-@group(0) @binding(1) var<storage, read> pos_k1: array<vec4<f32>>;
-// Normal xyz, curv2.
-@group(0) @binding(2) var<storage, read> nrm_k2: array<vec4<f32>>;
-// pdir1 xyz.
-@group(0) @binding(3) var<storage, read> pdir1: array<vec4<f32>>;
-// pdir2 xyz.
-@group(0) @binding(4) var<storage, read> pdir2: array<vec4<f32>>;
-// C111, C112, C122, C222.
-@group(0) @binding(5) var<storage, read> dcurv: array<vec4<f32>>;
+// Params and bindings 0-5: vertex_inputs.wgsl.
 @group(0) @binding(6) var<storage, read_write> fields: array<vec4<f32>>;
 
 // glam's Vec3::dot: (x·x') + (y·y') + (z·z'), left to right.

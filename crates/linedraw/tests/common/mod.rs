@@ -1,0 +1,40 @@
+//! Helpers the command-line tests share: run the binary, a fresh temporary folder, the
+//! standard output of a run that must succeed.
+
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+/// Runs the `linedraw` binary with `args` and returns what it did.
+pub fn linedraw(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_linedraw"))
+        .args(args)
+        .output()
+        .expect("run linedraw")
+}
+
+/// An empty temporary folder named after the test binary, `name` and the process id.
+pub fn tmpdir(name: &str) -> PathBuf {
+    let exe = std::env::current_exe().ok();
+    let bin = exe
+        .as_ref()
+        .and_then(|p| p.file_stem())
+        .and_then(|s| s.to_str())
+        .and_then(|s| s.split('-').next())
+        .unwrap_or("cli");
+    let d = std::env::temp_dir().join(format!("linedraw-{bin}-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// The standard output of a run, which must have succeeded (else its stderr is shown).
+pub fn stdout(o: &Output) -> String {
+    assert!(
+        o.status.success(),
+        "failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8(o.stdout.clone()).unwrap()
+}
