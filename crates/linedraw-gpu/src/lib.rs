@@ -949,6 +949,11 @@ pub struct GpuExtractor {
     features: Option<features::FeatureGpu>,
     /// Worst-case segments a face adds for the curvature-based types of the last encode.
     feature_extra: u64,
+    /// Per range: the segment capacity the last encode ran with (a count above it lost
+    /// segments, even if the buffer has grown since).
+    encoded_caps: Vec<u32>,
+    /// A segment buffer was replaced since the last encode: that frame's segments are gone.
+    replaced: bool,
     /// The interactive path's counter read-back, which never waits.
     watch: CountWatch,
 }
@@ -958,6 +963,10 @@ pub struct GpuExtractor {
 #[derive(Debug)]
 struct CountWatch {
     staging: wgpu::Buffer,
+    /// Per range: the capacity of the frame whose counters `staging` holds.
+    caps: Vec<u32>,
+    /// [`GpuExtractor::feature_extra`] of that frame.
+    extra: u64,
     /// [`WATCH_IDLE`], [`WATCH_ARMED`] (copy recorded), [`WATCH_PENDING`] (mapping),
     /// [`WATCH_READY`] (mapped) or [`WATCH_FAILED`].
     state: Arc<std::sync::atomic::AtomicU8>,
@@ -1074,7 +1083,11 @@ impl GpuExtractor {
                 overflow: None,
                 features: None,
                 feature_extra: 0,
+                encoded_caps: vec![0; n],
+                replaced: false,
                 watch: CountWatch {
+                    caps: vec![0; n],
+                    extra: 0,
                     staging: dev.create_buffer(&wgpu::BufferDescriptor {
                         label: Some("count watch"),
                         size: 4 * n.max(1) as u64,
@@ -1164,6 +1177,10 @@ impl GpuExtractor {
         // view's uniforms.
         let with_features = linedraw_core::features::any_feature(params.lines);
         self.feature_extra = features::extra_per_face(params);
+        for (cap, c) in self.encoded_caps.iter_mut().zip(&self.surf.chunks) {
+            *cap = c.capacity;
+        }
+        self.replaced = false;
         if with_features {
             if self.features.is_none() {
                 self.features = Some(features::FeatureGpu::new(&self.ctx, &self.surf)?);
@@ -1267,6 +1284,8 @@ impl GpuExtractor {
             for (i, c) in s.chunks.iter().enumerate() {
                 enc.copy_buffer_to_buffer(&c.counter, 0, &self.watch.staging, 4 * i as u64, 4);
             }
+            self.watch.caps.copy_from_slice(&self.encoded_caps);
+            self.watch.extra = self.feature_extra;
             self.watch.state.store(WATCH_ARMED, Relaxed);
         }
         Ok(())
@@ -1310,7 +1329,11 @@ impl GpuExtractor {
                 }
                 self.watch.staging.unmap();
                 st.store(WATCH_IDLE, Relaxed);
-                self.grow_to_counts()
+                // Judged against the frame those counters came from, not the latest one.
+                let caps = std::mem::take(&mut self.watch.caps);
+                let r = self.grow_to_counts(&caps, self.watch.extra);
+                self.watch.caps = caps;
+                r
             }
             WATCH_FAILED => {
                 st.store(WATCH_IDLE, Relaxed);
@@ -1364,23 +1387,36 @@ impl GpuExtractor {
                     *dst = u32::from_le_bytes([src[0], src[1], src[2], src[3]]);
                 }
             })?;
-        self.grow_to_counts()
+        let caps = std::mem::take(&mut self.encoded_caps);
+        let r = self.grow_to_counts(&caps, self.feature_extra);
+        self.encoded_caps = caps;
+        // A buffer replaced after the view ran (by the interactive path's read-back of an
+        // older frame) no longer holds its segments either.
+        Ok(r? || self.replaced)
     }
 
-    /// Grows every range's segment buffer that is smaller than its entry in `self.counts`.
-    fn grow_to_counts(&mut self) -> Result<bool, GpuError> {
+    /// Judges the counts in `self.counts` of a frame that ran with the per-range capacities
+    /// `caps` and [`Self::feature_extra`] `extra`: returns true if that frame lost segments
+    /// (a count above its capacity), growing every segment buffer still too small for it.
+    fn grow_to_counts(&mut self, caps: &[u32], extra: u64) -> Result<bool, GpuError> {
         let n = self.surf.chunks.len();
         let mut grew = false;
         self.overflow = None;
         for i in 0..n {
             let (count, c) = (self.counts[i], &self.surf.chunks[i]);
-            if count <= c.capacity {
+            let ran_with = caps.get(i).copied().unwrap_or(c.capacity);
+            if count <= ran_with {
                 continue;
             }
-            self.overflow.get_or_insert((count, c.capacity));
+            self.overflow.get_or_insert((count, ran_with));
+            if count <= c.capacity {
+                // Grown since that frame (from an earlier read-back): it still lost segments.
+                grew = true;
+                continue;
+            }
             // The worst case, with the curvature-based types' segments, within the binding
             // limit.
-            let worst = (c.worst as u64 + c.face_count as u64 * self.feature_extra)
+            let worst = (c.worst as u64 + c.face_count as u64 * extra)
                 .min(self.surf.binding_limit / SEG_BYTES) as u32;
             if count > worst {
                 return Err(GpuError::SegmentOverflow {
@@ -1393,6 +1429,7 @@ impl GpuExtractor {
             let buf = self.ctx.scoped(|| segment_buffer(dev, cap))?;
             let c = &mut self.surf.chunks[i];
             (c.segments, c.capacity) = (buf, cap);
+            self.replaced = true;
             self.binds[i] = self.ctx.scoped(|| self.chunk_binds(i))?;
             grew = true;
         }

@@ -119,6 +119,10 @@ pub struct ViewerApp {
     stats: FrameStats,
     fps: Fps,
     last: Option<(FrameKey, egui::TextureId)>,
+    /// The cached frame is complete: drawn on the CPU, or on the GPU waiting for its segment
+    /// counters (a GPU frame drawn without waiting may have lost segments to a buffer that
+    /// grows only afterwards, so a still view is drawn once more, exactly).
+    last_complete: bool,
     animate: bool,
     export_path: String,
     export_status: Option<Result<String, String>>,
@@ -187,6 +191,7 @@ impl ViewerApp {
                 times: VecDeque::with_capacity(FPS_WINDOW),
             },
             last: None,
+            last_complete: false,
             animate: false,
             export_path: String::new(),
             export_status: None,
@@ -734,10 +739,9 @@ impl ViewerApp {
             settings: self.settings,
             model: self.model_gen,
         };
-        if let Some((k, tex)) = self.last
-            && k == key
-        {
-            return Some(tex);
+        let still = self.last.is_some_and(|(k, _)| k == key);
+        if still && self.last_complete {
+            return self.last.map(|(_, tex)| tex);
         }
         let surf = &m.surf;
         let fp = self.settings.field_params(
@@ -747,21 +751,29 @@ impl ViewerApp {
         let ep = self.settings.extract_params();
         let opts = self.settings.draw_options();
         // Screenshot frames are drawn exactly (waiting for the GPU); see GpuDrawer::draw.
-        let exact = self.shots.pending > 0 || self.shots.frames.is_some();
+        let exact = self.shots.pending > 0 || self.shots.frames.is_some() || still;
         let gpu_types = self
             .settings
             .lines
             .iter()
-            .all(|k| GPU_LINE_TYPES.contains(k));
-        let drawn = match (&mut self.gpu, &mut m.gpu) {
-            (Some(g), Some(ex)) if gpu_types => g.draw(ex, &camera, fp, &ep, &opts, exact),
-            _ => Ok(self.cpu.draw(ctx, surf, &camera, fp, &ep, &opts)),
+            .all(|k| GPU_LINE_TYPES.contains(k))
+            // Apparent ridges need the whole mesh in one face range on the GPU.
+            && !(self.settings.lines.contains(LineType::ApparentRidge)
+                && m.gpu.as_ref().is_some_and(|ex| ex.surface().range_count() > 1));
+        let (drawn, complete) = match (&mut self.gpu, &mut m.gpu) {
+            (Some(g), Some(ex)) if gpu_types => (g.draw(ex, &camera, fp, &ep, &opts, exact), exact),
+            _ => (Ok(self.cpu.draw(ctx, surf, &camera, fp, &ep, &opts)), true),
         };
         match drawn {
             Ok((tex, stats)) => {
                 self.stats = stats;
                 self.fps.tick(Instant::now());
                 self.last = Some((key, tex));
+                self.last_complete = complete;
+                if !complete {
+                    // Once the view holds still, draw it again exactly.
+                    ctx.request_repaint();
+                }
                 self.shots.drawn += 1;
                 Some(tex)
             }
