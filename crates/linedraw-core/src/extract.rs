@@ -54,6 +54,17 @@ impl ExtractParams {
     }
 }
 
+impl ExtractParams {
+    /// These parameters with only the per-face line types ([`crate::global::per_face_lines`]),
+    /// for an extractor (CPU or GPU) that the global types are added after.
+    pub fn per_face(&self) -> ExtractParams {
+        ExtractParams {
+            lines: crate::global::per_face_lines(self.lines),
+            ..*self
+        }
+    }
+}
+
 impl Default for ExtractParams {
     fn default() -> Self {
         ExtractParams {
@@ -134,6 +145,23 @@ impl Extractor {
             });
     }
 
+    /// Every selected line type of the view `vp` whose `fields` were computed last, into `out`
+    /// (cleared first): the per-face types by [`Self::extract`], then the types that need the
+    /// whole mesh ([`crate::global::add_global_lines`]: intersections, exterior silhouette).
+    pub fn extract_all(
+        &mut self,
+        surf: &Surface,
+        fields: &ViewFields,
+        vp: crate::camera::Viewpoint,
+        params: &ExtractParams,
+        out: &mut Vec<Segment>,
+    ) {
+        self.extract(surf, fields, &params.per_face());
+        out.clear();
+        self.collect_into(out);
+        crate::global::add_global_lines(surf, vp, params, out);
+    }
+
     /// Number of segments of the last extraction.
     pub fn len(&self) -> usize {
         self.chunks.iter().map(|c| c.segs.len()).sum()
@@ -196,15 +224,8 @@ pub fn extract_view(
 ) -> Vec<Segment> {
     let mut fields = ViewFields::default();
     fields.compute(surf, vp, fparams);
-    let mut ex = Extractor::new();
-    let per_face = ExtractParams {
-        lines: crate::global::per_face_lines(eparams.lines),
-        ..*eparams
-    };
-    ex.extract(surf, &fields, &per_face);
     let mut out = Vec::new();
-    ex.collect_into(&mut out);
-    crate::global::add_global_lines(surf, vp, eparams, &mut out);
+    Extractor::new().extract_all(surf, &fields, vp, eparams, &mut out);
     out
 }
 

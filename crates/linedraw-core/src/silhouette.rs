@@ -88,7 +88,7 @@ pub fn silhouette(
     cands
         .par_iter()
         .with_min_len(64)
-        .flat_map_iter(|s| t.segment(s))
+        .flat_map_iter(|s| t.segment(s).into_iter().flatten())
         .collect()
 }
 
@@ -162,18 +162,18 @@ impl Tester<'_> {
         self.surf.faces[f as usize].map(|v| self.surf.positions[v as usize])
     }
 
-    /// The silhouette pieces of one candidate segment.
-    fn segment(&self, s: &Segment) -> Vec<Segment> {
+    /// The silhouette pieces of one candidate segment (at most two: three samples).
+    fn segment(&self, s: &Segment) -> [Option<Segment>; 2] {
         let at = |t: f32| self.background(s, t);
         let (b0, bm, b1) = (at(0.0), at(0.5), at(1.0));
         if b0 && bm && b1 {
             let mut out = *s;
             out.kind = LineType::Silhouette;
             out.alpha = [1.0, 1.0];
-            return vec![out];
+            return [Some(out), None];
         }
         if !(b0 || bm || b1) {
-            return Vec::new();
+            return [None, None];
         }
         // Cut points between samples that disagree, then the runs where the test holds.
         let cut = |mut lo: f32, mut hi: f32, at_lo: bool| {
@@ -187,24 +187,27 @@ impl Tester<'_> {
             }
             0.5 * (lo + hi)
         };
-        let mut runs: Vec<(f32, f32)> = Vec::new();
+        let mut runs = [None; 2];
+        let mut n = 0;
         let mut start = b0.then_some(0.0f32);
         for (lo, hi, a, b) in [(0.0, 0.5, b0, bm), (0.5, 1.0, bm, b1)] {
             if a != b {
                 let c = cut(lo, hi, a);
                 match start.take() {
-                    Some(s0) => runs.push((s0, c)),
+                    Some(s0) => {
+                        runs[n] = Some((s0, c));
+                        n += 1;
+                    }
                     None => start = Some(c),
                 }
             }
         }
         if let Some(s0) = start {
-            runs.push((s0, 1.0));
+            runs[n] = Some((s0, 1.0));
         }
         let on_edges = s.kind == LineType::Boundary;
-        runs.into_iter()
-            .filter(|(lo, hi)| hi > lo)
-            .map(|(lo, hi)| {
+        runs.map(|r| {
+            r.filter(|(lo, hi)| hi > lo).map(|(lo, hi)| {
                 let edge = |t: f32, k: usize| {
                     if !on_edges && t == k as f32 {
                         s.edge[k]
@@ -220,7 +223,7 @@ impl Tester<'_> {
                     alpha: [1.0, 1.0],
                 }
             })
-            .collect()
+        })
     }
 
     /// Whether the outer side of the candidate `s` at parameter `t` is background.

@@ -112,8 +112,10 @@ impl GpuDrawer {
         };
         let t0 = Instant::now();
         r.draw(ex, cam, fp, ep, opts)?;
+        // An exact frame waits for its counters once (and once more after a redraw).
         if exact && ex.ensure_capacity()? {
             r.draw(ex, cam, fp, ep, opts)?;
+            ex.ensure_capacity()?;
         }
         let dev = &self.ctx.device;
         let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
@@ -130,11 +132,7 @@ impl GpuDrawer {
         );
         self.ctx.queue.submit([enc.finish()]);
         self.frames += 1;
-        let segments = if exact {
-            ex.segment_count()?
-        } else {
-            ex.last_segment_count()
-        };
+        let segments = ex.last_segment_count();
         let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
         if exact || self.frames % TIMING_EVERY == 1 {
             // Waits for this frame.
@@ -228,15 +226,8 @@ impl CpuDrawer {
         let t0 = Instant::now();
         self.fields.compute(surf, cam.viewpoint(), fp);
         let t1 = Instant::now();
-        // Per-face types here, then the global ones (intersections, silhouette) on the CPU.
-        let per_face = ExtractParams {
-            lines: linedraw_core::global::per_face_lines(ep.lines),
-            ..*ep
-        };
-        self.extractor.extract(surf, &self.fields, &per_face);
-        self.segs.clear();
-        self.extractor.collect_into(&mut self.segs);
-        linedraw_core::global::add_global_lines(surf, cam.viewpoint(), ep, &mut self.segs);
+        self.extractor
+            .extract_all(surf, &self.fields, cam.viewpoint(), ep, &mut self.segs);
         let t2 = Instant::now();
         let sref = SurfaceRef {
             positions: &surf.positions,

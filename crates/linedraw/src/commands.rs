@@ -235,11 +235,7 @@ fn extract_on(
 ) -> Result<Vec<linedraw_core::Segment>> {
     let mut segs = match gpu {
         Some(g) => {
-            let per_face = ExtractParams {
-                lines: linedraw_core::global::per_face_lines(ep.lines),
-                ..*ep
-            };
-            let mut segs = g.extract(vp, fp, &per_face)?;
+            let mut segs = g.extract(vp, fp, &ep.per_face())?;
             linedraw_core::global::add_global_lines(surf, vp, ep, &mut segs);
             segs
         }
