@@ -136,31 +136,9 @@ impl FeatureGpu {
         let dev = &ctx.device;
         ctx.scoped(|| {
             let pipeline = |label: &str, src: &str, entry: &str| {
-                let module = dev.create_shader_module(wgpu::ShaderModuleDescriptor {
-                    label: Some(label),
-                    source: wgpu::ShaderSource::Wgsl(src.into()),
-                });
-                dev.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                    label: Some(label),
-                    layout: None,
-                    module: &module,
-                    entry_point: Some(entry),
-                    compilation_options: Default::default(),
-                    cache: None,
-                })
+                crate::compute_pipeline(dev, label, src, entry)
             };
-            let storage = |label: &str, data: &[u8]| {
-                let buf = dev.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some(label),
-                    size: (data.len() as u64).max(16),
-                    usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-                    mapped_at_creation: false,
-                });
-                if !data.is_empty() {
-                    ctx.queue.write_buffer(&buf, 0, data);
-                }
-                buf
-            };
+            let storage = |label: &str, data: &[u8]| crate::input_buffer(ctx, label, data);
             let src = &surf.features;
             let single = surf.chunks.len() == 1 && !src.adj_off.is_empty();
             let adj = single.then(|| {

@@ -667,18 +667,7 @@ impl GpuSurface {
         let v4 = |a: Vec3, w: f32| [a.x, a.y, a.z, w];
         let dev = &ctx.device;
         let storage = wgpu::BufferUsages::STORAGE;
-        let input = |label: &str, data: &[u8]| {
-            let buf = dev.create_buffer(&wgpu::BufferDescriptor {
-                label: Some(label),
-                size: (data.len() as u64).max(16),
-                usage: storage | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            });
-            if !data.is_empty() {
-                ctx.queue.write_buffer(&buf, 0, data);
-            }
-            buf
-        };
+        let input = |label: &str, data: &[u8]| input_buffer(ctx, label, data);
         let output = |label: &str, size: u64, extra: wgpu::BufferUsages| {
             dev.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(label),
@@ -817,6 +806,42 @@ impl GpuSurface {
 }
 
 /// A segment buffer of `capacity` records.
+/// A compute pipeline of WGSL `src`'s entry point `entry`, its layout derived from the shader.
+pub(crate) fn compute_pipeline(
+    dev: &wgpu::Device,
+    label: &str,
+    src: &str,
+    entry: &str,
+) -> wgpu::ComputePipeline {
+    let module = dev.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some(label),
+        source: wgpu::ShaderSource::Wgsl(src.into()),
+    });
+    dev.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: Some(label),
+        layout: None,
+        module: &module,
+        entry_point: Some(entry),
+        compilation_options: Default::default(),
+        cache: None,
+    })
+}
+
+/// A read-only storage buffer holding `data` (at least 16 bytes, so that an empty input still
+/// binds).
+pub(crate) fn input_buffer(ctx: &GpuContext, label: &str, data: &[u8]) -> wgpu::Buffer {
+    let buf = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size: (data.len() as u64).max(16),
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    if !data.is_empty() {
+        ctx.queue.write_buffer(&buf, 0, data);
+    }
+    buf
+}
+
 fn segment_buffer(dev: &wgpu::Device, capacity: u32) -> wgpu::Buffer {
     dev.create_buffer(&wgpu::BufferDescriptor {
         label: Some("segments"),
@@ -1049,20 +1074,7 @@ impl GpuExtractor {
         }
         let n = surf.chunks.len();
         ctx.scoped(|| {
-            let pipeline = |label: &str, src: &str| {
-                let module = dev.create_shader_module(wgpu::ShaderModuleDescriptor {
-                    label: Some(label),
-                    source: wgpu::ShaderSource::Wgsl(src.into()),
-                });
-                dev.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                    label: Some(label),
-                    layout: None,
-                    module: &module,
-                    entry_point: Some("main"),
-                    compilation_options: Default::default(),
-                    cache: None,
-                })
-            };
+            let pipeline = |label: &str, src: &str| compute_pipeline(dev, label, src, "main");
             let mut ex = GpuExtractor {
                 ctx: ctx.clone(),
                 fields_pipeline: pipeline("fields", FIELDS_WGSL),
