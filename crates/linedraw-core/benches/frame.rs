@@ -4,6 +4,7 @@
 
 use divan::Bencher;
 use glam::{Quat, Vec3};
+use linedraw_core::View;
 use linedraw_core::extract::{ExtractParams, Extractor};
 use linedraw_core::render::{DrawOptions, SurfaceRef, render_png};
 use linedraw_core::view::{FieldParams, ViewFields};
@@ -40,7 +41,7 @@ fn fields(b: Bencher, name: &str) {
     let mut deg = 0.0;
     b.bench_local(|| {
         deg += 0.5;
-        f.compute(&s, view(&s, deg), FieldParams::default());
+        f.compute(&s, &View::of(&s, view(&s, deg)), FieldParams::default());
     });
 }
 
@@ -48,7 +49,7 @@ fn fields(b: Bencher, name: &str) {
 fn extraction(b: Bencher, name: &str) {
     let Some(s) = surface(name) else { return };
     let mut f = ViewFields::default();
-    f.compute(&s, view(&s, 0.0), FieldParams::default());
+    f.compute(&s, &View::of(&s, view(&s, 0.0)), FieldParams::default());
     let mut ex = Extractor::new();
     let params = ExtractParams {
         lines: LineSet::DEFAULT.without(LineType::Boundary),
@@ -63,7 +64,7 @@ fn extraction(b: Bencher, name: &str) {
 fn extraction_curvature_lines(b: Bencher, name: &str) {
     let Some(s) = surface(name) else { return };
     let mut f = ViewFields::default();
-    f.compute(&s, view(&s, 0.0), FieldParams::default());
+    f.compute(&s, &View::of(&s, view(&s, 0.0)), FieldParams::default());
     let mut ex = Extractor::new();
     let params = ExtractParams {
         lines: linedraw_core::features::FEATURE_TYPES,
@@ -86,7 +87,7 @@ fn bunny_drawing() -> Option<(Surface, Camera, Vec<linedraw_core::Segment>)> {
     let cam = Camera::rtsc_default(s.bsphere.center, s.bsphere.radius, 1440, 900);
     let segs = linedraw_core::extract::extract_view(
         &s,
-        cam.viewpoint(),
+        &View::of(&s, cam.viewpoint()),
         FieldParams::default(),
         &ExtractParams::default(),
     );

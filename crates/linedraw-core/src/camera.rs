@@ -43,6 +43,115 @@ impl Viewpoint {
     }
 }
 
+/// Where a light direction is given.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum LightFrame {
+    /// The camera's frame: x right, y up, z from the looked-at point towards the eye (rtsc's
+    /// light widget; (0, 0, 1) is a headlight).
+    #[default]
+    Camera,
+    /// Object space.
+    World,
+}
+
+/// A light direction (towards the light; need not be unit length) in a frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Light {
+    /// Direction towards the light, in `frame`.
+    pub dir: Vec3,
+    /// The frame `dir` is given in.
+    pub frame: LightFrame,
+}
+
+impl Light {
+    /// rtsc's default light: a headlight, +z in the camera frame.
+    pub const HEADLIGHT: Light = Light {
+        dir: Vec3::Z,
+        frame: LightFrame::Camera,
+    };
+}
+
+impl Default for Light {
+    fn default() -> Self {
+        Light::HEADLIGHT
+    }
+}
+
+/// Everything a view contributes to the per-view fields and the extraction, on the CPU and
+/// the GPU alike: built from a [`Camera`] by [`View::from_camera`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct View {
+    /// The eye (perspective) or the direction towards the viewer (orthographic).
+    pub viewpoint: Viewpoint,
+    /// Unit camera axis from the looked-at point towards the eye, object space (topographic
+    /// depth is measured along it).
+    pub axis: Vec3,
+    /// Unit direction towards the light, object space (isophotes).
+    pub light: Vec3,
+    /// Distance of the eye from the bounding-sphere centre, object units (level of detail).
+    pub distance: f32,
+}
+
+impl Default for View {
+    /// Looking down −z from far away (orthographic), headlight.
+    fn default() -> Self {
+        View {
+            viewpoint: Viewpoint::Direction(Vec3::Z),
+            axis: Vec3::Z,
+            light: Vec3::Z,
+            distance: 0.0,
+        }
+    }
+}
+
+impl View {
+    /// The view of `cam` of a surface whose bounding sphere is centred at `center`, with the
+    /// light `light`.
+    pub fn from_camera(cam: &Camera, center: Vec3, light: Light) -> View {
+        let (right, up, forward) = cam.basis();
+        let l = light.dir;
+        let light = match light.frame {
+            LightFrame::Camera => l.x * right + l.y * up - l.z * forward,
+            LightFrame::World => l,
+        };
+        View {
+            viewpoint: cam.viewpoint(),
+            axis: -forward,
+            light: light.normalize(),
+            distance: cam.eye.distance(center),
+        }
+    }
+
+    /// The view from `vp` without a camera, as rtsc looks: the axis from `center` (the
+    /// bounding-sphere centre) towards the eye, or the view direction of an orthographic
+    /// view; a headlight; the eye's distance from `center` (for a direction, `reference`, the
+    /// level of detail's reference distance, so that it leaves t_d as given).
+    pub fn from_viewpoint(vp: Viewpoint, center: Vec3, reference: f32) -> View {
+        let (axis, distance) = match vp {
+            Viewpoint::Eye(c) => ((c - center).normalize_or(Vec3::Z), c.distance(center)),
+            Viewpoint::Direction(d) => (d, reference),
+        };
+        View {
+            viewpoint: vp,
+            axis,
+            light: axis,
+            distance,
+        }
+    }
+
+    /// [`Self::from_viewpoint`] for `surf`'s bounding sphere, with the level of detail's
+    /// reference distance ([`crate::params::LOD_REFERENCE_RADII`] radii) for a direction.
+    pub fn of(surf: &crate::surface::Surface, vp: Viewpoint) -> View {
+        let b = &surf.bsphere;
+        View::from_viewpoint(vp, b.center, crate::params::LOD_REFERENCE_RADII * b.radius)
+    }
+
+    /// This view with a light direction `light` (unit, towards the light) in object space.
+    pub fn with_world_light(self, light: Vec3) -> View {
+        View { light, ..self }
+    }
+}
+
 /// A camera looking from `eye` at `target`, with `up` as the image's up direction, rendering an
 /// image of `width` x `height` pixels.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -84,7 +193,7 @@ impl Camera {
     /// of view.
     pub fn rtsc_default(center: Vec3, radius: f32, width: u32, height: u32) -> Self {
         Camera {
-            eye: center + Vec3::new(0.0, 0.0, 5.0 * radius),
+            eye: center + Vec3::new(0.0, 0.0, crate::params::RTSC_EYE_DISTANCE_RADII * radius),
             target: center,
             up: Vec3::Y,
             projection: Projection::Perspective {

@@ -9,6 +9,7 @@
 
 use crate::features::{FeatureContext as Features, FeatureFields, FeatureParams, any_feature};
 use crate::lines::{LineSet, LineType, NO_EDGE, Segment};
+use crate::params::{self, ExtractThresholds};
 use crate::surface::Surface;
 use crate::view::ViewFields;
 use crate::view::sign::{KR_NEG, KR_POS, NDOTV_NEG, NDOTV_POS, SCTEST_POS};
@@ -33,13 +34,10 @@ pub struct ExtractParams {
     /// Thresholds and levels of the curvature-based lines ([`crate::features`]).
     pub features: FeatureParams,
     /// Crease threshold, degrees: a mesh edge is a crease when the angle between its two face
-    /// normals exceeds it (0 flat; see [`crate::edges`]). Default [`DEFAULT_CREASE_ANGLE_DEG`].
+    /// normals exceeds it (0 flat; see [`crate::edges`]). Default
+    /// [`params::DEFAULT_CREASE_ANGLE_DEG`].
     pub crease_angle_deg: f32,
 }
-
-/// Default [`ExtractParams::crease_angle_deg`]: 30°, i.e. faces meeting at less than 150°
-/// (Freestyle's default, a face angle of 134.43°, is 45.57° here).
-pub const DEFAULT_CREASE_ANGLE_DEG: f32 = 30.0;
 
 impl ExtractParams {
     /// The crease threshold in radians as the extraction compares it (the angle clamped to
@@ -67,14 +65,19 @@ impl ExtractParams {
 
 impl Default for ExtractParams {
     fn default() -> Self {
-        ExtractParams {
-            lines: LineSet::DEFAULT,
-            fade: 0.03,
-            theta_c_deg: 0.0,
-            features: FeatureParams::default(),
-            crease_angle_deg: DEFAULT_CREASE_ANGLE_DEG,
-        }
+        ExtractParams::DEFAULT
     }
+}
+
+impl ExtractParams {
+    /// rtsc's default lines and controls ([`crate::params`]).
+    pub const DEFAULT: ExtractParams = ExtractParams {
+        lines: LineSet::DEFAULT,
+        fade: params::DEFAULT_FADE,
+        theta_c_deg: params::DEFAULT_THETA_C_DEG,
+        features: FeatureParams::DEFAULT,
+        crease_angle_deg: params::DEFAULT_CREASE_ANGLE_DEG,
+    };
 }
 
 /// Extracts segments into per-chunk buffers that are kept between frames (no allocation once
@@ -97,28 +100,22 @@ impl Extractor {
     /// here, in parallel, when any of them is selected.
     pub fn extract(&mut self, surf: &Surface, fields: &ViewFields, params: &ExtractParams) {
         let with_features = any_feature(params.lines);
+        let t = ExtractThresholds::new(params, fields.feature_size());
         if with_features {
             self.features
-                .compute(surf, fields, params.lines, &params.features);
+                .compute(surf, fields, params.lines, &params.features, &t);
         }
         let nchunks = surf.faces.len().div_ceil(CHUNK);
         self.chunks.resize_with(nchunks, Chunk::default);
-        let fs2 = fields.feature_size * fields.feature_size;
-        let fade = if params.fade > 0.0 {
-            params.fade / fs2
-        } else {
-            0.0
-        };
-        let cos_theta_c = params.theta_c_deg.to_radians().cos();
         let ctx = FaceContext {
             surf,
             vals: &fields.values,
             signs: &fields.signs,
             params,
-            fade,
-            theta_c: (params.theta_c_deg > 0.0).then_some(cos_theta_c),
+            fade: t.fade,
+            theta_c: t.cos_theta_c,
             // The t_d test (eq. 5) applies when the fields were computed with a t_d.
-            td: fields.params.td > 0.0,
+            td: fields.thresholds().td > 0.0,
             features: with_features.then(|| {
                 Features::new(
                     surf,
@@ -126,7 +123,7 @@ impl Extractor {
                     &self.features,
                     params.lines,
                     &params.features,
-                    params.fade,
+                    &t,
                 )
             }),
             crease: params
@@ -145,21 +142,20 @@ impl Extractor {
             });
     }
 
-    /// Every selected line type of the view `vp` whose `fields` were computed last, into `out`
+    /// Every selected line type of the view whose `fields` were computed last, into `out`
     /// (cleared first): the per-face types by [`Self::extract`], then the types that need the
     /// whole mesh ([`crate::global::add_global_lines`]: intersections, exterior silhouette).
     pub fn extract_all(
         &mut self,
         surf: &Surface,
         fields: &ViewFields,
-        vp: crate::camera::Viewpoint,
         params: &ExtractParams,
         out: &mut Vec<Segment>,
     ) {
         self.extract(surf, fields, &params.per_face());
         out.clear();
         self.collect_into(out);
-        crate::global::add_global_lines(surf, vp, params, out);
+        crate::global::add_global_lines(surf, fields.view().viewpoint, params, out);
     }
 
     /// Number of segments of the last extraction.
@@ -218,14 +214,14 @@ const EDGE_KINDS: [(LineType, usize); 3] = [
 /// types (intersection lines, exterior silhouette) included ([`crate::global`]).
 pub fn extract_view(
     surf: &Surface,
-    vp: crate::camera::Viewpoint,
+    view: &crate::camera::View,
     fparams: crate::view::FieldParams,
     eparams: &ExtractParams,
 ) -> Vec<Segment> {
     let mut fields = ViewFields::default();
-    fields.compute(surf, vp, fparams);
+    fields.compute(surf, view, fparams);
     let mut out = Vec::new();
-    Extractor::new().extract_all(surf, &fields, vp, eparams, &mut out);
+    Extractor::new().extract_all(surf, &fields, eparams, &mut out);
     out
 }
 

@@ -1,7 +1,8 @@
 //! Per-view fields at every vertex (DESIGN.md, "Per view"): n·v, κr and the suggestive
 //! contour test, computed every frame on all cores, into buffers reused between frames.
 
-use crate::camera::Viewpoint;
+use crate::camera::{View, Viewpoint};
+use crate::params::{self, FieldThresholds};
 use crate::surface::Surface;
 use glam::Vec3;
 use rayon::prelude::*;
@@ -9,38 +10,53 @@ use rayon::prelude::*;
 /// Vertices per parallel work item.
 const CHUNK: usize = 2048;
 
-/// Thresholds of the per-view fields, dimensionless (multiples of the feature size's powers,
-/// as rtsc's sliders are).
+/// Controls of the per-view fields, dimensionless (multiples of the feature size's powers,
+/// as rtsc's sliders are; defaults in [`crate::params`], object-space values by
+/// [`FieldThresholds::new`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FieldParams {
-    /// rtsc's `sug_thresh`: the test is tanθ · DwKr > sug_thresh / fs². Default 0.01.
+    /// rtsc's `sug_thresh`: the test is tanθ · DwKr > sug_thresh / fs². Default
+    /// [`params::DEFAULT_SUG_THRESH`].
     pub sug_thresh: f32,
     /// The paper's t_d (eq. 5): keep suggestive contours where sin²θ · DwKr > t_d / fs²;
-    /// 0 disables the test (extraction applies it whenever it is positive).
+    /// 0 disables the test (unless `lod` is on). Default [`params::DEFAULT_TD`].
     pub td: f32,
+    /// The paper's level of detail: t_d scaled with the eye's distance ([`Self::td_at`]).
+    pub lod: bool,
+    /// The feature size fs, object units, in place of the surface's estimate
+    /// ([`Surface::feature_size`]); `None`: the estimate.
+    pub feature_size: Option<f32>,
 }
 
 impl Default for FieldParams {
     fn default() -> Self {
-        FieldParams {
-            sug_thresh: 0.01,
-            td: 0.0,
-        }
+        FieldParams::DEFAULT
     }
 }
 
-/// The paper's level of detail (section 3.3), our formula: t_d grows with the square of the
-/// eye's distance `d` from the model, `t_d(d) = t_d0 · (d / d_ref)²`, `d_ref` the distance at
-/// which `t_d0` applies (the CLI uses rtsc's default distance, 5 bounding radii). DwKr has
-/// units of 1/length², and an object-space length shrinks on screen as 1/d, so this keeps the
-/// threshold constant in screen-space terms: a feature too small to see is dropped. Because the
-/// test field is continuous over the surface, a larger t_d shortens lines from their ends
-/// instead of removing whole lines at once.
-pub fn lod_td(td0: f32, d: f32, d_ref: f32) -> f32 {
-    if d_ref > 0.0 {
-        td0 * (d / d_ref).powi(2)
-    } else {
-        td0
+impl FieldParams {
+    /// rtsc's defaults: [`params::DEFAULT_SUG_THRESH`], no t_d, no level of detail, the
+    /// surface's own feature size.
+    pub const DEFAULT: FieldParams = FieldParams {
+        sug_thresh: params::DEFAULT_SUG_THRESH,
+        td: params::DEFAULT_TD,
+        lod: false,
+        feature_size: None,
+    };
+
+    /// The t_d of a view whose eye is `distance` object units from the centre of a bounding
+    /// sphere of `radius`: `td`, or with `lod` on [`params::lod_td`] from `td` (or
+    /// [`params::DEFAULT_LOD_TD`] when `td` is 0) at [`params::LOD_REFERENCE_RADII`] radii.
+    pub fn td_at(&self, distance: f32, radius: f32) -> f32 {
+        if !self.lod {
+            return self.td;
+        }
+        let base = if self.td > 0.0 {
+            self.td
+        } else {
+            params::DEFAULT_LOD_TD
+        };
+        params::lod_td(base, distance, params::LOD_REFERENCE_RADII * radius)
     }
 }
 
@@ -171,11 +187,11 @@ pub struct ViewFields {
     /// [`sign`] bits of ndotv and kr per vertex.
     pub signs: Vec<u8>,
     /// The parameters the values were computed with.
-    pub params: FieldParams,
-    /// The feature size used (object units).
-    pub feature_size: f32,
-    /// The view the values were computed for (`None` before the first `compute`).
-    pub viewpoint: Option<Viewpoint>,
+    params: FieldParams,
+    /// Their object-space thresholds (with the feature size they were scaled by).
+    thresholds: FieldThresholds,
+    /// The view the values were computed for.
+    view: View,
 }
 
 /// What the per-vertex kernel needs besides the surface: the view and both thresholds
@@ -271,19 +287,24 @@ fn fields_chunk_avx2(
 }
 
 impl ViewFields {
-    /// Computes the fields of `surf` seen from `vp`.
-    pub fn compute(&mut self, surf: &Surface, vp: Viewpoint, params: FieldParams) {
+    /// Computes the fields of `surf` seen in `view`.
+    pub fn compute(&mut self, surf: &Surface, view: &View, params: FieldParams) {
         let nv = surf.vertex_count();
         self.values.resize(nv, [0.0; 4]);
         self.signs.resize(nv, 0);
+        let t = FieldThresholds::new(
+            &params,
+            surf.feature_size,
+            view.distance,
+            surf.bsphere.radius,
+        );
         self.params = params;
-        self.feature_size = surf.feature_size;
-        self.viewpoint = Some(vp);
-        let fs2 = surf.feature_size * surf.feature_size;
+        self.thresholds = t;
+        self.view = *view;
         let kernel = Kernel {
-            vp,
-            scthresh: params.sug_thresh / fs2,
-            tdthresh: params.td / fs2,
+            vp: view.viewpoint,
+            scthresh: t.scthresh,
+            tdthresh: t.tdthresh,
         };
         let inp = &surf.view_inputs;
         #[cfg(target_arch = "x86_64")]
@@ -312,6 +333,28 @@ impl ViewFields {
                 }
                 fields_chunk(inp, k * CHUNK, kernel, out, signs);
             });
+    }
+
+    /// The parameters of the last [`Self::compute`].
+    pub fn params(&self) -> &FieldParams {
+        &self.params
+    }
+
+    /// The object-space thresholds of the last [`Self::compute`], with the feature size the
+    /// view's lines are scaled by.
+    pub fn thresholds(&self) -> &FieldThresholds {
+        &self.thresholds
+    }
+
+    /// The feature size of the last [`Self::compute`] (object units): the override of its
+    /// parameters or the surface's estimate.
+    pub fn feature_size(&self) -> f32 {
+        self.thresholds.feature_size
+    }
+
+    /// The view of the last [`Self::compute`].
+    pub fn view(&self) -> &View {
+        &self.view
     }
 
     /// n·v at vertex `i`.

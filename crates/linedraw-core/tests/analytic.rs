@@ -1,6 +1,7 @@
 //! Analytic truth: curvature and lines of a sphere and a torus, whose exact answers are known.
 
 use glam::Vec3;
+use linedraw_core::View;
 use linedraw_core::camera::Viewpoint;
 use linedraw_core::extract::{ExtractParams, extract_view};
 use linedraw_core::shapes::{icosphere, torus};
@@ -11,6 +12,7 @@ use linedraw_core::{LineType, NO_EDGE, Surface};
 const PURE: FieldParams = FieldParams {
     sug_thresh: 0.0,
     td: 0.0,
+    ..FieldParams::DEFAULT
 };
 
 #[test]
@@ -55,7 +57,7 @@ fn sphere_contour_is_the_exact_circle_and_there_are_no_suggestive_contours() {
     let s = Surface::prepare(icosphere(r, 6));
     let segs = extract_view(
         &s,
-        Viewpoint::Eye(Vec3::new(0.0, 0.0, d)),
+        &View::of(&s, Viewpoint::Eye(Vec3::new(0.0, 0.0, d))),
         FieldParams::default(),
         &ExtractParams::default(),
     );
@@ -113,7 +115,12 @@ fn oblique_torus_has_suggestive_contours_on_its_inner_side_only() {
     let s = Surface::prepare(torus(big, small, 200, 60));
     let eye = Vec3::new(0.0, -7.0, 5.0);
     // The definition itself (κr = 0, DwKr > 0): no threshold on the test.
-    let segs = extract_view(&s, Viewpoint::Eye(eye), PURE, &ExtractParams::default());
+    let segs = extract_view(
+        &s,
+        &View::of(&s, Viewpoint::Eye(eye)),
+        PURE,
+        &ExtractParams::default(),
+    );
     let sc: Vec<_> = segs
         .iter()
         .filter(|g| g.kind == LineType::Suggestive)
@@ -138,7 +145,7 @@ fn oblique_torus_has_suggestive_contours_on_its_inner_side_only() {
 fn theta_c_and_td_only_trim_suggestive_contours() {
     let s = Surface::prepare(torus(2.0, 0.6, 200, 60));
     let vp = Viewpoint::Eye(Vec3::new(0.0, -7.0, 5.0));
-    let base = extract_view(&s, vp, PURE, &ExtractParams::default());
+    let base = extract_view(&s, &View::of(&s, vp), PURE, &ExtractParams::default());
     assert!(base.iter().any(|g| g.kind == LineType::Suggestive));
     let count = |v: &[linedraw_core::Segment], k| v.iter().filter(|g| g.kind == k).count();
     let mut prev = base.clone();
@@ -146,7 +153,7 @@ fn theta_c_and_td_only_trim_suggestive_contours() {
     for td in [0.001f32, 0.01, 0.05] {
         let cur = extract_view(
             &s,
-            vp,
+            &View::of(&s, vp),
             FieldParams { td, ..PURE },
             &ExtractParams::default(),
         );
@@ -185,7 +192,7 @@ fn theta_c_and_td_only_trim_suggestive_contours() {
     // θc = 90° leaves only back-facing points: none of the front-facing suggestive contours.
     let none = extract_view(
         &s,
-        vp,
+        &View::of(&s, vp),
         PURE,
         &ExtractParams {
             theta_c_deg: 89.9,

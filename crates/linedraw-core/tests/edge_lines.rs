@@ -2,6 +2,7 @@
 //! exterior silhouette, against answers computed here independently.
 
 use glam::Vec3;
+use linedraw_core::View;
 use linedraw_core::camera::Viewpoint;
 use linedraw_core::extract::{ExtractParams, extract_view};
 use linedraw_core::models::model_path;
@@ -17,7 +18,7 @@ fn lines(s: &Surface, vp: Viewpoint, lines: LineSet, crease_deg: f32) -> Vec<Seg
         crease_angle_deg: crease_deg,
         ..ExtractParams::default()
     };
-    extract_view(s, vp, FieldParams::default(), &ep)
+    extract_view(s, &View::of(s, vp), FieldParams::default(), &ep)
 }
 
 /// The mesh edges (vertex pairs, smaller first) of segments along mesh edges, checking that

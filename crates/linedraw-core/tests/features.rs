@@ -3,6 +3,7 @@
 //! cylinders must lie, derived from the shapes' equations (never from a previous run).
 
 use glam::Vec3;
+use linedraw_core::View;
 use linedraw_core::camera::Viewpoint;
 use linedraw_core::extract::{ExtractParams, extract_view};
 use linedraw_core::features::{FEATURE_TYPES, FeatureParams};
@@ -12,9 +13,14 @@ use linedraw_core::{LineType, Mesh, NO_EDGE, Segment, Surface};
 
 /// The segments of the types `kinds` of `s` seen from `vp`.
 fn lines(s: &Surface, vp: Viewpoint, kinds: &[LineType], fp: FeatureParams) -> Vec<Segment> {
+    lines_in(s, &View::of(s, vp), kinds, fp)
+}
+
+/// [`lines`] in a given view (for a light of its own).
+fn lines_in(s: &Surface, view: &View, kinds: &[LineType], fp: FeatureParams) -> Vec<Segment> {
     let segs = extract_view(
         s,
-        vp,
+        view,
         FieldParams::default(),
         &ExtractParams {
             lines: kinds.iter().copied().collect(),
@@ -229,10 +235,10 @@ fn sphere_isophotes_are_circles_at_their_levels() {
     ] {
         let fp = FeatureParams {
             niso,
-            light: Some(light),
             ..FeatureParams::default()
         };
-        let segs = lines(&s, vp, &[LineType::Isophote], fp);
+        let view = View::of(&s, vp).with_world_light(light);
+        let segs = lines_in(&s, &view, &[LineType::Isophote], fp);
         well_formed(&s, &segs);
         // n = p / r, so n·l = L puts a point at height p·l = r L along l.
         let levels: Vec<f32> = (0..niso)
@@ -555,10 +561,10 @@ fn isophote_chains_stay_on_one_level_where_levels_share_edges() {
     let light = Vec3::new(0.3, 0.9, 0.3).normalize();
     let fp = FeatureParams {
         niso,
-        light: Some(light),
         ..FeatureParams::default()
     };
-    let segs = lines(&s, FROM_Z, &[LineType::Isophote], fp);
+    let view = View::of(&s, FROM_Z).with_world_light(light);
+    let segs = lines_in(&s, &view, &[LineType::Isophote], fp);
     let multi = segs
         .iter()
         .flat_map(|g| g.edge)
@@ -579,5 +585,56 @@ fn isophote_chains_stay_on_one_level_where_levels_share_edges() {
         joined > segs.len() / 2,
         "{joined} joints for {} segments",
         segs.len()
+    );
+}
+
+#[test]
+fn a_panned_camera_measures_topographic_depth_along_its_own_axis() {
+    // The view of a camera looking past the centre (as after a pan in the viewer): the
+    // levels lie across the camera's axis (eye − target), not across the direction from the
+    // bounding-sphere centre to the eye, and the headlight follows the same axis. The viewer
+    // once took the latter, so its isophotes and topographic lines differed from
+    // `linedraw render`'s with the same camera.
+    let r = 0.8f32;
+    let s = Surface::prepare(icosphere(r, 5));
+    let cam = linedraw_core::Camera {
+        eye: Vec3::new(2.0, 0.5, 4.0),
+        target: Vec3::new(1.2, 0.3, 0.0),
+        up: Vec3::Y,
+        projection: linedraw_core::Projection::Perspective { fov_y_deg: 40.0 },
+        width: 64,
+        height: 64,
+    };
+    let view = View::from_camera(&cam, s.bsphere.center, linedraw_core::Light::HEADLIGHT);
+    let axis = (cam.eye - cam.target).normalize();
+    let from_centre = (cam.eye - s.bsphere.center).normalize();
+    assert!(
+        axis.angle_between(from_centre) > 0.2,
+        "the test needs a panned camera"
+    );
+    assert!((view.axis - axis).length() < 1e-6);
+    assert!((view.light - axis).length() < 1e-6);
+    let n = 10u32;
+    let fp = FeatureParams {
+        ntopo: n,
+        ..FeatureParams::default()
+    };
+    let segs = lines_in(&s, &view, &[LineType::Topo], fp);
+    assert!(segs.len() > 50, "{} topographic segments", segs.len());
+    let c = s.bsphere.center;
+    let spacing = 2.0 * s.bsphere.radius / n as f32;
+    let off_level = |dir: Vec3| {
+        segs.iter()
+            .flat_map(|g| g.p)
+            .map(|p| {
+                let k = (p - c).dot(dir) / spacing;
+                (k - k.round()).abs()
+            })
+            .fold(0f32, f32::max)
+    };
+    assert!(off_level(axis) < 1e-3, "ends off the camera-axis levels");
+    assert!(
+        off_level(from_centre) > 0.1,
+        "ends also on centre-axis levels?"
     );
 }

@@ -1,5 +1,6 @@
 //! Every shared model loads and prepares with the topology its README lists, and yields lines.
 
+use linedraw_core::View;
 use linedraw_core::camera::Viewpoint;
 use linedraw_core::extract::{ExtractParams, extract_view};
 use linedraw_core::models::{SHARED_MODELS, model_path};
@@ -56,7 +57,7 @@ fn shared_models_have_their_readme_topology_and_draw() {
         let eye = s.bsphere.center + glam::Vec3::new(0.0, 0.0, 5.0 * s.bsphere.radius);
         let segs = extract_view(
             &s,
-            Viewpoint::Eye(eye),
+            &View::of(&s, Viewpoint::Eye(eye)),
             FieldParams::default(),
             &ExtractParams::default(),
         );

@@ -1,6 +1,7 @@
 //! Results do not depend on the number of threads.
 
 use glam::Vec3;
+use linedraw_core::View;
 use linedraw_core::camera::Viewpoint;
 use linedraw_core::extract::{ExtractParams, extract_view};
 use linedraw_core::shapes::builtin_blob;
@@ -16,7 +17,7 @@ fn run(threads: usize) -> (Surface, Vec<Segment>) {
         let s = Surface::prepare(builtin_blob());
         let segs = extract_view(
             &s,
-            Viewpoint::Eye(Vec3::new(1.0, 2.0, 6.0)),
+            &View::of(&s, Viewpoint::Eye(Vec3::new(1.0, 2.0, 6.0))),
             FieldParams::default(),
             &ExtractParams {
                 // Every field line, the curvature-based ones with their per-view passes too.

@@ -2,6 +2,7 @@
 //! `vector::chain::chain_segments`.
 
 use glam::{Quat, Vec3};
+use linedraw_core::View;
 use linedraw_core::camera::Viewpoint;
 use linedraw_core::extract::{ExtractParams, extract_view};
 use linedraw_core::mesh::Mesh;
@@ -17,7 +18,7 @@ use std::collections::{HashMap, HashSet};
 fn segments(s: &Surface, eye: Vec3) -> Vec<Segment> {
     extract_view(
         s,
-        Viewpoint::Eye(eye),
+        &View::of(s, Viewpoint::Eye(eye)),
         FieldParams::default(),
         &ExtractParams::default(),
     )

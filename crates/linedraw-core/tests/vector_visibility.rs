@@ -3,6 +3,7 @@
 //! method on the shared models, thread independence, and the BVH against brute force.
 
 use glam::Vec3;
+use linedraw_core::View;
 use linedraw_core::camera::Viewpoint;
 use linedraw_core::extract::{ExtractParams, extract_view};
 use linedraw_core::models::model_path;
@@ -184,7 +185,7 @@ fn sphere_own_contour_is_visible() {
     let (s, bvh, cam) = unit_sphere();
     let segs = extract_view(
         &s,
-        Viewpoint::Eye(cam.eye),
+        &View::of(&s, Viewpoint::Eye(cam.eye)),
         FieldParams::default(),
         &ExtractParams::default(),
     );
@@ -222,7 +223,7 @@ fn sphere_behind_sphere_has_quantitative_invisibility_two() {
     let cam = Camera::rtsc_default(Vec3::ZERO, 1.0, 800, 600);
     let segs: Vec<Segment> = extract_view(
         &s,
-        Viewpoint::Eye(cam.eye),
+        &View::of(&s, Viewpoint::Eye(cam.eye)),
         FieldParams::default(),
         &ExtractParams::default(),
     )
@@ -281,7 +282,7 @@ fn compare_with_depth_buffer(name: &str) -> Option<(f32, f32)> {
     let cam = Camera::rtsc_default(s.bsphere.center, s.bsphere.radius, 1440, 900);
     let segs = extract_view(
         &s,
-        Viewpoint::Eye(cam.eye),
+        &View::of(&s, Viewpoint::Eye(cam.eye)),
         FieldParams::default(),
         &ExtractParams::default(),
     );
@@ -377,7 +378,7 @@ fn same_strokes_with_one_and_two_threads() {
         let cam = Camera::rtsc_default(s.bsphere.center, s.bsphere.radius, 1440, 900);
         let segs = extract_view(
             s,
-            Viewpoint::Eye(cam.eye),
+            &View::of(s, Viewpoint::Eye(cam.eye)),
             FieldParams::default(),
             &ExtractParams::default(),
         );

@@ -17,7 +17,7 @@ use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
 use linedraw_core::features::{FeatureParams, isolines::topo_scale_for, max_segments_per_face};
 use linedraw_core::lines::LineType;
-use linedraw_core::{ExtractParams, Surface, Viewpoint};
+use linedraw_core::{ExtractParams, ExtractThresholds, Surface, View, Viewpoint};
 
 /// WGSL of the feature lines' per-view fields: vertex_inputs.wgsl, then feature_fields.wgsl
 /// (entry points `main` and `dt1q1_main`).
@@ -264,8 +264,9 @@ impl FeatureGpu {
         &mut self,
         ctx: &GpuContext,
         surf: &GpuSurface,
-        vp: Viewpoint,
+        view: &View,
         params: &ExtractParams,
+        t: &ExtractThresholds,
         max_workgroups_x: u32,
     ) -> Result<(), GpuError> {
         let lines = params.lines;
@@ -291,28 +292,16 @@ impl FeatureGpu {
         }
         let fp: &FeatureParams = &params.features;
         let src = &surf.features;
-        let fs = surf.feature_size;
-        let fs2 = fs * fs;
-        let (eye, dir, persp) = match vp {
+        let (eye, dir, persp) = match view.viewpoint {
             Viewpoint::Eye(c) => (c, Vec3::ZERO, 1.0f32),
             Viewpoint::Direction(d) => (Vec3::ZERO, d, 0.0f32),
         };
-        let light = fp.light_at(src.center, vp);
-        let axis = fp.view_axis_at(src.center, vp);
+        let (light, axis) = (view.light, view.axis);
         let (scale, offset) = topo_scale_for(src.radius, fp);
         let niso = fp.niso;
         let fu = FeatureUniform {
             a: [lines.bits(), niso, fp.ntopo, (params.fade > 0.0) as u32],
-            t: [
-                fp.rv_thresh / fs,
-                fp.ar_thresh / fs2,
-                fp.ph_thresh / fs2,
-                if params.fade > 0.0 {
-                    params.fade / fs2
-                } else {
-                    0.0
-                },
-            ],
+            t: [t.rv, t.ar, t.ph, t.fade],
             light: [
                 light.x,
                 light.y,
@@ -329,7 +318,7 @@ impl FeatureGpu {
             let vu = FieldsUniform {
                 eye: [eye.x, eye.y, eye.z, persp],
                 dir: [dir.x, dir.y, dir.z, 0.0],
-                thresh: [fp.sh_thresh / fs2, 1.0, 0.0, 0.0],
+                thresh: [t.sh, 1.0, 0.0, 0.0],
                 counts: [c.vertex_count, width, 0, 0],
             };
             ctx.queue

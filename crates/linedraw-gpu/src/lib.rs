@@ -8,7 +8,7 @@
 //! `linedraw_core::extract`, both with the same f32 operations in the same order.
 //!
 //! ```no_run
-//! use linedraw_core::{ExtractParams, FieldParams, Surface, Viewpoint, shapes};
+//! use linedraw_core::{ExtractParams, FieldParams, Surface, View, Viewpoint, shapes};
 //! use linedraw_gpu::{GpuContext, GpuExtractor, GpuSurface};
 //!
 //! let surf = Surface::prepare(shapes::icosphere(1.0, 4));
@@ -16,7 +16,8 @@
 //! let gsurf = GpuSurface::upload(&ctx, &surf)?;
 //! let mut ex = GpuExtractor::new(&ctx, gsurf)?;
 //! let eye = Viewpoint::Eye(glam::Vec3::new(0.0, 0.0, 4.0));
-//! let segs = ex.extract(eye, FieldParams::default(), &ExtractParams::default())?;
+//! let view = View::from_viewpoint(eye, surf.bsphere.center, 5.0 * surf.bsphere.radius);
+//! let segs = ex.extract(&view, FieldParams::default(), &ExtractParams::default())?;
 //! # Ok::<(), linedraw_gpu::GpuError>(())
 //! ```
 //!
@@ -53,7 +54,9 @@
 use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
 use linedraw_core::lines::{LineSet, LineType, Segment};
-use linedraw_core::{ExtractParams, FieldParams, Surface, Viewpoint};
+use linedraw_core::{
+    ExtractParams, ExtractThresholds, FieldParams, FieldThresholds, Surface, View, Viewpoint,
+};
 use std::sync::atomic::Ordering::Relaxed;
 use std::sync::mpsc;
 use std::sync::{Arc, Mutex};
@@ -540,8 +543,11 @@ pub struct GpuSurface {
     pub vertex_count: u32,
     /// Face count of the mesh.
     pub face_count: u32,
-    /// The surface's feature size (object units); thresholds are scaled by its square.
+    /// The surface's own feature-size estimate (object units), used where the view's
+    /// [`FieldParams::feature_size`] does not replace it.
     pub feature_size: f32,
+    /// The bounding-sphere radius, object units (level of detail).
+    pub bsphere_radius: f32,
     pub(crate) chunks: Vec<Chunk>,
     /// Storage-binding limit the layout was made for, bytes.
     binding_limit: u64,
@@ -780,6 +786,7 @@ impl GpuSurface {
             vertex_count: nv as u32,
             face_count: nf as u32,
             feature_size: surf.feature_size,
+            bsphere_radius: surf.bsphere.radius,
             chunks,
             binding_limit: limit,
             id: NEXT_SURFACE_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
@@ -1177,11 +1184,14 @@ impl GpuExtractor {
     pub fn encode(
         &mut self,
         enc: &mut wgpu::CommandEncoder,
-        vp: Viewpoint,
+        view: &View,
         fields: FieldParams,
         params: &ExtractParams,
     ) -> Result<(), GpuError> {
         self.ctx.check()?;
+        let s = &self.surf;
+        let ft = FieldThresholds::new(&fields, s.feature_size, view.distance, s.bsphere_radius);
+        let et = ExtractThresholds::new(params, ft.feature_size);
         if let Some(k) = params.lines.iter().find(|&k| !GPU_LINE_TYPES.contains(k)) {
             return Err(GpuError::UnsupportedLines(k.long_name().to_string()));
         }
@@ -1198,20 +1208,21 @@ impl GpuExtractor {
                 self.features = Some(features::FeatureGpu::new(&self.ctx, &self.surf)?);
             }
             if let Some(g) = self.features.as_mut() {
-                g.prepare(&self.ctx, &self.surf, vp, params, self.max_workgroups_x)?;
+                g.prepare(
+                    &self.ctx,
+                    &self.surf,
+                    view,
+                    params,
+                    &et,
+                    self.max_workgroups_x,
+                )?;
             }
         }
         let feat = self.features.as_ref().filter(|_| with_features);
         let s = &self.surf;
-        let fs2 = s.feature_size * s.feature_size;
-        let (eye, dir, persp) = match vp {
+        let (eye, dir, persp) = match view.viewpoint {
             Viewpoint::Eye(c) => (c, Vec3::ZERO, 1.0f32),
             Viewpoint::Direction(d) => (Vec3::ZERO, d, 0.0f32),
-        };
-        let fade = if params.fade > 0.0 {
-            params.fade / fs2
-        } else {
-            0.0
         };
         let q = &self.ctx.queue;
         for c in &s.chunks {
@@ -1220,7 +1231,7 @@ impl GpuExtractor {
             let fu = FieldsUniform {
                 eye: [eye.x, eye.y, eye.z, persp],
                 dir: [dir.x, dir.y, dir.z, 0.0],
-                thresh: [fields.sug_thresh / fs2, fields.td / fs2, 0.0, 0.0],
+                thresh: [ft.scthresh, ft.tdthresh, 0.0, 0.0],
                 counts: [c.vertex_count, fwidth, 0, 0],
             };
             let eu = ExtractUniform {
@@ -1235,12 +1246,12 @@ impl GpuExtractor {
                 misc: [
                     ewidth,
                     c.face_base,
-                    (params.theta_c_deg > 0.0) as u32,
-                    (fields.td > 0.0) as u32,
+                    et.cos_theta_c.is_some() as u32,
+                    (ft.td > 0.0) as u32,
                 ],
                 vals: [
-                    fade,
-                    params.theta_c_deg.to_radians().cos(),
+                    et.fade,
+                    et.cos_theta_c.unwrap_or(1.0),
                     params.crease_threshold(),
                     0.0,
                 ],
@@ -1360,7 +1371,7 @@ impl GpuExtractor {
     /// or reading anything back.
     pub fn run(
         &mut self,
-        vp: Viewpoint,
+        view: &View,
         fields: FieldParams,
         params: &ExtractParams,
     ) -> Result<(), GpuError> {
@@ -1370,7 +1381,7 @@ impl GpuExtractor {
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("linedraw view"),
             });
-        self.encode(&mut enc, vp, fields, params)?;
+        self.encode(&mut enc, view, fields, params)?;
         self.ctx.queue.submit([enc.finish()]);
         self.ctx.check()?;
         self.after_submit().map(drop)
@@ -1484,14 +1495,14 @@ impl GpuExtractor {
     /// CPU path's output. A view that overflows a segment buffer grows it and runs again.
     pub fn extract(
         &mut self,
-        vp: Viewpoint,
+        view: &View,
         fields: FieldParams,
         params: &ExtractParams,
     ) -> Result<Vec<Segment>, GpuError> {
-        self.run(vp, fields, params)?;
+        self.run(view, fields, params)?;
         if self.ensure_capacity()? {
             // The buffers now hold this very view's counts.
-            self.run(vp, fields, params)?;
+            self.run(view, fields, params)?;
         }
         let mut raw = self.read_segments()?;
         raw.sort_unstable_by_key(GpuSegment::key);

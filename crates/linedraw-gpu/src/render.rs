@@ -20,7 +20,7 @@
 //!
 //! ```no_run
 //! use linedraw_core::render::DrawOptions;
-//! use linedraw_core::{Camera, ExtractParams, FieldParams, Surface, shapes};
+//! use linedraw_core::{Camera, ExtractParams, FieldParams, Light, Surface, View, shapes};
 //! use linedraw_gpu::render::GpuRenderer;
 //! use linedraw_gpu::{GpuContext, GpuExtractor, GpuSurface};
 //!
@@ -28,10 +28,12 @@
 //! let ctx = GpuContext::new()?;
 //! let mut ex = GpuExtractor::new(&ctx, GpuSurface::upload(&ctx, &surf)?)?;
 //! let camera = Camera::rtsc_default(glam::Vec3::ZERO, 1.0, 640, 480);
+//! let view = View::from_camera(&camera, glam::Vec3::ZERO, Light::HEADLIGHT);
 //! let mut r = GpuRenderer::new(&ctx, 640, 480)?;
 //! let rgb = r.render(
 //!     &mut ex,
 //!     &camera,
+//!     &view,
 //!     FieldParams::default(),
 //!     &ExtractParams::default(),
 //!     &DrawOptions::default(),
@@ -47,7 +49,7 @@ use linedraw_core::lines::LineType;
 use linedraw_core::render::{
     DrawOptions, GOOCH_COOL, GOOCH_WARM, HiddenLines, NEAR_DEPTH, Shading,
 };
-use linedraw_core::{ExtractParams, FieldParams};
+use linedraw_core::{ExtractParams, FieldParams, View};
 use std::time::Duration;
 
 /// WGSL source of render pass 1 (the mesh into the depth buffer, optional shading).
@@ -380,18 +382,20 @@ impl GpuRenderer {
     /// CPU path's maximum coverage per pixel, so that the overlapping caps of chained segments
     /// do not darken their joints.
     ///
-    /// The camera's size must be the renderer's ([`GpuError::Wgpu`] otherwise).
+    /// `camera` projects; `view` is the same camera's [`View`] (with the drawing's light). The
+    /// camera's size must be the renderer's ([`GpuError::Wgpu`] otherwise).
     pub fn render(
         &mut self,
         ex: &mut GpuExtractor,
         camera: &Camera,
+        view: &View,
         fields: FieldParams,
         params: &ExtractParams,
         opts: &RenderOptions,
     ) -> Result<Vec<u8>, GpuError> {
-        self.draw(ex, camera, fields, params, opts)?;
+        self.draw(ex, camera, view, fields, params, opts)?;
         if ex.ensure_capacity()? {
-            self.draw(ex, camera, fields, params, opts)?;
+            self.draw(ex, camera, view, fields, params, opts)?;
         }
         let mut enc = self
             .ctx
@@ -442,6 +446,7 @@ impl GpuRenderer {
         &mut self,
         ex: &mut GpuExtractor,
         camera: &Camera,
+        view: &View,
         fields: FieldParams,
         params: &ExtractParams,
         opts: &RenderOptions,
@@ -481,7 +486,7 @@ impl GpuRenderer {
         let mut cenc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("linedraw view"),
         });
-        ex.encode(&mut cenc, camera.viewpoint(), fields, params)?;
+        ex.encode(&mut cenc, view, fields, params)?;
         let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("linedraw frame"),
         });

@@ -3,6 +3,7 @@
 //! no adapter exists.
 
 use glam::Vec3;
+use linedraw_core::View;
 use linedraw_core::extract::extract_view;
 use linedraw_core::lines::{LineSet, LineType, Segment};
 use linedraw_core::{ExtractParams, FieldParams, Mesh, Surface, Viewpoint, io, models, shapes};
@@ -36,9 +37,11 @@ fn compare(ctx: &GpuContext, name: &str, surf: &Surface, opts: UploadOptions) ->
             ..ExtractParams::default()
         };
         let fp = FieldParams::default();
-        let mut cpu = extract_view(surf, vp, fp, &ep);
+        let mut cpu = extract_view(surf, &View::of(surf, vp), fp, &ep);
         sort_segments(&mut cpu);
-        let gpu = ex.extract(vp, fp, &ep).expect("GPU extraction");
+        let gpu = ex
+            .extract(&View::of(surf, vp), fp, &ep)
+            .expect("GPU extraction");
         let of = |v: &[Segment], k: LineType| -> Vec<Segment> {
             v.iter().filter(|s| s.kind == k).copied().collect()
         };

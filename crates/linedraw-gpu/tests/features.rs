@@ -3,6 +3,7 @@
 //! of the bounding radius and the same alphas. Skips (passing) where no adapter exists.
 
 use glam::Vec3;
+use linedraw_core::View;
 use linedraw_core::extract::extract_view;
 use linedraw_core::features::{FEATURE_TYPES, FeatureParams};
 use linedraw_core::lines::{LineSet, LineType, Segment};
@@ -25,12 +26,21 @@ fn views(s: &Surface) -> [Viewpoint; 2] {
     ]
 }
 
-/// Every curvature type, with the light off the view axis and a topographic offset.
+/// The light of the tests: off the view axis, object space.
+fn light() -> Vec3 {
+    Vec3::new(0.5, 0.7, 0.5).normalize()
+}
+
+/// The view from `vp` with the tests' light.
+fn view(s: &Surface, vp: Viewpoint) -> View {
+    View::of(s, vp).with_world_light(light())
+}
+
+/// Every curvature type, with a topographic offset (the light is the view's: [`view`]).
 fn params(lines: LineSet) -> ExtractParams {
     ExtractParams {
         lines,
         features: FeatureParams {
-            light: Some(Vec3::new(0.5, 0.7, 0.5).normalize()),
             topo_offset: 0.3,
             ..FeatureParams::default()
         },
@@ -41,9 +51,9 @@ fn params(lines: LineSet) -> ExtractParams {
 /// GPU against CPU for one view: per-type counts, then segment by segment.
 fn compare(name: &str, ex: &mut GpuExtractor, s: &Surface, vp: Viewpoint, ep: &ExtractParams) {
     let fp = FieldParams::default();
-    let mut cpu = extract_view(s, vp, fp, ep);
+    let mut cpu = extract_view(s, &view(s, vp), fp, ep);
     sort_segments(&mut cpu);
-    let gpu = ex.extract(vp, fp, ep).expect("GPU extraction");
+    let gpu = ex.extract(&view(s, vp), fp, ep).expect("GPU extraction");
     let count = |v: &[Segment], k: LineType| v.iter().filter(|g| g.kind == k).count();
     for k in ep.lines.iter() {
         assert_eq!(
@@ -164,7 +174,7 @@ fn gpu_curvature_lines_in_split_face_ranges() {
     compare("split blob", &mut ex, &s, views(&s)[0], &params(lines));
     let err = ex
         .extract(
-            views(&s)[0],
+            &view(&s, views(&s)[0]),
             FieldParams::default(),
             &params(LineSet::only(LineType::ApparentRidge)),
         )
@@ -179,12 +189,13 @@ fn gpu_feature_fields_match_the_cpu() {
     let mut ex = GpuExtractor::new(&ctx, GpuSurface::upload(&ctx, &s).unwrap()).unwrap();
     let vp = views(&s)[0];
     let ep = params(FEATURE_TYPES);
-    ex.run(vp, FieldParams::default(), &ep).unwrap();
+    ex.run(&view(&s, vp), FieldParams::default(), &ep).unwrap();
     let (ff, ft1) = ex.read_feature_fields().unwrap().expect("feature fields");
     let mut vf = linedraw_core::ViewFields::default();
-    vf.compute(&s, vp, FieldParams::default());
+    vf.compute(&s, &view(&s, vp), FieldParams::default());
     let mut cpu = linedraw_core::features::FeatureFields::default();
-    cpu.compute(&s, &vf, ep.lines, &ep.features);
+    let t = linedraw_core::ExtractThresholds::new(&ep, vf.feature_size());
+    cpu.compute(&s, &vf, ep.lines, &ep.features, &t);
     let mut worst = [0f32; 4];
     let mut exact = [0usize; 4];
     for i in 0..s.vertex_count() {

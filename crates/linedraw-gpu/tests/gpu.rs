@@ -7,6 +7,7 @@ use linedraw_core::lines::{LineType, Segment};
 use linedraw_core::{
     ExtractParams, FieldParams, Surface, ViewFields, Viewpoint, io, models, shapes,
 };
+use linedraw_core::{Light, View};
 mod common;
 use common::context;
 use linedraw_gpu::{GpuContext, GpuExtractor, GpuSurface, sort_segments};
@@ -31,6 +32,7 @@ fn param_sets() -> [(FieldParams, ExtractParams); 4] {
     let td = FieldParams {
         sug_thresh: 0.01,
         td: TD,
+        ..FieldParams::default()
     };
     let theta = ExtractParams {
         theta_c_deg: 30.0,
@@ -57,11 +59,13 @@ fn compare(
     ep: &ExtractParams,
 ) -> (f32, f32) {
     let t = Instant::now();
-    let mut cpu = extract_view(surf, vp, fp, ep);
+    let mut cpu = extract_view(surf, &View::of(surf, vp), fp, ep);
     let cpu_time = t.elapsed();
     sort_segments(&mut cpu);
     let t = Instant::now();
-    let gpu = ex.extract(vp, fp, ep).expect("GPU extraction");
+    let gpu = ex
+        .extract(&View::of(surf, vp), fp, ep)
+        .expect("GPU extraction");
     let gpu_time = t.elapsed();
     let count = |v: &[Segment], k: LineType| v.iter().filter(|s| s.kind == k).count();
     let counts: Vec<(usize, usize)> = LineType::ALL
@@ -109,10 +113,11 @@ fn compare_fields(
     vp: Viewpoint,
     fp: FieldParams,
 ) {
-    ex.run(vp, fp, &ExtractParams::default()).expect("run");
+    ex.run(&View::of(surf, vp), fp, &ExtractParams::default())
+        .expect("run");
     let gpu = ex.read_fields().expect("read fields");
     let mut cpu = ViewFields::default();
-    cpu.compute(surf, vp, fp);
+    cpu.compute(surf, &View::of(surf, vp), fp);
     assert_eq!(gpu.len(), cpu.values.len());
     // Each component's scale: its largest magnitude, for values that are near zero.
     let mut scale = [0f32; 4];
@@ -206,6 +211,7 @@ fn torus_matches_cpu() {
     let fp = FieldParams {
         sug_thresh: 0.0,
         td: 0.0,
+        ..FieldParams::default()
     };
     compare("torus", &mut ex, &s, vp, fp, &ExtractParams::default());
     let ep = ExtractParams {
@@ -220,6 +226,7 @@ fn torus_matches_cpu() {
         FieldParams {
             sug_thresh: 0.0,
             td: 0.0005,
+            ..FieldParams::default()
         },
         &ep,
     );
@@ -273,8 +280,8 @@ fn dispatch_2d_matches_1d() {
     let mut two =
         GpuExtractor::with_max_workgroups_x(&ctx, GpuSurface::upload(&ctx, &s).unwrap(), 7)
             .unwrap();
-    let a = one.extract(vp, fp, &ep).unwrap();
-    let b = two.extract(vp, fp, &ep).unwrap();
+    let a = one.extract(&View::of(&s, vp), fp, &ep).unwrap();
+    let b = two.extract(&View::of(&s, vp), fp, &ep).unwrap();
     assert!(!a.is_empty());
     assert_eq!(a, b);
     assert_eq!(one.read_fields().unwrap(), two.read_fields().unwrap());
@@ -335,11 +342,15 @@ fn split_ranges_match_cpu() {
         );
         // Fields: every vertex some face uses, against the CPU's, bit for bit.
         let vp = eyes(s)[1];
-        ex.run(vp, FieldParams::default(), &ExtractParams::default())
-            .unwrap();
+        ex.run(
+            &View::of(&s, vp),
+            FieldParams::default(),
+            &ExtractParams::default(),
+        )
+        .unwrap();
         let gpu = ex.read_fields().unwrap();
         let mut cpu = ViewFields::default();
-        cpu.compute(s, vp, FieldParams::default());
+        cpu.compute(s, &View::of(s, vp), FieldParams::default());
         let mut used = vec![false; s.vertex_count()];
         for t in &s.faces {
             for &v in t {
@@ -373,9 +384,9 @@ fn overflow_is_reported_then_grown() {
     assert_eq!(ex.surface().segment_capacity(), 8);
     let vp = eyes(&s)[0];
     let (fp, ep) = param_sets()[0];
-    let cpu = extract_view(&s, vp, fp, &ep).len();
+    let cpu = extract_view(&s, &View::of(&s, vp), fp, &ep).len();
     assert!(cpu > 8);
-    ex.run(vp, fp, &ep).unwrap();
+    ex.run(&View::of(&s, vp), fp, &ep).unwrap();
     match ex.read_segments() {
         Err(GpuError::SegmentOverflow { count, capacity }) => {
             assert_eq!(count as usize, cpu);
@@ -384,9 +395,9 @@ fn overflow_is_reported_then_grown() {
         other => panic!("expected an overflow, got {:?}", other.map(|v| v.len())),
     }
     assert!(ex.surface().segment_capacity() as usize >= cpu);
-    ex.run(vp, fp, &ep).unwrap();
+    ex.run(&View::of(&s, vp), fp, &ep).unwrap();
     assert_eq!(ex.read_segments().unwrap().len(), cpu);
-    assert_eq!(ex.extract(vp, fp, &ep).unwrap().len(), cpu);
+    assert_eq!(ex.extract(&View::of(&s, vp), fp, &ep).unwrap().len(), cpu);
 }
 
 /// A destroyed device: extraction, read-back, upload and rendering return
@@ -400,10 +411,10 @@ fn destroyed_device_is_an_error_not_a_hang() {
     let mut ex = GpuExtractor::new(&ctx, GpuSurface::upload(&ctx, &s).unwrap()).unwrap();
     let vp = Viewpoint::Eye(Vec3::new(0.0, 0.0, 4.0));
     let (fp, ep) = param_sets()[0];
-    assert!(!ex.extract(vp, fp, &ep).unwrap().is_empty());
+    assert!(!ex.extract(&View::of(&s, vp), fp, &ep).unwrap().is_empty());
     let mut r = GpuRenderer::new(&ctx, 64, 48).unwrap();
     // Work in flight when the device goes.
-    ex.run(vp, fp, &ep).unwrap();
+    ex.run(&View::of(&s, vp), fp, &ep).unwrap();
     ctx.destroy();
     assert!(ctx.is_lost());
     let lost = |what: &str, e: Result<(), GpuError>| match e {
@@ -411,14 +422,21 @@ fn destroyed_device_is_an_error_not_a_hang() {
         other => panic!("{what}: expected DeviceLost, got {other:?}"),
     };
     lost("read_segments", ex.read_segments().map(drop));
-    lost("extract", ex.extract(vp, fp, &ep).map(drop));
+    lost("extract", ex.extract(&View::of(&s, vp), fp, &ep).map(drop));
     lost("segment_count", ex.segment_count().map(drop));
     lost("upload", GpuSurface::upload(&ctx, &s).map(drop));
     let cam = linedraw_core::Camera::rtsc_default(Vec3::ZERO, 1.0, 64, 48);
     lost(
         "render",
-        r.render(&mut ex, &cam, fp, &ep, &Default::default())
-            .map(drop),
+        r.render(
+            &mut ex,
+            &cam,
+            &View::from_camera(&cam, s.bsphere.center, Light::HEADLIGHT),
+            fp,
+            &ep,
+            &Default::default(),
+        )
+        .map(drop),
     );
 }
 
@@ -433,7 +451,7 @@ fn device_lost_callback_is_noticed() {
     let vp = Viewpoint::Eye(Vec3::new(0.0, 0.0, 4.0));
     let (fp, ep) = param_sets()[0];
     ctx.device.destroy();
-    match ex.extract(vp, fp, &ep) {
+    match ex.extract(&View::of(&s, vp), fp, &ep) {
         Err(GpuError::DeviceLost(m)) => eprintln!("device lost ({m})"),
         other => panic!("expected DeviceLost, got {:?}", other.map(|v| v.len())),
     }
@@ -457,15 +475,19 @@ fn unsupported_line_types_are_refused() {
         lines: LineSet::DEFAULT.with(other),
         ..Default::default()
     };
-    match ex.extract(vp, FieldParams::default(), &ep) {
+    match ex.extract(&View::of(&s, vp), FieldParams::default(), &ep) {
         Err(GpuError::UnsupportedLines(name)) => assert_eq!(name, other.long_name()),
         r => panic!("expected UnsupportedLines, got {:?}", r.map(|v| v.len())),
     }
     // The supported ones still work on the same extractor.
     assert!(
-        !ex.extract(vp, FieldParams::default(), &ExtractParams::default())
-            .unwrap()
-            .is_empty()
+        !ex.extract(
+            &View::of(&s, vp),
+            FieldParams::default(),
+            &ExtractParams::default()
+        )
+        .unwrap()
+        .is_empty()
     );
 }
 

@@ -6,6 +6,7 @@
 //! is missing unless `LINEDRAW_REQUIRE_MODELS=1`.
 
 use glam::Vec3;
+use linedraw_core::View;
 use linedraw_core::extract::extract_view;
 use linedraw_core::lines::LineType;
 use linedraw_core::{ExtractParams, FieldParams, Surface, Viewpoint, io, models, subdivide};
@@ -47,10 +48,12 @@ fn four_million_faces_match_cpu() {
     let vp = Viewpoint::Eye(c + 5.0 * r * Vec3::new(0.3, 0.2, 0.93).normalize());
     let (fp, ep) = (FieldParams::default(), ExtractParams::default());
     let t = Instant::now();
-    let gpu = ex.extract(vp, fp, &ep).expect("GPU extraction");
+    let gpu = ex
+        .extract(&View::of(&surf, vp), fp, &ep)
+        .expect("GPU extraction");
     let gpu_time = t.elapsed();
     let t = Instant::now();
-    let mut cpu = extract_view(&surf, vp, fp, &ep);
+    let mut cpu = extract_view(&surf, &View::of(&surf, vp), fp, &ep);
     sort_segments(&mut cpu);
     let cpu_time = t.elapsed();
     for k in LineType::ALL {

@@ -7,6 +7,7 @@ use linedraw_core::render::{DrawOptions, HiddenLines, SurfaceRef, render_rgb};
 use linedraw_core::{
     Camera, ExtractParams, FieldParams, Mesh, Projection, Surface, io, models, shapes,
 };
+use linedraw_core::{Light, View};
 mod common;
 use common::context;
 use linedraw_gpu::render::GpuRenderer;
@@ -34,8 +35,17 @@ fn both(ctx: &GpuContext, surf: &Surface, cam: &Camera) -> (Vec<u8>, Vec<u8>) {
     );
     let mut ex = GpuExtractor::new(ctx, GpuSurface::upload(ctx, surf).unwrap()).unwrap();
     let mut r = GpuRenderer::new(ctx, cam.width, cam.height).unwrap();
-    let gpu = r.render(&mut ex, cam, fp, &ep, &opts).expect("GPU render");
-    let segs = extract_view(surf, cam.viewpoint(), fp, &ep);
+    let gpu = r
+        .render(
+            &mut ex,
+            cam,
+            &View::from_camera(cam, surf.bsphere.center, Light::HEADLIGHT),
+            fp,
+            &ep,
+            &opts,
+        )
+        .expect("GPU render");
+    let segs = extract_view(surf, &View::of(surf, cam.viewpoint()), fp, &ep);
     let sref = SurfaceRef {
         positions: &surf.positions,
         normals: &surf.normals,
@@ -192,8 +202,17 @@ fn hidden_lines_shown_faintly() {
     let (fp, ep) = (FieldParams::default(), ExtractParams::default());
     let mut ex = GpuExtractor::new(&ctx, GpuSurface::upload(&ctx, &surf).unwrap()).unwrap();
     let mut r = GpuRenderer::new(&ctx, 320, 240).unwrap();
-    let gpu = r.render(&mut ex, &cam, fp, &ep, &opts).unwrap();
-    let segs = extract_view(&surf, cam.viewpoint(), fp, &ep);
+    let gpu = r
+        .render(
+            &mut ex,
+            &cam,
+            &View::from_camera(&cam, surf.bsphere.center, Light::HEADLIGHT),
+            fp,
+            &ep,
+            &opts,
+        )
+        .unwrap();
+    let segs = extract_view(&surf, &View::of(&surf, cam.viewpoint()), fp, &ep);
     let sref = SurfaceRef {
         positions: &surf.positions,
         normals: &surf.normals,
@@ -268,8 +287,26 @@ fn split_ranges_render_alike() {
     assert!(split.range_count() > 10);
     let mut many = GpuExtractor::new(&ctx, split).unwrap();
     let mut r = GpuRenderer::new(&ctx, 480, 300).unwrap();
-    let a = r.render(&mut one, &cam, fp, &ep, &opts).unwrap();
-    let b = r.render(&mut many, &cam, fp, &ep, &opts).unwrap();
+    let a = r
+        .render(
+            &mut one,
+            &cam,
+            &View::from_camera(&cam, surf.bsphere.center, Light::HEADLIGHT),
+            fp,
+            &ep,
+            &opts,
+        )
+        .unwrap();
+    let b = r
+        .render(
+            &mut many,
+            &cam,
+            &View::from_camera(&cam, surf.bsphere.center, Light::HEADLIGHT),
+            fp,
+            &ep,
+            &opts,
+        )
+        .unwrap();
     assert!(many.regrows > 0);
     let dark_a = dark(&a).iter().filter(|x| **x).count();
     assert!(dark_a > 500, "{dark_a} dark pixels");
@@ -294,8 +331,17 @@ fn both_with(
     let (fp, ep) = (FieldParams::default(), ExtractParams::default());
     let mut ex = GpuExtractor::new(ctx, GpuSurface::upload(ctx, surf).unwrap()).unwrap();
     let mut r = GpuRenderer::new(ctx, cam.width, cam.height).unwrap();
-    let gpu = r.render(&mut ex, cam, fp, &ep, opts).expect("GPU render");
-    let segs = extract_view(surf, cam.viewpoint(), fp, &ep);
+    let gpu = r
+        .render(
+            &mut ex,
+            cam,
+            &View::from_camera(cam, surf.bsphere.center, Light::HEADLIGHT),
+            fp,
+            &ep,
+            opts,
+        )
+        .expect("GPU render");
+    let segs = extract_view(surf, &View::of(surf, cam.viewpoint()), fp, &ep);
     let sref = SurfaceRef {
         positions: &surf.positions,
         normals: &surf.normals,
@@ -442,13 +488,29 @@ fn interactive_frames_grow_without_waiting() {
     let mut ex = GpuExtractor::new(&ctx, gs).unwrap();
     let mut rd = GpuRenderer::new(&ctx, 160, 120).unwrap();
     for _ in 0..3 {
-        rd.draw(&mut ex, &cam, fp, &ep, &opts).unwrap();
+        rd.draw(
+            &mut ex,
+            &cam,
+            &View::from_camera(&cam, surf.bsphere.center, Light::HEADLIGHT),
+            fp,
+            &ep,
+            &opts,
+        )
+        .unwrap();
         // What the display's frame pacing would do: the frame finishes meanwhile.
         ctx.wait().unwrap();
     }
     assert!(ex.regrows > 0, "no buffer grew");
-    rd.draw(&mut ex, &cam, fp, &ep, &opts).unwrap();
+    rd.draw(
+        &mut ex,
+        &cam,
+        &View::from_camera(&cam, surf.bsphere.center, Light::HEADLIGHT),
+        fp,
+        &ep,
+        &opts,
+    )
+    .unwrap();
     assert!(!ex.ensure_capacity().unwrap(), "a frame still overflowed");
-    let cpu = extract_view(&surf, cam.viewpoint(), fp, &ep).len() as u64;
+    let cpu = extract_view(&surf, &View::of(&surf, cam.viewpoint()), fp, &ep).len() as u64;
     assert_eq!(ex.last_segment_count(), cpu);
 }

@@ -126,6 +126,8 @@ pub struct ViewerApp {
     animate: bool,
     export_path: String,
     export_status: Option<Result<String, String>>,
+    /// Why the panel's controls cannot be drawn (the core's validation), if they cannot.
+    param_error: Option<String>,
     export_job: Option<Receiver<Result<String, String>>>,
     shots: Shots,
     outcome: Outcome,
@@ -195,6 +197,7 @@ impl ViewerApp {
             animate: false,
             export_path: String::new(),
             export_status: None,
+            param_error: None,
             export_job: None,
             shots: Shots {
                 path: opts.screenshot.clone(),
@@ -534,6 +537,9 @@ impl ViewerApp {
         ui.add(egui::Slider::new(&mut s.theta_c, 0.0..=89.0).text("θc (deg)"));
         ui.add(egui::Slider::new(&mut s.td, 0.0..=0.2).text("t_d"));
         ui.checkbox(&mut s.lod, "level of detail by distance (L)");
+        if let Some(e) = &self.param_error {
+            ui.colored_label(egui::Color32::RED, e);
+        }
         egui::CollapsingHeader::new("further line controls").show(ui, |ui| {
             let f = &mut s.features;
             ui.add(egui::Slider::new(&mut f.rv_thresh, 0.0..=1.0).text("ridge/valley threshold"));
@@ -646,9 +652,9 @@ impl ViewerApp {
         let (tx, rx) = mpsc::channel();
         let c = ctx.clone();
         let job = move || {
-            let fp = s.field_params(cam.eye.distance(surf.bsphere.center), surf.bsphere.radius);
-            let ep = s.extract_params();
-            let mut segs = extract_view(&surf, cam.viewpoint(), fp, &ep);
+            let (fp, ep) = (s.field_params(), s.extract_params());
+            let view = s.view(&cam, surf.bsphere.center);
+            let mut segs = extract_view(&surf, &view, fp, &ep);
             linedraw_gpu::sort_segments(&mut segs);
             let r = export_image(
                 &surf,
@@ -744,11 +750,14 @@ impl ViewerApp {
             return self.last.map(|(_, tex)| tex);
         }
         let surf = &m.surf;
-        let fp = self.settings.field_params(
-            camera.eye.distance(surf.bsphere.center),
-            surf.bsphere.radius,
-        );
+        if let Err(e) = self.settings.validate() {
+            self.param_error = Some(e.to_string());
+            return None;
+        }
+        self.param_error = None;
+        let fp = self.settings.field_params();
         let ep = self.settings.extract_params();
+        let view = self.settings.view(&camera, surf.bsphere.center);
         let opts = self.settings.draw_options();
         // Screenshot frames are drawn exactly (waiting for the GPU); see GpuDrawer::draw.
         let exact = self.shots.pending > 0 || self.shots.frames.is_some() || still;
@@ -761,8 +770,13 @@ impl ViewerApp {
             && !(self.settings.lines.contains(LineType::ApparentRidge)
                 && m.gpu.as_ref().is_some_and(|ex| ex.surface().range_count() > 1));
         let (drawn, complete) = match (&mut self.gpu, &mut m.gpu) {
-            (Some(g), Some(ex)) if gpu_types => (g.draw(ex, &camera, fp, &ep, &opts, exact), exact),
-            _ => (Ok(self.cpu.draw(ctx, surf, &camera, fp, &ep, &opts)), true),
+            (Some(g), Some(ex)) if gpu_types => {
+                (g.draw(ex, &camera, &view, fp, &ep, &opts, exact), exact)
+            }
+            _ => (
+                Ok(self.cpu.draw(ctx, surf, &camera, &view, fp, &ep, &opts)),
+                true,
+            ),
         };
         match drawn {
             Ok((tex, stats)) => {

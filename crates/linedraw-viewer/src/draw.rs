@@ -9,7 +9,7 @@ use eframe::egui_wgpu;
 use linedraw_core::extract::{ExtractParams, Extractor};
 use linedraw_core::render::{DrawOptions, SurfaceRef, render_rgb};
 use linedraw_core::view::{FieldParams, ViewFields};
-use linedraw_core::{Camera, Segment, Surface};
+use linedraw_core::{Camera, Segment, Surface, View};
 use linedraw_gpu::render::GpuRenderer;
 use linedraw_gpu::{GpuContext, GpuError, GpuExtractor};
 use std::sync::Arc;
@@ -92,6 +92,7 @@ impl GpuDrawer {
         &mut self,
         ex: &mut GpuExtractor,
         cam: &Camera,
+        view: &View,
         fp: FieldParams,
         ep: &ExtractParams,
         opts: &DrawOptions,
@@ -111,10 +112,10 @@ impl GpuDrawer {
             unreachable!("both are made above");
         };
         let t0 = Instant::now();
-        r.draw(ex, cam, fp, ep, opts)?;
+        r.draw(ex, cam, view, fp, ep, opts)?;
         // An exact frame waits for its counters once (and once more after a redraw).
         if exact && ex.ensure_capacity()? {
-            r.draw(ex, cam, fp, ep, opts)?;
+            r.draw(ex, cam, view, fp, ep, opts)?;
             ex.ensure_capacity()?;
         }
         let dev = &self.ctx.device;
@@ -219,15 +220,16 @@ impl CpuDrawer {
         ctx: &egui::Context,
         surf: &Surface,
         cam: &Camera,
+        view: &View,
         fp: FieldParams,
         ep: &ExtractParams,
         opts: &DrawOptions,
     ) -> (egui::TextureId, FrameStats) {
         let t0 = Instant::now();
-        self.fields.compute(surf, cam.viewpoint(), fp);
+        self.fields.compute(surf, view, fp);
         let t1 = Instant::now();
         self.extractor
-            .extract_all(surf, &self.fields, cam.viewpoint(), ep, &mut self.segs);
+            .extract_all(surf, &self.fields, ep, &mut self.segs);
         let t2 = Instant::now();
         let sref = SurfaceRef {
             positions: &surf.positions,

@@ -1,11 +1,13 @@
 //! What the side panel controls: line types, thresholds, hidden lines, shading and style, and
 //! how they become the parameters of the per-view fields, the extraction and the drawing.
 
+use glam::Vec3;
 use linedraw_core::extract::ExtractParams;
 use linedraw_core::features::FeatureParams;
 use linedraw_core::lines::{LineSet, LineType};
 use linedraw_core::render::{DrawOptions, HiddenLines, LineStyle, Shading, Style};
-use linedraw_core::view::{FieldParams, lod_td};
+use linedraw_core::view::FieldParams;
+use linedraw_core::{Camera, Light, ParamError, View};
 
 /// The base shadings the panel offers, with their names, in the order the `M` key cycles.
 pub const SHADINGS: &[(Shading, &str)] = &[
@@ -22,11 +24,9 @@ pub const HIDDEN: [(HiddenLines, &str); 3] = [
     (HiddenLines::Show, "show"),
 ];
 
-/// Most isophote or topographic levels the panel offers.
+/// Most isophote or topographic levels the panel's sliders offer (the core accepts up to
+/// [`linedraw_core::params::MAX_LEVELS`]).
 pub const MAX_LEVELS: u32 = 100;
-
-/// t_d the level of detail starts from when t_d itself is 0 (as `linedraw render --lod`).
-pub const LOD_DEFAULT_TD: f32 = 0.02;
 
 /// Everything the side panel sets. Defaults are `linedraw render`'s.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -41,10 +41,12 @@ pub struct Settings {
     pub theta_c: f32,
     /// The paper's t_d (0: off).
     pub td: f32,
-    /// Level of detail: t_d scaled by (d / 5r)².
+    /// Level of detail: t_d scaled by (d / 5r)² ([`FieldParams::td_at`]).
     pub lod: bool,
-    /// The curvature lines' thresholds and levels (rtsc's controls; a headlight).
+    /// The curvature lines' thresholds and levels (rtsc's controls).
     pub features: FeatureParams,
+    /// The light of the isophotes (a headlight, as `linedraw render`'s default).
+    pub light: Light,
     /// Creases: dihedral angles above this, degrees.
     pub crease_angle: f32,
     /// Hidden parts of lines.
@@ -65,8 +67,9 @@ impl Default for Settings {
             fade: e.fade,
             theta_c: e.theta_c_deg,
             td: f.td,
-            lod: false,
+            lod: f.lod,
             features: e.features,
+            light: Light::HEADLIGHT,
             crease_angle: e.crease_angle_deg,
             hidden: HiddenLines::None,
             shading: Shading::None,
@@ -86,17 +89,15 @@ impl Settings {
         self.lines.set(k, !self.lines.contains(k));
     }
 
-    /// The field parameters for an eye `eye_distance` from the centre of a model of
-    /// bounding radius `radius` (level of detail as `linedraw render --lod`).
-    pub fn field_params(&self, eye_distance: f32, radius: f32) -> FieldParams {
-        let mut td = self.td.max(0.0);
-        if self.lod {
-            let base = if td > 0.0 { td } else { LOD_DEFAULT_TD };
-            td = lod_td(base, eye_distance, 5.0 * radius);
-        }
+    /// The field parameters (level of detail applied per view by the core's rule,
+    /// [`FieldParams::td_at`], as `linedraw render --lod`).
+    pub fn field_params(&self) -> FieldParams {
         FieldParams {
-            sug_thresh: self.sug_thresh.max(0.0),
-            td,
+            sug_thresh: self.sug_thresh,
+            td: self.td,
+            lod: self.lod,
+            feature_size: None,
+            ..FieldParams::default()
         }
     }
 
@@ -104,19 +105,27 @@ impl Settings {
     pub fn extract_params(&self) -> ExtractParams {
         ExtractParams {
             lines: self.lines,
-            fade: self.fade.max(0.0),
-            theta_c_deg: self.theta_c.clamp(0.0, 89.9),
-            features: FeatureParams {
-                rv_thresh: self.features.rv_thresh.max(0.0),
-                ar_thresh: self.features.ar_thresh.max(0.0),
-                ph_thresh: self.features.ph_thresh.max(0.0),
-                sh_thresh: self.features.sh_thresh.max(0.0),
-                niso: self.features.niso.min(MAX_LEVELS),
-                ntopo: self.features.ntopo.min(MAX_LEVELS),
-                ..self.features
-            },
-            crease_angle_deg: self.crease_angle.clamp(0.0, 180.0),
+            fade: self.fade,
+            theta_c_deg: self.theta_c,
+            features: self.features,
+            crease_angle_deg: self.crease_angle,
         }
+    }
+
+    /// The core's check of every control, the one `linedraw render` and `lines` apply.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        linedraw_core::params::validate(
+            &self.field_params(),
+            &self.extract_params(),
+            self.light.dir,
+        )
+    }
+
+    /// The view of `camera` of a model whose bounding sphere is centred at `center`, with the
+    /// panel's light: what the per-view fields and the extraction see, as `linedraw render`
+    /// builds it from the same camera.
+    pub fn view(&self, camera: &Camera, center: Vec3) -> View {
+        View::from_camera(camera, center, self.light)
     }
 
     /// The drawing options.
@@ -168,7 +177,7 @@ mod tests {
     fn defaults_are_the_render_commands() {
         let s = Settings::default();
         assert_eq!(s.extract_params(), ExtractParams::default());
-        assert_eq!(s.field_params(5.0, 1.0), FieldParams::default());
+        assert_eq!(s.field_params(), FieldParams::default());
         assert_eq!(s.draw_options(), DrawOptions::default());
     }
 
@@ -186,12 +195,11 @@ mod tests {
     }
 
     #[test]
-    fn line_controls_reach_the_extraction_clamped() {
+    fn line_controls_reach_the_extraction_and_are_validated_as_the_cli_does() {
         let s = Settings {
             crease_angle: 45.0,
             features: FeatureParams {
-                niso: 1000,
-                rv_thresh: -1.0,
+                niso: 7,
                 topo_offset: 0.25,
                 ..FeatureParams::default()
             },
@@ -199,20 +207,50 @@ mod tests {
         };
         let e = s.extract_params();
         assert_eq!(e.crease_angle_deg, 45.0);
-        assert_eq!(e.features.niso, MAX_LEVELS);
-        assert_eq!(e.features.rv_thresh, 0.0);
+        assert_eq!(e.features.niso, 7);
         assert_eq!(e.features.topo_offset, 0.25);
         assert_eq!(e.features.ntopo, FeatureParams::default().ntopo);
+        assert_eq!(s.validate(), Ok(()));
+        // Out of range: refused with the parameter named, as `linedraw render` refuses it.
+        let bad = |s: Settings| match s.validate() {
+            Err(ParamError::OutOfRange { name, .. }) => name,
+            Ok(()) => "ok",
+        };
+        let theta = |t| Settings {
+            theta_c: t,
+            ..Settings::default()
+        };
+        assert_eq!(bad(theta(90.0)), "theta_c");
+        assert_eq!(bad(theta(89.0)), "ok");
+        let mut neg = Settings::default();
+        neg.features.rv_thresh = -1.0;
+        assert_eq!(bad(neg), "rv_thresh");
     }
 
     #[test]
-    fn lod_scales_td_with_distance_squared() {
+    fn lod_reaches_the_field_parameters() {
         let s = Settings {
             lod: true,
             ..Settings::default()
         };
-        assert_eq!(s.field_params(5.0, 1.0).td, LOD_DEFAULT_TD);
-        assert!((s.field_params(10.0, 1.0).td - 4.0 * LOD_DEFAULT_TD).abs() < 1e-7);
+        assert!(s.field_params().lod);
+        assert!(!Settings::default().field_params().lod);
+    }
+
+    #[test]
+    fn the_view_follows_the_camera_axis_after_a_pan() {
+        // A panned camera looks at a point off the centre: topographic depth and the
+        // headlight follow the camera's axis, not the direction from the centre to the eye.
+        let s = Settings::default();
+        let cam = Camera {
+            eye: Vec3::new(1.0, 0.0, 5.0),
+            target: Vec3::new(1.0, 0.0, 0.0),
+            ..Camera::rtsc_default(Vec3::ZERO, 1.0, 64, 64)
+        };
+        let v = s.view(&cam, Vec3::ZERO);
+        assert!((v.axis - Vec3::Z).length() < 1e-6, "{:?}", v.axis);
+        assert!((v.light - Vec3::Z).length() < 1e-6, "{:?}", v.light);
+        assert!((v.distance - 26f32.sqrt()).abs() < 1e-5);
     }
 
     #[test]

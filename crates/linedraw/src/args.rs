@@ -2,7 +2,7 @@
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use glam::Vec3;
-use linedraw_core::LineType;
+use linedraw_core::{LineType, params};
 use std::path::PathBuf;
 
 /// Line drawings of triangle meshes: occluding contours, suggestive contours and boundaries,
@@ -90,21 +90,21 @@ pub struct LineArgs {
     #[arg(long, value_name = "V")]
     pub feature_size: Option<f32>,
     /// Suggestive-contour threshold: keep where tanθ·DwKr > V / feature_size².
-    #[arg(long, value_name = "V", default_value_t = 0.01)]
+    #[arg(long, value_name = "V", default_value_t = params::DEFAULT_SUG_THRESH)]
     pub sug_thresh: f32,
     /// Suggestive-contour fade: alpha = num / (den·V/fs² + num); 0 disables fading.
-    #[arg(long, value_name = "V", default_value_t = 0.03)]
+    #[arg(long, value_name = "V", default_value_t = params::DEFAULT_FADE)]
     pub fade: f32,
     /// The paper's θc in degrees: suggestive contours only where angle(n, v) > θc.
-    #[arg(long, value_name = "DEG", default_value_t = 0.0)]
+    #[arg(long, value_name = "DEG", default_value_t = params::DEFAULT_THETA_C_DEG)]
     pub theta_c: f32,
     /// The paper's t_d (eq. 5): keep where sin²θ·DwKr > V / feature_size²; 0 disables.
-    #[arg(long, value_name = "V", default_value_t = 0.0)]
+    #[arg(long, value_name = "V", default_value_t = params::DEFAULT_TD)]
     pub td: f32,
     /// Crease threshold in degrees: an edge is a crease where the angle between its two face
     /// normals exceeds it (0 = flat; Freestyle's default crease angle of 134.43° between the
     /// faces is 45.57 here).
-    #[arg(long, value_name = "DEG", default_value_t = linedraw_core::extract::DEFAULT_CREASE_ANGLE_DEG)]
+    #[arg(long, value_name = "DEG", default_value_t = params::DEFAULT_CREASE_ANGLE_DEG)]
     pub crease_angle: f32,
     /// Level of detail: scale t_d by (d / 5r)², d the eye's distance from the bounding-sphere
     /// centre, r its radius (t_d defaults to 0.02 when this is on and --td is 0).
@@ -112,22 +112,22 @@ pub struct LineArgs {
     pub lod: bool,
     /// Ridges and valleys (rtsc's rv_thresh): draw where |curv1| > V / feature_size, faded
     /// as k / (k + threshold) above it (--fade 0 turns off the fading of every type).
-    #[arg(long, value_name = "V", default_value_t = 0.1)]
+    #[arg(long, value_name = "V", default_value_t = params::DEFAULT_RV_THRESH)]
     pub rv_thresh: f32,
     /// Apparent ridges (rtsc's ar_thresh): draw where q1 > V / feature_size², faded likewise.
-    #[arg(long, value_name = "V", default_value_t = 0.1)]
+    #[arg(long, value_name = "V", default_value_t = params::DEFAULT_AR_THRESH)]
     pub ar_thresh: f32,
     /// Principal highlights (rtsc's ph_thresh): draw where (curv1² - curv2²)·n·v >
     /// V / feature_size², faded likewise.
-    #[arg(long, value_name = "V", default_value_t = 0.04)]
+    #[arg(long, value_name = "V", default_value_t = params::DEFAULT_PH_THRESH)]
     pub ph_thresh: f32,
     /// Suggestive highlights (rtsc's sh_thresh): keep where -tanθ·DwKr > V / feature_size²,
     /// faded as suggestive contours are (--fade).
-    #[arg(long, value_name = "V", default_value_t = 0.02)]
+    #[arg(long, value_name = "V", default_value_t = params::DEFAULT_SH_THRESH)]
     pub sh_thresh: f32,
     /// Isophotes (rtsc's niso): lines of n·l = k/N for k = 0..N-1 and of n·l = -k/N for
     /// k = 1..N-1.
-    #[arg(long, value_name = "N", default_value_t = 20)]
+    #[arg(long, value_name = "N", default_value_t = params::DEFAULT_NISO)]
     pub niso: u32,
     /// Direction towards the light of the isophotes (need not be unit length), in the frame
     /// --light-frame names; the default is a headlight.
@@ -139,14 +139,14 @@ pub struct LineArgs {
     pub light_frame: LightFrame,
     /// Topographic lines (rtsc's ntopo): N levels of depth along the camera axis, 2r/N apart
     /// across the bounding sphere (radius r).
-    #[arg(long, value_name = "N", default_value_t = 20)]
+    #[arg(long, value_name = "N", default_value_t = params::DEFAULT_NTOPO)]
     pub ntopo: u32,
     /// Topographic lines (rtsc's topo_offset): shift the levels by V spacings (towards the
     /// viewer for V > 0).
     #[arg(
         long,
         value_name = "V",
-        default_value_t = 0.0,
+        default_value_t = params::DEFAULT_TOPO_OFFSET,
         allow_hyphen_values = true
     )]
     pub topo_offset: f32,

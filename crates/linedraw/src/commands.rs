@@ -7,9 +7,10 @@ use linedraw_core::camera::{Camera, Projection, fit_fov_y_deg};
 use linedraw_core::export::{ExportError, VectorSettings, Visibility, export_image};
 use linedraw_core::extract::{ExtractParams, Extractor, extract_view};
 use linedraw_core::features::FeatureParams;
+use linedraw_core::params::RTSC_EYE_DISTANCE_RADII;
 use linedraw_core::render::{DrawOptions, HiddenLines, Shading, SurfaceRef};
 use linedraw_core::view::{FieldParams, ViewFields};
-use linedraw_core::{LineSet, LineType, Mesh, Surface, io, shapes};
+use linedraw_core::{Light, LineSet, LineType, Mesh, ParamError, Surface, View, io, shapes};
 use serde_json::json;
 use std::fmt::Write as _;
 use std::io::Write as _;
@@ -98,98 +99,57 @@ fn load_model(spec: &str) -> Result<Model> {
     })
 }
 
-/// The field and extraction parameters of the command line, for a view from `eye` with the
-/// camera frame `basis` = (right, up, forward), object space.
-fn line_params(
-    a: &LineArgs,
-    surf: &mut Surface,
-    eye: Vec3,
-    basis: (Vec3, Vec3, Vec3),
-) -> Result<(FieldParams, ExtractParams)> {
-    let mut e = ExtractParams {
+/// The field and extraction parameters and the light of the command line, validated by the
+/// core's rule ([`linedraw_core::params::validate`], which the viewer shares).
+fn line_params(a: &LineArgs) -> Result<(FieldParams, ExtractParams, Light)> {
+    let fp = FieldParams {
+        sug_thresh: a.sug_thresh,
+        td: a.td,
+        lod: a.lod,
+        feature_size: a.feature_size,
+    };
+    let ep = ExtractParams {
         lines: a.lines.iter().copied().collect(),
-        ..ExtractParams::default()
-    };
-    if let Some(fs) = a.feature_size {
-        if !(fs.is_finite() && fs > 0.0) {
-            bail!("--feature-size must be a positive number, got {fs}");
-        }
-        surf.feature_size = fs;
-    }
-    for (name, v) in [
-        ("--sug-thresh", a.sug_thresh),
-        ("--fade", a.fade),
-        ("--td", a.td),
-        ("--theta-c", a.theta_c),
-        ("--rv-thresh", a.rv_thresh),
-        ("--ar-thresh", a.ar_thresh),
-        ("--ph-thresh", a.ph_thresh),
-        ("--sh-thresh", a.sh_thresh),
-    ] {
-        if !v.is_finite() || v < 0.0 {
-            bail!("{name} must be a non-negative number, got {v}");
-        }
-    }
-    if a.theta_c >= 90.0 {
-        bail!("--theta-c must be below 90 degrees, got {}", a.theta_c);
-    }
-    for (name, n) in [("--niso", a.niso), ("--ntopo", a.ntopo)] {
-        if !(1..=10_000).contains(&n) {
-            bail!("{name} must be between 1 and 10000, got {n}");
-        }
-    }
-    if !a.topo_offset.is_finite() {
-        bail!("--topo-offset must be a finite number");
-    }
-    if a.light.length_squared() == 0.0 {
-        bail!("--light must not be the zero vector");
-    }
-    if !(0.0..=180.0).contains(&a.crease_angle) {
-        bail!(
-            "--crease-angle must be between 0 and 180 degrees, got {}",
-            a.crease_angle
-        );
-    }
-    e.crease_angle_deg = a.crease_angle;
-    let mut td = a.td;
-    if a.lod {
-        let base = if td > 0.0 { td } else { 0.02 };
-        td = linedraw_core::view::lod_td(
-            base,
-            eye.distance(surf.bsphere.center),
-            5.0 * surf.bsphere.radius,
-        );
-    }
-    e.fade = a.fade;
-    e.theta_c_deg = a.theta_c;
-    let (right, up, forward) = basis;
-    let light = match a.light_frame {
-        LightFrame::Camera => a.light.x * right + a.light.y * up - a.light.z * forward,
-        LightFrame::World => a.light,
-    };
-    e.features = FeatureParams {
-        rv_thresh: a.rv_thresh,
-        ar_thresh: a.ar_thresh,
-        ph_thresh: a.ph_thresh,
-        sh_thresh: a.sh_thresh,
-        niso: a.niso,
-        light: Some(light.normalize()),
-        ntopo: a.ntopo,
-        topo_offset: a.topo_offset,
-        view_axis: Some(-forward),
-    };
-    Ok((
-        FieldParams {
-            sug_thresh: a.sug_thresh,
-            td,
+        fade: a.fade,
+        theta_c_deg: a.theta_c,
+        features: FeatureParams {
+            rv_thresh: a.rv_thresh,
+            ar_thresh: a.ar_thresh,
+            ph_thresh: a.ph_thresh,
+            sh_thresh: a.sh_thresh,
+            niso: a.niso,
+            ntopo: a.ntopo,
+            topo_offset: a.topo_offset,
         },
-        e,
-    ))
+        crease_angle_deg: a.crease_angle,
+    };
+    linedraw_core::params::validate(&fp, &ep, a.light).map_err(flag_error)?;
+    let light = Light {
+        dir: a.light,
+        frame: match a.light_frame {
+            LightFrame::Camera => linedraw_core::LightFrame::Camera,
+            LightFrame::World => linedraw_core::LightFrame::World,
+        },
+    };
+    Ok((fp, ep, light))
 }
 
-/// The camera frame (right, up, forward) of a view from `eye` at the bounding-sphere centre
-/// with +y up, as the `lines` command looks.
-fn default_basis(surf: &Surface, eye: Vec3) -> (Vec3, Vec3, Vec3) {
+/// A parameter error with the parameter named as its flag (`sug_thresh` → `--sug-thresh`).
+fn flag_error(e: ParamError) -> anyhow::Error {
+    match e {
+        ParamError::OutOfRange {
+            name,
+            expected,
+            value,
+        } => anyhow::anyhow!(
+            "--{} must be {expected}, got {value}",
+            name.replace('_', "-")
+        ),
+    }
+}
+
+/// The camera of the `lines` command: from `eye` at the bounding-sphere centre with +y up.
+fn lines_camera(surf: &Surface, eye: Vec3) -> Camera {
     Camera {
         eye,
         target: surf.bsphere.center,
@@ -198,7 +158,6 @@ fn default_basis(surf: &Surface, eye: Vec3) -> (Vec3, Vec3, Vec3) {
         width: 1,
         height: 1,
     }
-    .basis()
 }
 
 /// The per-view work on the GPU, where the backend asks for it and an adapter exists.
@@ -229,24 +188,25 @@ fn gpu_extractor(b: Backend, surf: &Surface) -> Result<Option<linedraw_gpu::GpuE
 fn extract_on(
     gpu: &mut Option<linedraw_gpu::GpuExtractor>,
     surf: &Surface,
-    vp: linedraw_core::Viewpoint,
+    view: &View,
     fp: FieldParams,
     ep: &ExtractParams,
 ) -> Result<Vec<linedraw_core::Segment>> {
     let mut segs = match gpu {
         Some(g) => {
-            let mut segs = g.extract(vp, fp, &ep.per_face())?;
-            linedraw_core::global::add_global_lines(surf, vp, ep, &mut segs);
+            let mut segs = g.extract(view, fp, &ep.per_face())?;
+            linedraw_core::global::add_global_lines(surf, view.viewpoint, ep, &mut segs);
             segs
         }
-        None => extract_view(surf, vp, fp, ep),
+        None => extract_view(surf, view, fp, ep),
     };
     linedraw_gpu::sort_segments(&mut segs);
     Ok(segs)
 }
 
+/// rtsc's default eye: [`RTSC_EYE_DISTANCE_RADII`] bounding radii from the centre along +z.
 fn default_eye(surf: &Surface) -> Vec3 {
-    surf.bsphere.center + Vec3::new(0.0, 0.0, 5.0 * surf.bsphere.radius)
+    surf.bsphere.center + Vec3::new(0.0, 0.0, RTSC_EYE_DISTANCE_RADII * surf.bsphere.radius)
 }
 
 fn camera(a: &CameraArgs, surf: &Surface, (width, height): (u32, u32)) -> Result<Camera> {
@@ -294,11 +254,12 @@ fn write_output(path: Option<&Path>, bytes: &[u8]) -> Result<()> {
 
 fn render(a: RenderArgs) -> Result<()> {
     let spec = a.model.as_deref().unwrap_or("builtin:blob");
-    let mut m = load_model(spec)?;
+    let m = load_model(spec)?;
     let cam = camera(&a.camera, &m.surf, a.size)?;
-    let (fp, ep) = line_params(&a.lines, &mut m.surf, cam.eye, cam.basis())?;
+    let (fp, ep, light) = line_params(&a.lines)?;
+    let view = View::from_camera(&cam, m.surf.bsphere.center, light);
     let mut gpu = gpu_extractor(a.backend.backend, &m.surf)?;
-    let segs = extract_on(&mut gpu, &m.surf, cam.viewpoint(), fp, &ep)?;
+    let segs = extract_on(&mut gpu, &m.surf, &view, fp, &ep)?;
     let output = a
         .output
         .clone()
@@ -370,7 +331,7 @@ fn render(a: RenderArgs) -> Result<()> {
         {
             let (w, h) = linedraw_core::render::image_size(&cam);
             let mut r = linedraw_gpu::render::GpuRenderer::new(g.context(), w, h)?;
-            let rgb = r.render(g, &cam, fp, &ep, &opts)?;
+            let rgb = r.render(g, &cam, &view, fp, &ep, &opts)?;
             linedraw_core::render::encode_png(&rgb, w, h)
         }
         _ => {
@@ -422,24 +383,22 @@ fn vector_settings(v: &VectorArgs) -> VectorSettings {
 }
 
 fn lines(a: LinesArgs) -> Result<()> {
-    let mut m = load_model(&a.model)?;
+    let m = load_model(&a.model)?;
     let eye = a.eye.unwrap_or_else(|| default_eye(&m.surf));
-    let basis = default_basis(&m.surf, eye);
-    let (fp, ep) = line_params(&a.lines, &mut m.surf, eye, basis)?;
+    let (fp, ep, light) = line_params(&a.lines)?;
+    let view = View::from_camera(&lines_camera(&m.surf, eye), m.surf.bsphere.center, light);
     let mut gpu = gpu_extractor(a.backend.backend, &m.surf)?;
-    let segs = extract_on(
-        &mut gpu,
-        &m.surf,
-        linedraw_core::Viewpoint::Eye(eye),
-        fp,
-        &ep,
-    )?;
+    let segs = extract_on(&mut gpu, &m.surf, &view, fp, &ep)?;
     let text = match a.format {
         TextFormat::Tsv => {
             let mut s = String::with_capacity(64 * segs.len() + 256);
             let _ = writeln!(s, "# linedraw lines {}", a.model);
             let _ = writeln!(s, "# eye {} {} {}", eye.x, eye.y, eye.z);
-            let _ = writeln!(s, "# feature_size {}", m.surf.feature_size);
+            let _ = writeln!(
+                s,
+                "# feature_size {}",
+                fp.feature_size.unwrap_or(m.surf.feature_size)
+            );
             let _ = writeln!(s, "# segments {}", segs.len());
             let _ = writeln!(s, "# type x0 y0 z0 x1 y1 z1 alpha0 alpha1");
             for g in &segs {
@@ -484,7 +443,7 @@ fn lines(a: LinesArgs) -> Result<()> {
             let doc = json!({
                 "model": a.model,
                 "eye": eye.to_array(),
-                "feature_size": m.surf.feature_size,
+                "feature_size": fp.feature_size.unwrap_or(m.surf.feature_size),
                 "segments": rows,
             });
             serde_json::to_string(&doc)? + "\n"
@@ -663,12 +622,13 @@ fn bench(a: BenchArgs) -> Result<()> {
     for i in 0..=frames {
         let rot = glam::Quat::from_rotation_y((0.5 * i as f32).to_radians());
         let vp = linedraw_core::Viewpoint::Eye(c + rot * eye0);
+        let view = View::from_viewpoint(vp, c, RTSC_EYE_DISTANCE_RADII * s.bsphere.radius);
         let (f, e, n) = match &mut gpu {
             // GPU: the passes' own times from timestamp queries where the device has them,
             // else the whole submission (both passes and the counter read) as "extraction".
             Some(g) => {
                 let t0 = Instant::now();
-                g.run(vp, fp, &ep)?;
+                g.run(&view, fp, &ep)?;
                 let n = g.segment_count()?;
                 let wall = t0.elapsed();
                 match g.pass_timings()? {
@@ -678,7 +638,7 @@ fn bench(a: BenchArgs) -> Result<()> {
             }
             None => {
                 let t0 = Instant::now();
-                fields.compute(s, vp, fp);
+                fields.compute(s, &view, fp);
                 let t1 = Instant::now();
                 ex.extract(s, &fields, &ep);
                 let t2 = Instant::now();
@@ -828,7 +788,8 @@ fn table1(a: &BenchArgs) -> Result<()> {
             // One frame: fields, extraction, depth pass, line pass, then the counter
             // read-back, which waits for the frame (and grows a buffer it overflowed).
             let t0 = Instant::now();
-            r.draw(&mut ex, &cam, fp, &ep, &opts)?;
+            let view = View::from_camera(&cam, c, Light::HEADLIGHT);
+            r.draw(&mut ex, &cam, &view, fp, &ep, &opts)?;
             ex.ensure_capacity()?;
             let wall = t0.elapsed();
             if i < warmup {
@@ -843,7 +804,7 @@ fn table1(a: &BenchArgs) -> Result<()> {
             // The compute passes' timestamps from the same view on a device that never
             // renders (untimed): once a device has drawn, lavapipe (llvmpipe) records later
             // timestamps with its deferred rasterisation, so compute passes read as ~0 ms.
-            cex.run(cam.viewpoint(), fp, &ep)?;
+            cex.run(&view, fp, &ep)?;
             cex.ensure_capacity()?;
             if let Some(e) = cex.pass_timings()? {
                 tf.push(ms(e.fields));
@@ -1001,20 +962,15 @@ fn coherence(a: CoherenceArgs) -> Result<()> {
                 width: w,
                 height: h,
             };
-            let td = if cfg.lod {
-                linedraw_core::view::lod_td(0.02, dist, 5.0 * r)
-            } else {
-                0.0
-            };
             let fp = FieldParams {
-                td,
+                lod: cfg.lod,
                 ..FieldParams::default()
             };
             let ep = ExtractParams {
                 fade: cfg.fade,
                 ..ExtractParams::default()
             };
-            let segs = extract_view(s, cam.viewpoint(), fp, &ep);
+            let segs = extract_view(s, &View::from_camera(&cam, c, Light::HEADLIGHT), fp, &ep);
             let proj = cam.projector();
             depth.clear();
             depth.rasterize(&sref, &proj);

@@ -22,6 +22,7 @@ pub mod ridges;
 use crate::camera::Viewpoint;
 use crate::extract::{FaceContext, ROTATE, crossing, lone_corner};
 use crate::lines::{LineSet, LineType, NO_EDGE, Segment};
+use crate::params::{self, ExtractThresholds};
 use crate::surface::Surface;
 use crate::view::ViewFields;
 use glam::Vec3;
@@ -88,60 +89,31 @@ pub struct FeatureParams {
     /// rtsc's `niso`: isophotes at n·l = k / niso for k = 0 .. niso-1 and at the negative
     /// levels -k / niso for k = 1 .. niso-1. Default 20.
     pub niso: u32,
-    /// Unit direction towards the light, object space; `None`: a headlight, along
-    /// [`FeatureParams::view_axis`] (rtsc's default light, +z in the camera frame).
-    pub light: Option<Vec3>,
     /// rtsc's `ntopo`: topographic lines at `ntopo` levels of depth spaced 2r / ntopo apart
     /// across the bounding sphere (radius r). Default 20.
     pub ntopo: u32,
     /// rtsc's `topo_offset`: shifts the topographic levels by this fraction of their spacing.
     /// Default 0.
     pub topo_offset: f32,
-    /// Unit vector from the looked-at point towards the eye, object space (the camera's +z,
-    /// along which topographic depth is measured); `None`: from the bounding-sphere centre
-    /// towards the eye (rtsc's camera), or the view direction of an orthographic view.
-    pub view_axis: Option<Vec3>,
 }
 
 impl Default for FeatureParams {
     fn default() -> Self {
-        FeatureParams {
-            rv_thresh: 0.1,
-            ar_thresh: 0.1,
-            ph_thresh: 0.04,
-            sh_thresh: 0.02,
-            niso: 20,
-            light: None,
-            ntopo: 20,
-            topo_offset: 0.0,
-            view_axis: None,
-        }
+        FeatureParams::DEFAULT
     }
 }
 
 impl FeatureParams {
-    /// The unit camera axis (target → eye) for the view `vp` of `surf`.
-    pub fn view_axis_for(&self, surf: &Surface, vp: Viewpoint) -> Vec3 {
-        self.view_axis_at(surf.bsphere.center, vp)
-    }
-
-    /// The unit light direction (towards the light) for the view `vp` of `surf`.
-    pub fn light_for(&self, surf: &Surface, vp: Viewpoint) -> Vec3 {
-        self.light_at(surf.bsphere.center, vp)
-    }
-
-    /// [`Self::view_axis_for`] for a surface whose bounding sphere is centred at `center`.
-    pub fn view_axis_at(&self, center: Vec3, vp: Viewpoint) -> Vec3 {
-        self.view_axis.unwrap_or(match vp {
-            Viewpoint::Eye(c) => (c - center).normalize_or(Vec3::Z),
-            Viewpoint::Direction(d) => d,
-        })
-    }
-
-    /// [`Self::light_for`] for a surface whose bounding sphere is centred at `center`.
-    pub fn light_at(&self, center: Vec3, vp: Viewpoint) -> Vec3 {
-        self.light.unwrap_or_else(|| self.view_axis_at(center, vp))
-    }
+    /// rtsc's defaults ([`crate::params`]).
+    pub const DEFAULT: FeatureParams = FeatureParams {
+        rv_thresh: params::DEFAULT_RV_THRESH,
+        ar_thresh: params::DEFAULT_AR_THRESH,
+        ph_thresh: params::DEFAULT_PH_THRESH,
+        sh_thresh: params::DEFAULT_SH_THRESH,
+        niso: params::DEFAULT_NISO,
+        ntopo: params::DEFAULT_NTOPO,
+        topo_offset: params::DEFAULT_TOPO_OFFSET,
+    };
 }
 
 /// Unit view vector at `p` exactly as the per-view kernel computes it (c - p scaled by
@@ -191,32 +163,34 @@ fn fill<T: Copy + Default + Send>(out: &mut Vec<T>, n: usize, f: impl Fn(usize) 
 }
 
 impl FeatureFields {
-    /// Computes what the types in `lines` need, for the view `fields` were computed for.
+    /// Computes what the types in `lines` need, for the view `fields` were computed for, with
+    /// the extraction's object-space thresholds `t`.
     pub fn compute(
         &mut self,
         surf: &Surface,
         fields: &ViewFields,
         lines: LineSet,
         params: &FeatureParams,
+        t: &ExtractThresholds,
     ) {
         let nv = surf.vertex_count();
-        let vp = fields.viewpoint.unwrap_or(Viewpoint::Direction(Vec3::Z));
-        let fs = fields.feature_size;
+        let view = fields.view();
+        let vp = view.viewpoint;
         if lines.contains(LineType::ApparentRidge) {
             apparent::compute(self, surf, fields, vp);
         }
         if lines.contains(LineType::SuggestiveHighlight) {
-            let shthresh = params.sh_thresh / (fs * fs);
+            let shthresh = t.sh;
             fill(&mut self.shtest, nv, |i| {
                 highlights::shtest(surf, i, vp, shthresh)
             });
         }
         if lines.contains(LineType::Isophote) {
-            let l = params.light_for(surf, vp);
+            let l = view.light;
             fill(&mut self.ndotl, nv, |i| surf.normals[i].dot(l));
         }
         if lines.contains(LineType::Topo) {
-            let axis = params.view_axis_for(surf, vp);
+            let axis = view.axis;
             let (scale, offset) = isolines::topo_scale(surf, params);
             let c = surf.bsphere.center;
             fill(&mut self.depth, nv, |i| {
@@ -254,20 +228,19 @@ impl<'a> FeatureContext<'a> {
         ff: &'a FeatureFields,
         lines: LineSet,
         params: &FeatureParams,
-        fade: f32,
+        t: &ExtractThresholds,
     ) -> Self {
-        let fs = fields.feature_size;
         FeatureContext {
             surf,
             vals: &fields.values,
             ff,
-            vp: fields.viewpoint.unwrap_or(Viewpoint::Direction(Vec3::Z)),
+            vp: fields.view().viewpoint,
             lines,
-            rv: params.rv_thresh / fs,
-            ar: params.ar_thresh / (fs * fs),
-            ph: params.ph_thresh / (fs * fs),
-            sh_fade: if fade > 0.0 { fade / (fs * fs) } else { 0.0 },
-            faded: fade > 0.0,
+            rv: t.rv,
+            ar: t.ar,
+            ph: t.ph,
+            sh_fade: t.fade,
+            faded: t.fade > 0.0,
             niso: params.niso,
             ntopo: params.ntopo,
         }
