@@ -5,7 +5,7 @@
 use divan::Bencher;
 use glam::{Quat, Vec3};
 use linedraw_core::extract::{ExtractParams, Extractor};
-use linedraw_core::render::{DrawOptions, SurfaceRef, render_png};
+use linedraw_core::raster::{DrawOptions, SurfaceRef, render_png};
 use linedraw_core::view::{FieldParams, ViewFields};
 use linedraw_core::{Camera, LineSet, LineType, Surface, Viewpoint, io, models};
 
@@ -108,7 +108,8 @@ fn render_png_bunny_1440x900(b: Bencher) {
 
 #[divan::bench(sample_count = 10)]
 fn vector_bunny_chain_bvh_and_exact_visibility(b: Bencher) {
-    use linedraw_core::vector::{bvh::Bvh, chain::chain_segments, visibility};
+    use linedraw_core::spatial::bvh::Bvh;
+    use linedraw_core::vector::{chain::chain_segments, visibility};
     let Some((s, cam, segs)) = bunny_drawing() else {
         return;
     };

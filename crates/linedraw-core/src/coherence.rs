@@ -11,7 +11,7 @@
 //! than `tol` (contours do, as the view turns) count as staying.
 
 use crate::camera::Projector;
-use crate::render::Piece;
+use crate::raster::Piece;
 use glam::Vec2;
 use glam::Vec3;
 use std::collections::HashMap;

@@ -1,21 +1,25 @@
 //! One view to an image file's bytes: the dispatch `linedraw render` and the viewer's export
 //! share, so that both write the same file for the same settings.
 //!
-//! PNG is drawn by [`crate::render::render_png`] (depth-buffer visibility). SVG and PDF go
-//! through the vector pipeline: segments chained through the mesh edges they share, visibility
-//! by ray casting against a BVH ([`Visibility::Exact`]) or by the depth buffer
-//! ([`Visibility::Depth`]), optional pen-plotter ordering, then layered SVG or PDF. SVG with
-//! depth visibility and no plotter ordering is [`crate::render::render_svg`].
+//! PNG is drawn by [`crate::raster::render_png`] (depth-buffer visibility). Every SVG and PDF
+//! goes through the vector pipeline ([`crate::vector`]): segments chained through the mesh
+//! edges they share, visibility by ray casting against a BVH ([`Visibility::Exact`],
+//! [`crate::vector::visibility`]) or by the depth buffer ([`Visibility::Depth`],
+//! [`crate::vector::depth_visibility`]), optional pen-plotter processing, then layered SVG or
+//! PDF. This module only chooses and connects the stages.
+//!
+//! Plotter mode ([`VectorSettings::plotter`]) writes what a pen can draw: no background
+//! rectangle, no opacity (fading lines are kept or dropped segment by segment by
+//! [`crate::vector::plotter::DEFAULT_MIN_ALPHA`], hidden layers drawn at full opacity on their
+//! own layer), one path per stroke, so the file holds as many stroke paths as the
+//! [`PlotReport`] counts (plus the fill layer's one path when a fill is asked for).
 
 use crate::camera::Camera;
-use crate::lines::{NO_EDGE, Segment};
-use crate::render::{
-    DepthBuffer, DrawOptions, HiddenLines, SurfaceRef, image_size, render_png, render_svg,
-    split_visibility,
-};
+use crate::lines::Segment;
+use crate::raster::{DepthBuffer, DrawOptions, HiddenLines, SurfaceRef, image_size, render_png};
 use crate::surface::Surface;
 use crate::vector::plotter::PlotReport;
-use crate::vector::{Chain, Stroke, chain, fill, pdf, plotter, svg, visibility};
+use crate::vector::{chain, depth_visibility, fill, pdf, plotter, svg, visibility};
 use std::path::Path;
 
 /// An image file format.
@@ -68,7 +72,8 @@ pub struct VectorSettings {
     pub page_mm: (f32, f32),
     /// PDF margin on every side, millimetres.
     pub margin_mm: f32,
-    /// Pen-plotter mode: merge, drop short strokes, simplify, order.
+    /// Pen-plotter mode: keep or drop faded parts, merge, drop short strokes, simplify, order;
+    /// then no background, no opacity and one path per stroke (see the module docs).
     pub plotter: bool,
     /// Plotter: join stroke ends closer than this, pixels.
     pub merge_tol_px: f32,
@@ -140,9 +145,6 @@ pub fn export_image(
     };
     Ok(match format {
         ImageFormat::Png => plain(render_png(&sref, segs, cam, opts)),
-        ImageFormat::Svg if vs.visibility == Visibility::Depth && !vs.plotter => {
-            plain(render_svg(&sref, segs, cam, opts).into_bytes())
-        }
         ImageFormat::Svg | ImageFormat::Pdf => vector_drawing(surf, segs, cam, opts, vs, format)?,
     })
 }
@@ -163,15 +165,17 @@ fn vector_drawing(
         faces: &s.faces,
     };
     let (w, h) = image_size(cam);
-    let depth_buffer = || {
+    // The depth buffer, where depth visibility or the silhouette fill needs it.
+    let depth = (v.visibility == Visibility::Depth || v.fill.is_some()).then(|| {
         let mut d = DepthBuffer::new(w, h);
         d.set_bias(opts.depth_bias);
         d.rasterize(&sref, &cam.projector());
         d
-    };
+    });
     let chains = chain::chain_segments(segs, &s.topology);
-    let mut strokes = match v.visibility {
-        Visibility::Exact => {
+    let mut strokes = match (v.visibility, &depth) {
+        (Visibility::Depth, Some(d)) => depth_visibility::strokes(&chains, cam, d),
+        _ => {
             let vo = visibility::VisibilityOptions {
                 qi: v.qi,
                 ..Default::default()
@@ -179,7 +183,6 @@ fn vector_drawing(
             // The surface's own hierarchy (built once; the silhouette may have built it).
             visibility::strokes(&chains, &sref, s.bvh(), cam, &vo)
         }
-        Visibility::Depth => depth_strokes(&chains, cam, &depth_buffer()),
     };
     if opts.hidden == HiddenLines::None {
         strokes.retain(|st| st.visible);
@@ -196,9 +199,10 @@ fn vector_drawing(
         plotter_report = Some(report);
         strokes = ordered;
     }
-    let fill = v
-        .fill
-        .map(|colour| (colour, fill::silhouette_polygons(&depth_buffer())));
+    let fill = match (v.fill, &depth) {
+        (Some(colour), Some(d)) => Some((colour, fill::silhouette_polygons(d))),
+        _ => None,
+    };
     let units = match v.width_mm {
         Some(mm) if mm.is_finite() && mm > 0.0 => svg::Units::PageWidthMm(mm),
         Some(mm) => {
@@ -208,12 +212,21 @@ fn vector_drawing(
         }
         None => svg::Units::Px,
     };
+    let mut style = opts.style;
+    if v.plotter {
+        // A pen has one opacity: hidden lines are told apart by their layer (pen) alone.
+        style.hidden_opacity = 1.0;
+    }
     let vo = svg::VectorOptions {
-        style: opts.style,
+        style,
         hidden: opts.hidden,
         units,
         taper: v.taper,
         fill,
+        // Plotter: alpha was turned into keep or drop by `plot_order`, and a page border
+        // would be drawn as a line.
+        opacity_from_alpha: !v.plotter,
+        background: !v.plotter,
         ..Default::default()
     };
     let bytes = match format {
@@ -244,50 +257,4 @@ fn vector_drawing(
         bytes,
         plotter_report,
     })
-}
-
-/// Strokes from chains by the depth-buffer test (depth visibility for vector output): each
-/// chain segment is split where the depth test changes, and consecutive pieces of a chain
-/// with the same visibility make one stroke.
-fn depth_strokes(chains: &[Chain], cam: &Camera, depth: &DepthBuffer) -> Vec<Stroke> {
-    let proj = cam.projector();
-    let mut out = Vec::new();
-    let mut pieces = Vec::new();
-    for ch in chains {
-        let n = ch.points.len();
-        let nseg = if ch.closed { n } else { n.saturating_sub(1) };
-        let segs: Vec<Segment> = (0..nseg)
-            .map(|i| Segment {
-                kind: ch.kind,
-                face: ch.faces[i],
-                p: [ch.points[i], ch.points[(i + 1) % n]],
-                edge: [NO_EDGE; 2],
-                alpha: [ch.alpha[i], ch.alpha[(i + 1) % n]],
-            })
-            .collect();
-        split_visibility(&segs, &proj, depth, &mut pieces);
-        let mut cur: Option<Stroke> = None;
-        for p in &pieces {
-            match &mut cur {
-                Some(st) if st.visible == p.visible && st.points.last() == Some(&p.a) => {
-                    st.points.push(p.b);
-                    st.alpha.push(p.alpha[1]);
-                }
-                _ => {
-                    out.extend(cur.take());
-                    cur = Some(Stroke {
-                        kind: ch.kind,
-                        chain: ch.id,
-                        visible: p.visible,
-                        qi: u32::from(!p.visible),
-                        closed: false,
-                        points: vec![p.a, p.b],
-                        alpha: vec![p.alpha[0], p.alpha[1]],
-                    });
-                }
-            }
-        }
-        out.extend(cur);
-    }
-    out
 }

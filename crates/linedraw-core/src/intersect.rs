@@ -21,7 +21,7 @@
 
 use crate::lines::{LineType, Segment};
 use crate::surface::Surface;
-use crate::vector::bvh::Bvh;
+use crate::spatial::bvh::Bvh;
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 

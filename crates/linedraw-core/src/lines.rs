@@ -4,7 +4,7 @@ use glam::Vec3;
 
 /// A kind of line. The short name (`c`, `sc`, `ridge`, ...) is the one used on the command line,
 /// in the `lines` TSV output and in the viewer; the numeric value (`kind as u8`) is the type id
-/// the GPU path writes and the index into per-type tables such as [`Style`](crate::render::Style).
+/// the GPU path writes and the index into per-type tables such as [`Style`](crate::raster::Style).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 #[repr(u8)]
 pub enum LineType {

@@ -44,7 +44,7 @@
 use crate::camera::Viewpoint;
 use crate::lines::{LineType, NO_EDGE, Segment};
 use crate::surface::Surface;
-use crate::vector::bvh::Bvh;
+use crate::spatial::bvh::Bvh;
 use glam::Vec3;
 use rayon::prelude::*;
 

@@ -10,7 +10,7 @@ use crate::mesh::Mesh;
 use crate::normals::{normalize_or_x, vertex_normals};
 use crate::pointareas::{corner_areas, point_areas};
 use crate::topology::Topology;
-use crate::vector::bvh::Bvh;
+use crate::spatial::bvh::Bvh;
 use crate::view::ViewInputs;
 use glam::Vec3;
 use std::sync::OnceLock;

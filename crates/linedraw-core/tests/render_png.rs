@@ -5,7 +5,7 @@ mod geom;
 
 use geom::*;
 use glam::Vec3;
-use linedraw_core::render::{
+use linedraw_core::raster::{
     DrawOptions, HiddenLines, Shading, SurfaceRef, render_png, render_rgb,
 };
 use linedraw_core::{Camera, LineType, Segment};

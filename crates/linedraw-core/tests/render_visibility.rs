@@ -5,7 +5,7 @@ mod geom;
 
 use geom::*;
 use glam::{Vec2, Vec3};
-use linedraw_core::render::{DepthBuffer, Piece, split_visibility};
+use linedraw_core::raster::{DepthBuffer, Piece, split_visibility};
 use linedraw_core::{Camera, LineType, Projection};
 
 const W: u32 = 400;
@@ -282,7 +282,7 @@ fn odd_inputs_do_not_panic() {
     let faces = [[0u32, 1, 99]];
     let mut db2 = DepthBuffer::new(10, 10);
     db2.rasterize(
-        &linedraw_core::render::SurfaceRef {
+        &linedraw_core::raster::SurfaceRef {
             positions: &s.positions[..2],
             normals: &[],
             faces: &faces,

@@ -2,7 +2,7 @@
 //! pen-plotter ordering.
 
 use glam::{Vec2, Vec3};
-use linedraw_core::render::{DepthBuffer, HiddenLines, SurfaceRef};
+use linedraw_core::raster::{DepthBuffer, HiddenLines, SurfaceRef};
 use linedraw_core::vector::Stroke;
 use linedraw_core::vector::fill::{ring_area, silhouette_polygons};
 use linedraw_core::vector::pdf::{PT_PER_MM, PageOptions, strokes_to_pdf};
@@ -11,9 +11,10 @@ use linedraw_core::vector::svg::{OPACITY_LEVELS, Units, VectorOptions, strokes_t
 use linedraw_core::{Camera, LineType, Projection};
 use std::collections::BTreeMap;
 use std::f32::consts::PI;
-use svg::node::element::path::{Command, Data, Position};
-use svg::node::element::tag::Type;
-use svg::parser::Event;
+use svg_doc::{group_ids, parse, paths, subpaths};
+
+#[path = "common/svg_doc.rs"]
+mod svg_doc;
 
 const W: u32 = 400;
 const H: u32 = 300;
@@ -47,85 +48,6 @@ impl Rng {
 
 // ---------------------------------------------------------------------------------------------
 // SVG
-
-/// One element of a parsed document: tag name, attributes and the id of the enclosing group.
-#[derive(Debug)]
-struct Elem {
-    name: String,
-    attrs: BTreeMap<String, String>,
-    group: Option<String>,
-}
-
-/// Root attributes and every `g`, `path` and `rect` element in document order.
-fn parse(doc: &str) -> (BTreeMap<String, String>, Vec<Elem>) {
-    let mut root = BTreeMap::new();
-    let mut elems = Vec::new();
-    let mut group: Option<String> = None;
-    for ev in svg::read(doc).expect("SVG parses") {
-        if let Event::Tag(name, ty, attrs) = ev {
-            let attrs: BTreeMap<String, String> = attrs
-                .iter()
-                .map(|(k, v)| (k.clone(), v.to_string()))
-                .collect();
-            match (name, ty) {
-                ("svg", Type::Start) => root = attrs,
-                ("g", Type::Start) => {
-                    group = attrs.get("id").cloned();
-                    elems.push(Elem {
-                        name: "g".into(),
-                        attrs,
-                        group: None,
-                    });
-                }
-                ("g", Type::End) => group = None,
-                ("svg", _) => {}
-                (n, Type::Start | Type::Empty) => elems.push(Elem {
-                    name: n.to_string(),
-                    attrs,
-                    group: group.clone(),
-                }),
-                _ => {}
-            }
-        }
-    }
-    (root, elems)
-}
-
-fn group_ids(elems: &[Elem]) -> Vec<String> {
-    elems
-        .iter()
-        .filter(|e| e.name == "g")
-        .map(|e| e.attrs["id"].clone())
-        .collect()
-}
-
-fn paths<'a>(elems: &'a [Elem], group: &str) -> Vec<&'a Elem> {
-    elems
-        .iter()
-        .filter(|e| e.name == "path" && e.group.as_deref() == Some(group))
-        .collect()
-}
-
-/// Absolute vertices of each subpath of path data, and whether each ends with Z.
-fn subpaths(d: &str) -> Vec<(Vec<Vec2>, bool)> {
-    let data = Data::parse(d).expect("path data parses");
-    let mut out: Vec<(Vec<Vec2>, bool)> = Vec::new();
-    for c in data.iter() {
-        match c {
-            Command::Move(Position::Absolute, p) => {
-                out.push((vec![Vec2::new(p[0], p[1])], false));
-            }
-            Command::Line(Position::Absolute, p) => {
-                for xy in p.chunks(2) {
-                    out.last_mut().unwrap().0.push(Vec2::new(xy[0], xy[1]));
-                }
-            }
-            Command::Close => out.last_mut().unwrap().1 = true,
-            other => panic!("unexpected command {other:?}"),
-        }
-    }
-    out
-}
 
 fn mixed_strokes() -> Vec<Stroke> {
     vec![
@@ -807,6 +729,7 @@ fn pdf_dashes_opacity_and_fill() {
 
 fn no_processing() -> PlotterOptions {
     PlotterOptions {
+        min_alpha: 0.0,
         merge_tol_px: -1.0,
         min_length_px: 0.0,
         simplify_tol_px: 0.0,
@@ -1161,4 +1084,83 @@ fn pen_stats_counts_closing_side_and_start_travel() {
             strokes: 2
         }
     );
+}
+
+fn with_alpha(mut s: Stroke, alpha: &[f32]) -> Stroke {
+    assert_eq!(alpha.len(), s.points.len());
+    s.alpha = alpha.to_vec();
+    s
+}
+
+#[test]
+fn plotter_keeps_or_drops_faded_segments_by_mean_alpha() {
+    let pts: Vec<(f32, f32)> = (0..6).map(|i| (10.0 * i as f32, 5.0)).collect();
+    // Segment means 1, 0.5, 0, 0.45, 0.95: the second is kept (>= 0.5), the third and fourth
+    // left out (one faded run), so the stroke falls apart into points 0..=2 and 4..=5.
+    let s = with_alpha(
+        stroke(LineType::Suggestive, true, false, &pts),
+        &[1.0, 1.0, 0.0, 0.0, 0.9, 1.0],
+    );
+    let opts = PlotterOptions {
+        min_alpha: 0.5,
+        ..no_processing()
+    };
+    let (out, rep) = plot_order(vec![s.clone()], &opts);
+    assert_eq!(rep.faded, 1);
+    assert_eq!(rep.before.strokes, 2, "before counts the strokes after the fade rule");
+    assert_eq!(rep.after.strokes, 2);
+    let mut xs: Vec<Vec<f32>> = out
+        .iter()
+        .map(|s| {
+            let mut v: Vec<f32> = s.points.iter().map(|p| p.x).collect();
+            v.sort_by(f32::total_cmp);
+            v
+        })
+        .collect();
+    xs.sort_by(|a, b| a[0].total_cmp(&b[0]));
+    assert_eq!(xs, vec![vec![0.0, 10.0, 20.0], vec![40.0, 50.0]]);
+    assert!((rep.after.pen_down_px - 30.0).abs() < 1e-4);
+    // min_alpha 0 keeps everything; min_alpha above every mean drops the whole stroke.
+    let (out, rep) = plot_order(vec![s.clone()], &no_processing());
+    assert_eq!((out.len(), rep.faded), (1, 0));
+    let (out, rep) = plot_order(
+        vec![s],
+        &PlotterOptions {
+            min_alpha: 1.5,
+            ..no_processing()
+        },
+    );
+    assert_eq!((out.len(), rep.faded), (0, 1));
+    // The default rule is one half.
+    assert_eq!(PlotterOptions::default().min_alpha, 0.5);
+}
+
+#[test]
+fn plotter_fade_cuts_a_closed_stroke_into_one_open_run_around_the_cut() {
+    let sq = [(0.0, 0.0), (10.0, 0.0), (10.0, 10.0), (0.0, 10.0)];
+    // Segments 0-1, 1-2, 2-3, 3-0 with means 0.5, 0.125, 0.5, 0.875: only 1-2 is left out.
+    let s = with_alpha(
+        stroke(LineType::Contour, true, true, &sq),
+        &[1.0, 0.0, 0.25, 0.75],
+    );
+    let (out, rep) = plot_order(
+        vec![s],
+        &PlotterOptions {
+            min_alpha: 0.5,
+            ..no_processing()
+        },
+    );
+    assert_eq!(rep.faded, 1);
+    assert_eq!(out.len(), 1);
+    assert!(!out[0].closed);
+    assert_eq!(out[0].points.len(), 4, "2 -> 3 -> 0 -> 1");
+    assert!((rep.after.pen_down_px - 30.0).abs() < 1e-4);
+}
+
+#[test]
+fn plotter_drops_strokes_too_short_to_draw_even_without_min_length() {
+    let s = stroke(LineType::Contour, true, false, &[(1.0, 1.0), (1.0, 1.0)]);
+    let (out, rep) = plot_order(vec![s], &no_processing());
+    assert!(out.is_empty());
+    assert_eq!(rep.dropped, 1);
 }

@@ -1,4 +1,4 @@
-//! Ray-cast visibility of vector strokes (`vector::visibility`) and its BVH (`vector::bvh`):
+//! Ray-cast visibility of vector strokes (`vector::visibility`) and its BVH (`spatial::bvh`):
 //! analytic answers on spheres, quantitative invisibility, agreement with the depth-buffer
 //! method on the shared models, thread independence, and the BVH against brute force.
 
@@ -6,9 +6,9 @@ use glam::Vec3;
 use linedraw_core::camera::Viewpoint;
 use linedraw_core::extract::{ExtractParams, extract_view};
 use linedraw_core::models::model_path;
-use linedraw_core::render::{DepthBuffer, Piece, SurfaceRef, split_visibility};
+use linedraw_core::raster::{DepthBuffer, Piece, SurfaceRef, split_visibility};
 use linedraw_core::shapes::{builtin_blob, icosphere, torus};
-use linedraw_core::vector::bvh::Bvh;
+use linedraw_core::spatial::bvh::Bvh;
 use linedraw_core::vector::visibility::{VisibilityOptions, segment_chains, strokes};
 use linedraw_core::vector::{Chain, Stroke};
 use linedraw_core::view::FieldParams;

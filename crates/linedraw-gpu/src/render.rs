@@ -10,16 +10,16 @@
 //!    arguments.
 //!
 //! The projection is [`linedraw_core::camera::Projector::project`] (pixels, origin top-left,
-//! y down) and the line coverage is the CPU rasteriser's (`linedraw_core::render`), so the
-//! images match [`linedraw_core::render::render_rgb`] up to rasterisation details.
+//! y down) and the line coverage is the CPU rasteriser's (`linedraw_core::raster`), so the
+//! images match [`linedraw_core::raster::render_rgb`] up to rasterisation details.
 //!
 //! Depth is reversed (1 near, 0 far): `near / depth` with `near` =
-//! [`linedraw_core::render::NEAR_DEPTH`] for perspective cameras (infinite far plane, the
+//! [`linedraw_core::raster::NEAR_DEPTH`] for perspective cameras (infinite far plane, the
 //! relative precision of f32 everywhere), `1 - depth / (4 · eye-target distance)` for
 //! orthographic ones (points further than that are clipped).
 //!
 //! ```no_run
-//! use linedraw_core::render::DrawOptions;
+//! use linedraw_core::raster::DrawOptions;
 //! use linedraw_core::{Camera, ExtractParams, FieldParams, Surface, shapes};
 //! use linedraw_gpu::render::GpuRenderer;
 //! use linedraw_gpu::{GpuContext, GpuExtractor, GpuSurface};
@@ -44,7 +44,7 @@ use crate::{GpuContext, GpuError, GpuExtractor, Timestamps};
 use bytemuck::{Pod, Zeroable};
 use linedraw_core::camera::{Camera, Projection};
 use linedraw_core::lines::LineType;
-use linedraw_core::render::{
+use linedraw_core::raster::{
     DrawOptions, GOOCH_COOL, GOOCH_WARM, HiddenLines, NEAR_DEPTH, Shading,
 };
 use linedraw_core::{ExtractParams, FieldParams};
@@ -68,7 +68,7 @@ pub const MAX_LINE_TYPES: usize = 32;
 const _: () = assert!(LineType::COUNT <= MAX_LINE_TYPES);
 
 /// How [`GpuRenderer::render`] draws: the CPU path's options, with the same meaning (hidden
-/// lines none, dashed or shown at [`linedraw_core::render::Style::hidden_opacity`]; shading
+/// lines none, dashed or shown at [`linedraw_core::raster::Style::hidden_opacity`]; shading
 /// none, gray, toon or Gooch); `depth_bias` is the slope-scale factor of pass 1's depth bias
 /// (plus its relative `units` term, as on the CPU).
 ///
@@ -83,7 +83,7 @@ pub type RenderOptions = DrawOptions;
 const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 /// Depth texture format.
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
-/// Relative `units` term of the depth bias (as in `linedraw_core::render`'s depth buffer).
+/// Relative `units` term of the depth bias (as in `linedraw_core::raster`'s depth buffer).
 const BIAS_UNITS_REL: f32 = 1e-4;
 /// Length of a dash and of a gap, pixels (the CPU's `DASH_PX`).
 const DASH_PX: f32 = 4.0;
@@ -447,7 +447,7 @@ impl GpuRenderer {
         opts: &RenderOptions,
     ) -> Result<(), GpuError> {
         self.ctx.check()?;
-        let (cw, ch) = linedraw_core::render::image_size(camera);
+        let (cw, ch) = linedraw_core::raster::image_size(camera);
         if (cw, ch) != (self.width, self.height) {
             return Err(GpuError::Wgpu(format!(
                 "camera is {cw}x{ch}, the renderer {}x{}",
@@ -703,7 +703,7 @@ impl GpuRenderer {
 }
 
 /// Slope-scale factor of pass 1's depth bias when the options' is the default.
-const DEFAULT_SLOPE: f32 = linedraw_core::render::DEFAULT_DEPTH_BIAS;
+const DEFAULT_SLOPE: f32 = linedraw_core::raster::DEFAULT_DEPTH_BIAS;
 
 /// Pass 1's pipelines (depth only, and shaded) with the depth bias' slope-scale factor
 /// `slope`, in pixels of the surface's own depth change as the CPU path's `depth_bias`.

@@ -1,9 +1,9 @@
 //! The GPU render passes against the analytic silhouette and the CPU renderer
-//! (`linedraw_core::render::render_rgb`). Skips (passing) where no adapter exists.
+//! (`linedraw_core::raster::render_rgb`). Skips (passing) where no adapter exists.
 
 use glam::Vec3;
 use linedraw_core::extract::extract_view;
-use linedraw_core::render::{DrawOptions, HiddenLines, SurfaceRef, render_rgb};
+use linedraw_core::raster::{DrawOptions, HiddenLines, SurfaceRef, render_rgb};
 use linedraw_core::{
     Camera, ExtractParams, FieldParams, Mesh, Projection, Surface, io, models, shapes,
 };
@@ -319,7 +319,7 @@ fn mean_diff(a: &[u8], b: &[u8]) -> f64 {
 /// cool-to-warm: bluish pixels at the silhouette and yellowish ones facing the eye, in both.
 #[test]
 fn shading_matches_cpu() {
-    use linedraw_core::render::Shading;
+    use linedraw_core::raster::Shading;
     let Some(ctx) = context() else { return };
     let surf = Surface::prepare(shapes::builtin_blob());
     let (c, r) = (surf.bsphere.center, surf.bsphere.radius);

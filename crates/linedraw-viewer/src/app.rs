@@ -866,7 +866,7 @@ fn save_png(image: &egui::ColorImage, path: &Path) -> Result<(), String> {
     for p in &image.pixels {
         rgb.extend_from_slice(&[p.r(), p.g(), p.b()]);
     }
-    let png = linedraw_core::render::encode_png(&rgb, w as u32, h as u32);
+    let png = linedraw_core::raster::encode_png(&rgb, w as u32, h as u32);
     linedraw_core::output::write_atomic(path, &png).map_err(|e| format!("screenshot: {e}"))
 }
 

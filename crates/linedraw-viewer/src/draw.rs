@@ -7,7 +7,7 @@
 use eframe::egui;
 use eframe::egui_wgpu;
 use linedraw_core::extract::{ExtractParams, Extractor};
-use linedraw_core::render::{DrawOptions, SurfaceRef, render_rgb};
+use linedraw_core::raster::{DrawOptions, SurfaceRef, render_rgb};
 use linedraw_core::view::{FieldParams, ViewFields};
 use linedraw_core::{Camera, Segment, Surface};
 use linedraw_gpu::render::GpuRenderer;
@@ -236,7 +236,7 @@ impl CpuDrawer {
         };
         let rgb = render_rgb(&sref, &self.segs, cam, opts);
         let t3 = Instant::now();
-        let (w, h) = linedraw_core::render::image_size(cam);
+        let (w, h) = linedraw_core::raster::image_size(cam);
         let image = egui::ColorImage::from_rgb([w as usize, h as usize], &rgb);
         let options = egui::TextureOptions::NEAREST;
         let id = match &mut self.texture {

@@ -4,7 +4,7 @@
 use linedraw_core::extract::ExtractParams;
 use linedraw_core::features::FeatureParams;
 use linedraw_core::lines::{LineSet, LineType};
-use linedraw_core::render::{DrawOptions, HiddenLines, LineStyle, Shading, Style};
+use linedraw_core::raster::{DrawOptions, HiddenLines, LineStyle, Shading, Style};
 use linedraw_core::view::{FieldParams, lod_td};
 
 /// The base shadings the panel offers, with their names, in the order the `M` key cycles.

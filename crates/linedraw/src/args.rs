@@ -235,9 +235,10 @@ pub enum Backend {
 /// Vector output (SVG, PDF): visibility, strokes, page and plotter options.
 #[derive(Args, Debug, Clone)]
 pub struct VectorArgs {
-    /// Visibility of vector output: exact (ray casting against a BVH of the mesh, lines chained
-    /// through the mesh edges they share, one path per chain) or depth (the depth-buffer test
-    /// of PNG output, one path per opacity level). PNG always uses the depth buffer.
+    /// Visibility of vector output (lines chained through the mesh edges they share either
+    /// way, one path per visible or hidden run of a chain): exact (ray casting against a BVH of
+    /// the mesh) or depth (the depth-buffer test of PNG output). PNG always uses the depth
+    /// buffer.
     #[arg(long, value_enum, default_value = "exact")]
     pub visibility: VisibilityArg,
     /// Count how many surface layers hide each hidden line (quantitative invisibility).
@@ -262,7 +263,8 @@ pub struct VectorArgs {
     pub margin: f32,
     /// Pen-plotter mode: join strokes whose ends meet, drop short ones, simplify, order to
     /// shorten pen-up travel (nearest neighbour, then 2-opt), one layer per pen; prints
-    /// pen-down and pen-up lengths before and after.
+    /// pen-down and pen-up lengths before and after. No background and no opacity: segments
+    /// of mean alpha below 0.5 are left out, the rest drawn in full; one path per stroke.
     #[arg(long)]
     pub plotter: bool,
     /// Plotter: join stroke ends closer than this, pixels.

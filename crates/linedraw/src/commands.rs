@@ -7,7 +7,7 @@ use linedraw_core::camera::{Camera, Projection, fit_fov_y_deg};
 use linedraw_core::export::{ExportError, VectorSettings, Visibility, export_image};
 use linedraw_core::extract::{ExtractParams, Extractor, extract_view};
 use linedraw_core::features::FeatureParams;
-use linedraw_core::render::{DrawOptions, HiddenLines, Shading, SurfaceRef};
+use linedraw_core::raster::{DrawOptions, HiddenLines, Shading, SurfaceRef};
 use linedraw_core::view::{FieldParams, ViewFields};
 use linedraw_core::{LineSet, LineType, Mesh, Surface, io, shapes};
 use serde_json::json;
@@ -368,10 +368,10 @@ fn render(a: RenderArgs) -> Result<()> {
         (ImageFormat::Png, Some(g))
             if !v.qi && (ep.lines.bits() & linedraw_core::global::GLOBAL.bits()) == 0 =>
         {
-            let (w, h) = linedraw_core::render::image_size(&cam);
+            let (w, h) = linedraw_core::raster::image_size(&cam);
             let mut r = linedraw_gpu::render::GpuRenderer::new(g.context(), w, h)?;
             let rgb = r.render(g, &cam, fp, &ep, &opts)?;
-            linedraw_core::render::encode_png(&rgb, w, h)
+            linedraw_core::raster::encode_png(&rgb, w, h)
         }
         _ => {
             let out = export_image(&m.surf, &segs, &cam, &opts, &vs, format.into()).map_err(
@@ -948,7 +948,7 @@ struct CoherenceConfig {
 
 fn coherence(a: CoherenceArgs) -> Result<()> {
     use linedraw_core::coherence::{FrameChange, LineSamples};
-    use linedraw_core::render::{DepthBuffer, split_visibility};
+    use linedraw_core::raster::{DepthBuffer, split_visibility};
     if a.frames < 2 {
         bail!("--frames must be at least 2");
     }

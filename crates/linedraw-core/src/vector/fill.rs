@@ -1,6 +1,6 @@
 //! Silhouette fill: the outline of the image region the mesh covers, as polygons.
 
-use crate::render::DepthBuffer;
+use crate::raster::DepthBuffer;
 use glam::Vec2;
 use std::collections::HashMap;
 

@@ -1,12 +1,15 @@
 //! Vector drawings worth printing: segments chained into polylines through the mesh edges
-//! they share, exact visibility by ray casting, SVG and PDF output and pen-plotter ordering.
+//! they share, visibility by ray casting or by the depth buffer, SVG and PDF output and
+//! pen-plotter ordering. Every SVG and PDF file goes through this stage.
 //!
 //! Data flow: [`Segment`](crate::Segment)s → [`chain::chain_segments`] → [`Chain`]s (object
-//! space) → [`visibility::strokes`] → [`Stroke`]s (image space, each wholly visible or hidden)
-//! → [`svg`] / [`pdf`], optionally through [`plotter`] first.
+//! space) → [`visibility::strokes`] (exact, rays against a [`Bvh`](crate::spatial::bvh::Bvh))
+//! or [`depth_visibility::strokes`] (the depth buffer of [`crate::raster`]) → [`Stroke`]s
+//! (image space, each wholly visible or hidden) → [`svg`] / [`pdf`], optionally through
+//! [`plotter`] first.
 
-pub mod bvh;
 pub mod chain;
+pub mod depth_visibility;
 pub mod fill;
 pub mod pdf;
 pub mod plotter;

@@ -1,5 +1,11 @@
-//! Pen-plotter post-processing of [`Stroke`]s: merge strokes whose ends meet, drop short ones,
-//! simplify, and order them to cut pen-up travel.
+//! Pen-plotter post-processing of [`Stroke`]s: keep or drop faded parts, merge strokes whose
+//! ends meet, drop short ones, simplify, and order them to cut pen-up travel.
+//!
+//! A pen has no opacity: where a line fades (its per-point alpha), each segment is either
+//! drawn in full or left out, by [`PlotterOptions::min_alpha`] (see [`plot_order`]). Every
+//! stroke that comes out is one pen-down, so a drawing written from them (one path a stroke,
+//! as [`crate::export`] writes plotter SVG and PDF) has as many paths as
+//! [`PlotReport::after`] counts strokes.
 //!
 //! Frame: everything is measured in image pixels on (x, y) (origin top-left, y down); depth is
 //! carried along but ignored. The pen starts at (0, 0). An open stroke is drawn from its first
@@ -11,9 +17,23 @@ use glam::{Vec2, Vec3};
 use std::fmt;
 use std::time::{Duration, Instant};
 
+/// Default [`PlotterOptions::min_alpha`]: a segment of a fading line is plotted when its
+/// mean alpha is at least one half.
+pub const DEFAULT_MIN_ALPHA: f32 = 0.5;
+
+/// Strokes shorter than this (pixels) are always dropped, whatever
+/// [`PlotterOptions::min_length_px`] says: they would draw nothing a writer keeps (SVG output
+/// drops points closer than 1e-6 px to the previous one).
+pub const MIN_DRAWN_PX: f32 = 1e-3;
+
 /// What [`plot_order`] does.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlotterOptions {
+    /// Keep-or-drop rule for fading lines (a pen draws at one opacity): a segment of a stroke
+    /// (between consecutive points) is kept when the mean of its two points' alphas is at
+    /// least this, and dropped otherwise, cutting the stroke there. Default
+    /// [`DEFAULT_MIN_ALPHA`]; 0 keeps everything.
+    pub min_alpha: f32,
     /// Open strokes of the same kind and visibility whose end points lie within this distance
     /// (pixels) are joined into one (reversing one when needed; the result keeps the first
     /// one's chain id and qi); an open stroke whose own ends then meet becomes closed. Negative disables merging (0 joins only coincident ends).
@@ -34,10 +54,11 @@ pub struct PlotterOptions {
 }
 
 impl Default for PlotterOptions {
-    /// Merge within 0.5 px, drop strokes under 1 px, simplify within 0.2 px, 2-opt for at most
-    /// 2 s and 50 passes with 10 neighbours.
+    /// Keep segments of mean alpha 0.5 and more, merge within 0.5 px, drop strokes under 1 px,
+    /// simplify within 0.2 px, 2-opt for at most 2 s and 50 passes with 10 neighbours.
     fn default() -> Self {
         PlotterOptions {
+            min_alpha: DEFAULT_MIN_ALPHA,
             merge_tol_px: 0.5,
             min_length_px: 1.0,
             simplify_tol_px: 0.2,
@@ -64,7 +85,8 @@ pub struct PenStats {
 /// What [`plot_order`] changed.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PlotReport {
-    /// Statistics of the strokes as given, in the given order.
+    /// Statistics of the strokes as given, in the given order, after the faded parts were
+    /// dropped ([`PlotterOptions::min_alpha`]).
     pub before: PenStats,
     /// Statistics of the strokes returned, in the returned order.
     pub after: PenStats,
@@ -74,6 +96,8 @@ pub struct PlotReport {
     pub dropped: usize,
     /// Points removed by simplification.
     pub points_removed: usize,
+    /// Faded runs (maximal runs of segments below [`PlotterOptions::min_alpha`]) left out.
+    pub faded: usize,
 }
 
 impl fmt::Display for PlotReport {
@@ -93,8 +117,8 @@ impl fmt::Display for PlotReport {
         }
         write!(
             f,
-            "merged {}, dropped {}, points removed {}",
-            self.merged, self.dropped, self.points_removed
+            "merged {}, dropped {}, points removed {}, faded parts left out {}",
+            self.merged, self.dropped, self.points_removed, self.faded
         )
     }
 }
@@ -138,12 +162,16 @@ fn layer_index(kind: LineType, visible: bool) -> usize {
 
 /// Post-processes strokes for a pen plotter and orders them.
 ///
-/// Steps, per pen layer (one per line type and visibility, plotted in the order contour
+/// First, strokes are cut where they fade: segments whose mean alpha is below
+/// [`PlotterOptions::min_alpha`] are left out (a NaN or missing alpha counts as 1), a stroke
+/// with some left out falls apart into the runs of kept segments (open ones; a closed stroke
+/// cut once becomes one open stroke from the cut around), and the report's `before` describes
+/// the strokes after this step. Then, per pen layer (one per line type and visibility, plotted in the order contour
 /// visible, contour hidden, suggestive visible, suggestive hidden, boundary visible, boundary
 /// hidden): drop non-finite points; merge strokes whose ends meet within
 /// [`PlotterOptions::merge_tol_px`] (the joined point is kept once if the ends coincide, both
 /// otherwise, so the gap gets drawn); drop strokes shorter than
-/// [`PlotterOptions::min_length_px`]; simplify each with Ramer–Douglas–Peucker (closed strokes
+/// [`PlotterOptions::min_length_px`] (and always those shorter than [`MIN_DRAWN_PX`]); simplify each with Ramer–Douglas–Peucker (closed strokes
 /// as loops; alpha and depth kept at kept points); order greedily by nearest start (open
 /// strokes may be reversed, closed ones rotated to start at any point), using a uniform grid;
 /// then 2-opt with run reversal over neighbour lists until no move helps, the pass cap or the
@@ -151,8 +179,10 @@ fn layer_index(kind: LineType, visible: bool) -> usize {
 /// pen-up travel longer than the nearest-neighbour order.
 pub fn plot_order(strokes: Vec<Stroke>, opts: &PlotterOptions) -> (Vec<Stroke>, PlotReport) {
     let deadline = Instant::now() + opts.time_limit;
+    let (strokes, faded) = keep_opaque(strokes, opts.min_alpha);
     let mut report = PlotReport {
         before: pen_stats(&strokes),
+        faded,
         ..PlotReport::default()
     };
     let mut layers: Vec<Vec<Stroke>> = vec![Vec::new(); 6];
@@ -182,9 +212,9 @@ pub fn plot_order(strokes: Vec<Stroke>, opts: &PlotterOptions) -> (Vec<Stroke>, 
         }
         let before = layer.len();
         let min = if opts.min_length_px.is_nan() {
-            0.0
+            MIN_DRAWN_PX
         } else {
-            opts.min_length_px
+            opts.min_length_px.max(MIN_DRAWN_PX)
         };
         layer.retain(|s| s.length() >= min);
         report.dropped += before - layer.len();
@@ -236,6 +266,63 @@ pub fn plot_order(strokes: Vec<Stroke>, opts: &PlotterOptions) -> (Vec<Stroke>, 
     }
     report.after = pen_stats(&out);
     (out, report)
+}
+
+/// The fade rule of [`plot_order`]: the runs of segments of mean alpha at least `min_alpha`,
+/// and how many runs of segments below it were left out. Strokes without a faded segment (and
+/// strokes of fewer than two points) are returned unchanged.
+fn keep_opaque(strokes: Vec<Stroke>, min_alpha: f32) -> (Vec<Stroke>, usize) {
+    let mut out = Vec::with_capacity(strokes.len());
+    let mut faded = 0;
+    for s in strokes {
+        let n = s.points.len();
+        let nseg = if s.closed { n } else { n.saturating_sub(1) };
+        let alpha = |i: usize| match s.alpha.get(i) {
+            Some(a) if !a.is_nan() => *a,
+            _ => 1.0,
+        };
+        let keep: Vec<bool> = (0..nseg)
+            .map(|k| 0.5 * (alpha(k) + alpha((k + 1) % n)) >= min_alpha)
+            .collect();
+        if n < 2 || keep.iter().all(|&k| k) {
+            out.push(s);
+            continue;
+        }
+        // A closed stroke is walked from the start of a kept run, so that no run wraps around
+        // the walk's start.
+        let start = if s.closed {
+            (0..nseg)
+                .find(|&k| keep[k] && !keep[(k + nseg - 1) % nseg])
+                .unwrap_or(0)
+        } else {
+            0
+        };
+        let mut run: Option<Stroke> = None;
+        for j in 0..nseg {
+            let k = (start + j) % nseg;
+            let next = (k + 1) % n;
+            if !keep[k] {
+                if j == 0 || keep[(k + nseg - 1) % nseg] {
+                    faded += 1;
+                }
+                out.extend(run.take());
+                continue;
+            }
+            let r = run.get_or_insert_with(|| Stroke {
+                kind: s.kind,
+                chain: s.chain,
+                visible: s.visible,
+                qi: s.qi,
+                closed: false,
+                points: vec![s.points[k]],
+                alpha: vec![alpha(k)],
+            });
+            r.points.push(s.points[next]);
+            r.alpha.push(alpha(next));
+        }
+        out.extend(run);
+    }
+    (out, faded)
 }
 
 /// Joins open strokes whose ends meet within `tol` (see [`plot_order`]). Returns the strokes and

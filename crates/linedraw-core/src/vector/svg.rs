@@ -10,7 +10,7 @@
 
 use super::Stroke;
 use crate::lines::{LineSet, LineType};
-use crate::render::{HiddenLines, LineStyle, Style};
+use crate::raster::{HiddenLines, LineStyle, Style};
 use glam::Vec2;
 use std::fmt::Write;
 
@@ -444,7 +444,24 @@ fn stroke_paths(s: &Stroke, layer: &Layer, opts: &VectorOptions) -> Vec<DrawPath
     out
 }
 
-pub(super) use crate::render::svgout::{hex, num};
+/// Number with at most two decimals, no trailing zeros (SVG and PDF coordinates).
+pub(super) fn num(x: f32) -> String {
+    let mut s = format!("{x:.2}");
+    if s.contains('.') {
+        while s.ends_with('0') {
+            s.pop();
+        }
+        if s.ends_with('.') {
+            s.pop();
+        }
+    }
+    if s == "-0" { "0".to_string() } else { s }
+}
+
+/// `#rrggbb`.
+pub(super) fn hex(c: [u8; 3]) -> String {
+    format!("#{:02x}{:02x}{:02x}", c[0], c[1], c[2])
+}
 
 /// Appends SVG path data for rings (`M x y L x y ...`, `Z` when closed).
 fn path_data(d: &mut String, rings: &[Vec<Vec2>], closed: bool) {
@@ -588,8 +605,15 @@ mod tests {
     #[test]
     fn numbers_have_at_most_two_decimals() {
         assert_eq!(num(12.0), "12");
+        assert_eq!(num(12.5), "12.5");
         assert_eq!(num(1.23456), "1.23");
         assert_eq!(num(-0.001), "0");
+        assert_eq!(num(-3.999), "-4");
+    }
+
+    #[test]
+    fn colours_are_lowercase_hex() {
+        assert_eq!(hex([0, 128, 255]), "#0080ff");
     }
 
     #[test]

@@ -29,20 +29,20 @@
 //! 4. a sample hidden on its own line of sight is visible if the line of sight from a point
 //!    [`VisibilityOptions::lateral`] pixels beside it in the image (four directions) is clear,
 //!    like the depth buffer's test of the four pixel centres nearest to a point;
-//! 5. crossings within [`END_TOLERANCE`](super::bvh::END_TOLERANCE) of either end of the ray
+//! 5. crossings within [`END_TOLERANCE`](crate::spatial::bvh::END_TOLERANCE) of either end of the ray
 //!    are ignored.
 //!
 //! With the defaults the visible length agrees with the depth-buffer method
-//! ([`crate::render::split_visibility`] at its default bias) to within 0.2% on the Stanford
+//! ([`super::depth_visibility`], [`crate::raster::split_visibility`] at its default bias) to within 0.2% on the Stanford
 //! bunny, Igea and the Stanford dragon from rtsc's default view at 1440 x 900. Without (4),
 //! contours come out 1-6% shorter than by the depth buffer: exactly those points a fraction of
 //! a pixel behind the mesh's silhouette.
 
-use super::bvh::{Bvh, Hit};
 use super::{Chain, Stroke};
 use crate::camera::{Camera, Projection, Projector};
 use crate::lines::Segment;
-use crate::render::{NEAR_DEPTH, SurfaceRef};
+use crate::raster::{NEAR_DEPTH, SurfaceRef};
+use crate::spatial::bvh::{Bvh, Hit};
 use glam::Vec3;
 use rayon::prelude::*;
 
@@ -51,8 +51,8 @@ pub const DEFAULT_EPSILON_PX: f32 = 0.5;
 /// Default [`VisibilityOptions::edge_factor`].
 pub const DEFAULT_EDGE_FACTOR: f32 = 0.0;
 /// Default [`VisibilityOptions::slope_bias`], pixels (that of the depth-buffer method,
-/// [`crate::render::DEFAULT_DEPTH_BIAS`]).
-pub const DEFAULT_SLOPE_BIAS: f32 = crate::render::DEFAULT_DEPTH_BIAS;
+/// [`crate::raster::DEFAULT_DEPTH_BIAS`]).
+pub const DEFAULT_SLOPE_BIAS: f32 = crate::raster::DEFAULT_DEPTH_BIAS;
 /// Default [`VisibilityOptions::lateral`], pixels.
 pub const DEFAULT_LATERAL_PX: f32 = 0.75;
 /// Relative depth term of the tolerance (like the depth buffer's `units` term).
@@ -80,7 +80,7 @@ pub struct VisibilityOptions {
     /// Default [`DEFAULT_EDGE_FACTOR`].
     pub edge_factor: f32,
     /// Slope-scaled tolerance, pixels (the analogue of the depth buffer's bias,
-    /// [`crate::render::DrawOptions::depth_bias`]): a crossing at distance `d` (object units)
+    /// [`crate::raster::DrawOptions::depth_bias`]): a crossing at distance `d` (object units)
     /// from the sample, on a triangle at angle θ to the ray, counts only if
     /// `d > slope_bias * (px tan θ + 1e-4 z)`, with `px` the object-space length of a pixel and
     /// `z` the depth at the sample. Default [`DEFAULT_SLOPE_BIAS`].

@@ -2,7 +2,7 @@
 #![allow(dead_code)]
 
 use glam::Vec3;
-use linedraw_core::render::SurfaceRef;
+use linedraw_core::raster::SurfaceRef;
 use linedraw_core::{Camera, LineType, NO_EDGE, Projection, Segment};
 
 /// An owned triangle mesh with unit vertex normals.

@@ -1,4 +1,4 @@
-//! Drawing segments into images: depth-buffer hidden-line removal, PNG and SVG output.
+//! Raster output: depth-buffer hidden-line removal and PNG images.
 //!
 //! This is the CPU version of the paper's two rendering passes (Zhao et al. 2009, §3.2):
 //!
@@ -8,23 +8,25 @@
 //!    the depth buffer with a slope-scaled bias (the CPU analogue of `glPolygonOffset`), and cuts
 //!    it into visible and hidden [`Piece`]s (pass 2).
 //!
-//! [`render_png`] and [`render_svg`] run both passes and draw the pieces with a [`Style`].
+//! [`render_png`] runs both passes and draws the pieces with a [`Style`]. The depth buffer is
+//! also one of the visibility tests of vector output
+//! ([`crate::vector::depth_visibility`]) and the source of its silhouette fill; SVG and PDF
+//! themselves are written by [`crate::vector`]. The styles and [`DrawOptions`] here are shared
+//! by both outputs.
 //!
 //! Frames: segments and surfaces are in object space; pieces are in image space, i.e. pixels
 //! with the origin at the top-left corner, x right, y down, plus the depth along the viewing
 //! axis in object-space units (see [`crate::camera`]). Pixel (i, j) covers [i, i+1) x [j, j+1)
 //! and is sampled at its centre (i + 0.5, j + 0.5).
 
-mod chain;
+mod dash;
 mod depth;
-mod raster;
-pub(crate) mod svgout;
-mod visibility;
+mod draw;
+mod split;
 
-pub use chain::{ChainLink, chain_pieces};
 pub use depth::{DepthBuffer, NEAR_DEPTH, NO_FACE};
-pub use raster::encode_png;
-pub use visibility::split_visibility;
+pub use draw::encode_png;
+pub use split::split_visibility;
 
 use crate::camera::Camera;
 use crate::lines::{LineType, Segment};
@@ -43,7 +45,7 @@ pub enum HiddenLines {
     Show,
 }
 
-/// The base mesh drawn under the lines (PNG only; SVG output ignores it).
+/// The base mesh drawn under the lines (PNG only; SVG and PDF output ignore it).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Shading {
     /// No mesh: lines over the background colour.
@@ -130,7 +132,8 @@ impl Default for Style {
 /// Default [`DrawOptions::depth_bias`], pixels.
 pub const DEFAULT_DEPTH_BIAS: f32 = 2.0;
 
-/// Everything that decides how [`render_png`] and [`render_svg`] draw.
+/// Everything that decides how lines are drawn: [`render_png`], and SVG and PDF output
+/// ([`crate::export`]), which ignore [`shading`](Self::shading).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DrawOptions {
     /// What to do with hidden parts of lines.
@@ -221,7 +224,7 @@ pub fn render_png(
     opts: &DrawOptions,
 ) -> Vec<u8> {
     let (w, h) = image_size(camera);
-    raster::encode_png(&render_rgb(surf, segments, camera, opts), w, h)
+    draw::encode_png(&render_rgb(surf, segments, camera, opts), w, h)
 }
 
 /// Renders the RGB8 pixels [`render_png`] would encode, row by row from the top,
@@ -233,26 +236,5 @@ pub fn render_rgb(
     opts: &DrawOptions,
 ) -> Vec<u8> {
     let (depth, pieces) = passes(surf, segments, camera, opts);
-    raster::draw_rgb(surf, &depth, &pieces, camera, opts)
-}
-
-/// Renders an SVG document of `camera.width` x `camera.height` pixels (clamped to at least 1):
-/// a background rectangle and one group per line type and visibility (`contour-visible`,
-/// `contour-hidden`, `suggestive-visible`, ...; hidden groups only when `opts.hidden` is not
-/// [`HiddenLines::None`]). Pieces are joined into chains where their ends coincide and written
-/// as subpaths, one `<path>` per opacity level (16 levels) and group. Shading is ignored.
-pub fn render_svg(
-    surf: &SurfaceRef,
-    segments: &[Segment],
-    camera: &Camera,
-    opts: &DrawOptions,
-) -> String {
-    let (depth, pieces) = passes(surf, segments, camera, opts);
-    svgout::write_svg(&pieces, depth.width(), depth.height(), opts)
-}
-
-/// Renders an SVG document from pieces already split by [`split_visibility`], for an image of
-/// `width` x `height` pixels (clamped to at least 1). See [`render_svg`].
-pub fn pieces_to_svg(pieces: &[Piece], width: u32, height: u32, opts: &DrawOptions) -> String {
-    svgout::write_svg(pieces, width.max(1), height.max(1), opts)
+    draw::draw_rgb(surf, &depth, &pieces, camera, opts)
 }

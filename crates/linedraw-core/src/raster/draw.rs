@@ -1,7 +1,8 @@
-//! Raster output: shading, anti-aliased lines, PNG encoding.
+//! Drawing pieces into pixels: shading, anti-aliased lines, PNG encoding.
 
 use super::depth::NO_FACE;
-use super::{DepthBuffer, DrawOptions, HiddenLines, Piece, Shading, SurfaceRef, chain_pieces};
+use super::dash::chain_pieces;
+use super::{DepthBuffer, DrawOptions, HiddenLines, Piece, Shading, SurfaceRef};
 use crate::camera::{Camera, Viewpoint};
 use crate::lines::LineType;
 use glam::{Vec2, Vec3};
@@ -11,7 +12,7 @@ use rayon::prelude::*;
 const BAND_ROWS: usize = 16;
 
 /// Length of a dash and of a gap of dashed hidden lines, pixels along the line.
-pub(super) const DASH_PX: f32 = 4.0;
+const DASH_PX: f32 = 4.0;
 
 /// Gray levels of shading: `GRAY_MIN + GRAY_RANGE |n·v|`.
 const GRAY_MIN: f32 = 0.35;

@@ -1,4 +1,10 @@
-//! Joining pieces whose ends coincide into chains (polylines).
+//! Runs of pieces for the dash pattern of PNG output: pieces whose image-space ends coincide
+//! are joined, so that the dashes of a hidden line run on across its pieces instead of starting
+//! afresh at every one ([`super::draw`]).
+//!
+//! This is not a chainer for output: SVG and PDF are drawn from the edge-id chains of
+//! [`crate::vector::chain`]. It is kept here because PNG output must stay as it is, and its
+//! dash phases are measured along these runs.
 
 use super::Piece;
 use std::collections::HashMap;
@@ -8,11 +14,11 @@ const SNAP_PX: f32 = 1.0 / 64.0;
 
 /// One piece of a chain: its index in the piece list and whether it is walked from `b` to `a`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct ChainLink {
+pub(super) struct ChainLink {
     /// Index into the piece slice.
-    pub piece: usize,
+    pub(super) piece: usize,
     /// True if the chain walks this piece from its end `b` to its start `a`.
-    pub reversed: bool,
+    pub(super) reversed: bool,
 }
 
 type Key = (u8, bool, i64, i64);
@@ -36,7 +42,7 @@ fn key(p: &Piece, end_b: bool) -> Option<Key> {
 /// pixel, on a grid). Every piece with finite x, y is in exactly one chain; pieces with
 /// non-finite ends are left out. At junctions of more than two pieces the chain goes on with the
 /// first unused one in piece order. The result depends only on the pieces and their order.
-pub fn chain_pieces(pieces: &[Piece]) -> Vec<Vec<ChainLink>> {
+pub(super) fn chain_pieces(pieces: &[Piece]) -> Vec<Vec<ChainLink>> {
     let mut ends: HashMap<Key, Vec<(usize, bool)>> = HashMap::new();
     for (i, p) in pieces.iter().enumerate() {
         if let (Some(ka), Some(kb)) = (key(p, false), key(p, true)) {
