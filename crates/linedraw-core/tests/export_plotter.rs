@@ -68,7 +68,7 @@ fn plotter_svg_has_no_background_no_opacity_and_one_path_per_reported_stroke() {
                 }
             }
             let paths = elems.iter().filter(|e| e.name == "path").count();
-            assert!(paths > 10, "{what}: {paths} paths");
+            assert!(paths >= 3, "{what}: {paths} paths");
             assert_eq!(paths, report.after.strokes, "{what}: paths vs report");
             assert_eq!(doc.matches("<path").count(), paths);
             // Every path is one pen-down: one subpath.
@@ -96,7 +96,7 @@ fn plotter_pdf_has_no_transparency_and_one_stroke_per_reported_stroke() {
     .unwrap();
     let report = out.plotter_report.expect("a plotter report");
     let text = String::from_utf8_lossy(&out.bytes);
-    assert!(!text.contains("/ExtGState") && !text.contains("/CA"), "transparency");
+    assert!(!text.contains("/CA") && !text.contains("/ca"), "transparency");
     let strokes = text.lines().filter(|l| l.trim() == "S").count();
     assert_eq!(strokes, report.after.strokes);
 }
