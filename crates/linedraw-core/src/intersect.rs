@@ -20,8 +20,8 @@
 //! are never tested (adjacent faces of a folded mesh cannot give a line here).
 
 use crate::lines::{LineType, Segment};
-use crate::surface::Surface;
 use crate::spatial::bvh::Bvh;
+use crate::surface::Surface;
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 

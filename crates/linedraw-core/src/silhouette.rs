@@ -43,8 +43,8 @@
 
 use crate::camera::Viewpoint;
 use crate::lines::{LineType, NO_EDGE, Segment};
-use crate::surface::Surface;
 use crate::spatial::bvh::Bvh;
+use crate::surface::Surface;
 use glam::Vec3;
 use rayon::prelude::*;
 

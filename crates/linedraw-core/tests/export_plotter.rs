@@ -96,7 +96,10 @@ fn plotter_pdf_has_no_transparency_and_one_stroke_per_reported_stroke() {
     .unwrap();
     let report = out.plotter_report.expect("a plotter report");
     let text = String::from_utf8_lossy(&out.bytes);
-    assert!(!text.contains("/CA") && !text.contains("/ca"), "transparency");
+    assert!(
+        !text.contains("/CA") && !text.contains("/ca"),
+        "transparency"
+    );
     let strokes = text.lines().filter(|l| l.trim() == "S").count();
     assert_eq!(strokes, report.after.strokes);
 }

@@ -1107,7 +1107,10 @@ fn plotter_keeps_or_drops_faded_segments_by_mean_alpha() {
     };
     let (out, rep) = plot_order(vec![s.clone()], &opts);
     assert_eq!(rep.faded, 1);
-    assert_eq!(rep.before.strokes, 2, "before counts the strokes after the fade rule");
+    assert_eq!(
+        rep.before.strokes, 2,
+        "before counts the strokes after the fade rule"
+    );
     assert_eq!(rep.after.strokes, 2);
     let mut xs: Vec<Vec<f32>> = out
         .iter()

@@ -100,7 +100,10 @@ fn vpype_reads_as_many_paths_as_the_report_says() {
         String::from_utf8_lossy(&o.stderr)
     );
     eprintln!("{stat}");
-    let totals = stat.split("Totals").nth(1).unwrap_or_else(|| panic!("{stat}"));
+    let totals = stat
+        .split("Totals")
+        .nth(1)
+        .unwrap_or_else(|| panic!("{stat}"));
     assert_eq!(
         stat_values(totals, "Path count"),
         vec![strokes],

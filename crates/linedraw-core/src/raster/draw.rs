@@ -1,7 +1,7 @@
 //! Drawing pieces into pixels: shading, anti-aliased lines, PNG encoding.
 
-use super::depth::NO_FACE;
 use super::dash::chain_pieces;
+use super::depth::NO_FACE;
 use super::{DepthBuffer, DrawOptions, HiddenLines, Piece, Shading, SurfaceRef};
 use crate::camera::{Camera, Viewpoint};
 use crate::lines::LineType;

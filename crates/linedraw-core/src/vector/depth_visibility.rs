@@ -84,8 +84,8 @@ fn chain_strokes(ch: &Chain, camera: &Camera, depth: &DepthBuffer) -> Vec<Stroke
     }
     // A closed chain: its last run ends where its first begins if nothing was cut away there.
     let last = runs.len() - 1;
-    let meet = runs[last].visible == runs[0].visible
-        && runs[last].points.last() == runs[0].points.first();
+    let meet =
+        runs[last].visible == runs[0].visible && runs[last].points.last() == runs[0].points.first();
     if !meet {
         return runs;
     }

@@ -213,7 +213,10 @@ pub fn subpaths(d: &str) -> Vec<(Vec<Vec2>, bool)> {
             t = &t[1..];
         }
         if !t.is_empty() {
-            nums.push(t.parse().unwrap_or_else(|_| panic!("number {t:?} in {d:?}")));
+            nums.push(
+                t.parse()
+                    .unwrap_or_else(|_| panic!("number {t:?} in {d:?}")),
+            );
         }
     }
     flush(cmd, &mut nums, &mut out);
