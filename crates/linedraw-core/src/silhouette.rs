@@ -43,8 +43,8 @@
 
 use crate::camera::Viewpoint;
 use crate::lines::{LineType, NO_EDGE, Segment};
+use crate::spatial::bvh::Bvh;
 use crate::surface::Surface;
-use crate::vector::bvh::Bvh;
 use glam::Vec3;
 use rayon::prelude::*;
 

@@ -5,7 +5,7 @@ use glam::Vec3;
 use linedraw_core::extract::ExtractParams;
 use linedraw_core::features::FeatureParams;
 use linedraw_core::lines::{LineSet, LineType};
-use linedraw_core::render::{DrawOptions, HiddenLines, LineStyle, Shading, Style};
+use linedraw_core::raster::{DrawOptions, HiddenLines, LineStyle, Shading, Style};
 use linedraw_core::view::FieldParams;
 use linedraw_core::{Camera, Light, ParamError, View};
 

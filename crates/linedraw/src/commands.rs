@@ -8,7 +8,7 @@ use linedraw_core::export::{ExportError, VectorSettings, Visibility, export_imag
 use linedraw_core::extract::{ExtractParams, Extractor, extract_view};
 use linedraw_core::features::FeatureParams;
 use linedraw_core::params::RTSC_EYE_DISTANCE_RADII;
-use linedraw_core::render::{DrawOptions, HiddenLines, Shading, SurfaceRef};
+use linedraw_core::raster::{DrawOptions, HiddenLines, Shading, SurfaceRef};
 use linedraw_core::view::{FieldParams, ViewFields};
 use linedraw_core::{Light, LineSet, LineType, Mesh, ParamError, Surface, View, io, shapes};
 use serde_json::json;
@@ -329,10 +329,10 @@ fn render(a: RenderArgs) -> Result<()> {
         (ImageFormat::Png, Some(g))
             if !v.qi && (ep.lines.bits() & linedraw_core::global::GLOBAL.bits()) == 0 =>
         {
-            let (w, h) = linedraw_core::render::image_size(&cam);
+            let (w, h) = linedraw_core::raster::image_size(&cam);
             let mut r = linedraw_gpu::render::GpuRenderer::new(g.context(), w, h)?;
             let rgb = r.render(g, &cam, &view, fp, &ep, &opts)?;
-            linedraw_core::render::encode_png(&rgb, w, h)
+            linedraw_core::raster::encode_png(&rgb, w, h)
         }
         _ => {
             let out = export_image(&m.surf, &segs, &cam, &opts, &vs, format.into()).map_err(
@@ -909,7 +909,7 @@ struct CoherenceConfig {
 
 fn coherence(a: CoherenceArgs) -> Result<()> {
     use linedraw_core::coherence::{FrameChange, LineSamples};
-    use linedraw_core::render::{DepthBuffer, split_visibility};
+    use linedraw_core::raster::{DepthBuffer, split_visibility};
     if a.frames < 2 {
         bail!("--frames must be at least 2");
     }
