@@ -12,35 +12,24 @@
 //! Apparent ridges need D_t1 q1, a finite difference over each vertex's faces, so they need
 //! the whole mesh in one face range (every mesh below the storage-binding limit is).
 
-use crate::{FieldsUniform, GpuContext, GpuError, GpuSurface, grid};
-use bytemuck::{Pod, Zeroable};
+use crate::pipelines::{bind_at, compute_pipeline, grid, input_buffer, uniform_buffer};
+use crate::shaders::{FEATURE_FIELDS_WGSL, FEATURES_WGSL};
+use crate::surface::FaceRange;
+use crate::uniforms::{FeatureUniform, FieldsUniform, feature_uniforms};
+use crate::{FeatureFieldsReadback, GpuContext, GpuError, GpuSurface};
 use glam::Vec3;
-use linedraw_core::features::{FeatureParams, isolines::topo_scale_for, max_segments_per_face};
+use linedraw_core::features::max_segments_per_face;
 use linedraw_core::lines::LineType;
 use linedraw_core::{ExtractParams, Surface, Viewpoint};
-
-/// WGSL of the feature lines' per-view fields: vertex_inputs.wgsl, then feature_fields.wgsl
-/// (entry points `main` and `dt1q1_main`).
-pub const FEATURE_FIELDS_WGSL: &str = concat!(
-    include_str!("shaders/vertex_inputs.wgsl"),
-    include_str!("shaders/feature_fields.wgsl")
-);
-/// WGSL of the feature lines' extraction: segments.wgsl, extract.wgsl, then features.wgsl
-/// (entry point `features_main`).
-pub const FEATURES_WGSL: &str = concat!(
-    include_str!("shaders/segments.wgsl"),
-    include_str!("shaders/extract.wgsl"),
-    include_str!("shaders/features.wgsl")
-);
 
 /// What the feature lines need of the [`Surface`] beyond the uploaded ranges, kept on the
 /// host at upload time (the vertex → corner adjacency only for a mesh in one range).
 #[derive(Debug, Default)]
 pub(crate) struct FeatureSource {
     /// Bounding-sphere centre, object space.
-    center: Vec3,
+    pub(crate) center: Vec3,
     /// Bounding-sphere radius, object units.
-    radius: f32,
+    pub(crate) radius: f32,
     /// `Topology::corner_offsets` and `vertex_corners` (empty for a split mesh).
     adj_off: Vec<u32>,
     adj: Vec<u32>,
@@ -64,19 +53,6 @@ impl FeatureSource {
             },
         }
     }
-}
-
-/// Uniforms of `features_main` (matches `FeatureParams` in features.wgsl).
-#[repr(C)]
-#[derive(Clone, Copy, Pod, Zeroable)]
-struct FeatureUniform {
-    a: [u32; 4],
-    t: [f32; 4],
-    light: [f32; 4],
-    center: [f32; 4],
-    axis: [f32; 4],
-    eye: [f32; 4],
-    dir: [f32; 4],
 }
 
 /// One face range's feature buffers and bind groups.
@@ -109,38 +85,16 @@ pub(crate) struct FeatureGpu {
     apparent: bool,
 }
 
-/// A bind group with explicit binding numbers.
-fn bind_at(
-    dev: &wgpu::Device,
-    label: &str,
-    layout: &wgpu::BindGroupLayout,
-    bufs: &[(u32, &wgpu::Buffer)],
-) -> wgpu::BindGroup {
-    let entries: Vec<wgpu::BindGroupEntry> = bufs
-        .iter()
-        .map(|&(binding, b)| wgpu::BindGroupEntry {
-            binding,
-            resource: b.as_entire_binding(),
-        })
-        .collect();
-    dev.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some(label),
-        layout,
-        entries: &entries,
-    })
-}
-
 impl FeatureGpu {
     /// Compiles the pipelines and creates every range's buffers and bind groups.
     pub(crate) fn new(ctx: &GpuContext, surf: &GpuSurface) -> Result<FeatureGpu, GpuError> {
         let dev = &ctx.device;
         ctx.scoped(|| {
-            let pipeline = |label: &str, src: &str, entry: &str| {
-                crate::compute_pipeline(dev, label, src, entry)
-            };
-            let storage = |label: &str, data: &[u8]| crate::input_buffer(ctx, label, data);
+            let pipeline =
+                |label: &str, src: &str, entry: &str| compute_pipeline(dev, label, src, entry);
+            let storage = |label: &str, data: &[u8]| input_buffer(ctx, label, data);
             let src = &surf.features;
-            let single = surf.chunks.len() == 1 && !src.adj_off.is_empty();
+            let single = surf.ranges.len() == 1 && !src.adj_off.is_empty();
             let adj = single.then(|| {
                 (
                     storage("adjacency offsets", bytemuck::cast_slice(&src.adj_off)),
@@ -156,7 +110,7 @@ impl FeatureGpu {
                 generation: surf.generation,
                 apparent: false,
             };
-            for c in &surf.chunks {
+            for c in &surf.ranges {
                 let per_vertex = |label: &str| {
                     dev.create_buffer(&wgpu::BufferDescriptor {
                         label: Some(label),
@@ -165,14 +119,7 @@ impl FeatureGpu {
                         mapped_at_creation: false,
                     })
                 };
-                let uniform = |label: &str, size: usize| {
-                    dev.create_buffer(&wgpu::BufferDescriptor {
-                        label: Some(label),
-                        size: size as u64,
-                        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-                        mapped_at_creation: false,
-                    })
-                };
+                let uniform = |label: &str, size: usize| uniform_buffer(dev, label, size as u64);
                 let ff = per_vertex("feature fields");
                 let ft1 = per_vertex("feature t1");
                 let fields_uniform = uniform(
@@ -232,7 +179,7 @@ impl FeatureGpu {
     fn extract_bind(
         &self,
         dev: &wgpu::Device,
-        c: &crate::Chunk,
+        c: &FaceRange,
         feature_uniform: &wgpu::Buffer,
         ff: &wgpu::Buffer,
         ft1: &wgpu::Buffer,
@@ -278,7 +225,7 @@ impl FeatureGpu {
         if self.generation != surf.generation {
             let dev = &ctx.device;
             let binds = ctx.scoped(|| {
-                surf.chunks
+                surf.ranges
                     .iter()
                     .zip(&self.ranges)
                     .map(|(c, r)| self.extract_bind(dev, c, &r.feature_uniform, &r.ff, &r.ft1))
@@ -289,51 +236,10 @@ impl FeatureGpu {
             }
             self.generation = surf.generation;
         }
-        let fp: &FeatureParams = &params.features;
-        let src = &surf.features;
-        let fs = surf.feature_size;
-        let fs2 = fs * fs;
-        let (eye, dir, persp) = match vp {
-            Viewpoint::Eye(c) => (c, Vec3::ZERO, 1.0f32),
-            Viewpoint::Direction(d) => (Vec3::ZERO, d, 0.0f32),
-        };
-        let light = fp.light_at(src.center, vp);
-        let axis = fp.view_axis_at(src.center, vp);
-        let (scale, offset) = topo_scale_for(src.radius, fp);
-        let niso = fp.niso;
-        let fu = FeatureUniform {
-            a: [lines.bits(), niso, fp.ntopo, (params.fade > 0.0) as u32],
-            t: [
-                fp.rv_thresh / fs,
-                fp.ar_thresh / fs2,
-                fp.ph_thresh / fs2,
-                if params.fade > 0.0 {
-                    params.fade / fs2
-                } else {
-                    0.0
-                },
-            ],
-            light: [
-                light.x,
-                light.y,
-                light.z,
-                if niso > 0 { 1.0 / niso as f32 } else { 0.0 },
-            ],
-            center: [src.center.x, src.center.y, src.center.z, scale],
-            axis: [axis.x, axis.y, axis.z, offset],
-            eye: [eye.x, eye.y, eye.z, persp],
-            dir: [dir.x, dir.y, dir.z, 0.0],
-        };
-        for (c, r) in surf.chunks.iter().zip(&self.ranges) {
-            let (_, _, width) = grid(c.vertex_count, max_workgroups_x);
-            let vu = FieldsUniform {
-                eye: [eye.x, eye.y, eye.z, persp],
-                dir: [dir.x, dir.y, dir.z, 0.0],
-                thresh: [fp.sh_thresh / fs2, 1.0, 0.0, 0.0],
-                counts: [c.vertex_count, width, 0, 0],
-            };
+        let (fu, per_range) = feature_uniforms(surf, vp, params, max_workgroups_x);
+        for (vu, r) in per_range.iter().zip(&self.ranges) {
             ctx.queue
-                .write_buffer(&r.fields_uniform, 0, bytemuck::bytes_of(&vu));
+                .write_buffer(&r.fields_uniform, 0, bytemuck::bytes_of(vu));
             ctx.queue
                 .write_buffer(&r.feature_uniform, 0, bytemuck::bytes_of(&fu));
         }
@@ -348,7 +254,7 @@ impl FeatureGpu {
         max_x: u32,
     ) {
         pass.set_pipeline(&self.fields_pipeline);
-        for (c, r) in surf.chunks.iter().zip(&self.ranges) {
+        for (c, r) in surf.ranges.iter().zip(&self.ranges) {
             let (x, y, _) = grid(c.vertex_count, max_x);
             if x > 0 {
                 pass.set_bind_group(0, &r.fields_bind, &[]);
@@ -357,7 +263,7 @@ impl FeatureGpu {
         }
         if self.apparent {
             pass.set_pipeline(&self.dt_pipeline);
-            for (c, r) in surf.chunks.iter().zip(&self.ranges) {
+            for (c, r) in surf.ranges.iter().zip(&self.ranges) {
                 let (x, y, _) = grid(c.vertex_count, max_x);
                 if let (true, Some(b)) = (x > 0, &r.dt_bind) {
                     pass.set_bind_group(0, b, &[]);
@@ -376,7 +282,7 @@ impl FeatureGpu {
         max_x: u32,
     ) {
         pass.set_pipeline(&self.extract_pipeline);
-        for (c, r) in surf.chunks.iter().zip(&self.ranges) {
+        for (c, r) in surf.ranges.iter().zip(&self.ranges) {
             let (x, y, _) = grid(c.face_count, max_x);
             if x > 0 {
                 pass.set_bind_group(0, &r.extract_bind, &[]);
@@ -393,8 +299,8 @@ impl FeatureGpu {
         &self,
         ctx: &GpuContext,
         surf: &GpuSurface,
-    ) -> Result<crate::FeatureFieldsReadback, GpuError> {
-        let (Some(c), Some(r)) = (surf.chunks.first(), self.ranges.first()) else {
+    ) -> Result<FeatureFieldsReadback, GpuError> {
+        let (Some(c), Some(r)) = (surf.ranges.first(), self.ranges.first()) else {
             return Ok((Vec::new(), Vec::new()));
         };
         let bytes = c.vertex_count as u64 * 16;

@@ -23,7 +23,9 @@ fn validate_entries(name: &str, src: &str, entries: &[&str]) {
 
 #[test]
 fn wgsl_validates() {
-    validate("fields.wgsl", linedraw_gpu::FIELDS_WGSL);
+    // The prelude alone: constants and helpers, no entry point.
+    validate_entries("prelude.wgsl", linedraw_gpu::PRELUDE_WGSL, &[]);
+    validate("view_fields.wgsl", linedraw_gpu::FIELDS_WGSL);
     validate("extract.wgsl", linedraw_gpu::EXTRACT_WGSL);
     validate("args.wgsl", linedraw_gpu::ARGS_WGSL);
     validate_entries(

@@ -4,7 +4,7 @@
 // mapped to NDC. The fragment stage shades (gray Lambert with a headlight, toon, or Gooch cool-to-warm) when the
 // pipeline writes colour; the depth-only pipeline masks colour writes.
 
-// `struct View` and binding 0 come from view.wgsl.
+// `struct View` and binding 0 come from raster_view.wgsl.
 // Corner vertices, boundary bits.
 @group(0) @binding(1) var<storage, read> faces: array<vec4<u32>>;
 // Position xyz, curv1.

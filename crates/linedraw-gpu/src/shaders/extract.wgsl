@@ -1,5 +1,6 @@
 // Per-face line extraction: linedraw_core::extract's rules, one invocation per face, in the
-// same order of floating-point operations, appending segments with atomicAdd.
+// same order of floating-point operations, appending segments with atomicAdd. Params mirrors
+// `ExtractUniform` in uniforms.rs.
 
 struct Params {
     // x: contours on, y: suggestive on, z: edge lines on (bit 0 boundaries, 1 creases, 2
@@ -27,22 +28,7 @@ struct Params {
 // Dihedral angle (radians) of each side j the face owns, -1 for the others (w unused).
 @group(0) @binding(7) var<storage, read> side_angle: array<vec4<f32>>;
 
-const CONTOUR: u32 = 0u;
-const SUGGESTIVE: u32 = 1u;
-const BOUNDARY: u32 = 2u;
-const CREASE: u32 = 15u;
-const MATERIAL: u32 = 16u;
-
-const NDOTV_POS: u32 = 1u;
-const NDOTV_NEG: u32 = 2u;
-const KR_POS: u32 = 4u;
-const KR_NEG: u32 = 8u;
-const SCTEST_POS: u32 = 16u;
-
-// NaN test on the bits, so that no compiler assumption about NaN can remove it.
-fn is_nan(x: f32) -> bool {
-    return (bitcast<u32>(x) & 0x7fffffffu) > 0x7f800000u;
-}
+// Line-type ids, sign bits, NO_EDGE and is_nan: prelude.wgsl.
 
 // extract.rs's lone_corner: the lone corner of f's sign pattern, or 3 for none.
 fn lone_corner(f: array<f32, 3>) -> u32 {

@@ -4,8 +4,8 @@
 //   main:       q1 and t1 (apparent ridges), shtest (suggestive highlights), n·v, C111.
 //   dt1q1_main: D_t1 q1 from the faces around each vertex (needs the whole mesh in the range).
 
-// Params and bindings 0-5 (the range's per-vertex inputs, as for fields.wgsl):
-// vertex_inputs.wgsl.
+// Params and bindings 0-5 (the range's per-vertex inputs, as for view_fields.wgsl):
+// view_inputs.wgsl; fdot: prelude.wgsl.
 // Output: [q1, shtest, C111, n·v] per vertex.
 @group(0) @binding(6) var<storage, read_write> ff: array<vec4<f32>>;
 // Output: [t1 xyz (object space), D_t1 q1] per vertex.
@@ -15,11 +15,6 @@
 @group(0) @binding(8) var<storage, read> faces: array<vec4<u32>>;
 @group(0) @binding(9) var<storage, read> adj_off: array<u32>;
 @group(0) @binding(10) var<storage, read> adj: array<u32>;
-
-// glam's Vec3::dot: (x·x') + (y·y') + (z·z'), left to right.
-fn fdot(a: vec3<f32>, b: vec3<f32>) -> f32 {
-    return a.x * b.x + a.y * b.y + a.z * b.z;
-}
 
 // a · b, rounded before any addition: multiplied by the uniform 1 (P.thresh.y), which the
 // compiler cannot see, so that a fused multiply-add (which the driver may form from a product

@@ -32,24 +32,10 @@ struct FeatureParams {
 @group(0) @binding(10) var<storage, read> ff: array<vec4<f32>>;
 @group(0) @binding(11) var<storage, read> ft1: array<vec4<f32>>;
 
-const RIDGE: u32 = 3u;
-const VALLEY: u32 = 4u;
-const APPARENT: u32 = 5u;
-const PH_RIDGE: u32 = 6u;
-const PH_VALLEY: u32 = 7u;
-const SUGG_HL: u32 = 8u;
-const K0: u32 = 9u;
-const H0: u32 = 10u;
-const DWKR: u32 = 11u;
-const ISOPHOTE: u32 = 12u;
-const TOPO: u32 = 13u;
+// Line-type ids, fdot and is_nan: prelude.wgsl.
 
 fn on(kind: u32) -> bool {
     return (F.a.x & (1u << kind)) != 0u;
-}
-
-fn fdot(a: vec3<f32>, b: vec3<f32>) -> f32 {
-    return a.x * b.x + a.y * b.y + a.z * b.z;
 }
 
 fn fcross(a: vec3<f32>, b: vec3<f32>) -> vec3<f32> {
@@ -220,7 +206,7 @@ fn ridges(f: u32, tv: array<u32, 3>, p: array<vec3<f32>, 3>, ridge: bool) {
 fn apparent(f: u32, tv: array<u32, 3>, p: array<vec3<f32>, 3>) {
     var g: Ridge;
     g.f = f;
-    g.kind = APPARENT;
+    g.kind = APPARENT_RIDGE;
     g.p = p;
     g.thresh = F.t.y;
     g.use_tmax = true;
@@ -287,7 +273,7 @@ fn principal(f: u32, tv: array<u32, 3>, p: array<vec3<f32>, 3>, ridge: bool) {
     var view = array<vec3<f32>, 3>(ph_view(p[0]), ph_view(p[1]), ph_view(p[2]));
     var g: Ridge;
     g.f = f;
-    g.kind = select(PH_VALLEY, PH_RIDGE, ridge);
+    g.kind = select(HIGHLIGHT_VALLEY, HIGHLIGHT_RIDGE, ridge);
     g.p = p;
     g.thresh = F.t.z;
     g.use_tmax = false;
@@ -334,16 +320,16 @@ fn features_main(@builtin(global_invocation_id) gid: vec3<u32>) {
     if on(VALLEY) && !back {
         ridges(f, tv, p, false);
     }
-    if on(APPARENT) {
+    if on(APPARENT_RIDGE) {
         apparent(f, tv, p);
     }
-    if on(PH_RIDGE) && !back {
+    if on(HIGHLIGHT_RIDGE) && !back {
         principal(f, tv, p, true);
     }
-    if on(PH_VALLEY) && !back {
+    if on(HIGHLIGHT_VALLEY) && !back {
         principal(f, tv, p, false);
     }
-    if on(SUGG_HL) && !back {
+    if on(SUGGESTIVE_HIGHLIGHT) && !back {
         // features::highlights::suggestive_face: κr = 0 where shtest / n·v ≥ 0.
         let kr = array<f32, 3>(v0.y, v1.y, v2.y);
         let num = array<f32, 3>(ff[t.x].y, ff[t.y].y, ff[t.z].y);
@@ -356,7 +342,7 @@ fn features_main(@builtin(global_invocation_id) gid: vec3<u32>) {
             if r < 3u {
                 var x = crossing(f, t, r, kr, num);
                 x.den = interp(x, ndotv);
-                emit(SUGG_HL, x, F.t.w);
+                emit(SUGGESTIVE_HIGHLIGHT, x, F.t.w);
             }
         }
     }

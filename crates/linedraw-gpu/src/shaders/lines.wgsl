@@ -4,7 +4,7 @@
 // coverage exactly as linedraw_core's CPU rasteriser: min(r + 0.5 - distance, 1) · min(width,
 // 1) · the alpha interpolated at the nearest point of the segment, and discards outside.
 
-// `struct View` and binding 0 come from view.wgsl.
+// `struct View` and binding 0 come from raster_view.wgsl.
 // Segment records, three vec4 each: [kind, face, p0.x, p0.y], [p0.z, p1.xyz],
 // [edge0, edge1, alpha0, alpha1].
 @group(0) @binding(1) var<storage, read> segs: array<vec4<f32>>;
@@ -141,7 +141,7 @@ fn shade(in: VsOut, opacity: f32, dashed: bool) -> vec4<f32> {
     v = min(v, 1.0) * st.size.x * opacity * mix(in.alpha.x, in.alpha.y, t);
     if dashed {
         // The dash pattern along the segment's major screen axis, continuous from segment
-        // to segment (see RenderOptions in render.rs).
+        // to segment (see RenderOptions in render/mod.rs).
         let dl = V.misc.y;
         var s = in.clip.y;
         if abs(d.x) >= abs(d.y) {

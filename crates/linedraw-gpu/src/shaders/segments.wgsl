@@ -1,5 +1,6 @@
 // The segment output of the extraction pass: the one interface every line type appends
-// through. Prepended to extract.wgsl when it is loaded; it mirrors `GpuSegment` in lib.rs
+// through. Prepended to extract.wgsl when it is loaded (after prelude.wgsl, which holds
+// NO_EDGE and the line-type ids); it mirrors `GpuSegment` in segments.rs
 // (48 bytes a record). To add a line type: compute its ends in object space and call
 // `append_segment(make_seg(...))` from the extraction's `main`; the record lands in the
 // segment buffer of the face range being extracted, and the host grows that buffer and
@@ -35,8 +36,6 @@ struct Counter {
 // Segments appended so far; it keeps counting past the capacity so that the host sees an
 // overflow.
 @group(0) @binding(6) var<storage, read_write> counter: Counter;
-
-const NO_EDGE: u32 = 0xffffffffu;
 
 // A segment record from its parts: ends `p0`, `p1` in object space, their mesh edges and
 // alphas.

@@ -1,5 +1,5 @@
 // The view uniform shared by both render passes (prepended to depth.wgsl and lines.wgsl
-// when they are loaded; it mirrors `ViewUniform` in render.rs).
+// when they are loaded; it mirrors `ViewUniform` in render/uniform.rs).
 
 struct View {
     // xyz: camera right; w: 1 for perspective, 0 for orthographic.

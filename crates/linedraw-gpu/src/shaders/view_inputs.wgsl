@@ -1,12 +1,13 @@
-// The per-view passes' parameters and per-vertex inputs, shared by fields.wgsl and
-// feature_fields.wgsl (prepended to each): bindings 0-5 of their group 0.
+// The per-view passes' parameters and per-vertex inputs, shared by view_fields.wgsl and
+// feature_fields.wgsl (prepended to each): bindings 0-5 of their group 0. Params mirrors
+// `FieldsUniform` in uniforms.rs.
 
 struct Params {
     // xyz: the eye (perspective) or zero; w: 1 for perspective, 0 for a direction.
     eye: vec4<f32>,
     // xyz: the constant view direction (orthographic) or zero.
     dir: vec4<f32>,
-    // fields.wgsl: x scthresh = sug_thresh / fs², y tdthresh = t_d / fs².
+    // view_fields.wgsl: x scthresh = sug_thresh / fs², y tdthresh = t_d / fs².
     // feature_fields.wgsl: x sh_thresh / fs², y 1 (see `pm`).
     thresh: vec4<f32>,
     // x: vertex count, y: invocations per dispatch row (workgroups in x · 64).

@@ -40,28 +40,24 @@
 //! # Ok::<(), linedraw_gpu::GpuError>(())
 //! ```
 
-use crate::{GpuContext, GpuError, GpuExtractor, Timestamps};
-use bytemuck::{Pod, Zeroable};
-use linedraw_core::camera::{Camera, Projection};
+use crate::pipelines::bind_buffers;
+use crate::timestamps::Timestamps;
+use crate::{GpuContext, GpuError, GpuExtractor};
+use linedraw_core::camera::Camera;
 use linedraw_core::lines::LineType;
-use linedraw_core::render::{
-    DrawOptions, GOOCH_COOL, GOOCH_WARM, HiddenLines, NEAR_DEPTH, Shading,
-};
+use linedraw_core::render::{DrawOptions, HiddenLines, Shading};
 use linedraw_core::{ExtractParams, FieldParams};
 use std::time::Duration;
 
-/// WGSL source of render pass 1 (the mesh into the depth buffer, optional shading).
-pub const DEPTH_WGSL: &str = concat!(
-    include_str!("shaders/view.wgsl"),
-    include_str!("shaders/depth.wgsl")
-);
-/// WGSL source of render pass 2 (the segments as instanced quads).
-pub const LINES_WGSL: &str = concat!(
-    include_str!("shaders/view.wgsl"),
-    include_str!("shaders/lines.wgsl")
-);
-/// WGSL source of the one-thread pass writing the line pass's indirect draw arguments.
-pub const ARGS_WGSL: &str = crate::ARGS_WGSL;
+mod pipelines;
+mod uniform;
+
+use pipelines::{
+    COLOR_FORMAT, DEFAULT_SLOPE, DEPTH_FORMAT, layout, line_pipelines, mesh_pipelines,
+};
+use uniform::{ViewUniform, view_uniform};
+
+pub use crate::shaders::{ARGS_WGSL, DEPTH_WGSL, LINES_WGSL};
 
 /// Line types the render uniform has a style slot for (`LineType as usize` indexes it).
 pub const MAX_LINE_TYPES: usize = 32;
@@ -78,33 +74,6 @@ const _: () = assert!(LineType::COUNT <= MAX_LINE_TYPES);
 /// phase continuous from one segment to the next along a line: dashes 4 to 5.7 px long
 /// measured along the line, with gaps alike.
 pub type RenderOptions = DrawOptions;
-
-/// Colour texture format: 8-bit unorm, blended in sRGB values like the CPU path.
-const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
-/// Depth texture format.
-const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
-/// Relative `units` term of the depth bias (as in `linedraw_core::render`'s depth buffer).
-const BIAS_UNITS_REL: f32 = 1e-4;
-/// Length of a dash and of a gap, pixels (the CPU's `DASH_PX`).
-const DASH_PX: f32 = 4.0;
-
-/// Uniforms of both render passes (matches `View` in view.wgsl).
-#[repr(C)]
-#[derive(Clone, Copy, Pod, Zeroable)]
-struct ViewUniform {
-    right: [f32; 4],
-    up: [f32; 4],
-    fwd: [f32; 4],
-    eye: [f32; 4],
-    screen: [f32; 4],
-    bg: [f32; 4],
-    /// Hidden opacity, dash length (0: undashed), min blending (0/1), 0.
-    misc: [f32; 4],
-    gooch_cool: [f32; 4],
-    gooch_warm: [f32; 4],
-    /// Per line type: rgb, radius; thin factor, 0, 0, 0.
-    styles: [[f32; 8]; MAX_LINE_TYPES],
-}
 
 /// GPU time of the render passes of the last [`GpuRenderer::draw`], from timestamp queries.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -150,38 +119,6 @@ pub struct GpuRenderer {
     padded_row: u32,
     binds: Option<SurfaceBinds>,
     timestamps: Option<Timestamps>,
-}
-
-/// A bind group layout of a uniform at binding 0 and `storage` read-only storage buffers after
-/// it, visible to both stages.
-fn layout(dev: &wgpu::Device, label: &str, storage: u32) -> wgpu::BindGroupLayout {
-    let vf = wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT;
-    let mut entries = vec![wgpu::BindGroupLayoutEntry {
-        binding: 0,
-        visibility: vf,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Uniform,
-            has_dynamic_offset: false,
-            min_binding_size: None,
-        },
-        count: None,
-    }];
-    for b in 1..=storage {
-        entries.push(wgpu::BindGroupLayoutEntry {
-            binding: b,
-            visibility: wgpu::ShaderStages::VERTEX,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Storage { read_only: true },
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        });
-    }
-    dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-        label: Some(label),
-        entries: &entries,
-    })
 }
 
 impl GpuRenderer {
@@ -247,69 +184,10 @@ impl GpuRenderer {
             };
             let mesh_pipeline_layout = pipeline_layout(&mesh_layout);
             let lines_pipeline_layout = pipeline_layout(&lines_layout);
-            let pipeline =
-                |label: &str, fs: &str, compare: wgpu::CompareFunction, blend: wgpu::BlendState| {
-                    let m = &lines_mod;
-                    dev.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                        label: Some(label),
-                        layout: Some(&lines_pipeline_layout),
-                        vertex: wgpu::VertexState {
-                            module: m,
-                            entry_point: Some("vs_main"),
-                            compilation_options: Default::default(),
-                            buffers: &[],
-                        },
-                        primitive: wgpu::PrimitiveState {
-                            topology: wgpu::PrimitiveTopology::TriangleList,
-                            cull_mode: None,
-                            ..Default::default()
-                        },
-                        depth_stencil: Some(wgpu::DepthStencilState {
-                            format: DEPTH_FORMAT,
-                            depth_write_enabled: Some(false),
-                            depth_compare: Some(compare),
-                            stencil: Default::default(),
-                            bias: Default::default(),
-                        }),
-                        multisample: Default::default(),
-                        fragment: Some(wgpu::FragmentState {
-                            module: m,
-                            entry_point: Some(fs),
-                            compilation_options: Default::default(),
-                            targets: &[Some(wgpu::ColorTargetState {
-                                format: COLOR_FORMAT,
-                                blend: Some(blend),
-                                write_mask: wgpu::ColorWrites::ALL,
-                            })],
-                        }),
-                        multiview_mask: None,
-                        cache: None,
-                    })
-                };
             let (mesh_depth, mesh_shade) =
                 mesh_pipelines(dev, &depth_mod, &mesh_pipeline_layout, DEFAULT_SLOPE);
-            let (ge, less) = (
-                wgpu::CompareFunction::GreaterEqual,
-                wgpu::CompareFunction::Less,
-            );
-            let over = wgpu::BlendState::ALPHA_BLENDING;
-            let min = wgpu::BlendComponent {
-                src_factor: wgpu::BlendFactor::One,
-                dst_factor: wgpu::BlendFactor::One,
-                operation: wgpu::BlendOperation::Min,
-            };
-            let min = wgpu::BlendState {
-                color: min,
-                alpha: min,
-            };
-            let lines_visible = [
-                pipeline("lines visible", "fs_visible", ge, over),
-                pipeline("lines visible (min)", "fs_visible", ge, min),
-            ];
-            let lines_hidden = [
-                pipeline("lines hidden", "fs_hidden", less, over),
-                pipeline("lines hidden (min)", "fs_hidden", less, min),
-            ];
+            let (lines_visible, lines_hidden) =
+                line_pipelines(dev, &lines_mod, &lines_pipeline_layout);
             let buffer = |label: &str, size: u64, usage| {
                 dev.create_buffer(&wgpu::BufferDescriptor {
                     label: Some(label),
@@ -380,7 +258,7 @@ impl GpuRenderer {
     /// CPU path's maximum coverage per pixel, so that the overlapping caps of chained segments
     /// do not darken their joints.
     ///
-    /// The camera's size must be the renderer's ([`GpuError::Wgpu`] otherwise).
+    /// The camera's size must be the renderer's ([`GpuError::SizeMismatch`] otherwise).
     pub fn render(
         &mut self,
         ex: &mut GpuExtractor,
@@ -449,10 +327,10 @@ impl GpuRenderer {
         self.ctx.check()?;
         let (cw, ch) = linedraw_core::render::image_size(camera);
         if (cw, ch) != (self.width, self.height) {
-            return Err(GpuError::Wgpu(format!(
-                "camera is {cw}x{ch}, the renderer {}x{}",
-                self.width, self.height
-            )));
+            return Err(GpuError::SizeMismatch {
+                camera: (cw, ch),
+                renderer: (self.width, self.height),
+            });
         }
         let slope = opts.depth_bias.max(0.0);
         if slope != self.mesh_slope {
@@ -469,7 +347,7 @@ impl GpuRenderer {
                 let c = opts.style.for_kind(k).color;
                 (0..3).all(|i| c[i] <= darker[i])
             });
-        let mut u = self.uniform(camera, opts);
+        let mut u = view_uniform(camera, opts, self.width, self.height);
         u.misc[2] = min_blend as u32 as f32;
         self.ctx
             .queue
@@ -486,7 +364,7 @@ impl GpuRenderer {
             label: Some("linedraw frame"),
         });
         let binds = self.binds.as_ref().expect("bound above");
-        let chunks = &ex.surface().chunks;
+        let ranges = &ex.surface().ranges;
         let mesh_pipeline = if shaded {
             &self.mesh_shade
         } else {
@@ -530,7 +408,7 @@ impl GpuRenderer {
                 multiview_mask: None,
             });
             pass.set_pipeline(mesh_pipeline);
-            for (c, b) in chunks.iter().zip(&binds.mesh) {
+            for (c, b) in ranges.iter().zip(&binds.mesh) {
                 if c.face_count > 0 {
                     pass.set_bind_group(0, b, &[]);
                     pass.draw(0..c.face_count * 3, 0..1);
@@ -564,13 +442,13 @@ impl GpuRenderer {
             // One indirect draw per face range, its instance count from the range's counter.
             if hidden {
                 pass.set_pipeline(lines_hidden);
-                for (c, b) in chunks.iter().zip(&binds.lines) {
+                for (c, b) in ranges.iter().zip(&binds.lines) {
                     pass.set_bind_group(0, b, &[]);
                     pass.draw_indirect(&c.args, 0);
                 }
             }
             pass.set_pipeline(lines_visible);
-            for (c, b) in chunks.iter().zip(&binds.lines) {
+            for (c, b) in ranges.iter().zip(&binds.lines) {
                 pass.set_bind_group(0, b, &[]);
                 pass.draw_indirect(&c.args, 0);
             }
@@ -608,13 +486,13 @@ impl GpuRenderer {
         }
         let dev = &self.ctx.device;
         let bind = |layout: &wgpu::BindGroupLayout, bufs: &[&wgpu::Buffer]| {
-            crate::bind_buffers(dev, "render", layout, bufs)
+            bind_buffers(dev, "render", layout, bufs)
         };
         let binds = self.ctx.scoped(|| SurfaceBinds {
             surface: s.id,
             generation: s.generation,
             mesh: s
-                .chunks
+                .ranges
                 .iter()
                 .map(|c| {
                     bind(
@@ -624,7 +502,7 @@ impl GpuRenderer {
                 })
                 .collect(),
             lines: s
-                .chunks
+                .ranges
                 .iter()
                 .map(|c| bind(&self.lines_layout, &[&self.view_uniform, &c.segments]))
                 .collect(),
@@ -632,131 +510,4 @@ impl GpuRenderer {
         self.binds = Some(binds);
         Ok(())
     }
-
-    /// The uniforms of both passes for a camera and options.
-    fn uniform(&self, camera: &Camera, opts: &RenderOptions) -> ViewUniform {
-        let (right, up, fwd) = camera.basis();
-        let h = self.height as f32;
-        let (scale, persp, depth_param) = match camera.projection {
-            Projection::Perspective { fov_y_deg } => {
-                let t = (0.5 * fov_y_deg.clamp(1e-3, 179.0).to_radians()).tan();
-                (0.5 * h / t, 1.0, NEAR_DEPTH)
-            }
-            Projection::Orthographic { height } => {
-                let range = 4.0 * (camera.target - camera.eye).length().max(1e-6);
-                (h / height.max(f32::MIN_POSITIVE), 0.0, 1.0 / range)
-            }
-        };
-        let k = 1.0 + BIAS_UNITS_REL * opts.depth_bias.max(0.0);
-        let st = &opts.style;
-        let mut styles = [[0.0f32; 8]; MAX_LINE_TYPES];
-        for kind in LineType::ALL {
-            let ls = st.for_kind(kind);
-            let radius = if ls.width_px > 0.0 {
-                (0.5 * ls.width_px).clamp(0.5, 1e4)
-            } else {
-                0.0
-            };
-            let c = ls.color.map(|c| c as f32 / 255.0);
-            styles[kind as usize] = [
-                c[0],
-                c[1],
-                c[2],
-                radius,
-                ls.width_px.min(1.0),
-                0.0,
-                0.0,
-                0.0,
-            ];
-        }
-        let bg = st.background.map(|c| c as f32 / 255.0);
-        let mode = match opts.shading {
-            Shading::None => 0.0,
-            Shading::Gray => 1.0,
-            Shading::Toon => 2.0,
-            Shading::Gooch => 3.0,
-        };
-        let dash = if opts.hidden == HiddenLines::Dashed {
-            DASH_PX
-        } else {
-            0.0
-        };
-        let v4 = |c: [f32; 3]| [c[0], c[1], c[2], 0.0];
-        ViewUniform {
-            right: [right.x, right.y, right.z, persp],
-            up: [up.x, up.y, up.z, scale],
-            fwd: [fwd.x, fwd.y, fwd.z, depth_param],
-            eye: [camera.eye.x, camera.eye.y, camera.eye.z, k],
-            screen: [
-                0.5 * self.width as f32,
-                0.5 * h,
-                2.0 / self.width as f32,
-                2.0 / h,
-            ],
-            bg: [bg[0], bg[1], bg[2], mode],
-            misc: [st.hidden_opacity.clamp(0.0, 1.0), dash, 0.0, 0.0],
-            gooch_cool: v4(GOOCH_COOL),
-            gooch_warm: v4(GOOCH_WARM),
-            styles,
-        }
-    }
-}
-
-/// Slope-scale factor of pass 1's depth bias when the options' is the default.
-const DEFAULT_SLOPE: f32 = linedraw_core::render::DEFAULT_DEPTH_BIAS;
-
-/// Pass 1's pipelines (depth only, and shaded) with the depth bias' slope-scale factor
-/// `slope`, in pixels of the surface's own depth change as the CPU path's `depth_bias`.
-fn mesh_pipelines(
-    dev: &wgpu::Device,
-    module: &wgpu::ShaderModule,
-    layout: &wgpu::PipelineLayout,
-    slope: f32,
-) -> (wgpu::RenderPipeline, wgpu::RenderPipeline) {
-    // Reversed depth: the bias pushes the mesh away, towards 0, so it is negative.
-    let bias = wgpu::DepthBiasState {
-        constant: 0,
-        slope_scale: -slope,
-        clamp: 0.0,
-    };
-    let targets = [Some(wgpu::ColorTargetState {
-        format: COLOR_FORMAT,
-        blend: None,
-        write_mask: wgpu::ColorWrites::ALL,
-    })];
-    // The depth-only pipeline has no fragment stage: depth is all it writes.
-    let make = |label: &str, shaded: bool| {
-        dev.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some(label),
-            layout: Some(layout),
-            vertex: wgpu::VertexState {
-                module,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[],
-            },
-            primitive: wgpu::PrimitiveState {
-                topology: wgpu::PrimitiveTopology::TriangleList,
-                cull_mode: None,
-                ..Default::default()
-            },
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: DEPTH_FORMAT,
-                depth_write_enabled: Some(true),
-                depth_compare: Some(wgpu::CompareFunction::Greater),
-                stencil: Default::default(),
-                bias,
-            }),
-            multisample: Default::default(),
-            fragment: shaded.then(|| wgpu::FragmentState {
-                module,
-                entry_point: Some("fs_main"),
-                compilation_options: Default::default(),
-                targets: &targets,
-            }),
-            multiview_mask: None,
-            cache: None,
-        })
-    };
-    (make("mesh depth", false), make("mesh shaded", true))
 }

@@ -2,13 +2,8 @@
 // CPU code's order of operations (no fma: the CPU uses none). One invocation per vertex.
 // Output per vertex: [ndotv, kr, sctest_num, td_test].
 
-// Params and bindings 0-5: vertex_inputs.wgsl.
+// Params and bindings 0-5: view_inputs.wgsl; fdot: prelude.wgsl.
 @group(0) @binding(6) var<storage, read_write> fields: array<vec4<f32>>;
-
-// glam's Vec3::dot: (x·x') + (y·y') + (z·z'), left to right.
-fn dot3(a: vec3<f32>, b: vec3<f32>) -> f32 {
-    return a.x * b.x + a.y * b.y + a.z * b.z;
-}
 
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
@@ -27,13 +22,13 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     // v = normalize(c - p) for perspective, the constant direction otherwise:
     // v * (persp / |v|) + dir, as the CPU writes it.
     let v0 = vec3<f32>(P.eye.x - pk.x, P.eye.y - pk.y, P.eye.z - pk.z);
-    let len = sqrt(dot3(v0, v0));
+    let len = sqrt(fdot(v0, v0));
     let s = P.eye.w / len;
     let v = vec3<f32>(v0.x * s + P.dir.x, v0.y * s + P.dir.y, v0.z * s + P.dir.z);
 
-    let ndotv = dot3(v, n);
-    let u = dot3(v, d1);
-    let w = dot3(v, d2);
+    let ndotv = fdot(v, n);
+    let u = fdot(v, d1);
+    let w = fdot(v, d2);
     let u2 = u * u;
     let w2 = w * w;
     let kr = curv1 * u2 + curv2 * w2;
