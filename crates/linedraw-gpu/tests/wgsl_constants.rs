@@ -120,6 +120,6 @@ fn line_set_bits_are_one_bit_a_type_id() {
     for k in LineType::ALL {
         assert_eq!(LineSet::only(k).bits(), 1u32 << (k as u8), "{k:?}");
     }
-    // lines.wgsl clamps ids to the 32 style slots of the render uniform.
-    assert!(LineType::COUNT <= linedraw_gpu::render::MAX_LINE_TYPES);
+    // (lines.wgsl clamps ids to the 32 style slots of the render uniform: a const assertion
+    // in render/mod.rs keeps LineType::COUNT within them.)
 }
