@@ -4,7 +4,7 @@
 // mapped to NDC. The fragment stage shades (gray Lambert with a headlight, toon, or Gooch cool-to-warm) when the
 // pipeline writes colour; the depth-only pipeline masks colour writes.
 
-// `struct View` and binding 0 come from view.wgsl.
+// `struct View` and binding 0 come from raster_view.wgsl.
 // Corner vertices, boundary bits.
 @group(0) @binding(1) var<storage, read> faces: array<vec4<u32>>;
 // Position xyz, curv1.
@@ -60,7 +60,7 @@ fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
     }
     let ndv = min(abs(dot(n, v)), 1.0);
     if mode == 3u {
-        // Gooch with a headlight: linedraw_core::render::gooch.
+        // Gooch with a headlight: linedraw_core::raster::gooch.
         let t = ndv;
         return vec4<f32>(t * V.gooch_warm.xyz + (1.0 - t) * V.gooch_cool.xyz, 1.0);
     }

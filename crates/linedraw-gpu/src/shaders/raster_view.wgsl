@@ -1,5 +1,5 @@
 // The view uniform shared by both render passes (prepended to depth.wgsl and lines.wgsl
-// when they are loaded; it mirrors `ViewUniform` in render.rs).
+// when they are loaded; it mirrors `ViewUniform` in render/uniform.rs).
 
 struct View {
     // xyz: camera right; w: 1 for perspective, 0 for orthographic.
@@ -19,7 +19,7 @@ struct View {
     // x: hidden opacity; y: dash length in pixels (0: hidden lines undashed); z: 1 for min
     // blending (the colour over the background).
     misc: vec4<f32>,
-    // Gooch shading's cool and warm colours (linedraw_core::render::GOOCH_COOL, GOOCH_WARM).
+    // Gooch shading's cool and warm colours (linedraw_core::raster::GOOCH_COOL, GOOCH_WARM).
     gooch_cool: vec4<f32>,
     gooch_warm: vec4<f32>,
     // Per line type id (`LineType as usize`, up to 32 types).
