@@ -7,7 +7,7 @@ use glam::{Quat, Vec3};
 use linedraw_core::extract::{ExtractParams, Extractor};
 use linedraw_core::render::{DrawOptions, SurfaceRef, render_png};
 use linedraw_core::view::{FieldParams, ViewFields};
-use linedraw_core::{Camera, LineSet, LineType, Surface, Viewpoint, io, models};
+use linedraw_core::{Camera, LineSet, LineType, Surface, Viewpoint, io};
 
 fn main() {
     // Run on a worker of a rayon pool, as the `linedraw` binary does, so that each parallel
@@ -19,7 +19,7 @@ fn main() {
 }
 
 fn surface(name: &str) -> Option<Surface> {
-    let path = models::model_path(name)?;
+    let path = linedraw_models::model_path(name)?;
     Some(Surface::prepare(io::load(&path).expect("load")))
 }
 
@@ -66,7 +66,7 @@ fn extraction_curvature_lines(b: Bencher, name: &str) {
     f.compute(&s, view(&s, 0.0), FieldParams::default());
     let mut ex = Extractor::new();
     let params = ExtractParams {
-        lines: linedraw_core::features::FEATURE_TYPES,
+        lines: linedraw_core::extract::features::FEATURE_TYPES,
         ..ExtractParams::default()
     };
     b.bench_local(|| ex.extract(&s, &f, &params));
@@ -74,7 +74,7 @@ fn extraction_curvature_lines(b: Bencher, name: &str) {
 
 #[divan::bench(sample_count = 10)]
 fn load_and_prepare_igea(b: Bencher) {
-    let Some(path) = models::model_path("igea.ply") else {
+    let Some(path) = linedraw_models::model_path("igea.ply") else {
         return;
     };
     b.bench_local(|| Surface::prepare(io::load(&path).expect("load")));

@@ -7,15 +7,15 @@
 //! ([`Visibility::Depth`]), optional pen-plotter ordering, then layered SVG or PDF. SVG with
 //! depth visibility and no plotter ordering is [`crate::render::render_svg`].
 
-use crate::camera::Camera;
 use crate::lines::{NO_EDGE, Segment};
+use crate::prepare::Surface;
 use crate::render::{
     DepthBuffer, DrawOptions, HiddenLines, SurfaceRef, image_size, render_png, render_svg,
     split_visibility,
 };
-use crate::surface::Surface;
 use crate::vector::plotter::PlotReport;
 use crate::vector::{Chain, Stroke, chain, fill, pdf, plotter, svg, visibility};
+use crate::view::camera::Camera;
 use std::path::Path;
 
 /// An image file format.

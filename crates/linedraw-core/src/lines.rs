@@ -40,17 +40,17 @@ pub enum LineType {
     Topo = 13,
     /// Exterior silhouette: the outline of the whole shape against the background, the parts
     /// of contours, boundaries and outline creases with background beside them (per view, on
-    /// the CPU: [`crate::silhouette`]).
+    /// the CPU: [`crate::extract::silhouette`]).
     Silhouette = 14,
     /// Crease: a mesh edge whose dihedral angle (between its face normals) exceeds
     /// [`ExtractParams::crease_angle_deg`](crate::ExtractParams::crease_angle_deg)
-    /// ([`crate::edges`]).
+    /// ([`crate::prepare::edges`]).
     Crease = 15,
     /// Material or group boundary: a mesh edge between faces of different
     /// [groups](crate::Mesh::groups).
     Material = 16,
     /// Intersection line: where two parts of the surface pierce each other (view-independent,
-    /// on the CPU: [`crate::intersect`]); ends on the mesh edge that pierces.
+    /// on the CPU: [`crate::extract::intersect`]); ends on the mesh edge that pierces.
     Intersection = 17,
 }
 

@@ -1,10 +1,10 @@
 //! Analytic truth: curvature and lines of a sphere and a torus, whose exact answers are known.
 
 use glam::Vec3;
-use linedraw_core::camera::Viewpoint;
 use linedraw_core::extract::{ExtractParams, extract_view};
-use linedraw_core::shapes::{icosphere, torus};
+use linedraw_core::mesh::shapes::{icosphere, torus};
 use linedraw_core::view::FieldParams;
+use linedraw_core::view::camera::Viewpoint;
 use linedraw_core::{LineType, NO_EDGE, Surface};
 
 /// Suggestive contours by their definition, without rtsc's default threshold.

@@ -2,12 +2,12 @@
 //! exterior silhouette, against answers computed here independently.
 
 use glam::Vec3;
-use linedraw_core::camera::Viewpoint;
 use linedraw_core::extract::{ExtractParams, extract_view};
-use linedraw_core::models::model_path;
 use linedraw_core::vector::chain::chain_segments;
 use linedraw_core::view::FieldParams;
-use linedraw_core::{LineSet, LineType, LoadError, Mesh, Segment, Surface, io, shapes};
+use linedraw_core::view::camera::Viewpoint;
+use linedraw_core::{LineSet, LineType, LoadError, Mesh, Segment, Surface, io, mesh::shapes};
+use linedraw_models::model_path;
 use std::collections::{BTreeSet, HashMap};
 use std::path::Path;
 

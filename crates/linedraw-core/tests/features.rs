@@ -3,11 +3,11 @@
 //! cylinders must lie, derived from the shapes' equations (never from a previous run).
 
 use glam::Vec3;
-use linedraw_core::camera::Viewpoint;
+use linedraw_core::extract::features::{FEATURE_TYPES, FeatureParams};
 use linedraw_core::extract::{ExtractParams, extract_view};
-use linedraw_core::features::{FEATURE_TYPES, FeatureParams};
-use linedraw_core::shapes::{icosphere, torus};
+use linedraw_core::mesh::shapes::{icosphere, torus};
 use linedraw_core::view::FieldParams;
+use linedraw_core::view::camera::Viewpoint;
 use linedraw_core::{LineType, Mesh, NO_EDGE, Segment, Surface};
 
 /// The segments of the types `kinds` of `s` seen from `vp`.

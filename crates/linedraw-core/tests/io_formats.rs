@@ -461,7 +461,7 @@ fn write_ply_round_trips_exactly() {
 
 #[test]
 fn write_ply_round_trips_a_shared_model() {
-    let Some(p) = linedraw_core::models::model_path("originals/stanford-bunny.ply") else {
+    let Some(p) = linedraw_models::model_path("originals/stanford-bunny.ply") else {
         return;
     };
     let m = load(&p).unwrap();

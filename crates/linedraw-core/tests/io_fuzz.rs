@@ -3,7 +3,7 @@
 //! endless loop, which would show as a test timeout or abort).
 
 use linedraw_core::io::{Format, load_bytes, write_ply};
-use linedraw_core::models::model_path;
+use linedraw_models::model_path;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::Path;
 

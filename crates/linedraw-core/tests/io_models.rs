@@ -4,7 +4,7 @@
 
 use linedraw_core::Mesh;
 use linedraw_core::io::load;
-use linedraw_core::models::{SHARED_MODELS, model_path, models_dir, shared_model};
+use linedraw_models::{SHARED_MODELS, model_path, models_dir, shared_model};
 
 fn unreferenced(m: &Mesh) -> usize {
     let mut used = vec![false; m.positions.len()];

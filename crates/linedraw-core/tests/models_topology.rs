@@ -1,10 +1,10 @@
 //! Every shared model loads and prepares with the topology its README lists, and yields lines.
 
-use linedraw_core::camera::Viewpoint;
 use linedraw_core::extract::{ExtractParams, extract_view};
-use linedraw_core::models::{SHARED_MODELS, model_path};
 use linedraw_core::view::FieldParams;
+use linedraw_core::view::camera::Viewpoint;
 use linedraw_core::{LineType, Surface, io};
+use linedraw_models::{SHARED_MODELS, model_path};
 
 #[test]
 fn shared_models_have_their_readme_topology_and_draw() {

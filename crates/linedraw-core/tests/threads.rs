@@ -1,10 +1,10 @@
 //! Results do not depend on the number of threads.
 
 use glam::Vec3;
-use linedraw_core::camera::Viewpoint;
 use linedraw_core::extract::{ExtractParams, extract_view};
-use linedraw_core::shapes::builtin_blob;
+use linedraw_core::mesh::shapes::builtin_blob;
 use linedraw_core::view::FieldParams;
+use linedraw_core::view::camera::Viewpoint;
 use linedraw_core::{Segment, Surface};
 
 fn run(threads: usize) -> (Surface, Vec<Segment>) {
@@ -22,7 +22,7 @@ fn run(threads: usize) -> (Surface, Vec<Segment>) {
                 // Every field line, the curvature-based ones with their per-view passes too.
                 lines: linedraw_core::LineSet::DEFAULT
                     .iter()
-                    .chain(linedraw_core::features::FEATURE_TYPES.iter())
+                    .chain(linedraw_core::extract::features::FEATURE_TYPES.iter())
                     .collect(),
                 ..ExtractParams::default()
             },

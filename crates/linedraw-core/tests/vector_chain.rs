@@ -2,16 +2,16 @@
 //! `vector::chain::chain_segments`.
 
 use glam::{Quat, Vec3};
-use linedraw_core::camera::Viewpoint;
 use linedraw_core::extract::{ExtractParams, extract_view};
 use linedraw_core::mesh::Mesh;
-use linedraw_core::models::{SHARED_MODELS, model_path};
-use linedraw_core::shapes;
-use linedraw_core::topology::Topology;
+use linedraw_core::mesh::shapes;
+use linedraw_core::mesh::topology::Topology;
 use linedraw_core::vector::Chain;
 use linedraw_core::vector::chain::{Chainer, ID_FACE_BIT, chain_segments, id_key, id_kind};
 use linedraw_core::view::FieldParams;
+use linedraw_core::view::camera::Viewpoint;
 use linedraw_core::{LineType, NO_EDGE, Segment, Surface, io};
+use linedraw_models::{SHARED_MODELS, model_path};
 use std::collections::{HashMap, HashSet};
 
 fn segments(s: &Surface, eye: Vec3) -> Vec<Segment> {

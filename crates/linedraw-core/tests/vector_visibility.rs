@@ -3,16 +3,16 @@
 //! method on the shared models, thread independence, and the BVH against brute force.
 
 use glam::Vec3;
-use linedraw_core::camera::Viewpoint;
 use linedraw_core::extract::{ExtractParams, extract_view};
-use linedraw_core::models::model_path;
+use linedraw_core::mesh::shapes::{builtin_blob, icosphere, torus};
 use linedraw_core::render::{DepthBuffer, Piece, SurfaceRef, split_visibility};
-use linedraw_core::shapes::{builtin_blob, icosphere, torus};
 use linedraw_core::vector::bvh::Bvh;
 use linedraw_core::vector::visibility::{VisibilityOptions, segment_chains, strokes};
 use linedraw_core::vector::{Chain, Stroke};
 use linedraw_core::view::FieldParams;
+use linedraw_core::view::camera::Viewpoint;
 use linedraw_core::{Camera, LineType, Mesh, Projection, Segment, Surface, io};
+use linedraw_models::model_path;
 use std::time::Instant;
 
 fn surf(s: &Surface) -> SurfaceRef<'_> {

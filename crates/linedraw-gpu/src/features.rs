@@ -1,4 +1,4 @@
-//! The GPU path of the curvature-based lines ([`linedraw_core::features`]: ridges, valleys,
+//! The GPU path of the curvature-based lines ([`linedraw_core::extract::features`]: ridges, valleys,
 //! apparent ridges, principal and suggestive highlights, K = 0, H = 0, DwKr, isophotes and
 //! topographic lines).
 //!
@@ -15,7 +15,9 @@
 use crate::{FieldsUniform, GpuContext, GpuError, GpuSurface, grid};
 use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
-use linedraw_core::features::{FeatureParams, isolines::topo_scale_for, max_segments_per_face};
+use linedraw_core::extract::features::{
+    FeatureParams, isolines::topo_scale_for, max_segments_per_face,
+};
 use linedraw_core::lines::LineType;
 use linedraw_core::{ExtractParams, Surface, Viewpoint};
 

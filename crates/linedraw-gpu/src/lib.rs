@@ -8,7 +8,7 @@
 //! `linedraw_core::extract`, both with the same f32 operations in the same order.
 //!
 //! ```no_run
-//! use linedraw_core::{ExtractParams, FieldParams, Surface, Viewpoint, shapes};
+//! use linedraw_core::{ExtractParams, FieldParams, Surface, Viewpoint, mesh::shapes};
 //! use linedraw_gpu::{GpuContext, GpuExtractor, GpuSurface};
 //!
 //! let surf = Surface::prepare(shapes::icosphere(1.0, 4));
@@ -83,14 +83,14 @@ pub const ARGS_WGSL: &str = include_str!("shaders/args.wgsl");
 
 /// The line types the GPU path extracts: extract.wgsl's (rtsc's defaults: contours,
 /// suggestive contours, boundaries; creases and material boundaries) and features.wgsl's (the
-/// curvature-based lines of [`linedraw_core::features::FEATURE_TYPES`]). A shader for a further
+/// curvature-based lines of [`linedraw_core::extract::features::FEATURE_TYPES`]). A shader for a further
 /// type appends through `append_segment` (segments.wgsl) and adds its type here; asking
 /// [`GpuExtractor`] for a type outside this set is [`GpuError::UnsupportedLines`], never a
 /// silently missing line.
 pub const GPU_LINE_TYPES: LineSet = LineSet::DEFAULT
     .with(LineType::Crease)
     .with(LineType::Material)
-    .union(linedraw_core::features::FEATURE_TYPES);
+    .union(linedraw_core::extract::features::FEATURE_TYPES);
 
 /// Invocations per workgroup of both passes (the shaders' `@workgroup_size`).
 pub const WORKGROUP_SIZE: u32 = 64;
@@ -515,7 +515,7 @@ pub(crate) struct Chunk {
     /// Global edge ids of the three sides, 0 (`vec4<u32>` per face).
     face_edges: wgpu::Buffer,
     /// Dihedral angle of each side the face owns, radians, else -1; 0 (`vec4<f32>` per face;
-    /// [`linedraw_core::edges::EdgeLines::side_angle`]).
+    /// [`linedraw_core::prepare::edges::EdgeLines::side_angle`]).
     side_angle: wgpu::Buffer,
     /// Output: `[ndotv, kr, sctest_num, td_test]` per local vertex.
     fields: wgpu::Buffer,
@@ -1187,7 +1187,7 @@ impl GpuExtractor {
         }
         // The curvature-based lines: their pipelines and buffers on first use, then the
         // view's uniforms.
-        let with_features = linedraw_core::features::any_feature(params.lines);
+        let with_features = linedraw_core::extract::features::any_feature(params.lines);
         self.feature_extra = features::extra_per_face(params);
         for (cap, c) in self.encoded_caps.iter_mut().zip(&self.surf.chunks) {
             *cap = c.capacity;
@@ -1545,7 +1545,7 @@ impl GpuExtractor {
 
     /// The curvature-based lines' per-vertex fields of the last [`Self::run`] that selected
     /// one of them, for a mesh in one face range: `[q1, shtest, C111, n·v]` and
-    /// `[t1 xyz, D_t1 q1]` per vertex, as in [`linedraw_core::features::FeatureFields`]
+    /// `[t1 xyz, D_t1 q1]` per vertex, as in [`linedraw_core::extract::features::FeatureFields`]
     /// (waits; allocates staging buffers: for tests and debugging). `None` before such a run.
     pub fn read_feature_fields(&self) -> Result<Option<FeatureFieldsReadback>, GpuError> {
         match &self.features {
@@ -1657,7 +1657,7 @@ mod tests {
         let want: LineSet = LineSet::DEFAULT
             .iter()
             .chain([LineType::Crease, LineType::Material])
-            .chain(linedraw_core::features::FEATURE_TYPES.iter())
+            .chain(linedraw_core::extract::features::FEATURE_TYPES.iter())
             .collect();
         assert_eq!(GPU_LINE_TYPES, want);
     }

@@ -9,7 +9,7 @@
 //!    extraction's append counter through a one-thread compute pass writing the indirect draw
 //!    arguments.
 //!
-//! The projection is [`linedraw_core::camera::Projector::project`] (pixels, origin top-left,
+//! The projection is [`linedraw_core::view::camera::Projector::project`] (pixels, origin top-left,
 //! y down) and the line coverage is the CPU rasteriser's (`linedraw_core::render`), so the
 //! images match [`linedraw_core::render::render_rgb`] up to rasterisation details.
 //!
@@ -20,7 +20,7 @@
 //!
 //! ```no_run
 //! use linedraw_core::render::DrawOptions;
-//! use linedraw_core::{Camera, ExtractParams, FieldParams, Surface, shapes};
+//! use linedraw_core::{Camera, ExtractParams, FieldParams, Surface, mesh::shapes};
 //! use linedraw_gpu::render::GpuRenderer;
 //! use linedraw_gpu::{GpuContext, GpuExtractor, GpuSurface};
 //!
@@ -42,11 +42,11 @@
 
 use crate::{GpuContext, GpuError, GpuExtractor, Timestamps};
 use bytemuck::{Pod, Zeroable};
-use linedraw_core::camera::{Camera, Projection};
 use linedraw_core::lines::LineType;
 use linedraw_core::render::{
     DrawOptions, GOOCH_COOL, GOOCH_WARM, HiddenLines, NEAR_DEPTH, Shading,
 };
+use linedraw_core::view::camera::{Camera, Projection};
 use linedraw_core::{ExtractParams, FieldParams};
 use std::time::Duration;
 

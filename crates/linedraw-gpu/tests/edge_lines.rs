@@ -5,7 +5,7 @@
 use glam::Vec3;
 use linedraw_core::extract::extract_view;
 use linedraw_core::lines::{LineSet, LineType, Segment};
-use linedraw_core::{ExtractParams, FieldParams, Mesh, Surface, Viewpoint, io, models, shapes};
+use linedraw_core::{ExtractParams, FieldParams, Mesh, Surface, Viewpoint, io, mesh::shapes};
 mod common;
 use common::context;
 use linedraw_gpu::{GpuContext, GpuExtractor, GpuSurface, UploadOptions, sort_segments};
@@ -97,7 +97,7 @@ fn creases_and_materials_match_the_cpu() {
     assert!(split.range_count() > 1, "split into ranges");
     compare(&ctx, "grouped sphere, split", &s, small);
     for name in ["fandisk.ply", "rocker-arm.ply"] {
-        let Some(p) = models::model_path(name) else {
+        let Some(p) = linedraw_models::model_path(name) else {
             continue;
         };
         let s = Surface::prepare(io::load(&p).unwrap());

@@ -4,15 +4,15 @@
 
 use glam::Vec3;
 use linedraw_core::extract::extract_view;
-use linedraw_core::features::{FEATURE_TYPES, FeatureParams};
+use linedraw_core::extract::features::{FEATURE_TYPES, FeatureParams};
 use linedraw_core::lines::{LineSet, LineType, Segment};
-use linedraw_core::{ExtractParams, FieldParams, Surface, Viewpoint, io, models, shapes};
+use linedraw_core::{ExtractParams, FieldParams, Surface, Viewpoint, io, mesh::shapes};
 mod common;
 use common::context;
 use linedraw_gpu::{GpuContext, GpuError, GpuExtractor, GpuSurface, UploadOptions, sort_segments};
 
 fn model(name: &str) -> Option<Surface> {
-    let p = models::model_path(name)?;
+    let p = linedraw_models::model_path(name)?;
     Some(Surface::prepare(io::load(&p).expect("model loads")))
 }
 
@@ -183,7 +183,7 @@ fn gpu_feature_fields_match_the_cpu() {
     let (ff, ft1) = ex.read_feature_fields().unwrap().expect("feature fields");
     let mut vf = linedraw_core::ViewFields::default();
     vf.compute(&s, vp, FieldParams::default());
-    let mut cpu = linedraw_core::features::FeatureFields::default();
+    let mut cpu = linedraw_core::extract::features::FeatureFields::default();
     cpu.compute(&s, &vf, ep.lines, &ep.features);
     let mut worst = [0f32; 4];
     let mut exact = [0usize; 4];

@@ -4,16 +4,14 @@
 use glam::Vec3;
 use linedraw_core::extract::extract_view;
 use linedraw_core::lines::{LineType, Segment};
-use linedraw_core::{
-    ExtractParams, FieldParams, Surface, ViewFields, Viewpoint, io, models, shapes,
-};
+use linedraw_core::{ExtractParams, FieldParams, Surface, ViewFields, Viewpoint, io, mesh::shapes};
 mod common;
 use common::context;
 use linedraw_gpu::{GpuContext, GpuExtractor, GpuSurface, sort_segments};
 use std::time::Instant;
 
 fn model(name: &str) -> Option<Surface> {
-    let p = models::model_path(name)?;
+    let p = linedraw_models::model_path(name)?;
     Some(Surface::prepare(io::load(&p).expect("model loads")))
 }
 

@@ -8,7 +8,7 @@
 use glam::Vec3;
 use linedraw_core::extract::extract_view;
 use linedraw_core::lines::LineType;
-use linedraw_core::{ExtractParams, FieldParams, Surface, Viewpoint, io, models, subdivide};
+use linedraw_core::{ExtractParams, FieldParams, Surface, Viewpoint, io, mesh::subdivide};
 mod common;
 use linedraw_gpu::{GpuExtractor, GpuSurface, sort_segments};
 use std::time::Instant;
@@ -16,7 +16,7 @@ use std::time::Instant;
 #[test]
 fn four_million_faces_match_cpu() {
     let Some(ctx) = common::context() else { return };
-    let Some(p) = models::model_path("stanford-bunny.ply") else {
+    let Some(p) = linedraw_models::model_path("stanford-bunny.ply") else {
         return;
     };
     let t = Instant::now();

@@ -5,7 +5,7 @@ use glam::Vec3;
 use linedraw_core::extract::extract_view;
 use linedraw_core::render::{DrawOptions, HiddenLines, SurfaceRef, render_rgb};
 use linedraw_core::{
-    Camera, ExtractParams, FieldParams, Mesh, Projection, Surface, io, models, shapes,
+    Camera, ExtractParams, FieldParams, Mesh, Projection, Surface, io, mesh::shapes,
 };
 mod common;
 use common::context;
@@ -116,7 +116,7 @@ fn matches_cpu_renderer() {
     let blob = Surface::prepare(shapes::builtin_blob());
     let v = compare(&ctx, "blob", &blob, 640, 480);
     assert!(v >= 0.7, "blob IoU {v}");
-    if let Some(p) = models::model_path("stanford-bunny.ply") {
+    if let Some(p) = linedraw_models::model_path("stanford-bunny.ply") {
         let bunny = Surface::prepare(io::load(&p).expect("bunny loads"));
         let v = compare(&ctx, "bunny", &bunny, 1440, 900);
         assert!(v >= 0.7, "bunny IoU {v}");
@@ -243,7 +243,7 @@ fn render_shaders_validate() {
 fn split_ranges_render_alike() {
     use linedraw_gpu::UploadOptions;
     let Some(ctx) = context() else { return };
-    let Some(p) = models::model_path("stanford-bunny.ply") else {
+    let Some(p) = linedraw_models::model_path("stanford-bunny.ply") else {
         eprintln!("bunny not found; skipped");
         return;
     };

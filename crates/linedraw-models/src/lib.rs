@@ -4,6 +4,12 @@
 //! are not present, so that the crate builds and tests anywhere. Set `LINEDRAW_MODELS` to the
 //! directory holding them if it is elsewhere, and `LINEDRAW_REQUIRE_MODELS=1` to make a missing
 //! mesh a test failure instead of a skip.
+//!
+//! A development crate of the workspace (`publish = false`), kept out of `linedraw-core`'s
+//! public API: the core's, the GPU crate's and the CLI's tests and benchmarks use it as a
+//! dev-dependency, and the CLI's `bench --table1` to find the paper's meshes.
+
+#![warn(missing_docs)]
 
 use std::path::{Path, PathBuf};
 

@@ -1,7 +1,7 @@
 //! Loading and preparing a model on a background thread, with its stage reported to the
 //! window, so that the window stays responsive while a big mesh is prepared.
 
-use linedraw_core::{LoadError, Surface, io, shapes};
+use linedraw_core::{LoadError, Surface, io, mesh::shapes};
 use linedraw_gpu::{GpuContext, GpuError, GpuExtractor, GpuSurface};
 use std::path::Path;
 use std::sync::Arc;

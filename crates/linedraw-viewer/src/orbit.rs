@@ -2,7 +2,7 @@
 //! [`Camera`] for each frame's image size.
 
 use glam::{Quat, Vec3};
-use linedraw_core::camera::{Camera, Projection, fit_fov_y_deg};
+use linedraw_core::view::camera::{Camera, Projection, fit_fov_y_deg};
 
 /// Radians turned per pixel of drag.
 pub const ORBIT_RAD_PER_PX: f32 = 0.01;

@@ -2,7 +2,7 @@
 //! how they become the parameters of the per-view fields, the extraction and the drawing.
 
 use linedraw_core::extract::ExtractParams;
-use linedraw_core::features::FeatureParams;
+use linedraw_core::extract::features::FeatureParams;
 use linedraw_core::lines::{LineSet, LineType};
 use linedraw_core::render::{DrawOptions, HiddenLines, LineStyle, Shading, Style};
 use linedraw_core::view::{FieldParams, lod_td};

@@ -9,11 +9,14 @@
 //! the weights gives appeared and disappeared length in pixels, opacity-weighted, so a line
 //! that fades in counts less than one that pops in; lines that slide over the surface by less
 //! than `tol` (contours do, as the view turns) count as staying.
+//!
+//! The measurement behind `linedraw coherence`: a tool of the CLI, not part of the core
+//! library's API.
 
-use crate::camera::Projector;
-use crate::render::Piece;
 use glam::Vec2;
 use glam::Vec3;
+use linedraw_core::render::Piece;
+use linedraw_core::view::camera::Projector;
 use std::collections::HashMap;
 
 /// Samples of one frame's visible lines: object-space points and weights (pixels · opacity).
@@ -125,8 +128,8 @@ impl LineSamples {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::LineType;
     use glam::Vec3;
+    use linedraw_core::LineType;
 
     fn piece(a: (f32, f32), b: (f32, f32), alpha: f32) -> Piece {
         Piece {
@@ -139,11 +142,11 @@ mod tests {
     }
 
     fn camera(eye: Vec3) -> Projector {
-        crate::Camera {
+        linedraw_core::Camera {
             eye,
             target: Vec3::ZERO,
             up: Vec3::Y,
-            projection: crate::Projection::Perspective { fov_y_deg: 30.0 },
+            projection: linedraw_core::Projection::Perspective { fov_y_deg: 30.0 },
             width: 800,
             height: 600,
         }

@@ -3,13 +3,13 @@
 use crate::args::*;
 use anyhow::{Context, Result, bail};
 use glam::Vec3;
-use linedraw_core::camera::{Camera, Projection, fit_fov_y_deg};
 use linedraw_core::export::{ExportError, VectorSettings, Visibility, export_image};
+use linedraw_core::extract::features::FeatureParams;
 use linedraw_core::extract::{ExtractParams, Extractor, extract_view};
-use linedraw_core::features::FeatureParams;
 use linedraw_core::render::{DrawOptions, HiddenLines, Shading, SurfaceRef};
+use linedraw_core::view::camera::{Camera, Projection, fit_fov_y_deg};
 use linedraw_core::view::{FieldParams, ViewFields};
-use linedraw_core::{LineSet, LineType, Mesh, Surface, io, shapes};
+use linedraw_core::{LineSet, LineType, Mesh, Surface, io, mesh::shapes};
 use serde_json::json;
 use std::fmt::Write as _;
 use std::io::Write as _;
@@ -236,7 +236,13 @@ fn extract_on(
     let mut segs = match gpu {
         Some(g) => {
             let mut segs = g.extract(vp, fp, &ep.per_face())?;
-            linedraw_core::global::add_global_lines(surf, vp, ep, &mut segs);
+            linedraw_core::extract::global::add_global_lines(
+                surf,
+                vp,
+                ep.lines,
+                ep.crease_threshold(),
+                &mut segs,
+            );
             segs
         }
         None => extract_view(surf, vp, fp, ep),
@@ -366,7 +372,7 @@ fn render(a: RenderArgs) -> Result<()> {
         // quads by an indirect draw, read back once for the file. The global types
         // (intersections, silhouette) are not in GPU memory: with them, the CPU draws.
         (ImageFormat::Png, Some(g))
-            if !v.qi && (ep.lines.bits() & linedraw_core::global::GLOBAL.bits()) == 0 =>
+            if !v.qi && (ep.lines.bits() & linedraw_core::extract::global::GLOBAL.bits()) == 0 =>
         {
             let (w, h) = linedraw_core::render::image_size(&cam);
             let mut r = linedraw_gpu::render::GpuRenderer::new(g.context(), w, h)?;
@@ -786,7 +792,7 @@ fn table1(a: &BenchArgs) -> Result<()> {
     let frames = a.frames.unwrap_or(if software { 3 } else { 20 });
     let warmup = 2;
     let (w, h) = (a.size.0.max(1), a.size.1.max(1));
-    let dir = linedraw_core::models::models_dir()
+    let dir = linedraw_models::models_dir()
         .context("the shared models are not found (set LINEDRAW_MODELS to their directory)")?;
     let fp = FieldParams::default();
     let ep = ExtractParams::default();
@@ -800,7 +806,7 @@ fn table1(a: &BenchArgs) -> Result<()> {
     for row in &TABLE1 {
         let path = dir.join(row.file);
         let mesh = io::load(&path).with_context(|| format!("{}", path.display()))?;
-        let mesh = linedraw_core::subdivide::loop_subdivide_n(&mesh, row.levels);
+        let mesh = linedraw_core::mesh::subdivide::loop_subdivide_n(&mesh, row.levels);
         let surf = Surface::prepare(mesh);
         let gs = GpuSurface::upload(&ctx, &surf)?;
         let ranges = gs.range_count();
@@ -947,7 +953,7 @@ struct CoherenceConfig {
 }
 
 fn coherence(a: CoherenceArgs) -> Result<()> {
-    use linedraw_core::coherence::{FrameChange, LineSamples};
+    use crate::coherence::{FrameChange, LineSamples};
     use linedraw_core::render::{DepthBuffer, split_visibility};
     if a.frames < 2 {
         bail!("--frames must be at least 2");
@@ -1109,7 +1115,7 @@ fn subdivide(a: SubdivideArgs) -> Result<()> {
             a.levels
         );
     }
-    let out = linedraw_core::subdivide::loop_subdivide_n(&mesh, a.levels);
+    let out = linedraw_core::mesh::subdivide::loop_subdivide_n(&mesh, a.levels);
     write_output(Some(&a.output), &io::write_ply(&out))?;
     if a.output != Path::new("-") {
         eprintln!(

@@ -1,6 +1,7 @@
 //! `linedraw`: the command-line tool. See `linedraw --help`.
 
 mod args;
+mod coherence;
 mod commands;
 
 use clap::Parser;

@@ -136,7 +136,7 @@ fn curvature_table_of_the_sphere() {
 }
 
 fn model(name: &str) -> Option<String> {
-    linedraw_core::models::model_path(name).map(|p| p.to_string_lossy().into_owned())
+    linedraw_models::model_path(name).map(|p| p.to_string_lossy().into_owned())
 }
 
 #[test]

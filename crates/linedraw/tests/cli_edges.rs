@@ -197,7 +197,7 @@ fn bad_crease_angle_is_refused() {
 }
 
 fn model(name: &str) -> Option<String> {
-    linedraw_core::models::model_path(name).map(|p| p.to_string_lossy().into_owned())
+    linedraw_models::model_path(name).map(|p| p.to_string_lossy().into_owned())
 }
 
 #[test]

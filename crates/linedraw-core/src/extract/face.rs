@@ -7,12 +7,14 @@
 //! segment the test fields are interpolated as rtsc's `draw_face_isoline2` does, so that a
 //! segment can be cut partway where the test changes sign.
 
-use crate::features::{FeatureContext as Features, FeatureFields, FeatureParams, any_feature};
-use crate::lines::{LineSet, LineType, NO_EDGE, Segment};
-use crate::surface::Surface;
+use crate::extract::crossing::{Crossing, crossing, emit, lone_corner, push_piece};
+use crate::extract::features::{
+    FeatureContext as Features, FeatureFields, FeatureParams, any_feature,
+};
+use crate::lines::{LineSet, LineType, Segment};
+use crate::prepare::Surface;
 use crate::view::ViewFields;
 use crate::view::sign::{KR_NEG, KR_POS, NDOTV_NEG, NDOTV_POS, SCTEST_POS};
-use glam::Vec3;
 use rayon::prelude::*;
 
 /// Faces per parallel work item. Fixed, so the output order never depends on thread count.
@@ -30,10 +32,10 @@ pub struct ExtractParams {
     /// The paper's θc (eq. 3), degrees: keep suggestive contours only where the angle between
     /// n and v exceeds it; 0 disables.
     pub theta_c_deg: f32,
-    /// Thresholds and levels of the curvature-based lines ([`crate::features`]).
+    /// Thresholds and levels of the curvature-based lines ([`crate::extract::features`]).
     pub features: FeatureParams,
     /// Crease threshold, degrees: a mesh edge is a crease when the angle between its two face
-    /// normals exceeds it (0 flat; see [`crate::edges`]). Default [`DEFAULT_CREASE_ANGLE_DEG`].
+    /// normals exceeds it (0 flat; see [`crate::prepare::edges`]). Default [`DEFAULT_CREASE_ANGLE_DEG`].
     pub crease_angle_deg: f32,
 }
 
@@ -55,11 +57,11 @@ impl ExtractParams {
 }
 
 impl ExtractParams {
-    /// These parameters with only the per-face line types ([`crate::global::per_face_lines`]),
+    /// These parameters with only the per-face line types ([`crate::extract::global::per_face_lines`]),
     /// for an extractor (CPU or GPU) that the global types are added after.
     pub fn per_face(&self) -> ExtractParams {
         ExtractParams {
-            lines: crate::global::per_face_lines(self.lines),
+            lines: crate::extract::global::per_face_lines(self.lines),
             ..*self
         }
     }
@@ -93,7 +95,7 @@ impl Extractor {
     }
 
     /// Extracts the lines of `surf` for the view whose `fields` were computed last. The
-    /// curvature-based types ([`crate::features`]) first compute their own per-view fields
+    /// curvature-based types ([`crate::extract::features`]) first compute their own per-view fields
     /// here, in parallel, when any of them is selected.
     pub fn extract(&mut self, surf: &Surface, fields: &ViewFields, params: &ExtractParams) {
         let with_features = any_feature(params.lines);
@@ -147,19 +149,25 @@ impl Extractor {
 
     /// Every selected line type of the view `vp` whose `fields` were computed last, into `out`
     /// (cleared first): the per-face types by [`Self::extract`], then the types that need the
-    /// whole mesh ([`crate::global::add_global_lines`]: intersections, exterior silhouette).
+    /// whole mesh ([`crate::extract::global::add_global_lines`]: intersections, exterior silhouette).
     pub fn extract_all(
         &mut self,
         surf: &Surface,
         fields: &ViewFields,
-        vp: crate::camera::Viewpoint,
+        vp: crate::view::camera::Viewpoint,
         params: &ExtractParams,
         out: &mut Vec<Segment>,
     ) {
         self.extract(surf, fields, &params.per_face());
         out.clear();
         self.collect_into(out);
-        crate::global::add_global_lines(surf, vp, params, out);
+        crate::extract::global::add_global_lines(
+            surf,
+            vp,
+            params.lines,
+            params.crease_threshold(),
+            out,
+        );
     }
 
     /// Number of segments of the last extraction.
@@ -215,10 +223,10 @@ const EDGE_KINDS: [(LineType, usize); 3] = [
 ];
 
 /// Convenience: fields and extraction for one view, returning the segments, the global line
-/// types (intersection lines, exterior silhouette) included ([`crate::global`]).
+/// types (intersection lines, exterior silhouette) included ([`crate::extract::global`]).
 pub fn extract_view(
     surf: &Surface,
-    vp: crate::camera::Viewpoint,
+    vp: crate::view::camera::Viewpoint,
     fparams: crate::view::FieldParams,
     eparams: &ExtractParams,
 ) -> Vec<Segment> {
@@ -243,76 +251,6 @@ pub(crate) struct FaceContext<'a> {
     crease: Option<f32>,
     /// Whether material boundaries are on (and the mesh has groups).
     material: bool,
-}
-
-/// Which corner of a face is the lone one of f's sign pattern (rtsc's three cases, tried in
-/// corner order: f < 0 there and ≥ 0 at the others, or f > 0 there and ≤ 0 at the others), if
-/// f is strictly positive somewhere and strictly negative somewhere. A table indexed by the
-/// masks of positive and negative corners; a NaN anywhere gives none.
-#[inline(always)]
-pub(crate) fn lone_corner(f: [f32; 3]) -> Option<usize> {
-    let pos = (f[0] > 0.0) as usize | ((f[1] > 0.0) as usize) << 1 | ((f[2] > 0.0) as usize) << 2;
-    let neg = (f[0] < 0.0) as usize | ((f[1] < 0.0) as usize) << 1 | ((f[2] < 0.0) as usize) << 2;
-    let nan = f[0].is_nan() | f[1].is_nan() | f[2].is_nan();
-    let r = LONE_CORNER[pos | neg << 3];
-    (!nan && r < 3).then_some(r as usize)
-}
-
-/// The corners of a face starting from corner r: (r, r + 1, r + 2) mod 3.
-pub(crate) const ROTATE: [[usize; 3]; 3] = [[0, 1, 2], [1, 2, 0], [2, 0, 1]];
-
-/// [`lone_corner`]'s table: entry `pos | neg << 3` is the lone corner, or 3 for none.
-const LONE_CORNER: [u8; 64] = {
-    let mut t = [3u8; 64];
-    let mut pos = 1;
-    while pos < 8 {
-        let mut neg = 1;
-        while neg < 8 {
-            if pos & neg == 0 {
-                let mut r = 0;
-                while r < 3 {
-                    let (me, others) = (1 << r, 7 & !(1 << r));
-                    if (neg & me != 0 && neg & others == 0) || (pos & me != 0 && pos & others == 0)
-                    {
-                        t[pos | neg << 3] = r as u8;
-                        break;
-                    }
-                    r += 1;
-                }
-            }
-            neg += 1;
-        }
-        pos += 1;
-    }
-    t
-};
-
-/// A zero of the main field on two edges of a face (the edges from the lone corner `r`), with
-/// the edge weights and the tests interpolated there.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct Crossing {
-    face: u32,
-    r: usize,
-    w: [f32; 2],
-    p: [Vec3; 2],
-    edge: [u32; 2],
-    num: [f32; 2],
-    den: [f32; 2],
-    /// Further tests (θc, t_d) at the two ends, the first `n_extra` of them in use.
-    extra: [[f32; 2]; 2],
-    n_extra: usize,
-}
-
-impl Crossing {
-    /// A corner field interpolated to the two ends.
-    #[inline]
-    fn interp(&self, x: [f32; 3]) -> [f32; 2] {
-        let [i0, i1, i2] = ROTATE[self.r];
-        [
-            (1.0 - self.w[0]) * x[i0] + self.w[0] * x[i1],
-            (1.0 - self.w[1]) * x[i0] + self.w[1] * x[i2],
-        ]
-    }
 }
 
 impl FaceContext<'_> {
@@ -417,7 +355,7 @@ impl FaceContext<'_> {
             Self::emit_contour(x, segs);
         }
         for x in suggestive.iter() {
-            Self::emit(LineType::Suggestive, x, self.fade, segs);
+            emit(LineType::Suggestive, x, self.fade, segs);
         }
         // The curvature-based lines, face by face.
         if let Some(fc) = &self.features {
@@ -506,61 +444,7 @@ impl FaceContext<'_> {
         crossing(self.surf, f, r, val, num, den)
     }
 
-    /// Emits the valid pieces of the crossing's segment: where num and den have the same sign
-    /// (rtsc's `draw_face_isoline2`, including its ordering of the two zero crossings), then
-    /// clipped to where each further test (linear along the segment) is ≥ 0.
-    pub(crate) fn emit(kind: LineType, x: &Crossing, fade: f32, out: &mut Vec<Segment>) {
-        let extra = &x.extra[..x.n_extra];
-        let ([n1, n2], [d1, d2]) = (x.num, x.den);
-        let valid1 = (n1 >= 0.0) == (d1 >= 0.0);
-        let mut z1 = if (n1 >= 0.0) != (n2 >= 0.0) {
-            n1 / (n1 - n2)
-        } else {
-            0.0
-        };
-        let mut z2 = if (d1 >= 0.0) != (d2 >= 0.0) {
-            d1 / (d1 - d2)
-        } else {
-            0.0
-        };
-        if z1 == 0.0 {
-            (z1, z2) = (z2, 0.0);
-        } else if z2 < z1 {
-            std::mem::swap(&mut z1, &mut z2);
-        }
-        if !valid1 && z1 == 0.0 && z2 == 0.0 {
-            return;
-        }
-        // rtsc's point list: the start if valid, each crossing, and the end unless exactly two
-        // points were listed; consecutive pairs are the valid pieces.
-        let mut pts = [0.0f32, z1, z2, 1.0];
-        let mut n = valid1 as usize;
-        pts[n] = z1;
-        n += (z1 != 0.0) as usize;
-        pts[n] = z2;
-        n += (z2 != 0.0) as usize;
-        pts[n] = 1.0;
-        n += (n != 2) as usize;
-        for piece in pts[..n & !1].chunks_exact(2) {
-            let (mut lo, mut hi) = (piece[0], piece[1]);
-            for g in extra {
-                let (g1, g2) = (g[0], g[1]);
-                let ok1 = g1 >= 0.0;
-                if ok1 != (g2 >= 0.0) {
-                    let s = g1 / (g1 - g2);
-                    if ok1 { hi = hi.min(s) } else { lo = lo.max(s) }
-                } else if !ok1 {
-                    hi = lo - 1.0;
-                }
-            }
-            if !extra.is_empty() && hi <= lo {
-                continue;
-            }
-            Self::push_piece(kind, x, lo, hi, fade, out);
-        }
-    }
-
-    /// The contour case of [`Self::emit`]: the test is κr ≥ 0 alone (den = 1, no fade, no
+    /// The contour case of [`emit`]: the test is κr ≥ 0 alone (den = 1, no fade, no
     /// further tests), so at most one piece, ending where κr changes sign.
     #[inline]
     fn emit_contour(x: &Crossing, out: &mut Vec<Segment>) {
@@ -577,125 +461,6 @@ impl FaceContext<'_> {
             (false, true) => (z, 1.0),
             (false, false) => return,
         };
-        Self::push_piece(LineType::Contour, x, lo, hi, 0.0, out);
-    }
-
-    /// Appends the piece [lo, hi] of the crossing's segment (parameters from its first end),
-    /// with rtsc's fade alpha = num / (den · fade + num) at each end, or 1 without fade.
-    #[inline]
-    pub(crate) fn push_piece(
-        kind: LineType,
-        x: &Crossing,
-        lo: f32,
-        hi: f32,
-        fade: f32,
-        out: &mut Vec<Segment>,
-    ) {
-        let ([n1, n2], [d1, d2]) = (x.num, x.den);
-        let end = |s: f32| -> (Vec3, u32, f32) {
-            let p = (1.0 - s) * x.p[0] + s * x.p[1];
-            let edge = if s == 0.0 {
-                x.edge[0]
-            } else if s == 1.0 {
-                x.edge[1]
-            } else {
-                NO_EDGE
-            };
-            let alpha = if fade > 0.0 {
-                let num = (1.0 - s) * n1 + s * n2;
-                let den = (1.0 - s) * d1 + s * d2;
-                let a = num / (den * fade + num);
-                // + 0.0 turns a -0 into 0, as the GPU's clamp gives it.
-                if a.is_nan() {
-                    0.0
-                } else {
-                    a.clamp(0.0, 1.0) + 0.0
-                }
-            } else {
-                1.0
-            };
-            (p, edge, alpha)
-        };
-        let (a, b) = (end(lo), end(hi));
-        out.push(Segment {
-            kind,
-            face: x.face,
-            p: [a.0, b.0],
-            edge: [a.1, b.1],
-            alpha: [a.2, b.2],
-        });
-    }
-}
-
-/// The zero crossing of `val` (the corner values of face `f`, lone corner `r`) on the two
-/// edges from that corner, with the test fields `num` and `den` (den = 1 when `None`)
-/// interpolated to its ends.
-#[inline(always)]
-pub(crate) fn crossing(
-    surf: &Surface,
-    f: usize,
-    r: usize,
-    val: [f32; 3],
-    num: [f32; 3],
-    den: Option<[f32; 3]>,
-) -> Crossing {
-    let t = surf.faces[f];
-    let [i0, i1, i2] = ROTATE[r];
-    // Zero crossing t = f(a) / (f(a) - f(b)) along the edges r→r+1 and r→r+2.
-    let w = [val[i0] / (val[i0] - val[i1]), val[i0] / (val[i0] - val[i2])];
-    let pos = &surf.positions;
-    let (p0, p1, p2) = (
-        pos[t[i0] as usize],
-        pos[t[i1] as usize],
-        pos[t[i2] as usize],
-    );
-    let fe = surf.topology.face_edges[f];
-    let mut x = Crossing {
-        face: f as u32,
-        r,
-        w,
-        p: [(1.0 - w[0]) * p0 + w[0] * p1, (1.0 - w[1]) * p0 + w[1] * p2],
-        // Face edge j joins corners j and j + 1: edge r→r+1 is r, edge r→r+2 is r+2.
-        edge: [fe[i0], fe[i2]],
-        num: [0.0; 2],
-        den: [1.0, 1.0],
-        extra: [[0.0; 2]; 2],
-        n_extra: 0,
-    };
-    x.num = x.interp(num);
-    if let Some(d) = den {
-        x.den = x.interp(d);
-    }
-    x
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// rtsc's `draw_face_isoline` case analysis, written out as it is there.
-    fn rtsc_lone_corner(f: [f32; 3]) -> Option<usize> {
-        let any_neg = f.iter().any(|&x| x < 0.0);
-        let any_pos = f.iter().any(|&x| x > 0.0);
-        if !(any_neg && any_pos) {
-            return None;
-        }
-        (0..3).find(|&r| {
-            let (a, b, c) = (f[r], f[(r + 1) % 3], f[(r + 2) % 3]);
-            (a < 0.0 && b >= 0.0 && c >= 0.0) || (a > 0.0 && b <= 0.0 && c <= 0.0)
-        })
-    }
-
-    #[test]
-    fn lone_corner_table_matches_rtsc_case_analysis() {
-        let vals = [-1.0f32, -0.0, 0.0, 2.0, f32::NAN];
-        for a in vals {
-            for b in vals {
-                for c in vals {
-                    let f = [a, b, c];
-                    assert_eq!(lone_corner(f), rtsc_lone_corner(f), "{f:?}");
-                }
-            }
-        }
+        push_piece(LineType::Contour, x, lo, hi, 0.0, out);
     }
 }

@@ -1,16 +1,16 @@
 //! The line types that need more than one face at a time, computed on the CPU after the
-//! per-face extraction (on either backend): intersection lines ([`crate::intersect`],
+//! per-face extraction (on either backend): intersection lines ([`crate::extract::intersect`],
 //! view-independent, cached in the [`Surface`]) and the exterior silhouette
-//! ([`crate::silhouette`], per view, from the view's contours and boundaries).
+//! ([`crate::extract::silhouette`], per view, from the view's contours and boundaries).
 //!
 //! A caller extracts the per-face types [`per_face_lines`] names (the requested ones plus the
 //! silhouette's candidates), then calls [`add_global_lines`], which appends the global types
 //! and drops the candidates that were not requested.
 
-use crate::camera::Viewpoint;
-use crate::extract::ExtractParams;
+use crate::extract::silhouette::silhouette;
 use crate::lines::{LineSet, LineType, Segment};
-use crate::surface::Surface;
+use crate::prepare::Surface;
+use crate::view::camera::Viewpoint;
 
 /// The line types computed here rather than per face.
 pub const GLOBAL: LineSet = LineSet::only(LineType::Intersection).with(LineType::Silhouette);
@@ -29,22 +29,23 @@ pub fn per_face_lines(lines: LineSet) -> LineSet {
 }
 
 /// Completes the per-face segments `segs` of the view from `vp` (extracted with
-/// [`per_face_lines`]`(params.lines)`): appends the intersection lines if `params.lines` has
-/// them, then the exterior silhouette if asked for (with `params`' crease threshold for its
-/// outline creases), and removes contours and boundaries if `params.lines` lacks them. The
-/// order of the per-face segments is kept; the global ones follow, each in its module's order.
+/// [`per_face_lines`]`(lines)`): appends the intersection lines if `lines` has them, then the
+/// exterior silhouette if asked for (with `crease_threshold`, radians, for its outline creases:
+/// [`ExtractParams::crease_threshold`](crate::ExtractParams::crease_threshold)), and removes
+/// contours and boundaries if `lines` lacks them. The order of the per-face segments is kept;
+/// the global ones follow, each in its module's order.
 pub fn add_global_lines(
     surf: &Surface,
     vp: Viewpoint,
-    params: &ExtractParams,
+    lines: LineSet,
+    crease_threshold: f32,
     segs: &mut Vec<Segment>,
 ) {
-    let lines = params.lines;
     if lines.contains(LineType::Intersection) {
         segs.extend_from_slice(surf.intersections());
     }
     if lines.contains(LineType::Silhouette) {
-        let sil = crate::silhouette::silhouette(surf, vp, segs, params.crease_threshold());
+        let sil = silhouette(surf, vp, segs, crease_threshold);
         segs.retain(|s| lines.contains(s.kind));
         segs.extend(sil);
     }

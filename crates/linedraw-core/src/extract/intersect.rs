@@ -20,13 +20,22 @@
 //! are never tested (adjacent faces of a folded mesh cannot give a line here).
 
 use crate::lines::{LineType, Segment};
-use crate::surface::Surface;
+use crate::prepare::Surface;
 use crate::vector::bvh::Bvh;
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 
 /// Faces per parallel work item.
 const CHUNK: usize = 1024;
+
+impl Surface {
+    /// The intersection lines of the surface ([`intersection_lines`]), computed on the first
+    /// call and kept in the surface: they do not depend on the view.
+    pub fn intersections(&self) -> &[Segment] {
+        self.intersection_cache()
+            .get_or_init(|| intersection_lines(self))
+    }
+}
 
 /// The intersection segments of `surf`, in order of their face (the lower face of the pair),
 /// then the other face. Uses (and builds, on first use) [`Surface::bvh`]. Runs in parallel on
@@ -192,7 +201,7 @@ mod tests {
             Vec3::new(0.25, 0.5, 0.0),
         ];
         let faces = vec![[0, 1, 2], [3, 4, 5]];
-        let topo = crate::topology::Topology::build(6, &faces);
+        let topo = crate::mesh::topology::Topology::build(6, &faces);
         let bvh = Bvh::new(&positions, &faces);
         let s = intersections_of(&positions, &faces, &topo.face_edges, &bvh);
         assert_eq!(s.len(), 1);

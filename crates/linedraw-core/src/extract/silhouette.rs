@@ -41,10 +41,10 @@
 //! boundaries do); a cut end is [`NO_EDGE`] (a boundary piece cut anywhere
 //! gets `NO_EDGE` at both ends).
 
-use crate::camera::Viewpoint;
 use crate::lines::{LineType, NO_EDGE, Segment};
-use crate::surface::Surface;
+use crate::prepare::Surface;
 use crate::vector::bvh::Bvh;
+use crate::view::camera::Viewpoint;
 use glam::Vec3;
 use rayon::prelude::*;
 

@@ -1,4 +1,11 @@
-//! The triangle mesh as loaded from a file: positions and faces in file order.
+//! Stage 1, the mesh: the triangle mesh as loaded from a file (positions and faces in file
+//! order; the loaders are [`crate::io`]), built-in shapes ([`shapes`]), Loop subdivision
+//! ([`subdivide`]) and the mesh's connectivity ([`topology`], which subdivision and the
+//! preparation both build).
+
+pub mod shapes;
+pub mod subdivide;
+pub mod topology;
 
 use glam::Vec3;
 

@@ -151,7 +151,7 @@ pub fn builtin(name: &str) -> Option<Mesh> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::topology::Topology;
+    use crate::mesh::topology::Topology;
 
     #[test]
     fn closed_manifold_shapes() {

@@ -10,7 +10,7 @@
 //! edge order; face (a, b, c) becomes (a, ab, ca), (ab, b, bc), (ca, bc, c), (ab, bc, ca).
 
 use crate::mesh::Mesh;
-use crate::topology::Topology;
+use crate::mesh::topology::Topology;
 use glam::Vec3;
 use rayon::prelude::*;
 
@@ -107,7 +107,7 @@ pub fn loop_subdivide_n(mesh: &Mesh, levels: u32) -> Mesh {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::shapes::{icosphere, torus};
+    use crate::mesh::shapes::{icosphere, torus};
 
     #[test]
     fn counts_and_closedness() {

@@ -8,9 +8,9 @@
 //! derivative of curvature C = (C111, C112, C122, C222) is fitted the same way from the change
 //! of the per-vertex second fundamental forms along edges, in the (pdir1, pdir2) frame.
 
-use crate::linalg::solve_spd;
-use crate::normals::normalize_or_x;
-use crate::topology::Topology;
+use crate::mesh::topology::Topology;
+use crate::prepare::linalg::solve_spd;
+use crate::prepare::normals::normalize_or_x;
 use glam::Vec3;
 use rayon::prelude::*;
 

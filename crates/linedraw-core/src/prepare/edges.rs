@@ -13,7 +13,7 @@
 //! of zero area have no normal, and their edges get the angle 0 (never creases). Boundary edges
 //! (one face) are not creases: they are [`LineType::Boundary`](crate::LineType::Boundary) lines.
 
-use crate::topology::Topology;
+use crate::mesh::topology::Topology;
 use glam::Vec3;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};

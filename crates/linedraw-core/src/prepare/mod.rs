@@ -1,17 +1,35 @@
-//! The prepared surface: everything computed once per mesh before any view (DESIGN.md,
-//! "Preparation").
+//! Stage 2, preparation: the prepared [`Surface`], everything computed once per mesh before any
+//! view (DESIGN.md, "Preparation"): normals ([`normals`]), Voronoi point areas
+//! ([`pointareas`]), curvatures and their derivatives ([`curvature`], with the small solver of
+//! [`linalg`]), the bounding sphere ([`bsphere`]), the feature size ([`feature_size`]), the
+//! dihedral angles and material sides of the edges ([`edges`], on first use) and the per-vertex
+//! inputs of the per-view kernel ([`view_inputs`]). The connectivity is built here too, by
+//! [`crate::mesh::topology`].
+//!
+//! This stage imports only the mesh stage and the shared leaf modules; the view-independent
+//! lines that the extraction computes from a `Surface` (intersection lines) are cached in it
+//! by the extraction stage ([`Surface::intersections`]).
 
-use crate::bsphere::{Sphere, smallest_enclosing_sphere};
-use crate::curvature::{Curvature, curvatures, dcurv};
-use crate::edges::EdgeLines;
-use crate::feature_size::feature_size;
+pub mod bsphere;
+pub mod curvature;
+pub mod edges;
+pub mod feature_size;
+pub mod linalg;
+pub mod normals;
+pub mod pointareas;
+pub mod view_inputs;
+
 use crate::lines::Segment;
 use crate::mesh::Mesh;
-use crate::normals::{normalize_or_x, vertex_normals};
-use crate::pointareas::{corner_areas, point_areas};
-use crate::topology::Topology;
+use crate::mesh::topology::Topology;
+use crate::prepare::bsphere::{Sphere, smallest_enclosing_sphere};
+use crate::prepare::curvature::{Curvature, curvatures, dcurv};
+use crate::prepare::edges::EdgeLines;
+use crate::prepare::feature_size::feature_size;
+use crate::prepare::normals::{normalize_or_x, vertex_normals};
+use crate::prepare::pointareas::{corner_areas, point_areas};
+use crate::prepare::view_inputs::ViewInputs;
 use crate::vector::bvh::Bvh;
-use crate::view::ViewInputs;
 use glam::Vec3;
 use std::sync::OnceLock;
 use std::time::{Duration, Instant};
@@ -161,11 +179,11 @@ impl Surface {
             .get_or_init(|| Bvh::new(&self.positions, &self.faces))
     }
 
-    /// The intersection lines of the surface ([`crate::intersect::intersection_lines`]),
-    /// computed on the first call and kept: they do not depend on the view.
-    pub fn intersections(&self) -> &[Segment] {
-        self.intersections
-            .get_or_init(|| crate::intersect::intersection_lines(self))
+    /// The slot that keeps the intersection lines once computed: they do not depend on the
+    /// view. The extraction stage fills it on first use ([`Surface::intersections`], defined in
+    /// [`crate::extract::intersect`]), so that this stage does not depend on that one.
+    pub(crate) fn intersection_cache(&self) -> &OnceLock<Vec<Segment>> {
+        &self.intersections
     }
 
     /// Number of vertices.

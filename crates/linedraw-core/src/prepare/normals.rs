@@ -2,7 +2,7 @@
 //! the face normal (a x b, unnormalised) divided by the product of the squared lengths of the
 //! two edges meeting at the vertex, then normalised.
 
-use crate::topology::Topology;
+use crate::mesh::topology::Topology;
 use glam::Vec3;
 use rayon::prelude::*;
 

@@ -3,7 +3,7 @@
 //! region cut off by the perpendicular bisector of their edges towards the obtuse corner, and
 //! the obtuse corner gets the rest.
 
-use crate::topology::Topology;
+use crate::mesh::topology::Topology;
 use glam::Vec3;
 use rayon::prelude::*;
 

@@ -1,7 +1,7 @@
 //! Pass 1: the depth buffer.
 
 use super::{DEFAULT_DEPTH_BIAS, SurfaceRef};
-use crate::camera::Projector;
+use crate::view::camera::Projector;
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 

@@ -12,7 +12,7 @@
 //!
 //! Frames: segments and surfaces are in object space; pieces are in image space, i.e. pixels
 //! with the origin at the top-left corner, x right, y down, plus the depth along the viewing
-//! axis in object-space units (see [`crate::camera`]). Pixel (i, j) covers [i, i+1) x [j, j+1)
+//! axis in object-space units (see [`crate::view::camera`]). Pixel (i, j) covers [i, i+1) x [j, j+1)
 //! and is sampled at its centre (i + 0.5, j + 0.5).
 
 mod chain;
@@ -26,8 +26,8 @@ pub use depth::{DepthBuffer, NEAR_DEPTH, NO_FACE};
 pub use raster::encode_png;
 pub use visibility::split_visibility;
 
-use crate::camera::Camera;
 use crate::lines::{LineType, Segment};
+use crate::view::camera::Camera;
 use glam::Vec3;
 
 /// What to do with the hidden (occluded) parts of lines.

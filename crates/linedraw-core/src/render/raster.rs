@@ -2,8 +2,8 @@
 
 use super::depth::NO_FACE;
 use super::{DepthBuffer, DrawOptions, HiddenLines, Piece, Shading, SurfaceRef, chain_pieces};
-use crate::camera::{Camera, Viewpoint};
 use crate::lines::LineType;
+use crate::view::camera::{Camera, Viewpoint};
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 

@@ -1,8 +1,8 @@
 //! Pass 2: cutting segments into visible and hidden pieces.
 
 use super::{DepthBuffer, NEAR_DEPTH, Piece};
-use crate::camera::Projector;
 use crate::lines::Segment;
+use crate::view::camera::Projector;
 use rayon::prelude::*;
 
 /// Bisection steps that place a cut between two samples about a pixel apart (1/32 pixel).

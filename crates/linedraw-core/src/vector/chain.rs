@@ -9,7 +9,7 @@
 //!   face side j that lies on the edge); they join through their shared mesh vertex, which is
 //!   found from the topology alone (the face's corners of the edge's two vertices).
 //!
-//! * Intersection lines ([`crate::intersect`]) end where a mesh edge pierces a face: two ends
+//! * Intersection lines ([`crate::extract::intersect`]) end where a mesh edge pierces a face: two ends
 //!   of intersection segments join when they lie on the same edge at the same point (bit for
 //!   bit, which the piercing computation guarantees for the same edge and face).
 //! * Silhouette pieces chain like the lines they come from: pieces of contours by edge, whole
@@ -32,7 +32,7 @@
 
 use super::Chain;
 use crate::lines::{LineType, NO_EDGE, Segment};
-use crate::topology::Topology;
+use crate::mesh::topology::Topology;
 use glam::Vec3;
 
 /// Marks "none" in the end and slot tables.
@@ -255,7 +255,7 @@ impl Chainer {
                         if e != NO_EDGE && (e as usize) < nedges {
                             key[2 * i + k] = e;
                             // Intersection ends on one edge are distinct piercings unless
-                            // they are the same point (see `crate::intersect`).
+                            // they are the same point (see `crate::extract::intersect`).
                             let bits = if s.kind == LineType::Intersection {
                                 s.p[k].to_array().map(f32::to_bits)
                             } else {
@@ -430,7 +430,7 @@ impl Chainer {
 
 /// True for segments that run along a whole mesh edge from vertex to vertex: those of the
 /// types that [lie on mesh edges](LineType::lies_on_mesh_edges), and silhouette pieces of
-/// boundaries (both ends on the same edge, see [`crate::silhouette`]).
+/// boundaries (both ends on the same edge, see [`crate::extract::silhouette`]).
 #[inline]
 fn runs_along_edge(s: &Segment) -> bool {
     s.kind.lies_on_mesh_edges()

@@ -40,9 +40,9 @@
 
 use super::bvh::{Bvh, Hit};
 use super::{Chain, Stroke};
-use crate::camera::{Camera, Projection, Projector};
 use crate::lines::Segment;
 use crate::render::{NEAR_DEPTH, SurfaceRef};
+use crate::view::camera::{Camera, Projection, Projector};
 use glam::Vec3;
 use rayon::prelude::*;
 

@@ -8,10 +8,10 @@
 //! the contour too).
 
 use super::{CHUNK, FeatureContext, FeatureFields, RidgeSegments, count, view_vector};
-use crate::camera::Viewpoint;
 use crate::lines::{LineType, Segment};
-use crate::surface::Surface;
+use crate::prepare::Surface;
 use crate::view::ViewFields;
+use crate::view::camera::Viewpoint;
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 

@@ -9,9 +9,9 @@
 //!   sign, -tanθ·DwKr > sh_thresh / fs², faded like suggestive contours, back faces culled.
 
 use super::{FeatureContext, RidgeSegments, back_facing, count, isoline, view_vector};
-use crate::camera::Viewpoint;
 use crate::lines::{LineType, Segment};
-use crate::surface::Surface;
+use crate::prepare::Surface;
+use crate::view::camera::Viewpoint;
 use crate::view::vertex_view;
 
 /// rtsc's `shtest_num` at vertex `i`: -sinθ·DwKr - shthresh · n·v (its denominator is n·v), with

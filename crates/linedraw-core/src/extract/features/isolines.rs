@@ -12,7 +12,7 @@
 
 use super::{FeatureContext, FeatureParams, back_facing, isoline};
 use crate::lines::{LineType, Segment};
-use crate::surface::Surface;
+use crate::prepare::Surface;
 
 /// rtsc's topographic scale and offset: depth' = depth · ntopo / 2r + ntopo / 2 - topo_offset,
 /// whose level k (k = 0 .. ntopo-1) is where depth' = k.

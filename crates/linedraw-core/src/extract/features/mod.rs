@@ -19,11 +19,11 @@ pub mod highlights;
 pub mod isolines;
 pub mod ridges;
 
-use crate::camera::Viewpoint;
-use crate::extract::{FaceContext, ROTATE, crossing, lone_corner};
+use crate::extract::crossing::{ROTATE, crossing, emit, lone_corner, push_piece};
 use crate::lines::{LineSet, LineType, NO_EDGE, Segment};
-use crate::surface::Surface;
+use crate::prepare::Surface;
 use crate::view::ViewFields;
+use crate::view::camera::Viewpoint;
 use glam::Vec3;
 use rayon::prelude::*;
 
@@ -345,7 +345,7 @@ pub(crate) fn isoline(
         None => {
             if let Some(r) = lone_corner(val) {
                 let x = crossing(surf, f, r, val, [1.0; 3], None);
-                FaceContext::push_piece(kind, &x, 0.0, 1.0, 0.0, out);
+                push_piece(kind, &x, 0.0, 1.0, 0.0, out);
             }
         }
         Some((num, den)) => {
@@ -355,7 +355,7 @@ pub(crate) fn isoline(
             }
             if let Some(r) = lone_corner(val) {
                 let x = crossing(surf, f, r, val, num, Some(den));
-                FaceContext::emit(kind, &x, fade, out);
+                emit(kind, &x, fade, out);
             }
         }
     }
