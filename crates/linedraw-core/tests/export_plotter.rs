@@ -5,11 +5,12 @@
 #[path = "common/svg_doc.rs"]
 mod svg_doc;
 
-use linedraw_core::camera::Viewpoint;
+use linedraw_core::View;
+use linedraw_core::view::camera::Viewpoint;
 use linedraw_core::export::{ImageFormat, VectorSettings, Visibility, export_image};
 use linedraw_core::extract::{ExtractParams, extract_view};
 use linedraw_core::raster::{DrawOptions, HiddenLines};
-use linedraw_core::shapes::builtin_blob;
+use linedraw_core::mesh::shapes::builtin_blob;
 use linedraw_core::view::FieldParams;
 use linedraw_core::{Camera, Segment, Surface};
 use svg_doc::parse;

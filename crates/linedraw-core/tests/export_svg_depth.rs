@@ -10,7 +10,8 @@ mod svg_doc;
 
 use geom::*;
 use glam::{Vec2, Vec3};
-use linedraw_core::camera::Viewpoint;
+use linedraw_core::View;
+use linedraw_core::view::camera::Viewpoint;
 use linedraw_core::export::{ImageFormat, VectorSettings, Visibility, export_image};
 use linedraw_core::extract::{ExtractParams, extract_view};
 use linedraw_core::mesh::Mesh;

@@ -4,11 +4,11 @@
 
 use glam::Vec3;
 use linedraw_core::View;
-use linedraw_core::camera::Viewpoint;
+use linedraw_core::extract::features::{FEATURE_TYPES, FeatureParams};
 use linedraw_core::extract::{ExtractParams, extract_view};
-use linedraw_core::features::{FEATURE_TYPES, FeatureParams};
-use linedraw_core::shapes::{icosphere, torus};
+use linedraw_core::mesh::shapes::{icosphere, torus};
 use linedraw_core::view::FieldParams;
+use linedraw_core::view::camera::Viewpoint;
 use linedraw_core::{LineType, Mesh, NO_EDGE, Segment, Surface};
 
 /// The segments of the types `kinds` of `s` seen from `vp`.
@@ -18,7 +18,7 @@ fn lines(s: &Surface, vp: Viewpoint, kinds: &[LineType], fp: FeatureParams) -> V
 
 /// [`lines`] in a given view (for a light of its own).
 fn lines_in(s: &Surface, view: &View, kinds: &[LineType], fp: FeatureParams) -> Vec<Segment> {
-    let segs = extract_view(s, &View::of(s, view), FieldParams::default(), &ExtractParams {
+    let segs = extract_view(s, view, FieldParams::default(), &ExtractParams {
             lines: kinds.iter().copied().collect(),
             features: fp,
             ..ExtractParams::default()

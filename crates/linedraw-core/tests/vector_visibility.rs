@@ -4,11 +4,11 @@
 
 use glam::Vec3;
 use linedraw_core::View;
-use linedraw_core::camera::Viewpoint;
+use linedraw_core::view::camera::Viewpoint;
 use linedraw_core::extract::{ExtractParams, extract_view};
-use linedraw_core::models::model_path;
+use linedraw_models::model_path;
 use linedraw_core::raster::{DepthBuffer, Piece, SurfaceRef, split_visibility};
-use linedraw_core::shapes::{builtin_blob, icosphere, torus};
+use linedraw_core::mesh::shapes::{builtin_blob, icosphere, torus};
 use linedraw_core::spatial::bvh::Bvh;
 use linedraw_core::vector::visibility::{VisibilityOptions, segment_chains, strokes};
 use linedraw_core::vector::{Chain, Stroke};

@@ -227,7 +227,7 @@ impl GpuExtractor {
         }
         // The curvature-based lines: their pipelines and buffers on first use, then the
         // view's uniforms.
-        let with_features = linedraw_core::features::any_feature(params.lines);
+        let with_features = linedraw_core::extract::features::any_feature(params.lines);
         self.feature_extra = features::extra_per_face(params);
         for (cap, c) in self.encoded_caps.iter_mut().zip(&self.surf.ranges) {
             *cap = c.capacity;
@@ -543,7 +543,7 @@ impl GpuExtractor {
 
     /// The curvature-based lines' per-vertex fields of the last [`Self::run`] that selected
     /// one of them, for a mesh in one face range: `[q1, shtest, C111, n·v]` and
-    /// `[t1 xyz, D_t1 q1]` per vertex, as in [`linedraw_core::features::FeatureFields`]
+    /// `[t1 xyz, D_t1 q1]` per vertex, as in [`linedraw_core::extract::features::FeatureFields`]
     /// (waits; allocates staging buffers: for tests and debugging). `None` before such a run.
     pub fn read_feature_fields(&self) -> Result<Option<FeatureFieldsReadback>, GpuError> {
         match &self.features {

@@ -1,4 +1,4 @@
-//! The GPU path of the curvature-based lines ([`linedraw_core::features`]: ridges, valleys,
+//! The GPU path of the curvature-based lines ([`linedraw_core::extract::features`]: ridges, valleys,
 //! apparent ridges, principal and suggestive highlights, K = 0, H = 0, DwKr, isophotes and
 //! topographic lines).
 //!
@@ -18,7 +18,7 @@ use crate::surface::FaceRange;
 use crate::uniforms::{FeatureUniform, FieldsUniform, feature_uniforms};
 use crate::{FeatureFieldsReadback, GpuContext, GpuError, GpuSurface};
 use glam::Vec3;
-use linedraw_core::features::max_segments_per_face;
+use linedraw_core::extract::features::max_segments_per_face;
 use linedraw_core::lines::LineType;
 use linedraw_core::{ExtractParams, ExtractThresholds, Surface, View};
 

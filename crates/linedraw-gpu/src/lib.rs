@@ -8,7 +8,7 @@
 //! path's segments equal the CPU path's bit for bit (the tests in `tests/` compare them).
 //!
 //! ```no_run
-//! use linedraw_core::{ExtractParams, FieldParams, Surface, View, Viewpoint, shapes};
+//! use linedraw_core::{ExtractParams, FieldParams, Surface, View, Viewpoint, mesh::shapes};
 //! use linedraw_gpu::{GpuContext, GpuExtractor, GpuSurface};
 //!
 //! let surf = Surface::prepare(shapes::icosphere(1.0, 4));
@@ -85,10 +85,10 @@
 //! | `view_fields.wgsl` | [`linedraw_core::view`]: `vertex_view`, [`linedraw_core::ViewFields`] |
 //! | `segments.wgsl` | [`linedraw_core::lines::Segment`] (the record of [`GpuSegment`]) |
 //! | `extract.wgsl` | `linedraw_core::extract`: crossings, contours, suggestive contours, edge lines |
-//! | `feature_fields.wgsl` | [`linedraw_core::features::FeatureFields`] (q1, t1, D_t1 q1, shtest) |
+//! | `feature_fields.wgsl` | [`linedraw_core::extract::features::FeatureFields`] (q1, t1, D_t1 q1, shtest) |
 //! | `features.wgsl` | [`linedraw_core::features`]: ridges, apparent ridges, highlights, isolines |
 //! | `args.wgsl` | none (the indirect draw arguments of the line pass) |
-//! | `raster_view.wgsl` | [`linedraw_core::camera::Projector`] and [`linedraw_core::raster::DrawOptions`] (the render uniform) |
+//! | `raster_view.wgsl` | [`linedraw_core::view::camera::Projector`] and [`linedraw_core::raster::DrawOptions`] (the render uniform) |
 //! | `depth.wgsl` | `linedraw_core::raster`'s depth buffer and shading (pass 1) |
 //! | `lines.wgsl` | `linedraw_core::raster`'s line rasteriser (pass 2) |
 

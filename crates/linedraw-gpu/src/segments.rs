@@ -8,14 +8,14 @@ use linedraw_core::lines::{LineSet, LineType, Segment};
 
 /// The line types the GPU path extracts: extract.wgsl's (rtsc's defaults: contours,
 /// suggestive contours, boundaries; creases and material boundaries) and features.wgsl's (the
-/// curvature-based lines of [`linedraw_core::features::FEATURE_TYPES`]). A shader for a further
+/// curvature-based lines of [`linedraw_core::extract::features::FEATURE_TYPES`]). A shader for a further
 /// type appends through `append_segment` (segments.wgsl) and adds its type here; asking
 /// [`crate::GpuExtractor`] for a type outside this set is
 /// [`crate::GpuError::UnsupportedLines`], never a silently missing line.
 pub const GPU_LINE_TYPES: LineSet = LineSet::DEFAULT
     .with(LineType::Crease)
     .with(LineType::Material)
-    .union(linedraw_core::features::FEATURE_TYPES);
+    .union(linedraw_core::extract::features::FEATURE_TYPES);
 
 /// Bytes of one segment record on the GPU.
 pub(crate) const SEG_BYTES: u64 = std::mem::size_of::<GpuSegment>() as u64;
@@ -93,7 +93,7 @@ mod tests {
         let want: LineSet = LineSet::DEFAULT
             .iter()
             .chain([LineType::Crease, LineType::Material])
-            .chain(linedraw_core::features::FEATURE_TYPES.iter())
+            .chain(linedraw_core::extract::features::FEATURE_TYPES.iter())
             .collect();
         assert_eq!(GPU_LINE_TYPES, want);
     }

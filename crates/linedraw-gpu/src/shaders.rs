@@ -27,7 +27,7 @@ pub const EXTRACT_WGSL: &str = concat!(
 pub const ARGS_WGSL: &str = include_str!("shaders/args.wgsl");
 /// WGSL of the feature lines' per-view fields: prelude.wgsl, view_inputs.wgsl, then
 /// feature_fields.wgsl (entry points `main` and `dt1q1_main`; twin of
-/// [`linedraw_core::features::FeatureFields`]).
+/// [`linedraw_core::extract::features::FeatureFields`]).
 pub const FEATURE_FIELDS_WGSL: &str = concat!(
     include_str!("shaders/prelude.wgsl"),
     include_str!("shaders/view_inputs.wgsl"),

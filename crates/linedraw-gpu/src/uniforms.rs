@@ -11,7 +11,7 @@ use crate::pipelines::grid;
 use crate::surface::{FaceRange, GpuSurface};
 use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
-use linedraw_core::features::{FeatureParams, isolines::topo_scale_for};
+use linedraw_core::extract::features::{FeatureParams, isolines::topo_scale_for};
 use linedraw_core::lines::LineType;
 use linedraw_core::{ExtractParams, ExtractThresholds, FieldThresholds, View, Viewpoint};
 

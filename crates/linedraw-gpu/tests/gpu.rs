@@ -4,9 +4,7 @@
 use glam::Vec3;
 use linedraw_core::extract::extract_view;
 use linedraw_core::lines::{LineType, Segment};
-use linedraw_core::{
-    ExtractParams, FieldParams, Surface, ViewFields, Viewpoint, io, models, shapes,
-};
+use linedraw_core::{ExtractParams, FieldParams, Surface, ViewFields, Viewpoint, io, mesh::shapes};
 use linedraw_core::{Light, View};
 mod common;
 use common::context;
@@ -14,7 +12,7 @@ use linedraw_gpu::{GpuContext, GpuExtractor, GpuSurface, sort_segments};
 use std::time::Instant;
 
 fn model(name: &str) -> Option<Surface> {
-    let p = models::model_path(name)?;
+    let p = linedraw_models::model_path(name)?;
     Some(Surface::prepare(io::load(&p).expect("model loads")))
 }
 

@@ -3,7 +3,7 @@
 
 use glam::Vec3;
 use linedraw_core::extract::ExtractParams;
-use linedraw_core::features::FeatureParams;
+use linedraw_core::extract::features::FeatureParams;
 use linedraw_core::lines::{LineSet, LineType};
 use linedraw_core::raster::{DrawOptions, HiddenLines, LineStyle, Shading, Style};
 use linedraw_core::view::FieldParams;

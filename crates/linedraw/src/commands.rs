@@ -3,14 +3,16 @@
 use crate::args::*;
 use anyhow::{Context, Result, bail};
 use glam::Vec3;
-use linedraw_core::camera::{Camera, Projection, fit_fov_y_deg};
 use linedraw_core::export::{ExportError, VectorSettings, Visibility, export_image};
+use linedraw_core::extract::features::FeatureParams;
 use linedraw_core::extract::{ExtractParams, Extractor, extract_view};
-use linedraw_core::features::FeatureParams;
 use linedraw_core::params::RTSC_EYE_DISTANCE_RADII;
 use linedraw_core::raster::{DrawOptions, HiddenLines, Shading, SurfaceRef};
+use linedraw_core::view::camera::{Camera, Projection, fit_fov_y_deg};
 use linedraw_core::view::{FieldParams, ViewFields};
-use linedraw_core::{Light, LineSet, LineType, Mesh, ParamError, Surface, View, io, shapes};
+use linedraw_core::{
+    Light, LineSet, LineType, Mesh, ParamError, Surface, View, io, mesh::shapes,
+};
 use serde_json::json;
 use std::fmt::Write as _;
 use std::io::Write as _;
@@ -195,7 +197,13 @@ fn extract_on(
     let mut segs = match gpu {
         Some(g) => {
             let mut segs = g.extract(view, fp, &ep.per_face())?;
-            linedraw_core::global::add_global_lines(surf, view.viewpoint, ep, &mut segs);
+            linedraw_core::extract::global::add_global_lines(
+                surf,
+                view.viewpoint,
+                ep.lines,
+                ep.crease_threshold(),
+                &mut segs,
+            );
             segs
         }
         None => extract_view(surf, view, fp, ep),
@@ -327,7 +335,7 @@ fn render(a: RenderArgs) -> Result<()> {
         // quads by an indirect draw, read back once for the file. The global types
         // (intersections, silhouette) are not in GPU memory: with them, the CPU draws.
         (ImageFormat::Png, Some(g))
-            if !v.qi && (ep.lines.bits() & linedraw_core::global::GLOBAL.bits()) == 0 =>
+            if !v.qi && (ep.lines.bits() & linedraw_core::extract::global::GLOBAL.bits()) == 0 =>
         {
             let (w, h) = linedraw_core::raster::image_size(&cam);
             let mut r = linedraw_gpu::render::GpuRenderer::new(g.context(), w, h)?;
@@ -746,7 +754,7 @@ fn table1(a: &BenchArgs) -> Result<()> {
     let frames = a.frames.unwrap_or(if software { 3 } else { 20 });
     let warmup = 2;
     let (w, h) = (a.size.0.max(1), a.size.1.max(1));
-    let dir = linedraw_core::models::models_dir()
+    let dir = linedraw_models::models_dir()
         .context("the shared models are not found (set LINEDRAW_MODELS to their directory)")?;
     let fp = FieldParams::default();
     let ep = ExtractParams::default();
@@ -760,7 +768,7 @@ fn table1(a: &BenchArgs) -> Result<()> {
     for row in &TABLE1 {
         let path = dir.join(row.file);
         let mesh = io::load(&path).with_context(|| format!("{}", path.display()))?;
-        let mesh = linedraw_core::subdivide::loop_subdivide_n(&mesh, row.levels);
+        let mesh = linedraw_core::mesh::subdivide::loop_subdivide_n(&mesh, row.levels);
         let surf = Surface::prepare(mesh);
         let gs = GpuSurface::upload(&ctx, &surf)?;
         let ranges = gs.range_count();
@@ -908,7 +916,7 @@ struct CoherenceConfig {
 }
 
 fn coherence(a: CoherenceArgs) -> Result<()> {
-    use linedraw_core::coherence::{FrameChange, LineSamples};
+    use crate::coherence::{FrameChange, LineSamples};
     use linedraw_core::raster::{DepthBuffer, split_visibility};
     if a.frames < 2 {
         bail!("--frames must be at least 2");
@@ -1065,7 +1073,7 @@ fn subdivide(a: SubdivideArgs) -> Result<()> {
             a.levels
         );
     }
-    let out = linedraw_core::subdivide::loop_subdivide_n(&mesh, a.levels);
+    let out = linedraw_core::mesh::subdivide::loop_subdivide_n(&mesh, a.levels);
     write_output(Some(&a.output), &io::write_ply(&out))?;
     if a.output != Path::new("-") {
         eprintln!(

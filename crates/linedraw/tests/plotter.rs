@@ -12,7 +12,7 @@ mod common;
 use common::{linedraw, tmpdir};
 
 fn model(name: &str) -> Option<String> {
-    linedraw_core::models::model_path(name).map(|p| p.to_string_lossy().into_owned())
+    linedraw_models::model_path(name).map(|p| p.to_string_lossy().into_owned())
 }
 
 /// Writes the bunny's plotter SVG and returns its path and the stroke count of the report's

@@ -3,7 +3,7 @@
 use super::dash::chain_pieces;
 use super::depth::NO_FACE;
 use super::{DepthBuffer, DrawOptions, HiddenLines, Piece, Shading, SurfaceRef};
-use crate::camera::{Camera, Viewpoint};
+use crate::view::camera::{Camera, Viewpoint};
 use crate::lines::LineType;
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;

@@ -9,7 +9,7 @@
 //! writers.
 
 use super::{Chain, Stroke};
-use crate::camera::Camera;
+use crate::view::camera::Camera;
 use crate::lines::{NO_EDGE, Segment};
 use crate::raster::{DepthBuffer, Piece, split_visibility};
 use rayon::prelude::*;

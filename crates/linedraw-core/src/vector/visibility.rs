@@ -39,10 +39,10 @@
 //! a pixel behind the mesh's silhouette.
 
 use super::{Chain, Stroke};
-use crate::camera::{Camera, Projection, Projector};
 use crate::lines::Segment;
 use crate::raster::{NEAR_DEPTH, SurfaceRef};
 use crate::spatial::bvh::{Bvh, Hit};
+use crate::view::camera::{Camera, Projection, Projector};
 use glam::Vec3;
 use rayon::prelude::*;
 

@@ -9,7 +9,7 @@
 //!    extraction's append counter through a one-thread compute pass writing the indirect draw
 //!    arguments.
 //!
-//! The projection is [`linedraw_core::camera::Projector::project`] (pixels, origin top-left,
+//! The projection is [`linedraw_core::view::camera::Projector::project`] (pixels, origin top-left,
 //! y down) and the line coverage is the CPU rasteriser's (`linedraw_core::raster`), so the
 //! images match [`linedraw_core::raster::render_rgb`] up to rasterisation details.
 //!
@@ -20,7 +20,7 @@
 //!
 //! ```no_run
 //! use linedraw_core::raster::DrawOptions;
-//! use linedraw_core::{Camera, ExtractParams, FieldParams, Light, Surface, View, shapes};
+//! use linedraw_core::{Camera, ExtractParams, FieldParams, Light, Surface, View, mesh::shapes};
 //! use linedraw_gpu::render::GpuRenderer;
 //! use linedraw_gpu::{GpuContext, GpuExtractor, GpuSurface};
 //!
@@ -45,7 +45,7 @@
 use crate::pipelines::bind_buffers;
 use crate::timestamps::Timestamps;
 use crate::{GpuContext, GpuError, GpuExtractor};
-use linedraw_core::camera::Camera;
+use linedraw_core::view::camera::Camera;
 use linedraw_core::lines::LineType;
 use linedraw_core::raster::{DrawOptions, HiddenLines, Shading};
 use linedraw_core::{ExtractParams, FieldParams, View};

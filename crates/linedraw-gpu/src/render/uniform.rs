@@ -3,7 +3,7 @@
 
 use super::{MAX_LINE_TYPES, RenderOptions};
 use bytemuck::{Pod, Zeroable};
-use linedraw_core::camera::{Camera, Projection};
+use linedraw_core::view::camera::{Camera, Projection};
 use linedraw_core::lines::LineType;
 use linedraw_core::raster::{GOOCH_COOL, GOOCH_WARM, HiddenLines, NEAR_DEPTH, Shading};
 

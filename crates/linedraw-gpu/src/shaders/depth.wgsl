@@ -1,6 +1,6 @@
 // Render pass 1: the mesh into the depth buffer (reversed z: 1 near, 0 far), by vertex
 // pulling from the GpuSurface storage buffers, three vertices a face, non-indexed. The
-// projection is linedraw_core::camera::Projector::project (pixels, origin top-left, y down)
+// projection is linedraw_core::view::camera::Projector::project (pixels, origin top-left, y down)
 // mapped to NDC. The fragment stage shades (gray Lambert with a headlight, toon, or Gooch cool-to-warm) when the
 // pipeline writes colour; the depth-only pipeline masks colour writes.
 

@@ -1,4 +1,4 @@
-// Per-view fields of the curvature-based lines (linedraw_core::features::FeatureFields), for
+// Per-view fields of the curvature-based lines (linedraw_core::extract::features::FeatureFields), for
 // the vertices of one face range, with the CPU code's f32 operations in its order (no fma).
 // Run only when one of those line types is selected.
 //   main:       q1 and t1 (apparent ridges), shtest (suggestive highlights), n·v, C111.

@@ -141,7 +141,7 @@ impl View {
 
     /// [`Self::from_viewpoint`] for `surf`'s bounding sphere, with the level of detail's
     /// reference distance ([`crate::params::LOD_REFERENCE_RADII`] radii) for a direction.
-    pub fn of(surf: &crate::surface::Surface, vp: Viewpoint) -> View {
+    pub fn of(surf: &crate::prepare::Surface, vp: Viewpoint) -> View {
         let b = &surf.bsphere;
         View::from_viewpoint(vp, b.center, crate::params::LOD_REFERENCE_RADII * b.radius)
     }
