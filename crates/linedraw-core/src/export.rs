@@ -14,12 +14,12 @@
 //! own layer), one path per stroke, so the file holds as many stroke paths as the
 //! [`PlotReport`] counts (plus the fill layer's one path when a fill is asked for).
 
-use crate::view::camera::Camera;
 use crate::lines::Segment;
-use crate::raster::{DepthBuffer, DrawOptions, HiddenLines, SurfaceRef, image_size, render_png};
 use crate::prepare::Surface;
+use crate::raster::{DepthBuffer, DrawOptions, HiddenLines, SurfaceRef, image_size, render_png};
 use crate::vector::plotter::PlotReport;
 use crate::vector::{chain, depth_visibility, fill, pdf, plotter, svg, visibility};
+use crate::view::camera::Camera;
 use std::path::Path;
 
 /// An image file format.

@@ -9,8 +9,7 @@
 //! code and the GPU uniforms are filled from them, so the two paths divide the same numbers in
 //! the same order.
 
-use crate::extract::ExtractParams;
-use crate::view::FieldParams;
+use crate::lines::LineSet;
 
 /// rtsc's suggestive-contour threshold `sug_thresh`: keep where tanθ·DwKr > 0.01 / fs².
 pub const DEFAULT_SUG_THRESH: f32 = 0.01;
@@ -48,6 +47,151 @@ pub const MAX_LEVELS: u32 = 10_000;
 /// Crease threshold, degrees: faces meeting at less than 150° (Freestyle's default, a face
 /// angle of 134.43°, is 45.57° here).
 pub const DEFAULT_CREASE_ANGLE_DEG: f32 = 30.0;
+
+/// Controls of the per-view fields, dimensionless (multiples of the feature size's powers,
+/// as rtsc's sliders are; defaults in [`crate::params`], object-space values by
+/// [`FieldThresholds::new`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FieldParams {
+    /// rtsc's `sug_thresh`: the test is tanθ · DwKr > sug_thresh / fs². Default
+    /// [`DEFAULT_SUG_THRESH`].
+    pub sug_thresh: f32,
+    /// The paper's t_d (eq. 5): keep suggestive contours where sin²θ · DwKr > t_d / fs²;
+    /// 0 disables the test (unless `lod` is on). Default [`DEFAULT_TD`].
+    pub td: f32,
+    /// The paper's level of detail: t_d scaled with the eye's distance ([`Self::td_at`]).
+    pub lod: bool,
+    /// The feature size fs, object units, in place of the surface's estimate
+    /// ([`crate::prepare::Surface::feature_size`]); `None`: the estimate.
+    pub feature_size: Option<f32>,
+}
+
+impl Default for FieldParams {
+    fn default() -> Self {
+        FieldParams::DEFAULT
+    }
+}
+
+impl FieldParams {
+    /// rtsc's defaults: [`DEFAULT_SUG_THRESH`], no t_d, no level of detail, the
+    /// surface's own feature size.
+    pub const DEFAULT: FieldParams = FieldParams {
+        sug_thresh: DEFAULT_SUG_THRESH,
+        td: DEFAULT_TD,
+        lod: false,
+        feature_size: None,
+    };
+
+    /// The t_d of a view whose eye is `distance` object units from the centre of a bounding
+    /// sphere of `radius`: `td`, or with `lod` on [`lod_td`] from `td` (or
+    /// [`DEFAULT_LOD_TD`] when `td` is 0) at [`LOD_REFERENCE_RADII`] radii.
+    pub fn td_at(&self, distance: f32, radius: f32) -> f32 {
+        if !self.lod {
+            return self.td;
+        }
+        let base = if self.td > 0.0 {
+            self.td
+        } else {
+            DEFAULT_LOD_TD
+        };
+        lod_td(base, distance, LOD_REFERENCE_RADII * radius)
+    }
+}
+
+/// Which lines to extract and the controls of the suggestive contours.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ExtractParams {
+    /// The line types to extract ([`LineSet::DEFAULT`]: occluding contours, suggestive
+    /// contours and boundaries).
+    pub lines: LineSet,
+    /// rtsc's suggestive-contour fade, dimensionless: alpha = num / (den · fade/fs² + num);
+    /// rtsc's default 0.03; 0 draws every kept point at full opacity.
+    pub fade: f32,
+    /// The paper's θc (eq. 3), degrees: keep suggestive contours only where the angle between
+    /// n and v exceeds it; 0 disables.
+    pub theta_c_deg: f32,
+    /// Thresholds and levels of the curvature-based lines ([`crate::extract::features`]).
+    pub features: FeatureParams,
+    /// Crease threshold, degrees: a mesh edge is a crease when the angle between its two face
+    /// normals exceeds it (0 flat; see [`crate::prepare::edges`]). Default
+    /// [`DEFAULT_CREASE_ANGLE_DEG`].
+    pub crease_angle_deg: f32,
+}
+
+impl ExtractParams {
+    /// The crease threshold in radians as the extraction compares it (the angle clamped to
+    /// [0°, 180°]; NaN counts as 180°, no creases).
+    pub fn crease_threshold(&self) -> f32 {
+        let d = if self.crease_angle_deg.is_nan() {
+            180.0
+        } else {
+            self.crease_angle_deg.clamp(0.0, 180.0)
+        };
+        d.to_radians()
+    }
+}
+
+impl Default for ExtractParams {
+    fn default() -> Self {
+        ExtractParams::DEFAULT
+    }
+}
+
+impl ExtractParams {
+    /// rtsc's default lines and controls ([`crate::params`]).
+    pub const DEFAULT: ExtractParams = ExtractParams {
+        lines: LineSet::DEFAULT,
+        fade: DEFAULT_FADE,
+        theta_c_deg: DEFAULT_THETA_C_DEG,
+        features: FeatureParams::DEFAULT,
+        crease_angle_deg: DEFAULT_CREASE_ANGLE_DEG,
+    };
+}
+
+/// Controls of the curvature-based lines, with rtsc's names and defaults. Thresholds are
+/// dimensionless: multiples of the feature size's powers, as rtsc's sliders are.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FeatureParams {
+    /// rtsc's `rv_thresh`: ridges and valleys are drawn where |curv1| > rv_thresh / fs and fade
+    /// as k / (k + thresh) above it. Default 0.1.
+    pub rv_thresh: f32,
+    /// rtsc's `ar_thresh`: apparent ridges where q1 > ar_thresh / fs². Default 0.1.
+    pub ar_thresh: f32,
+    /// rtsc's `ph_thresh`: principal highlights where (curv1² - curv2²) n·v > ph_thresh / fs².
+    /// Default 0.04.
+    pub ph_thresh: f32,
+    /// rtsc's `sh_thresh`: suggestive highlights where -tanθ·DwKr > sh_thresh / fs². Default
+    /// 0.02.
+    pub sh_thresh: f32,
+    /// rtsc's `niso`: isophotes at n·l = k / niso for k = 0 .. niso-1 and at the negative
+    /// levels -k / niso for k = 1 .. niso-1. Default 20.
+    pub niso: u32,
+    /// rtsc's `ntopo`: topographic lines at `ntopo` levels of depth spaced 2r / ntopo apart
+    /// across the bounding sphere (radius r). Default 20.
+    pub ntopo: u32,
+    /// rtsc's `topo_offset`: shifts the topographic levels by this fraction of their spacing.
+    /// Default 0.
+    pub topo_offset: f32,
+}
+
+impl Default for FeatureParams {
+    fn default() -> Self {
+        FeatureParams::DEFAULT
+    }
+}
+
+impl FeatureParams {
+    /// rtsc's defaults ([`crate::params`]).
+    pub const DEFAULT: FeatureParams = FeatureParams {
+        rv_thresh: DEFAULT_RV_THRESH,
+        ar_thresh: DEFAULT_AR_THRESH,
+        ph_thresh: DEFAULT_PH_THRESH,
+        sh_thresh: DEFAULT_SH_THRESH,
+        niso: DEFAULT_NISO,
+        ntopo: DEFAULT_NTOPO,
+        topo_offset: DEFAULT_TOPO_OFFSET,
+    };
+}
 
 /// `t / fs`: a threshold on a curvature (1 / object units).
 #[inline]

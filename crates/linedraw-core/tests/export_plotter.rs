@@ -6,19 +6,24 @@
 mod svg_doc;
 
 use linedraw_core::View;
-use linedraw_core::view::camera::Viewpoint;
 use linedraw_core::export::{ImageFormat, VectorSettings, Visibility, export_image};
 use linedraw_core::extract::{ExtractParams, extract_view};
-use linedraw_core::raster::{DrawOptions, HiddenLines};
 use linedraw_core::mesh::shapes::builtin_blob;
+use linedraw_core::raster::{DrawOptions, HiddenLines};
 use linedraw_core::view::FieldParams;
+use linedraw_core::view::camera::Viewpoint;
 use linedraw_core::{Camera, Segment, Surface};
 use svg_doc::parse;
 
 fn blob() -> (Surface, Camera, Vec<Segment>) {
     let s = Surface::prepare(builtin_blob());
     let cam = Camera::rtsc_default(s.bsphere.center, s.bsphere.radius, 800, 600);
-    let segs = extract_view(&s, &View::of(&s, Viewpoint::Eye(cam.eye)), FieldParams::default(), &ExtractParams::default());
+    let segs = extract_view(
+        &s,
+        &View::of(&s, Viewpoint::Eye(cam.eye)),
+        FieldParams::default(),
+        &ExtractParams::default(),
+    );
     (s, cam, segs)
 }
 

@@ -11,13 +11,13 @@ mod svg_doc;
 use geom::*;
 use glam::{Vec2, Vec3};
 use linedraw_core::View;
-use linedraw_core::view::camera::Viewpoint;
 use linedraw_core::export::{ImageFormat, VectorSettings, Visibility, export_image};
 use linedraw_core::extract::{ExtractParams, extract_view};
 use linedraw_core::mesh::Mesh;
 use linedraw_core::raster::{DepthBuffer, DrawOptions, HiddenLines};
 use linedraw_core::vector::{Stroke, chain, depth_visibility};
 use linedraw_core::view::FieldParams;
+use linedraw_core::view::camera::Viewpoint;
 use linedraw_core::{Camera, LineSet, LineType, Segment, Surface};
 use svg_doc::{Elem, group_ids, parse, paths, subpaths};
 
@@ -51,7 +51,12 @@ fn scene() -> (Surface, Camera, Vec<Segment>) {
         lines: LineSet::only(LineType::Contour).with(LineType::Boundary),
         ..ExtractParams::default()
     };
-    let mut segs = extract_view(&surf, &View::of(&surf, Viewpoint::Eye(cam.eye)), FieldParams::default(), &ep);
+    let mut segs = extract_view(
+        &surf,
+        &View::of(&surf, Viewpoint::Eye(cam.eye)),
+        FieldParams::default(),
+        &ep,
+    );
     assert!(segs.iter().any(|s| s.kind == LineType::Contour));
     assert_eq!(
         segs.iter().filter(|s| s.kind == LineType::Boundary).count(),

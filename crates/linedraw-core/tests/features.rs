@@ -18,11 +18,16 @@ fn lines(s: &Surface, vp: Viewpoint, kinds: &[LineType], fp: FeatureParams) -> V
 
 /// [`lines`] in a given view (for a light of its own).
 fn lines_in(s: &Surface, view: &View, kinds: &[LineType], fp: FeatureParams) -> Vec<Segment> {
-    let segs = extract_view(s, view, FieldParams::default(), &ExtractParams {
+    let segs = extract_view(
+        s,
+        view,
+        FieldParams::default(),
+        &ExtractParams {
             lines: kinds.iter().copied().collect(),
             features: fp,
             ..ExtractParams::default()
-        });
+        },
+    );
     assert!(
         segs.iter().all(|g| kinds.contains(&g.kind)),
         "only the selected types are extracted"

@@ -23,6 +23,7 @@ const STAGES: &[(&str, u32)] = &[
     ("error", 0),
     ("lines", 0),
     ("output", 0),
+    ("params", 0),
     ("spatial", 0),
     ("mesh", 1),
     ("io", 1),

@@ -4,16 +4,16 @@
 
 use glam::Vec3;
 use linedraw_core::View;
-use linedraw_core::view::camera::Viewpoint;
 use linedraw_core::extract::{ExtractParams, extract_view};
-use linedraw_models::model_path;
-use linedraw_core::raster::{DepthBuffer, Piece, SurfaceRef, split_visibility};
 use linedraw_core::mesh::shapes::{builtin_blob, icosphere, torus};
+use linedraw_core::raster::{DepthBuffer, Piece, SurfaceRef, split_visibility};
 use linedraw_core::spatial::bvh::Bvh;
 use linedraw_core::vector::visibility::{VisibilityOptions, segment_chains, strokes};
 use linedraw_core::vector::{Chain, Stroke};
 use linedraw_core::view::FieldParams;
+use linedraw_core::view::camera::Viewpoint;
 use linedraw_core::{Camera, LineType, Mesh, Projection, Segment, Surface, io};
+use linedraw_models::model_path;
 use std::time::Instant;
 
 fn surf(s: &Surface) -> SurfaceRef<'_> {

@@ -238,15 +238,21 @@ impl GpuExtractor {
                 self.features = Some(features::FeatureGpu::new(&self.ctx, &self.surf)?);
             }
             if let Some(g) = self.features.as_mut() {
-                g.prepare(&self.ctx, &self.surf, view, params, &et, self.max_workgroups_x)?;
+                g.prepare(
+                    &self.ctx,
+                    &self.surf,
+                    view,
+                    params,
+                    &et,
+                    self.max_workgroups_x,
+                )?;
             }
         }
         let feat = self.features.as_ref().filter(|_| with_features);
         let s = &self.surf;
         let q = &self.ctx.queue;
         for c in &s.ranges {
-            let (fu, eu) =
-                view_uniforms(view, &ft, &et, params, c, self.max_workgroups_x);
+            let (fu, eu) = view_uniforms(view, &ft, &et, params, c, self.max_workgroups_x);
             q.write_buffer(&c.fields_uniform, 0, bytemuck::bytes_of(&fu));
             q.write_buffer(&c.extract_uniform, 0, bytemuck::bytes_of(&eu));
             enc.clear_buffer(&c.counter, 0, None);

@@ -10,9 +10,7 @@ use linedraw_core::params::RTSC_EYE_DISTANCE_RADII;
 use linedraw_core::raster::{DrawOptions, HiddenLines, Shading, SurfaceRef};
 use linedraw_core::view::camera::{Camera, Projection, fit_fov_y_deg};
 use linedraw_core::view::{FieldParams, ViewFields};
-use linedraw_core::{
-    Light, LineSet, LineType, Mesh, ParamError, Surface, View, io, mesh::shapes,
-};
+use linedraw_core::{Light, LineSet, LineType, Mesh, ParamError, Surface, View, io, mesh::shapes};
 use serde_json::json;
 use std::fmt::Write as _;
 use std::io::Write as _;

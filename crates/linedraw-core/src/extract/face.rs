@@ -8,11 +8,10 @@
 //! segment can be cut partway where the test changes sign.
 
 use crate::extract::crossing::{Crossing, crossing, emit, lone_corner, push_piece};
-use crate::extract::features::{
-    FeatureContext as Features, FeatureFields, FeatureParams, any_feature,
-};
-use crate::lines::{LineSet, LineType, Segment};
-use crate::params::{self, ExtractThresholds};
+use crate::extract::features::{FeatureContext as Features, FeatureFields, any_feature};
+use crate::lines::{LineType, Segment};
+pub use crate::params::ExtractParams;
+use crate::params::ExtractThresholds;
 use crate::prepare::Surface;
 use crate::view::ViewFields;
 use crate::view::sign::{KR_NEG, KR_POS, NDOTV_NEG, NDOTV_POS, SCTEST_POS};
@@ -20,39 +19,6 @@ use rayon::prelude::*;
 
 /// Faces per parallel work item. Fixed, so the output order never depends on thread count.
 const CHUNK: usize = 2048;
-
-/// Which lines to extract and the controls of the suggestive contours.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ExtractParams {
-    /// The line types to extract ([`LineSet::DEFAULT`]: occluding contours, suggestive
-    /// contours and boundaries).
-    pub lines: LineSet,
-    /// rtsc's suggestive-contour fade, dimensionless: alpha = num / (den · fade/fs² + num);
-    /// rtsc's default 0.03; 0 draws every kept point at full opacity.
-    pub fade: f32,
-    /// The paper's θc (eq. 3), degrees: keep suggestive contours only where the angle between
-    /// n and v exceeds it; 0 disables.
-    pub theta_c_deg: f32,
-    /// Thresholds and levels of the curvature-based lines ([`crate::extract::features`]).
-    pub features: FeatureParams,
-    /// Crease threshold, degrees: a mesh edge is a crease when the angle between its two face
-    /// normals exceeds it (0 flat; see [`crate::prepare::edges`]). Default
-    /// [`params::DEFAULT_CREASE_ANGLE_DEG`].
-    pub crease_angle_deg: f32,
-}
-
-impl ExtractParams {
-    /// The crease threshold in radians as the extraction compares it (the angle clamped to
-    /// [0°, 180°]; NaN counts as 180°, no creases).
-    pub fn crease_threshold(&self) -> f32 {
-        let d = if self.crease_angle_deg.is_nan() {
-            180.0
-        } else {
-            self.crease_angle_deg.clamp(0.0, 180.0)
-        };
-        d.to_radians()
-    }
-}
 
 impl ExtractParams {
     /// These parameters with only the per-face line types ([`crate::extract::global::per_face_lines`]),
@@ -63,23 +29,6 @@ impl ExtractParams {
             ..*self
         }
     }
-}
-
-impl Default for ExtractParams {
-    fn default() -> Self {
-        ExtractParams::DEFAULT
-    }
-}
-
-impl ExtractParams {
-    /// rtsc's default lines and controls ([`crate::params`]).
-    pub const DEFAULT: ExtractParams = ExtractParams {
-        lines: LineSet::DEFAULT,
-        fade: params::DEFAULT_FADE,
-        theta_c_deg: params::DEFAULT_THETA_C_DEG,
-        features: FeatureParams::DEFAULT,
-        crease_angle_deg: params::DEFAULT_CREASE_ANGLE_DEG,
-    };
 }
 
 /// Extracts segments into per-chunk buffers that are kept between frames (no allocation once

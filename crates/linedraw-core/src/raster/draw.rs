@@ -3,8 +3,8 @@
 use super::dash::chain_pieces;
 use super::depth::NO_FACE;
 use super::{DepthBuffer, DrawOptions, HiddenLines, Piece, Shading, SurfaceRef};
-use crate::view::camera::{Camera, Viewpoint};
 use crate::lines::LineType;
+use crate::view::camera::{Camera, Viewpoint};
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 

@@ -9,9 +9,9 @@
 //! writers.
 
 use super::{Chain, Stroke};
-use crate::view::camera::Camera;
 use crate::lines::{NO_EDGE, Segment};
 use crate::raster::{DepthBuffer, Piece, split_visibility};
+use crate::view::camera::Camera;
 use rayon::prelude::*;
 
 /// Cuts `chains` (object space) into strokes (image space: x, y in pixels, z the depth along

@@ -3,65 +3,16 @@
 
 pub mod camera;
 
+pub use crate::params::FieldParams;
+use crate::params::FieldThresholds;
 use crate::prepare::Surface;
 use crate::prepare::view_inputs::ViewInputs;
-use crate::params::{self, FieldThresholds};
 use crate::view::camera::{View, Viewpoint};
 use glam::Vec3;
 use rayon::prelude::*;
 
 /// Vertices per parallel work item.
 const CHUNK: usize = 2048;
-
-/// Controls of the per-view fields, dimensionless (multiples of the feature size's powers,
-/// as rtsc's sliders are; defaults in [`crate::params`], object-space values by
-/// [`FieldThresholds::new`]).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct FieldParams {
-    /// rtsc's `sug_thresh`: the test is tanθ · DwKr > sug_thresh / fs². Default
-    /// [`params::DEFAULT_SUG_THRESH`].
-    pub sug_thresh: f32,
-    /// The paper's t_d (eq. 5): keep suggestive contours where sin²θ · DwKr > t_d / fs²;
-    /// 0 disables the test (unless `lod` is on). Default [`params::DEFAULT_TD`].
-    pub td: f32,
-    /// The paper's level of detail: t_d scaled with the eye's distance ([`Self::td_at`]).
-    pub lod: bool,
-    /// The feature size fs, object units, in place of the surface's estimate
-    /// ([`Surface::feature_size`]); `None`: the estimate.
-    pub feature_size: Option<f32>,
-}
-
-impl Default for FieldParams {
-    fn default() -> Self {
-        FieldParams::DEFAULT
-    }
-}
-
-impl FieldParams {
-    /// rtsc's defaults: [`params::DEFAULT_SUG_THRESH`], no t_d, no level of detail, the
-    /// surface's own feature size.
-    pub const DEFAULT: FieldParams = FieldParams {
-        sug_thresh: params::DEFAULT_SUG_THRESH,
-        td: params::DEFAULT_TD,
-        lod: false,
-        feature_size: None,
-    };
-
-    /// The t_d of a view whose eye is `distance` object units from the centre of a bounding
-    /// sphere of `radius`: `td`, or with `lod` on [`params::lod_td`] from `td` (or
-    /// [`params::DEFAULT_LOD_TD`] when `td` is 0) at [`params::LOD_REFERENCE_RADII`] radii.
-    pub fn td_at(&self, distance: f32, radius: f32) -> f32 {
-        if !self.lod {
-            return self.td;
-        }
-        let base = if self.td > 0.0 {
-            self.td
-        } else {
-            params::DEFAULT_LOD_TD
-        };
-        params::lod_td(base, distance, params::LOD_REFERENCE_RADII * radius)
-    }
-}
 
 /// The per-view quantities of one vertex.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

@@ -45,9 +45,9 @@
 use crate::pipelines::bind_buffers;
 use crate::timestamps::Timestamps;
 use crate::{GpuContext, GpuError, GpuExtractor};
-use linedraw_core::view::camera::Camera;
 use linedraw_core::lines::LineType;
 use linedraw_core::raster::{DrawOptions, HiddenLines, Shading};
+use linedraw_core::view::camera::Camera;
 use linedraw_core::{ExtractParams, FieldParams, View};
 use std::time::Duration;
 

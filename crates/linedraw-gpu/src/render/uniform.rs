@@ -3,9 +3,9 @@
 
 use super::{MAX_LINE_TYPES, RenderOptions};
 use bytemuck::{Pod, Zeroable};
-use linedraw_core::view::camera::{Camera, Projection};
 use linedraw_core::lines::LineType;
 use linedraw_core::raster::{GOOCH_COOL, GOOCH_WARM, HiddenLines, NEAR_DEPTH, Shading};
+use linedraw_core::view::camera::{Camera, Projection};
 
 /// Relative `units` term of the depth bias (as in `linedraw_core::raster`'s depth buffer).
 const BIAS_UNITS_REL: f32 = 1e-4;

@@ -21,7 +21,8 @@ pub mod ridges;
 
 use crate::extract::crossing::{ROTATE, crossing, emit, lone_corner, push_piece};
 use crate::lines::{LineSet, LineType, NO_EDGE, Segment};
-use crate::params::{self, ExtractThresholds};
+use crate::params::ExtractThresholds;
+pub use crate::params::FeatureParams;
 use crate::prepare::Surface;
 use crate::view::ViewFields;
 use crate::view::camera::Viewpoint;
@@ -69,51 +70,6 @@ pub fn max_segments_per_face(lines: LineSet, params: &FeatureParams) -> u64 {
         .filter(|&k| FEATURE_TYPES.contains(k))
         .map(per)
         .sum()
-}
-
-/// Controls of the curvature-based lines, with rtsc's names and defaults. Thresholds are
-/// dimensionless: multiples of the feature size's powers, as rtsc's sliders are.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct FeatureParams {
-    /// rtsc's `rv_thresh`: ridges and valleys are drawn where |curv1| > rv_thresh / fs and fade
-    /// as k / (k + thresh) above it. Default 0.1.
-    pub rv_thresh: f32,
-    /// rtsc's `ar_thresh`: apparent ridges where q1 > ar_thresh / fs². Default 0.1.
-    pub ar_thresh: f32,
-    /// rtsc's `ph_thresh`: principal highlights where (curv1² - curv2²) n·v > ph_thresh / fs².
-    /// Default 0.04.
-    pub ph_thresh: f32,
-    /// rtsc's `sh_thresh`: suggestive highlights where -tanθ·DwKr > sh_thresh / fs². Default
-    /// 0.02.
-    pub sh_thresh: f32,
-    /// rtsc's `niso`: isophotes at n·l = k / niso for k = 0 .. niso-1 and at the negative
-    /// levels -k / niso for k = 1 .. niso-1. Default 20.
-    pub niso: u32,
-    /// rtsc's `ntopo`: topographic lines at `ntopo` levels of depth spaced 2r / ntopo apart
-    /// across the bounding sphere (radius r). Default 20.
-    pub ntopo: u32,
-    /// rtsc's `topo_offset`: shifts the topographic levels by this fraction of their spacing.
-    /// Default 0.
-    pub topo_offset: f32,
-}
-
-impl Default for FeatureParams {
-    fn default() -> Self {
-        FeatureParams::DEFAULT
-    }
-}
-
-impl FeatureParams {
-    /// rtsc's defaults ([`crate::params`]).
-    pub const DEFAULT: FeatureParams = FeatureParams {
-        rv_thresh: params::DEFAULT_RV_THRESH,
-        ar_thresh: params::DEFAULT_AR_THRESH,
-        ph_thresh: params::DEFAULT_PH_THRESH,
-        sh_thresh: params::DEFAULT_SH_THRESH,
-        niso: params::DEFAULT_NISO,
-        ntopo: params::DEFAULT_NTOPO,
-        topo_offset: params::DEFAULT_TOPO_OFFSET,
-    };
 }
 
 /// Unit view vector at `p` exactly as the per-view kernel computes it (c - p scaled by
