@@ -581,3 +581,157 @@ fn isophote_chains_stay_on_one_level_where_levels_share_edges() {
         segs.len()
     );
 }
+
+/// rtsc 1.6's `draw_face_ph`, written out here on its own: the principal-highlight segment of
+/// every face of `s` seen from `eye` (ridge or valley flavour), with each corner's strength
+/// (curv1² - curv2²) n·v taken with that corner's own view vector, or (`first_corner`) with
+/// the first corner's at all three (the error issue #10 fixed). Returns, per face that has
+/// one, its two ends and their alphas (faded, threshold `thresh` in object units).
+fn reference_highlights(
+    s: &Surface,
+    eye: Vec3,
+    ridge: bool,
+    thresh: f32,
+    first_corner: bool,
+) -> std::collections::BTreeMap<u32, ([Vec3; 2], [f32; 2])> {
+    let c = &s.curvature;
+    let mut out = std::collections::BTreeMap::new();
+    for (f, t) in s.faces.iter().enumerate() {
+        let v = t.map(|i| i as usize);
+        let p = v.map(|i| s.positions[i]);
+        let view = p.map(|p| (eye - p).normalize());
+        if (0..3).all(|j| view[j].dot(s.normals[v[j]]) <= 0.0) {
+            continue;
+        }
+        let k = v.map(|i| c.curv1[i]);
+        if (ridge && k.iter().any(|&k| k < 0.0)) || (!ridge && k.iter().any(|&k| k > 0.0)) {
+            continue;
+        }
+        // pdir1 oriented like that of the corner of largest |curv1| (the first on ties); give
+        // up where the directions turn by more than 45°.
+        let jref = (1..3).fold(0, |m, j| if k[j].abs() > k[m].abs() { j } else { m });
+        let dref = c.pdir1[v[jref]];
+        let d = v.map(|i| {
+            let d = c.pdir1[i];
+            if d.dot(dref) < 0.0 { -d } else { d }
+        });
+        if d.iter()
+            .any(|d| (d.dot(dref) as f64) < std::f64::consts::FRAC_1_SQRT_2)
+        {
+            continue;
+        }
+        let e: [f32; 3] = std::array::from_fn(|j| view[j].dot(d[j]));
+        let strength: [f32; 3] = std::array::from_fn(|j| {
+            let i = v[j];
+            let w = if first_corner { view[0] } else { view[j] };
+            (c.curv1[i] * c.curv1[i] - c.curv2[i] * c.curv2[i]) * w.dot(s.normals[i])
+        });
+        // The sides (j, j + 1) where v·pdir1 changes sign: a segment joins exactly two.
+        let sides: Vec<usize> = (0..3).filter(|&j| e[j] * e[(j + 1) % 3] <= 0.0).collect();
+        if sides.len() != 2 {
+            continue;
+        }
+        let end = |j: usize| {
+            let (a, b) = (j, (j + 1) % 3);
+            let w = e[a].abs() / (e[a].abs() + e[b].abs());
+            let kk = ((1.0 - w) * strength[a] + w * strength[b]).abs() - thresh;
+            ((1.0 - w) * p[a] + w * p[b], kk.max(0.0))
+        };
+        let (q0, k0) = end(sides[0]);
+        let (q1, k1) = end(sides[1]);
+        if (k0 == 0.0 && k1 == 0.0) || !(q0.is_finite() && q1.is_finite()) {
+            continue;
+        }
+        let alpha = |k: f32| k / (k + thresh);
+        out.insert(f as u32, ([q0, q1], [alpha(k0), alpha(k1)]));
+    }
+    out
+}
+
+#[test]
+fn principal_highlight_strength_uses_each_corners_own_view_vector() {
+    // A close perspective eye, so that the view vectors of a face's corners differ: the
+    // strength (curv1² - curv2²) n·v changes along the tube's crest and over the torus, and
+    // alphas near the threshold depend on which corner's view vector each corner uses.
+    // The torus's (curv1² - curv2²) n·v (at most 2.4) stays below the default threshold
+    // (0.04 / fs² = 31 with its feature size 0.036): a hundredth of it there.
+    let cases = [
+        (
+            "elliptic tube",
+            Surface::prepare(elliptic_tube(0.5, 1.0, 2.0, 160, 80)),
+            Vec3::new(0.0, 0.8, 1.6),
+            FeatureParams::default().ph_thresh,
+        ),
+        (
+            "torus",
+            Surface::prepare(torus(1.0, 0.6, 120, 45)),
+            Vec3::new(0.4, -0.9, 1.5),
+            0.01 * FeatureParams::default().ph_thresh,
+        ),
+    ];
+    for (name, s, eye, ph_thresh) in cases {
+        let fp = FeatureParams {
+            ph_thresh,
+            ..FeatureParams::default()
+        };
+        let fs = s.feature_size;
+        let thresh = fp.ph_thresh / (fs * fs);
+        let r = s.bsphere.radius;
+        for kind in [LineType::HighlightRidge, LineType::HighlightValley] {
+            let ridge = kind == LineType::HighlightRidge;
+            let segs = lines(&s, Viewpoint::Eye(eye), &[kind], fp);
+            well_formed(&s, &segs);
+            let got: std::collections::BTreeMap<u32, Segment> =
+                segs.iter().map(|g| (g.face, *g)).collect();
+            assert_eq!(got.len(), segs.len(), "{name} {kind:?}: one segment a face");
+            let want = reference_highlights(&s, eye, ridge, thresh, false);
+            let first = reference_highlights(&s, eye, ridge, thresh, true);
+            assert_eq!(
+                got.keys().collect::<Vec<_>>(),
+                want.keys().collect::<Vec<_>>(),
+                "{name} {kind:?}: the faces with a segment"
+            );
+            let (mut dp, mut da, mut da_first) = (0f32, 0f32, 0f32);
+            for (f, g) in &got {
+                let (q, a) = want[f];
+                // The ends in either order.
+                let swap = (g.p[0] - q[1]).length() < (g.p[0] - q[0]).length();
+                let (q, a) = if swap {
+                    ([q[1], q[0]], [a[1], a[0]])
+                } else {
+                    (q, a)
+                };
+                for j in 0..2 {
+                    dp = dp.max((g.p[j] - q[j]).length() / r);
+                    da = da.max((g.alpha[j] - a[j]).abs());
+                }
+                if let Some((qf, af)) = first.get(f) {
+                    // Positions come from v·pdir1 alone: the same in both versions.
+                    assert_eq!(*qf, want[f].0, "{name} {kind:?}: ends moved");
+                    let af = if swap { [af[1], af[0]] } else { *af };
+                    for j in 0..2 {
+                        da_first = da_first.max((g.alpha[j] - af[j]).abs());
+                    }
+                }
+            }
+            let moved = want.keys().filter(|f| !first.contains_key(f)).count()
+                + first.keys().filter(|f| !want.contains_key(f)).count();
+            eprintln!(
+                "{name} {kind:?}: {} segments; per-corner reference: |dp|/r {dp:.1e}, \
+                 |dalpha| {da:.1e}; first-corner version: |dalpha| up to {da_first:.1e}, \
+                 {moved} faces in or out",
+                got.len()
+            );
+            assert!(dp < 1e-6, "{name} {kind:?}: end error {dp:e} × r");
+            assert!(da < 1e-5, "{name} {kind:?}: alpha error {da:e}");
+            if ridge {
+                assert!(got.len() > 50, "{name}: {} ridge highlights", got.len());
+                // The test can tell: with the first corner's view vector the alphas differ.
+                assert!(
+                    da_first > 100.0 * da.max(1e-6),
+                    "{name}: first-corner alphas differ by only {da_first:e}"
+                );
+            }
+        }
+    }
+}

@@ -61,8 +61,10 @@ use std::time::Duration;
 
 mod features;
 pub mod render;
+mod timestamp_trust;
 
 pub use features::{FEATURE_FIELDS_WGSL, FEATURES_WGSL};
+pub use timestamp_trust::timestamps_trusted_on;
 pub use wgpu;
 
 /// WGSL source of the per-vertex fields pass (vertex_inputs.wgsl, then fields.wgsl).

@@ -204,3 +204,43 @@ fn gpu_feature_fields_match_the_cpu() {
         s.vertex_count()
     );
 }
+
+#[test]
+fn gpu_principal_highlights_match_the_cpu_bit_for_bit_from_a_close_eye() {
+    // From close by the corners of a face see it along different view vectors, and the
+    // strength (curv1² - curv2²) n·v takes each corner's own (issue #10): a shader that used
+    // one corner's for all three would shift these alphas.
+    let Some(ctx) = context() else { return };
+    let torus = Surface::prepare(shapes::torus(1.0, 0.6, 120, 45));
+    let blob = Surface::prepare(shapes::builtin_blob());
+    let blob_eye = blob.bsphere.center + 1.6 * blob.bsphere.radius * Vec3::new(0.3, -0.5, 0.81);
+    for (name, s, eye) in [
+        ("torus", &torus, Vec3::new(0.4, -0.9, 1.5)),
+        ("blob", &blob, blob_eye),
+    ] {
+        let mut ex = GpuExtractor::new(&ctx, GpuSurface::upload(&ctx, s).unwrap()).unwrap();
+        let vp = Viewpoint::Eye(eye);
+        let mut ep =
+            params(LineSet::only(LineType::HighlightRidge).with(LineType::HighlightValley));
+        // A hundredth of the default threshold: the torus's strength stays below the default.
+        ep.features.ph_thresh *= 0.01;
+        let mut cpu = extract_view(s, vp, FieldParams::default(), &ep);
+        sort_segments(&mut cpu);
+        let gpu = ex.extract(vp, FieldParams::default(), &ep).unwrap();
+        assert!(cpu.len() > 20, "{name}: {} highlight segments", cpu.len());
+        assert_eq!(cpu.len(), gpu.len(), "{name}: counts");
+        let bits = |g: &Segment| {
+            (
+                g.face,
+                g.kind,
+                g.edge,
+                g.p.map(|p| p.to_array().map(f32::to_bits)),
+                g.alpha.map(f32::to_bits),
+            )
+        };
+        for (a, b) in cpu.iter().zip(&gpu) {
+            assert_eq!(bits(a), bits(b), "{name}: {a:?} vs {b:?}");
+        }
+        eprintln!("{name}: {} highlight segments, equal to the bit", cpu.len());
+    }
+}

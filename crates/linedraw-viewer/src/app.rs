@@ -448,34 +448,18 @@ impl ViewerApp {
             .fps
             .fps(Instant::now())
             .map_or_else(|| "idle".into(), |f| format!("{f:.1}"));
+        // Where the stage times come from (FrameStats::timing_note): GPU timestamps only on
+        // a device that can be trusted with them.
+        if let Some(note) = s.timing_note() {
+            ui.add(egui::Label::new(egui::RichText::new(note).small()).wrap());
+        }
         egui::Grid::new("figures").num_columns(2).show(ui, |ui| {
             ui.label("frames/s");
             ui.label(fps);
             ui.end_row();
-            ui.label("fields");
-            ui.label(ms(s.fields_ms));
-            ui.end_row();
-            ui.label("extraction");
-            ui.label(ms(s.extract_ms));
-            ui.end_row();
-            if self.drawing_on_gpu() {
-                ui.label("depth pass");
-                ui.label(ms(s.depth_ms));
-                ui.end_row();
-                ui.label("line pass");
-                ui.label(ms(s.lines_ms));
-                ui.end_row();
-            }
-            ui.label(if self.drawing_on_gpu() {
-                "record + submit"
-            } else {
-                "raster"
-            });
-            ui.label(ms(Some(s.draw_ms)));
-            ui.end_row();
-            if !self.drawing_on_gpu() {
-                ui.label("texture upload");
-                ui.label(ms(Some(s.upload_ms)));
+            for (label, v) in s.stage_rows() {
+                ui.label(label);
+                ui.label(ms(v));
                 ui.end_row();
             }
             ui.label("faces");

@@ -4,7 +4,8 @@
 //! * Principal highlights: where the view vector is perpendicular to pdir1 (v·pdir1 changes
 //!   sign along the face's sides), on faces where curv1 ≥ 0 everywhere (the ridge flavour) or
 //!   ≤ 0 (the valley flavour) and pdir1 turns by less than 45° over the face; thresholded and
-//!   faded on (curv1² - curv2²) n·v > ph_thresh / fs², back faces culled.
+//!   faded on (curv1² - curv2²) n·v > ph_thresh / fs² (n·v with each corner's own view
+//!   vector), back faces culled.
 //! * Suggestive highlights: zeros of κr where the suggestive contours' test has the other
 //!   sign, -tanθ·DwKr > sh_thresh / fs², faded like suggestive contours, back faces culled.
 
@@ -80,11 +81,11 @@ pub(crate) fn principal_face(cx: &FeatureContext, f: usize, ridge: bool, out: &m
     if count(z) < 2 {
         return;
     }
-    // The strength (curv1² - curv2²) n·v, with rtsc's view vector of the first corner at
-    // every corner.
+    // The strength (curv1² - curv2²) n·v, each corner with its own view vector, as rtsc 1.6
+    // computes it.
     let strength = [0, 1, 2].map(|j| {
         let i = v[j];
-        (view[0] * (c.curv1[i] * c.curv1[i] - c.curv2[i] * c.curv2[i])).dot(s.normals[i])
+        (view[j] * (c.curv1[i] * c.curv1[i] - c.curv2[i] * c.curv2[i])).dot(s.normals[i])
     });
     RidgeSegments {
         surf: s,

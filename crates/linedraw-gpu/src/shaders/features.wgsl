@@ -291,11 +291,12 @@ fn principal(f: u32, tv: array<u32, 3>, p: array<vec3<f32>, 3>, ridge: bool) {
     g.p = p;
     g.thresh = F.t.z;
     g.use_tmax = false;
+    // e: v·pdir1; k: the strength (curv1² - curv2²) n·v, each corner with its own view vector.
     for (var j = 0u; j < 3u; j++) {
         g.e[j] = fdot(view[j], d[j]);
         let nk = nrm_k2[tv[j]];
         let s = k[j] * k[j] - nk.w * nk.w;
-        g.k[j] = fdot(view[0] * s, nk.xyz);
+        g.k[j] = fdot(view[j] * s, nk.xyz);
     }
     let z = vec3<bool>(g.e[0] * g.e[1] <= 0.0, g.e[1] * g.e[2] <= 0.0, g.e[2] * g.e[0] <= 0.0);
     if count3(z) < 2u {
