@@ -103,6 +103,7 @@ pub mod render;
 mod segments;
 pub mod shaders;
 mod surface;
+mod timestamp_trust;
 mod timestamps;
 mod uniforms;
 
@@ -116,5 +117,6 @@ pub use shaders::{
     SEGMENTS_WGSL,
 };
 pub use surface::{GpuSurface, UploadOptions};
+pub use timestamp_trust::timestamps_trusted_on;
 pub use timestamps::PassTimings;
 pub use wgpu;
