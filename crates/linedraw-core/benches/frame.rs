@@ -26,9 +26,9 @@ fn surface(name: &str) -> Option<Surface> {
 
 /// The bench command's camera: rtsc's default eye turned `deg` about +y through the centre.
 fn view(s: &Surface, deg: f32) -> Viewpoint {
-    let c = s.bsphere.center;
+    let c = s.bsphere().center;
     Viewpoint::Eye(
-        c + Quat::from_rotation_y(deg.to_radians()) * Vec3::new(0.0, 0.0, 5.0 * s.bsphere.radius),
+        c + Quat::from_rotation_y(deg.to_radians()) * Vec3::new(0.0, 0.0, 5.0 * s.bsphere().radius),
     )
 }
 
@@ -84,7 +84,7 @@ fn load_and_prepare_igea(b: Bencher) {
 /// The bunny, rtsc's default camera at 1440x900 and the segments it sees.
 fn bunny_drawing() -> Option<(Surface, Camera, Vec<linedraw_core::Segment>)> {
     let s = surface("stanford-bunny.ply")?;
-    let cam = Camera::rtsc_default(s.bsphere.center, s.bsphere.radius, 1440, 900);
+    let cam = Camera::rtsc_default(s.bsphere().center, s.bsphere().radius, 1440, 900);
     let segs = linedraw_core::extract::extract_view(
         &s,
         &View::of(&s, cam.viewpoint()),
@@ -100,9 +100,9 @@ fn render_png_bunny_1440x900(b: Bencher) {
         return;
     };
     let surf = SurfaceRef {
-        positions: &s.positions,
-        normals: &s.normals,
-        faces: &s.faces,
+        positions: &s.positions(),
+        normals: &s.normals(),
+        faces: &s.faces(),
     };
     b.bench_local(|| render_png(&surf, &segs, &cam, &DrawOptions::default()));
 }
@@ -115,13 +115,13 @@ fn vector_bunny_chain_bvh_and_exact_visibility(b: Bencher) {
         return;
     };
     let surf = SurfaceRef {
-        positions: &s.positions,
-        normals: &s.normals,
-        faces: &s.faces,
+        positions: &s.positions(),
+        normals: &s.normals(),
+        faces: &s.faces(),
     };
     b.bench_local(|| {
-        let chains = chain_segments(&segs, &s.topology);
-        let bvh = Bvh::new(&s.positions, &s.faces);
+        let chains = chain_segments(&segs, &s.topology());
+        let bvh = Bvh::new(&s.positions(), &s.faces());
         visibility::strokes(
             &chains,
             &surf,

@@ -20,7 +20,7 @@ fn sphere_curvature_is_one_over_radius() {
     let r = 1.5f32;
     let s = Surface::prepare(icosphere(r, 6));
     assert_eq!(s.face_count(), 81920);
-    let c = &s.curvature;
+    let c = &s.curvature();
     for i in 0..s.vertex_count() {
         assert!(
             (c.curv1[i] - 1.0 / r).abs() < 1e-3,
@@ -33,21 +33,21 @@ fn sphere_curvature_is_one_over_radius() {
             c.curv2[i]
         );
         // The principal frame is orthonormal and tangent.
-        let (n, d1, d2) = (s.normals[i], c.pdir1[i], c.pdir2[i]);
+        let (n, d1, d2) = (s.normals()[i], c.pdir1[i], c.pdir2[i]);
         assert!(
             n.dot(d1).abs() < 1e-4 && d1.dot(d2).abs() < 1e-4 && (d1.length() - 1.0).abs() < 1e-4
         );
-        assert!((n - s.positions[i] / r).length() < 1e-4);
+        assert!((n - s.positions()[i] / r).length() < 1e-4);
         // Constant curvature: its derivative vanishes.
         assert!(
-            s.dcurv[i].iter().all(|d| d.abs() < 2e-2),
+            s.dcurv()[i].iter().all(|d| d.abs() < 2e-2),
             "dcurv[{i}] = {:?}",
-            s.dcurv[i]
+            s.dcurv()[i]
         );
     }
-    assert!((s.bsphere.radius - r).abs() < 1e-5 && s.bsphere.center.length() < 1e-5);
+    assert!((s.bsphere().radius - r).abs() < 1e-5 && s.bsphere().center.length() < 1e-5);
     // rtsc's feature size: min(0.01 / (1/r), 0.05 r).
-    assert!((s.feature_size - (0.01 * r).min(0.05 * r)).abs() < 1e-5);
+    assert!((s.feature_size() - (0.01 * r).min(0.05 * r)).abs() < 1e-5);
 }
 
 #[test]
@@ -88,9 +88,9 @@ fn sphere_contour_is_the_exact_circle_and_there_are_no_suggestive_contours() {
 fn torus_principal_curvatures() {
     let (big, small) = (2.0f32, 0.5f32);
     let s = Surface::prepare(torus(big, small, 256, 64));
-    let c = &s.curvature;
+    let c = &s.curvature();
     let mut worst = 0.0f32;
-    for (i, p) in s.positions.iter().enumerate() {
+    for (i, p) in s.positions().iter().enumerate() {
         // Around the tube: 1/r; along the ring: cos v / (R + r cos v), cos v = (ρ - R) / r.
         let rho = p.truncate().length();
         let cos_v = (rho - big) / small;

@@ -27,13 +27,13 @@ fn edge_set(s: &Surface, segs: &[Segment], kind: LineType) -> BTreeSet<(u32, u32
     let mut out = BTreeSet::new();
     for g in segs.iter().filter(|g| g.kind == kind) {
         assert_eq!(g.edge[0], g.edge[1]);
-        let [a, b] = s.topology.edges[g.edge[0] as usize];
-        let (pa, pb) = (s.positions[a as usize], s.positions[b as usize]);
+        let [a, b] = s.topology().edges[g.edge[0] as usize];
+        let (pa, pb) = (s.positions()[a as usize], s.positions()[b as usize]);
         assert!(
             (g.p == [pa, pb]) || (g.p == [pb, pa]),
             "segment runs along its edge"
         );
-        assert!(s.faces[g.face as usize].contains(&a) && s.faces[g.face as usize].contains(&b));
+        assert!(s.faces()[g.face as usize].contains(&a) && s.faces()[g.face as usize].contains(&b));
         assert!(out.insert((a, b)), "edge {a}-{b} emitted twice");
     }
     out
@@ -151,7 +151,7 @@ fn cube_creases_are_its_twelve_edges_not_the_diagonals() {
     let got = edge_set(&s, &segs, LineType::Crease);
     assert_eq!(got.len(), 12);
     for (a, b) in got {
-        let d = s.positions[a as usize] - s.positions[b as usize];
+        let d = s.positions()[a as usize] - s.positions()[b as usize];
         assert_eq!(d.abs().max_element(), 1.0);
         assert_eq!(d.abs().element_sum(), 1.0, "axis edge, not a diagonal");
     }
@@ -314,7 +314,7 @@ fn overlapping_spheres_intersect_in_their_analytic_circle() {
     let circ = std::f32::consts::TAU * radius;
     assert!((len - circ).abs() < 0.01 * circ, "length {len} vs {circ}");
     // It chains into one closed loop through the mesh edges its ends lie on.
-    let chains = chain_segments(&segs, &s.topology);
+    let chains = chain_segments(&segs, &s.topology());
     assert_eq!(chains.len(), 1, "one intersection curve");
     assert!(chains[0].closed);
     assert_eq!(chains[0].points.len(), segs.len());
@@ -359,7 +359,7 @@ fn sphere_silhouette_is_its_contour_circle() {
     assert!(alone.iter().all(|g| g.kind == LineType::Silhouette));
     assert_eq!(alone.len(), sil.len());
     // One closed chain.
-    let chains = chain_segments(&alone, &s.topology);
+    let chains = chain_segments(&alone, &s.topology());
     assert_eq!(chains.len(), 1);
     assert!(chains[0].closed);
 }
@@ -476,16 +476,16 @@ fn cube_silhouette_includes_its_outline_creases() {
         .iter()
         .filter(|g| g.kind == LineType::Silhouette && g.edge[0] == g.edge[1])
         .map(|g| {
-            let [a, b] = s.topology.edges[g.edge[0] as usize];
+            let [a, b] = s.topology().edges[g.edge[0] as usize];
             (a, b)
         })
         .collect();
     let front = |t: &[u32; 3]| {
-        let p = t.map(|v| s.positions[v as usize]);
+        let p = t.map(|v| s.positions()[v as usize]);
         (p[1] - p[0]).cross(p[2] - p[0]).dot(eye - p[0]) > 0.0
     };
     let mut by_edge: HashMap<(u32, u32), Vec<bool>> = HashMap::new();
-    for t in &s.faces {
+    for t in s.faces() {
         for j in 0..3 {
             let (a, b) = (t[j], t[(j + 1) % 3]);
             by_edge
@@ -507,7 +507,7 @@ fn cube_silhouette_includes_its_outline_creases() {
         .filter(|g| g.edge[0] == g.edge[1])
         .copied()
         .collect();
-    let chains = chain_segments(&outline, &s.topology);
+    let chains = chain_segments(&outline, &s.topology());
     assert_eq!(chains.len(), 1);
     assert!(chains[0].closed && chains[0].points.len() == 6);
 }

@@ -17,7 +17,7 @@ use svg_doc::parse;
 
 fn blob() -> (Surface, Camera, Vec<Segment>) {
     let s = Surface::prepare(builtin_blob());
-    let cam = Camera::rtsc_default(s.bsphere.center, s.bsphere.radius, 800, 600);
+    let cam = Camera::rtsc_default(s.bsphere().center, s.bsphere().radius, 800, 600);
     let segs = extract_view(
         &s,
         &View::of(&s, Viewpoint::Eye(cam.eye)),

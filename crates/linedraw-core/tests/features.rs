@@ -49,7 +49,7 @@ fn well_formed(s: &Surface, segs: &[Segment]) {
     for g in segs {
         assert!(g.p.iter().all(|p| p.is_finite()), "{g:?}");
         assert!(g.alpha.iter().all(|a| (0.0..=1.0).contains(a)), "{g:?}");
-        let fe = s.topology.face_edges[g.face as usize];
+        let fe = s.topology().face_edges[g.face as usize];
         assert!(g.edge[0] != NO_EDGE || g.edge[1] != NO_EDGE, "{g:?}");
         for e in g.edge {
             assert!(
@@ -423,7 +423,7 @@ fn elliptic_tube_has_an_apparent_ridge_and_a_principal_highlight_along_its_crest
     let (a, c, half) = (0.5f32, 1.0f32, 2.0f32);
     let s = Surface::prepare(elliptic_tube(a, c, half, 160, 80));
     // Thresholds well below the crest's (c / a²)² = 16 (the tube's feature size is 0.05 r).
-    let fs2 = s.feature_size * s.feature_size;
+    let fs2 = s.feature_size() * s.feature_size();
     let fp = FeatureParams {
         ar_thresh: 1.0 * fs2,
         ph_thresh: 1.0 * fs2,
@@ -571,7 +571,7 @@ fn isophote_chains_stay_on_one_level_where_levels_share_edges() {
         .filter(|e| segs.iter().flat_map(|h| h.edge).filter(|x| x == e).count() > 2)
         .count();
     assert!(multi > 0, "the test needs edges crossed by several levels");
-    let chains = linedraw_core::vector::chain::chain_segments(&segs, &s.topology);
+    let chains = linedraw_core::vector::chain::chain_segments(&segs, &s.topology());
     let level = |p: Vec3| (p.dot(light) / r * niso as f32).round();
     let mut joined = 0;
     for c in &chains {
@@ -605,9 +605,9 @@ fn a_panned_camera_measures_topographic_depth_along_its_own_axis() {
         width: 64,
         height: 64,
     };
-    let view = View::from_camera(&cam, s.bsphere.center, linedraw_core::Light::HEADLIGHT);
+    let view = View::from_camera(&cam, s.bsphere().center, linedraw_core::Light::HEADLIGHT);
     let axis = (cam.eye - cam.target).normalize();
-    let from_centre = (cam.eye - s.bsphere.center).normalize();
+    let from_centre = (cam.eye - s.bsphere().center).normalize();
     assert!(
         axis.angle_between(from_centre) > 0.2,
         "the test needs a panned camera"
@@ -621,8 +621,8 @@ fn a_panned_camera_measures_topographic_depth_along_its_own_axis() {
     };
     let segs = lines_in(&s, &view, &[LineType::Topo], fp);
     assert!(segs.len() > 50, "{} topographic segments", segs.len());
-    let c = s.bsphere.center;
-    let spacing = 2.0 * s.bsphere.radius / n as f32;
+    let c = s.bsphere().center;
+    let spacing = 2.0 * s.bsphere().radius / n as f32;
     let off_level = |dir: Vec3| {
         segs.iter()
             .flat_map(|g| g.p)
@@ -651,13 +651,13 @@ fn reference_highlights(
     thresh: f32,
     first_corner: bool,
 ) -> std::collections::BTreeMap<u32, ([Vec3; 2], [f32; 2])> {
-    let c = &s.curvature;
+    let c = &s.curvature();
     let mut out = std::collections::BTreeMap::new();
-    for (f, t) in s.faces.iter().enumerate() {
+    for (f, t) in s.faces().iter().enumerate() {
         let v = t.map(|i| i as usize);
-        let p = v.map(|i| s.positions[i]);
+        let p = v.map(|i| s.positions()[i]);
         let view = p.map(|p| (eye - p).normalize());
-        if (0..3).all(|j| view[j].dot(s.normals[v[j]]) <= 0.0) {
+        if (0..3).all(|j| view[j].dot(s.normals()[v[j]]) <= 0.0) {
             continue;
         }
         let k = v.map(|i| c.curv1[i]);
@@ -681,7 +681,7 @@ fn reference_highlights(
         let strength: [f32; 3] = std::array::from_fn(|j| {
             let i = v[j];
             let w = if first_corner { view[0] } else { view[j] };
-            (c.curv1[i] * c.curv1[i] - c.curv2[i] * c.curv2[i]) * w.dot(s.normals[i])
+            (c.curv1[i] * c.curv1[i] - c.curv2[i] * c.curv2[i]) * w.dot(s.normals()[i])
         });
         // The sides (j, j + 1) where v·pdir1 changes sign: a segment joins exactly two.
         let sides: Vec<usize> = (0..3).filter(|&j| e[j] * e[(j + 1) % 3] <= 0.0).collect();
@@ -731,9 +731,9 @@ fn principal_highlight_strength_uses_each_corners_own_view_vector() {
             ph_thresh,
             ..FeatureParams::default()
         };
-        let fs = s.feature_size;
+        let fs = s.feature_size();
         let thresh = fp.ph_thresh / (fs * fs);
-        let r = s.bsphere.radius;
+        let r = s.bsphere().radius;
         for kind in [LineType::HighlightRidge, LineType::HighlightValley] {
             let ridge = kind == LineType::HighlightRidge;
             let segs = lines(&s, Viewpoint::Eye(eye), &[kind], fp);

@@ -15,7 +15,7 @@ fn shared_models_have_their_readme_topology_and_draw() {
         };
         let mesh = io::load(&path).unwrap_or_else(|e| panic!("{e}"));
         let s = Surface::prepare(mesh);
-        let t = &s.topology;
+        let t = &s.topology();
         let got = (
             s.vertex_count(),
             s.face_count(),
@@ -42,19 +42,20 @@ fn shared_models_have_their_readme_topology_and_draw() {
         for v in 0..s.vertex_count() {
             if !t.corners(v).is_empty() {
                 assert!(
-                    s.curvature.curv1[v].is_finite() && s.dcurv[v].iter().all(|d| d.is_finite()),
+                    s.curvature().curv1[v].is_finite()
+                        && s.dcurv()[v].iter().all(|d| d.is_finite()),
                     "{}: vertex {v}",
                     info.file
                 );
             }
         }
         assert!(
-            s.feature_size > 0.0 && s.feature_size <= 0.05 * s.bsphere.radius * 1.0001,
+            s.feature_size() > 0.0 && s.feature_size() <= 0.05 * s.bsphere().radius * 1.0001,
             "{}",
             info.file
         );
         // rtsc's default view shows contours, and boundaries where the mesh has them.
-        let eye = s.bsphere.center + glam::Vec3::new(0.0, 0.0, 5.0 * s.bsphere.radius);
+        let eye = s.bsphere().center + glam::Vec3::new(0.0, 0.0, 5.0 * s.bsphere().radius);
         let segs = extract_view(
             &s,
             &View::of(&s, Viewpoint::Eye(eye)),

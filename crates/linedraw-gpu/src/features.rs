@@ -37,10 +37,10 @@ pub(crate) struct FeatureSource {
 
 impl FeatureSource {
     pub(crate) fn new(surf: &Surface, single_range: bool) -> Self {
-        let t = &surf.topology;
+        let t = &surf.topology();
         FeatureSource {
-            center: surf.bsphere.center,
-            radius: surf.bsphere.radius,
+            center: surf.bsphere().center,
+            radius: surf.bsphere().radius,
             adj_off: if single_range {
                 t.corner_offsets.clone()
             } else {

@@ -110,7 +110,7 @@ fn edge_side_counts(surf: &Surface) -> Vec<u8> {
     (0..surf.face_count())
         .map(|f| {
             let owned = el.side_angle[f].iter().filter(|&&a| a >= 0.0).count() as u8;
-            surf.topology.boundary_sides[f].count_ones() as u8
+            surf.topology().boundary_sides[f].count_ones() as u8
                 + owned
                 + el.material_sides(f).count_ones() as u8
         })
@@ -119,7 +119,7 @@ fn edge_side_counts(surf: &Surface) -> Vec<u8> {
 
 /// The `w` word of a face record: boundary side bits (0-2) and material side bits (6-8).
 fn face_bits(surf: &Surface, f: usize) -> u32 {
-    surf.topology.boundary_sides[f] as u32 | (surf.edge_lines().material_sides(f) as u32) << 6
+    surf.topology().boundary_sides[f] as u32 | (surf.edge_lines().material_sides(f) as u32) << 6
 }
 
 /// Splits faces `0..nf` into ranges `(first, end)` such that each range's worst-case segments
@@ -197,7 +197,7 @@ impl GpuSurface {
         }
         let nv = surf.vertex_count();
         let nf = surf.face_count();
-        let topo = &surf.topology;
+        let topo = &surf.topology();
         let bsides = &topo.boundary_sides;
         let esides = edge_side_counts(surf);
         let total_worst: u64 = esides.iter().map(|&b| worst_segments(b)).sum();
@@ -205,9 +205,9 @@ impl GpuSurface {
         let ranges = if single {
             vec![(0, nf)]
         } else {
-            face_ranges(&surf.faces, &esides, nv, max_segs, max_elems)
+            face_ranges(&surf.faces(), &esides, nv, max_segs, max_elems)
         };
-        let c = &surf.curvature;
+        let c = &surf.curvature();
         let v4 = |a: Vec3, w: f32| [a.x, a.y, a.z, w];
         let dev = &ctx.device;
         let storage = wgpu::BufferUsages::STORAGE;
@@ -229,7 +229,7 @@ impl GpuSurface {
             let (ids, tris): (Option<Vec<u32>>, Vec<[u32; 4]>) = if single {
                 let tris = (f0..f1)
                     .map(|f| {
-                        let t = surf.faces[f];
+                        let t = surf.faces()[f];
                         [t[0], t[1], t[2], face_bits(surf, f)]
                     })
                     .collect();
@@ -238,7 +238,7 @@ impl GpuSurface {
                 let mut ids = Vec::new();
                 let tris = (f0..f1)
                     .map(|f| {
-                        let t = surf.faces[f].map(|v| {
+                        let t = surf.faces()[f].map(|v| {
                             let l = &mut local[v as usize];
                             if *l == u32::MAX || ids.get(*l as usize) != Some(&v) {
                                 *l = ids.len() as u32;
@@ -257,11 +257,11 @@ impl GpuSurface {
                     Some(ids) => ids.iter().map(|&v| f(v as usize)).collect(),
                 }
             };
-            let pos_k1 = gather(&|i| v4(surf.positions[i], c.curv1[i]));
-            let nrm_k2 = gather(&|i| v4(surf.normals[i], c.curv2[i]));
+            let pos_k1 = gather(&|i| v4(surf.positions()[i], c.curv1[i]));
+            let nrm_k2 = gather(&|i| v4(surf.normals()[i], c.curv2[i]));
             let pdir1 = gather(&|i| v4(c.pdir1[i], 0.0));
             let pdir2 = gather(&|i| v4(c.pdir2[i], 0.0));
-            let dcurv = gather(&|i| surf.dcurv[i]);
+            let dcurv = gather(&|i| surf.dcurv()[i]);
             let face_edges: Vec<[u32; 4]> = topo.face_edges[f0..f1]
                 .iter()
                 .map(|e| [e[0], e[1], e[2], 0])
@@ -316,8 +316,8 @@ impl GpuSurface {
         Ok(GpuSurface {
             vertex_count: nv as u32,
             face_count: nf as u32,
-            feature_size: surf.feature_size,
-            bsphere_radius: surf.bsphere.radius,
+            feature_size: surf.feature_size(),
+            bsphere_radius: surf.bsphere().radius,
             ranges: out,
             binding_limit: limit,
             id: NEXT_SURFACE_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed),

@@ -27,7 +27,7 @@ fn lines() -> LineSet {
 fn compare(ctx: &GpuContext, name: &str, surf: &Surface, opts: UploadOptions) -> (usize, usize) {
     let gs = GpuSurface::upload_with(ctx, surf, opts).expect("upload");
     let mut ex = GpuExtractor::new(ctx, gs).expect("extractor");
-    let (c, r) = (surf.bsphere.center, surf.bsphere.radius);
+    let (c, r) = (surf.bsphere().center, surf.bsphere().radius);
     let vp = Viewpoint::Eye(c + 5.0 * r * Vec3::new(0.7, 0.45, -0.55).normalize());
     let (mut creases, mut materials) = (0, 0);
     for deg in [0.0, 20.0, 30.0, 60.0, 180.0] {

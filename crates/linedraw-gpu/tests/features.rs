@@ -19,7 +19,7 @@ fn model(name: &str) -> Option<Surface> {
 
 /// A perspective view from an oblique eye and an orthographic one.
 fn views(s: &Surface) -> [Viewpoint; 2] {
-    let (c, r) = (s.bsphere.center, s.bsphere.radius);
+    let (c, r) = (s.bsphere().center, s.bsphere().radius);
     [
         Viewpoint::Eye(c + 5.0 * r * Vec3::new(0.3, 0.4, 0.87).normalize()),
         Viewpoint::Direction(Vec3::new(-0.6, 0.2, -0.77).normalize()),
@@ -64,7 +64,7 @@ fn compare(name: &str, ex: &mut GpuExtractor, s: &Surface, vp: Viewpoint, ep: &E
         );
     }
     assert_eq!(cpu.len(), gpu.len());
-    let r = s.bsphere.radius;
+    let r = s.bsphere().radius;
     // Apparent ridges apart: their D_t1 q1 is a finite difference of q1 over short
     // distances, and a GPU compiler may fuse or reorder the few operations that form those
     // distances (WGSL cannot forbid it), so their ends agree to a looser tolerance.
@@ -224,7 +224,7 @@ fn gpu_principal_highlights_match_the_cpu_bit_for_bit_from_a_close_eye() {
     let Some(ctx) = context() else { return };
     let torus = Surface::prepare(shapes::torus(1.0, 0.6, 120, 45));
     let blob = Surface::prepare(shapes::builtin_blob());
-    let blob_eye = blob.bsphere.center + 1.6 * blob.bsphere.radius * Vec3::new(0.3, -0.5, 0.81);
+    let blob_eye = blob.bsphere().center + 1.6 * blob.bsphere().radius * Vec3::new(0.3, -0.5, 0.81);
     for (name, s, eye) in [
         ("torus", &torus, Vec3::new(0.4, -0.9, 1.5)),
         ("blob", &blob, blob_eye),
@@ -237,7 +237,9 @@ fn gpu_principal_highlights_match_the_cpu_bit_for_bit_from_a_close_eye() {
         ep.features.ph_thresh *= 0.01;
         let mut cpu = extract_view(s, &View::of(s, vp), FieldParams::default(), &ep);
         sort_segments(&mut cpu);
-        let gpu = ex.extract(&View::of(s, vp), FieldParams::default(), &ep).unwrap();
+        let gpu = ex
+            .extract(&View::of(s, vp), FieldParams::default(), &ep)
+            .unwrap();
         assert!(cpu.len() > 20, "{name}: {} highlight segments", cpu.len());
         assert_eq!(cpu.len(), gpu.len(), "{name}: counts");
         let bits = |g: &Segment| {

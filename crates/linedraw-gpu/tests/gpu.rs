@@ -18,7 +18,7 @@ fn model(name: &str) -> Option<Surface> {
 
 /// rtsc's default eye (bounding-sphere centre + 5r along z) and an oblique one.
 fn eyes(s: &Surface) -> [Viewpoint; 2] {
-    let (c, r) = (s.bsphere.center, s.bsphere.radius);
+    let (c, r) = (s.bsphere().center, s.bsphere().radius);
     [
         Viewpoint::Eye(c + Vec3::new(0.0, 0.0, 5.0 * r)),
         Viewpoint::Eye(c + 5.0 * r * Vec3::new(0.7, 0.45, -0.55).normalize()),
@@ -75,7 +75,7 @@ fn compare(
         .flat_map(|s| s.edge)
         .filter(|&e| e == linedraw_core::NO_EDGE)
         .count();
-    let r = surf.bsphere.radius;
+    let r = surf.bsphere().radius;
     let (mut dp, mut da) = (0f32, 0f32);
     if cpu.len() == gpu.len() {
         for (a, b) in cpu.iter().zip(&gpu) {
@@ -308,7 +308,7 @@ fn split_ranges_match_cpu() {
         let ranges = gs.range_count();
         // Every face's worst case (3 segments + boundary sides) fits a 192 KiB buffer.
         let worst: usize = s
-            .topology
+            .topology()
             .boundary_sides
             .iter()
             .map(|b| 3 + b.count_ones() as usize)
@@ -350,7 +350,7 @@ fn split_ranges_match_cpu() {
         let mut cpu = ViewFields::default();
         cpu.compute(s, &View::of(s, vp), FieldParams::default());
         let mut used = vec![false; s.vertex_count()];
-        for t in &s.faces {
+        for t in s.faces() {
             for &v in t {
                 used[v as usize] = true;
             }
@@ -429,7 +429,7 @@ fn destroyed_device_is_an_error_not_a_hang() {
         r.render(
             &mut ex,
             &cam,
-            &View::from_camera(&cam, s.bsphere.center, Light::HEADLIGHT),
+            &View::from_camera(&cam, s.bsphere().center, Light::HEADLIGHT),
             fp,
             &ep,
             &Default::default(),

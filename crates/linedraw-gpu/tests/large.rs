@@ -32,7 +32,7 @@ fn four_million_faces_match_cpu() {
     let limit = gs.binding_limit();
     // Split exactly when the worst case does not fit one binding.
     let worst = surf
-        .topology
+        .topology()
         .boundary_sides
         .iter()
         .map(|b| 3 + b.count_ones() as u64)
@@ -44,7 +44,7 @@ fn four_million_faces_match_cpu() {
     );
     let mut ex = GpuExtractor::new(&ctx, gs).expect("pipelines");
     let upload = t.elapsed();
-    let (c, r) = (surf.bsphere.center, surf.bsphere.radius);
+    let (c, r) = (surf.bsphere().center, surf.bsphere().radius);
     let vp = Viewpoint::Eye(c + 5.0 * r * Vec3::new(0.3, 0.2, 0.93).normalize());
     let (fp, ep) = (FieldParams::default(), ExtractParams::default());
     let t = Instant::now();

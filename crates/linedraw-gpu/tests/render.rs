@@ -39,7 +39,7 @@ fn both(ctx: &GpuContext, surf: &Surface, cam: &Camera) -> (Vec<u8>, Vec<u8>) {
         .render(
             &mut ex,
             cam,
-            &View::from_camera(cam, surf.bsphere.center, Light::HEADLIGHT),
+            &View::from_camera(cam, surf.bsphere().center, Light::HEADLIGHT),
             fp,
             &ep,
             &opts,
@@ -47,9 +47,9 @@ fn both(ctx: &GpuContext, surf: &Surface, cam: &Camera) -> (Vec<u8>, Vec<u8>) {
         .expect("GPU render");
     let segs = extract_view(surf, &View::of(surf, cam.viewpoint()), fp, &ep);
     let sref = SurfaceRef {
-        positions: &surf.positions,
-        normals: &surf.normals,
-        faces: &surf.faces,
+        positions: &surf.positions(),
+        normals: &surf.normals(),
+        faces: &surf.faces(),
     };
     let cpu = render_rgb(&sref, &segs, cam, &opts);
     assert_eq!(gpu.len(), cpu.len());
@@ -70,7 +70,7 @@ fn iou(a: &[bool], b: &[bool]) -> f64 {
 }
 
 fn compare(ctx: &GpuContext, name: &str, surf: &Surface, w: u32, h: u32) -> f64 {
-    let (c, r) = (surf.bsphere.center, surf.bsphere.radius);
+    let (c, r) = (surf.bsphere().center, surf.bsphere().radius);
     let cam = camera(c + Vec3::new(0.0, 0.0, 5.0 * r), c, w, h);
     let (gpu, cpu) = both(ctx, surf, &cam);
     let (g, k) = (dark(&gpu), dark(&cpu));
@@ -206,7 +206,7 @@ fn hidden_lines_shown_faintly() {
         .render(
             &mut ex,
             &cam,
-            &View::from_camera(&cam, surf.bsphere.center, Light::HEADLIGHT),
+            &View::from_camera(&cam, surf.bsphere().center, Light::HEADLIGHT),
             fp,
             &ep,
             &opts,
@@ -214,9 +214,9 @@ fn hidden_lines_shown_faintly() {
         .unwrap();
     let segs = extract_view(&surf, &View::of(&surf, cam.viewpoint()), fp, &ep);
     let sref = SurfaceRef {
-        positions: &surf.positions,
-        normals: &surf.normals,
-        faces: &surf.faces,
+        positions: &surf.positions(),
+        normals: &surf.normals(),
+        faces: &surf.faces(),
     };
     let cpu = render_rgb(&sref, &segs, &cam, &opts);
     // The hidden square's boundary: bluish, light (35 % opacity).
@@ -267,7 +267,7 @@ fn split_ranges_render_alike() {
         return;
     };
     let surf = Surface::prepare(io::load(&p).expect("bunny loads"));
-    let (c, r) = (surf.bsphere.center, surf.bsphere.radius);
+    let (c, r) = (surf.bsphere().center, surf.bsphere().radius);
     let cam = camera(c + Vec3::new(0.0, 0.0, 5.0 * r), c, 480, 300);
     let (fp, ep, opts) = (
         FieldParams::default(),
@@ -291,7 +291,7 @@ fn split_ranges_render_alike() {
         .render(
             &mut one,
             &cam,
-            &View::from_camera(&cam, surf.bsphere.center, Light::HEADLIGHT),
+            &View::from_camera(&cam, surf.bsphere().center, Light::HEADLIGHT),
             fp,
             &ep,
             &opts,
@@ -301,7 +301,7 @@ fn split_ranges_render_alike() {
         .render(
             &mut many,
             &cam,
-            &View::from_camera(&cam, surf.bsphere.center, Light::HEADLIGHT),
+            &View::from_camera(&cam, surf.bsphere().center, Light::HEADLIGHT),
             fp,
             &ep,
             &opts,
@@ -335,7 +335,7 @@ fn both_with(
         .render(
             &mut ex,
             cam,
-            &View::from_camera(cam, surf.bsphere.center, Light::HEADLIGHT),
+            &View::from_camera(cam, surf.bsphere().center, Light::HEADLIGHT),
             fp,
             &ep,
             opts,
@@ -343,9 +343,9 @@ fn both_with(
         .expect("GPU render");
     let segs = extract_view(surf, &View::of(surf, cam.viewpoint()), fp, &ep);
     let sref = SurfaceRef {
-        positions: &surf.positions,
-        normals: &surf.normals,
-        faces: &surf.faces,
+        positions: &surf.positions(),
+        normals: &surf.normals(),
+        faces: &surf.faces(),
     };
     (gpu, render_rgb(&sref, &segs, cam, opts))
 }
@@ -368,7 +368,7 @@ fn shading_matches_cpu() {
     use linedraw_core::raster::Shading;
     let Some(ctx) = context() else { return };
     let surf = Surface::prepare(shapes::builtin_blob());
-    let (c, r) = (surf.bsphere.center, surf.bsphere.radius);
+    let (c, r) = (surf.bsphere().center, surf.bsphere().radius);
     let cam = camera(c + Vec3::new(0.0, 0.0, 5.0 * r), c, 480, 360);
     let (_, cpu_plain) = both_with(&ctx, &surf, &cam, &DrawOptions::default());
     for shading in [Shading::Gray, Shading::Toon, Shading::Gooch] {
@@ -472,7 +472,7 @@ fn interactive_frames_grow_without_waiting() {
     use linedraw_gpu::UploadOptions;
     let Some(ctx) = context() else { return };
     let surf = Surface::prepare(shapes::builtin_blob());
-    let (c, r) = (surf.bsphere.center, surf.bsphere.radius);
+    let (c, r) = (surf.bsphere().center, surf.bsphere().radius);
     let cam = camera(c + Vec3::new(0.0, 0.0, 5.0 * r), c, 160, 120);
     let (fp, ep, opts) = (
         FieldParams::default(),
@@ -491,7 +491,7 @@ fn interactive_frames_grow_without_waiting() {
         rd.draw(
             &mut ex,
             &cam,
-            &View::from_camera(&cam, surf.bsphere.center, Light::HEADLIGHT),
+            &View::from_camera(&cam, surf.bsphere().center, Light::HEADLIGHT),
             fp,
             &ep,
             &opts,
@@ -504,7 +504,7 @@ fn interactive_frames_grow_without_waiting() {
     rd.draw(
         &mut ex,
         &cam,
-        &View::from_camera(&cam, surf.bsphere.center, Light::HEADLIGHT),
+        &View::from_camera(&cam, surf.bsphere().center, Light::HEADLIGHT),
         fp,
         &ep,
         &opts,

@@ -236,7 +236,7 @@ impl ViewerApp {
         self.loading = None;
         match result {
             Ok(m) => {
-                self.orbit = OrbitCamera::new(m.surf.bsphere.center, m.surf.bsphere.radius);
+                self.orbit = OrbitCamera::new(m.surf.bsphere().center, m.surf.bsphere().radius);
                 self.path_field = m.spec.clone();
                 if self.export_path.is_empty() {
                     self.export_path = format!("{}.svg", m.name);
@@ -637,7 +637,7 @@ impl ViewerApp {
         let c = ctx.clone();
         let job = move || {
             let (fp, ep) = (s.field_params(), s.extract_params());
-            let view = s.view(&cam, surf.bsphere.center);
+            let view = s.view(&cam, surf.bsphere().center);
             let mut segs = extract_view(&surf, &view, fp, &ep);
             linedraw_gpu::sort_segments(&mut segs);
             let r = export_image(
@@ -741,7 +741,7 @@ impl ViewerApp {
         self.param_error = None;
         let fp = self.settings.field_params();
         let ep = self.settings.extract_params();
-        let view = self.settings.view(&camera, surf.bsphere.center);
+        let view = self.settings.view(&camera, surf.bsphere().center);
         let opts = self.settings.draw_options();
         // Screenshot frames are drawn exactly (waiting for the GPU); see GpuDrawer::draw.
         let exact = self.shots.pending > 0 || self.shots.frames.is_some() || still;

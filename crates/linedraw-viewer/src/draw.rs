@@ -345,9 +345,9 @@ impl CpuDrawer {
             .extract_all(surf, &self.fields, ep, &mut self.segs);
         let t2 = Instant::now();
         let sref = SurfaceRef {
-            positions: &surf.positions,
-            normals: &surf.normals,
-            faces: &surf.faces,
+            positions: &surf.positions(),
+            normals: &surf.normals(),
+            faces: &surf.faces(),
         };
         let rgb = render_rgb(&sref, &self.segs, cam, opts);
         let t3 = Instant::now();

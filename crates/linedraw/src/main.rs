@@ -1,8 +1,17 @@
 //! `linedraw`: the command-line tool. See `linedraw --help`.
 
+//!
+//! Flags ([`args`], clap) → validated settings ([`settings`], the core's parameter rules) →
+//! one module per subcommand ([`cmd`]), over shared loading ([`model`]), backend choice
+//! ([`backend`]) and output ([`output`]).
+
 mod args;
+mod backend;
+mod cmd;
 mod coherence;
-mod commands;
+mod model;
+mod output;
+mod settings;
 
 use clap::Parser;
 use std::process::ExitCode;
@@ -20,7 +29,7 @@ fn main() -> ExitCode {
             eprintln!("linedraw: cannot start the worker threads: {e}");
             return ExitCode::FAILURE;
         }
-        return match commands::view(a) {
+        return match cmd::view::view(a) {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => {
                 eprintln!("linedraw: {e:#}");
@@ -42,7 +51,7 @@ fn main() -> ExitCode {
             return ExitCode::FAILURE;
         }
     };
-    match pool.install(|| commands::run(cli.command)) {
+    match pool.install(|| cmd::run(cli.command)) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("linedraw: {e:#}");

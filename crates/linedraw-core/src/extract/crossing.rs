@@ -201,17 +201,17 @@ pub(crate) fn crossing(
     num: [f32; 3],
     den: Option<[f32; 3]>,
 ) -> Crossing {
-    let t = surf.faces[f];
+    let t = surf.faces()[f];
     let [i0, i1, i2] = ROTATE[r];
     // Zero crossing t = f(a) / (f(a) - f(b)) along the edges r→r+1 and r→r+2.
     let w = [val[i0] / (val[i0] - val[i1]), val[i0] / (val[i0] - val[i2])];
-    let pos = &surf.positions;
+    let pos = &surf.positions();
     let (p0, p1, p2) = (
         pos[t[i0] as usize],
         pos[t[i1] as usize],
         pos[t[i2] as usize],
     );
-    let fe = surf.topology.face_edges[f];
+    let fe = surf.topology().face_edges[f];
     let mut x = Crossing {
         face: f as u32,
         r,

@@ -56,7 +56,7 @@ impl Extractor {
             self.features
                 .compute(surf, fields, params.lines, &params.features, &t);
         }
-        let nchunks = surf.faces.len().div_ceil(CHUNK);
+        let nchunks = surf.faces().len().div_ceil(CHUNK);
         self.chunks.resize_with(nchunks, Chunk::default);
         let ctx = FaceContext {
             surf,
@@ -88,7 +88,7 @@ impl Extractor {
             .par_iter_mut()
             .enumerate()
             .for_each(|(k, chunk)| {
-                let end = ((k + 1) * CHUNK).min(surf.faces.len());
+                let end = ((k + 1) * CHUNK).min(surf.faces().len());
                 ctx.chunk(k * CHUNK..end, chunk);
             });
     }
@@ -203,8 +203,8 @@ impl FaceContext<'_> {
     /// candidate faces, then only those are examined.
     fn chunk(&self, range: std::ops::Range<usize>, chunk: &mut Chunk) {
         let p = &self.params;
-        let faces = &self.surf.faces[range.clone()];
-        let bdy = &self.surf.topology.boundary_sides[range.clone()];
+        let faces = &self.surf.faces()[range.clone()];
+        let bdy = &self.surf.topology().boundary_sides[range.clone()];
         chunk.segs.clear();
         // Pass 1: the OR of the corners' sign bits, one byte per face (independent loads, no
         // branches).
@@ -276,7 +276,7 @@ impl FaceContext<'_> {
                     self.crossings(f, flags, contour, suggestive);
                 }
                 if flags & HAS_BDY != 0 {
-                    let (t, topo) = (self.surf.faces[f], &self.surf.topology);
+                    let (t, topo) = (self.surf.faces()[f], &self.surf.topology());
                     let sides = self.edge_sides(f, bdy[f - range.start]);
                     for (kind, shift) in EDGE_KINDS {
                         for j in (0..3usize).filter(|j| sides & (1 << (j + shift)) != 0) {
@@ -284,8 +284,8 @@ impl FaceContext<'_> {
                                 kind,
                                 face: f as u32,
                                 p: [
-                                    self.surf.positions[t[j] as usize],
-                                    self.surf.positions[t[(j + 1) % 3] as usize],
+                                    self.surf.positions()[t[j] as usize],
+                                    self.surf.positions()[t[(j + 1) % 3] as usize],
                                 ],
                                 edge: [topo.face_edges[f][j]; 2],
                                 alpha: [1.0, 1.0],
@@ -340,7 +340,7 @@ impl FaceContext<'_> {
         contour: &mut Vec<Crossing>,
         suggestive: &mut Vec<Crossing>,
     ) {
-        let t = self.surf.faces[f];
+        let t = self.surf.faces()[f];
         let v = [
             self.vals[t[0] as usize],
             self.vals[t[1] as usize],

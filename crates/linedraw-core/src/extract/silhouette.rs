@@ -73,7 +73,7 @@ pub fn silhouette(
     let mut cands: Vec<&Segment> = segs
         .iter()
         .filter(|s| matches!(s.kind, LineType::Contour | LineType::Boundary))
-        .filter(|s| (s.face as usize) < surf.faces.len())
+        .filter(|s| (s.face as usize) < surf.faces().len())
         .chain(&outline)
         .collect();
     cands.sort_by_key(|s| (s.face, s.kind));
@@ -95,13 +95,13 @@ pub fn silhouette(
 /// The outline creases of the view as boundary-like segments of their front-facing face
 /// (`p[0]` at corner j and `p[1]` at corner j + 1 of its side j, both edge ids that edge's).
 fn outline_creases(surf: &Surface, vp: Viewpoint, threshold: f32) -> Vec<Segment> {
-    let topo = &surf.topology;
+    let topo = &surf.topology();
     let facing = |f: usize| {
-        let c = surf.faces[f].map(|v| surf.positions[v as usize]);
+        let c = surf.faces()[f].map(|v| surf.positions()[v as usize]);
         let n = (c[1] - c[0]).cross(c[2] - c[0]);
         n.dot(vp.view_dir((c[0] + c[1] + c[2]) / 3.0)) > 0.0
     };
-    (0..surf.faces.len())
+    (0..surf.faces().len())
         .into_par_iter()
         .with_min_len(4096)
         .flat_map_iter(|f| {
@@ -110,7 +110,7 @@ fn outline_creases(surf: &Surface, vp: Viewpoint, threshold: f32) -> Vec<Segment
             if sides == 0 {
                 return out;
             }
-            let t = surf.faces[f];
+            let t = surf.faces()[f];
             for j in (0..3).filter(|j| sides & (1 << j) != 0) {
                 let e = topo.face_edges[f][j];
                 if topo.edge_faces[e as usize] != 2 {
@@ -121,7 +121,7 @@ fn outline_creases(surf: &Surface, vp: Viewpoint, threshold: f32) -> Vec<Segment
                     .corners(a as usize)
                     .iter()
                     .map(|&c| c as usize / 3)
-                    .find(|&h| h != f && surf.faces[h].contains(&b))
+                    .find(|&h| h != f && surf.faces()[h].contains(&b))
                 else {
                     continue;
                 };
@@ -131,7 +131,7 @@ fn outline_creases(surf: &Surface, vp: Viewpoint, threshold: f32) -> Vec<Segment
                     _ => continue,
                 };
                 // The front face's side on this edge, in its own winding.
-                let tf = surf.faces[front];
+                let tf = surf.faces()[front];
                 let Some(k) = (0..3).find(|&k| topo.face_edges[front][k] == e) else {
                     continue;
                 };
@@ -139,8 +139,8 @@ fn outline_creases(surf: &Surface, vp: Viewpoint, threshold: f32) -> Vec<Segment
                     kind: LineType::Boundary,
                     face: front as u32,
                     p: [
-                        surf.positions[tf[k] as usize],
-                        surf.positions[tf[(k + 1) % 3] as usize],
+                        surf.positions()[tf[k] as usize],
+                        surf.positions()[tf[(k + 1) % 3] as usize],
                     ],
                     edge: [e, e],
                     alpha: [1.0, 1.0],
@@ -159,7 +159,7 @@ struct Tester<'a> {
 
 impl Tester<'_> {
     fn corners(&self, f: u32) -> [Vec3; 3] {
-        self.surf.faces[f as usize].map(|v| self.surf.positions[v as usize])
+        self.surf.faces()[f as usize].map(|v| self.surf.positions()[v as usize])
     }
 
     /// The silhouette pieces of one candidate segment (at most two: three samples).
@@ -241,7 +241,7 @@ impl Tester<'_> {
             .length()
             .max((c[2] - c[1]).length())
             .max((c[0] - c[2]).length());
-        let (centre, r) = (self.surf.bsphere.center, self.surf.bsphere.radius);
+        let (centre, r) = (self.surf.bsphere().center, self.surf.bsphere().radius);
         let (from, to) = match self.vp {
             Viewpoint::Eye(eye) => {
                 let q = x + out * (EDGE_OFFSET * longest).max(VIEW_OFFSET * x.distance(eye));
@@ -270,9 +270,9 @@ impl Tester<'_> {
             (c[0] - c[2]).cross(x - c[2]).dot(fn_) / n2,
             (c[1] - c[0]).cross(x - c[0]).dot(fn_) / n2,
         ];
-        let t = self.surf.faces[f as usize];
+        let t = self.surf.faces()[f as usize];
         let n: Vec3 = (0..3)
-            .map(|k| bary[k] * self.surf.normals[t[k] as usize])
+            .map(|k| bary[k] * self.surf.normals()[t[k] as usize])
             .sum();
         let perp = |n: Vec3| (n - n.dot(v) * v).try_normalize();
         perp(n).or_else(|| perp(fn_))

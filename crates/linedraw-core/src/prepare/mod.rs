@@ -38,30 +38,30 @@ use std::time::{Duration, Instant};
 #[derive(Clone, Debug, Default)]
 pub struct Surface {
     /// Vertex positions, object space, in file order.
-    pub positions: Vec<Vec3>,
+    positions: Vec<Vec3>,
     /// Triangles, counter-clockwise, in file order.
-    pub faces: Vec<[u32; 3]>,
+    faces: Vec<[u32; 3]>,
     /// Connectivity.
-    pub topology: Topology,
+    topology: Topology,
     /// Per-face group ids from the file ([`Mesh::groups`]), if it had them.
-    pub groups: Option<Vec<u32>>,
+    groups: Option<Vec<u32>>,
     /// Unit vertex normals (from the file if it had them, else trimesh2's weighting).
-    pub normals: Vec<Vec3>,
+    normals: Vec<Vec3>,
     /// Voronoi area of each vertex (object units squared).
-    pub point_areas: Vec<f32>,
+    point_areas: Vec<f32>,
     /// Principal curvatures and directions.
-    pub curvature: Curvature,
+    curvature: Curvature,
     /// Derivative of curvature (C111, C112, C122, C222) in the (pdir1, pdir2) frame.
-    pub dcurv: Vec<[f32; 4]>,
+    dcurv: Vec<[f32; 4]>,
     /// Smallest enclosing sphere of all vertices.
-    pub bsphere: Sphere,
+    bsphere: Sphere,
     /// rtsc's feature size (object units): thresholds are given in multiples of it.
-    pub feature_size: f32,
+    feature_size: f32,
     /// The per-vertex inputs of the per-view kernel, as separate arrays (derived from the
     /// fields above by `prepare`).
-    pub view_inputs: ViewInputs,
+    view_inputs: ViewInputs,
     /// Wall-clock time of each preparation stage.
-    pub timings: PrepareTimings,
+    timings: PrepareTimings,
     /// The ray-casting hierarchy over the faces, built on first use ([`Surface::bvh`]).
     bvh: OnceLock<Bvh>,
     /// The intersection lines, computed on first use ([`Surface::intersections`]).
@@ -184,6 +184,68 @@ impl Surface {
     /// [`crate::extract::intersect`]), so that this stage does not depend on that one.
     pub(crate) fn intersection_cache(&self) -> &OnceLock<Vec<Segment>> {
         &self.intersections
+    }
+
+    /// Vertex positions, object space, in file order.
+    pub fn positions(&self) -> &[Vec3] {
+        &self.positions
+    }
+
+    /// Triangles (vertex ids), counter-clockwise, in file order.
+    pub fn faces(&self) -> &[[u32; 3]] {
+        &self.faces
+    }
+
+    /// Connectivity.
+    pub fn topology(&self) -> &Topology {
+        &self.topology
+    }
+
+    /// Per-face group ids from the file ([`Mesh::groups`]), if it had them.
+    pub fn groups(&self) -> Option<&[u32]> {
+        self.groups.as_deref()
+    }
+
+    /// Unit vertex normals, object space.
+    pub fn normals(&self) -> &[Vec3] {
+        &self.normals
+    }
+
+    /// Voronoi area of each vertex (object units squared).
+    pub fn point_areas(&self) -> &[f32] {
+        &self.point_areas
+    }
+
+    /// Principal curvatures (1 / object units) and directions (unit, object space).
+    pub fn curvature(&self) -> &Curvature {
+        &self.curvature
+    }
+
+    /// Derivative of curvature (C111, C112, C122, C222) in the (pdir1, pdir2) frame
+    /// (1 / object units²).
+    pub fn dcurv(&self) -> &[[f32; 4]] {
+        &self.dcurv
+    }
+
+    /// Smallest enclosing sphere of all vertices, object space.
+    pub fn bsphere(&self) -> &Sphere {
+        &self.bsphere
+    }
+
+    /// rtsc's feature-size estimate (object units); a view may replace it
+    /// ([`crate::FieldParams::feature_size`]).
+    pub fn feature_size(&self) -> f32 {
+        self.feature_size
+    }
+
+    /// The per-vertex inputs of the per-view kernel, structure of arrays.
+    pub fn view_inputs(&self) -> &ViewInputs {
+        &self.view_inputs
+    }
+
+    /// Wall-clock time of each preparation stage.
+    pub fn timings(&self) -> &PrepareTimings {
+        &self.timings
     }
 
     /// Number of vertices.

@@ -142,7 +142,7 @@ impl View {
     /// [`Self::from_viewpoint`] for `surf`'s bounding sphere, with the level of detail's
     /// reference distance ([`crate::params::LOD_REFERENCE_RADII`] radii) for a direction.
     pub fn of(surf: &crate::prepare::Surface, vp: Viewpoint) -> View {
-        let b = &surf.bsphere;
+        let b = &surf.bsphere();
         View::from_viewpoint(vp, b.center, crate::params::LOD_REFERENCE_RADII * b.radius)
     }
 

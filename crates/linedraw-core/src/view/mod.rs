@@ -193,9 +193,9 @@ impl ViewFields {
         self.signs.resize(nv, 0);
         let t = FieldThresholds::new(
             &params,
-            surf.feature_size,
+            surf.feature_size(),
             view.distance,
-            surf.bsphere.radius,
+            surf.bsphere().radius,
         );
         self.params = params;
         self.thresholds = t;
@@ -205,7 +205,7 @@ impl ViewFields {
             scthresh: t.scthresh,
             tdthresh: t.tdthresh,
         };
-        let inp = &surf.view_inputs;
+        let inp = &surf.view_inputs();
         #[cfg(target_arch = "x86_64")]
         let avx2 = std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma");
         #[cfg(target_arch = "x86_64")]

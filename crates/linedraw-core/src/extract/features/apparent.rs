@@ -61,7 +61,7 @@ pub(crate) fn compute(ff: &mut FeatureFields, surf: &Surface, fields: &ViewField
     ff.q1.resize(nv, 0.0);
     ff.t1.resize(nv, Vec3::ZERO);
     ff.dt1q1.resize(nv, 0.0);
-    let curv = &surf.curvature;
+    let curv = &surf.curvature();
     let vals = &fields.values;
     ff.q1
         .par_chunks_mut(CHUNK)
@@ -70,7 +70,7 @@ pub(crate) fn compute(ff: &mut FeatureFields, surf: &Surface, fields: &ViewField
         .for_each(|(k, (q1, t1))| {
             for j in 0..q1.len() {
                 let i = k * CHUNK + j;
-                let v = view_vector(vp, surf.positions[i]);
+                let v = view_vector(vp, surf.positions()[i]);
                 let (d1, d2) = (curv.pdir1[i], curv.pdir2[i]);
                 let (u, w) = (v.dot(d1), v.dot(d2));
                 let (u2, w2) = (u * u, w * w);
@@ -104,20 +104,20 @@ pub(crate) fn compute(ff: &mut FeatureFields, surf: &Surface, fields: &ViewField
 /// difference of q1 over the projected distance |(p - v)·t1| cos θ; the first two such
 /// estimates are averaged (one is used as it is, none gives 0).
 fn dt1q1(surf: &Surface, i: usize, ndotv: f32, q1: &[f32], t1: &[Vec3]) -> f32 {
-    let p0 = surf.positions[i];
+    let p0 = surf.positions()[i];
     let here = q1[i];
     let t1w = t1[i];
-    let t2w = surf.normals[i].cross(t1w);
+    let t2w = surf.normals()[i].cross(t1w);
     let p0_t2 = p0.dot(t2w);
     let mut sum = 0.0f32;
     let mut n = 0;
-    for &corner in surf.topology.corners(i) {
+    for &corner in surf.topology().corners(i) {
         let f = corner as usize / 3;
-        let face = surf.faces[f];
+        let face = surf.faces()[f];
         // The vertex's first slot in the face, as trimesh2's `indexof`.
         let slot = face.iter().position(|&x| x as usize == i).unwrap_or(0);
         let (i1, i2) = (face[(slot + 1) % 3] as usize, face[(slot + 2) % 3] as usize);
-        let (p1, p2) = (surf.positions[i1], surf.positions[i2]);
+        let (p1, p2) = (surf.positions()[i1], surf.positions()[i2]);
         let (p1_t2, p2_t2) = (p1.dot(t2w), p2.dot(t2w));
         let w1 = (p2_t2 - p0_t2) / (p2_t2 - p1_t2);
         // Outside [0, 1): not this face. A NaN goes on, as in rtsc, which a range test would

@@ -19,17 +19,17 @@ use crate::view::vertex_view;
 /// sinθ·DwKr computed by the suggestive contours' own formula ([`vertex_view`]).
 #[inline]
 pub(crate) fn shtest(surf: &Surface, i: usize, vp: Viewpoint, shthresh: f32) -> f32 {
-    let c = &surf.curvature;
-    let v = view_vector(vp, surf.positions[i]);
+    let c = &surf.curvature();
+    let v = view_vector(vp, surf.positions()[i]);
     // With scthresh = 0, sctest_num is sinθ·DwKr itself.
     let f = vertex_view(
         v,
-        surf.normals[i],
+        surf.normals()[i],
         c.pdir1[i],
         c.pdir2[i],
         c.curv1[i],
         c.curv2[i],
-        surf.dcurv[i],
+        surf.dcurv()[i],
         0.0,
         0.0,
     );
@@ -44,7 +44,7 @@ pub(crate) fn principal_face(cx: &FeatureContext, f: usize, ridge: bool, out: &m
         return;
     }
     let s = cx.surf;
-    let c = &s.curvature;
+    let c = &s.curvature();
     let k = v.map(|i| c.curv1[i]);
     // rtsc's `test_ph`, on by default.
     if ridge && k[0].min(k[1]).min(k[2]) < 0.0 {
@@ -74,7 +74,7 @@ pub(crate) fn principal_face(cx: &FeatureContext, f: usize, ridge: bool, out: &m
     {
         return;
     }
-    let view = v.map(|i| view_vector_normalized(cx.vp, s.positions[i]));
+    let view = v.map(|i| view_vector_normalized(cx.vp, s.positions()[i]));
     // v·pdir1, zero where the view looks along pdir2.
     let e = [0, 1, 2].map(|j| view[j].dot(d[j]));
     let z = [e[0] * e[1] <= 0.0, e[1] * e[2] <= 0.0, e[2] * e[0] <= 0.0];
@@ -85,7 +85,7 @@ pub(crate) fn principal_face(cx: &FeatureContext, f: usize, ridge: bool, out: &m
     // computes it.
     let strength = [0, 1, 2].map(|j| {
         let i = v[j];
-        (view[j] * (c.curv1[i] * c.curv1[i] - c.curv2[i] * c.curv2[i])).dot(s.normals[i])
+        (view[j] * (c.curv1[i] * c.curv1[i] - c.curv2[i] * c.curv2[i])).dot(s.normals()[i])
     });
     RidgeSegments {
         surf: s,

@@ -17,7 +17,7 @@ use crate::prepare::Surface;
 /// rtsc's topographic scale and offset: depth' = depth · ntopo / 2r + ntopo / 2 - topo_offset,
 /// whose level k (k = 0 .. ntopo-1) is where depth' = k.
 pub fn topo_scale(surf: &Surface, p: &FeatureParams) -> (f32, f32) {
-    topo_scale_for(surf.bsphere.radius, p)
+    topo_scale_for(surf.bsphere().radius, p)
 }
 
 /// [`topo_scale`] for a bounding sphere of radius `radius` (object units).
@@ -33,7 +33,7 @@ pub(crate) fn misc_face(cx: &FeatureContext, f: usize, out: &mut Vec<Segment>) {
     if back_facing(cx.ndotv(v)) {
         return;
     }
-    let c = &cx.surf.curvature;
+    let c = &cx.surf.curvature();
     if cx.lines.contains(LineType::K0) {
         let k = v.map(|i| c.curv1[i] * c.curv2[i]);
         isoline(cx.surf, f, LineType::K0, k, None, 0.0, out);

@@ -143,14 +143,14 @@ impl FeatureFields {
         }
         if lines.contains(LineType::Isophote) {
             let l = view.light;
-            fill(&mut self.ndotl, nv, |i| surf.normals[i].dot(l));
+            fill(&mut self.ndotl, nv, |i| surf.normals()[i].dot(l));
         }
         if lines.contains(LineType::Topo) {
             let axis = view.axis;
             let (scale, offset) = isolines::topo_scale(surf, params);
-            let c = surf.bsphere.center;
+            let c = surf.bsphere().center;
             fill(&mut self.depth, nv, |i| {
-                (surf.positions[i] - c).dot(axis) * scale + offset
+                (surf.positions()[i] - c).dot(axis) * scale + offset
             });
         }
     }
@@ -205,7 +205,7 @@ impl<'a> FeatureContext<'a> {
     /// The corner vertex ids of face `f`.
     #[inline(always)]
     pub fn corners(&self, f: usize) -> [usize; 3] {
-        let t = self.surf.faces[f];
+        let t = self.surf.faces()[f];
         [t[0] as usize, t[1] as usize, t[2] as usize]
     }
 
@@ -293,7 +293,7 @@ pub(crate) fn isoline(
 /// The mesh edge of face `f`'s side between its corners `a` and `b` (slots 0..3).
 #[inline(always)]
 pub(crate) fn side_edge(surf: &Surface, f: usize, a: usize, b: usize) -> u32 {
-    let fe = surf.topology.face_edges[f];
+    let fe = surf.topology().face_edges[f];
     // Side j joins corners j and j + 1.
     if b == (a + 1) % 3 { fe[a] } else { fe[b] }
 }
@@ -338,8 +338,8 @@ impl RidgeSegments<'_> {
 
     /// One segment from side (c0, c1) to side (c1, c2), or to the centroid; corner slots.
     fn segment(&self, [c0, c1, c2]: [usize; 3], to_center: bool, out: &mut Vec<Segment>) {
-        let t = self.surf.faces[self.f];
-        let pos = |c: usize| self.surf.positions[t[c] as usize];
+        let t = self.surf.faces()[self.f];
+        let pos = |c: usize| self.surf.positions()[t[c] as usize];
         let (p0, p1, p2) = (pos(c0), pos(c1), pos(c2));
         let (e, k) = (self.e, self.k);
         let w10 = e[c0].abs() / (e[c0].abs() + e[c1].abs());

@@ -15,7 +15,7 @@ pub(crate) fn face(cx: &FeatureContext, f: usize, ridge: bool, out: &mut Vec<Seg
     if back_facing(cx.ndotv(v)) {
         return;
     }
-    let curv = &cx.surf.curvature;
+    let curv = &cx.surf.curvature();
     let k = v.map(|i| curv.curv1[i]);
     if ridge {
         if k.iter().any(|&k| k <= 0.0) {
@@ -25,7 +25,7 @@ pub(crate) fn face(cx: &FeatureContext, f: usize, ridge: bool, out: &mut Vec<Seg
         return;
     }
     let sign = if ridge { 1.0f32 } else { -1.0 };
-    let e = v.map(|i| cx.surf.dcurv[i][0]);
+    let e = v.map(|i| cx.surf.dcurv()[i][0]);
     // pdir1 turned towards increasing curvature (decreasing, for valleys).
     let tmax = [0, 1, 2].map(|j| (sign * e[j]) * curv.pdir1[v[j]]);
     let mut z = [
@@ -38,7 +38,7 @@ pub(crate) fn face(cx: &FeatureContext, f: usize, ridge: bool, out: &mut Vec<Seg
     }
     // rtsc's test (always on, as its default `test_rv`): the right flavour of extremum, i.e.
     // the curvature increases towards the line along the side.
-    let p = v.map(|i| cx.surf.positions[i]);
+    let p = v.map(|i| cx.surf.positions()[i]);
     for (j, zj) in z.iter_mut().enumerate() {
         let (a, b) = (j, (j + 1) % 3);
         let d = p[b] - p[a];

@@ -1,0 +1,49 @@
+//! `linedraw curvature`: the per-vertex curvature table.
+
+use crate::args::*;
+use crate::model::*;
+use crate::output::*;
+use anyhow::Result;
+use std::fmt::Write as _;
+
+pub(crate) fn curvature(a: CurvatureArgs) -> Result<()> {
+    let m = load_model(&a.model)?;
+    let s = &m.surf;
+    let c = &s.curvature();
+    let mut out = String::with_capacity(200 * s.vertex_count() + 128);
+    out.push_str(
+        "index\tx\ty\tz\tnx\tny\tnz\tcurv1\tcurv2\tp1x\tp1y\tp1z\tp2x\tp2y\tp2z\td0\td1\td2\td3\n",
+    );
+    for i in 0..s.vertex_count() {
+        let (p, n, d1, d2, d) = (
+            s.positions()[i],
+            s.normals()[i],
+            c.pdir1[i],
+            c.pdir2[i],
+            s.dcurv()[i],
+        );
+        let _ = writeln!(
+            out,
+            "{i}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}",
+            p.x,
+            p.y,
+            p.z,
+            n.x,
+            n.y,
+            n.z,
+            c.curv1[i],
+            c.curv2[i],
+            d1.x,
+            d1.y,
+            d1.z,
+            d2.x,
+            d2.y,
+            d2.z,
+            d[0],
+            d[1],
+            d[2],
+            d[3]
+        );
+    }
+    write_output(a.output.as_deref(), out.as_bytes())
+}

@@ -1,0 +1,82 @@
+//! `linedraw info`: counts, topology, bounds, feature size and timings.
+
+use crate::args::*;
+use crate::model::*;
+use crate::output::*;
+use anyhow::Result;
+use glam::Vec3;
+use serde_json::json;
+
+pub(crate) fn info(a: InfoArgs) -> Result<()> {
+    let m = load_model(&a.model)?;
+    let s = &m.surf;
+    let t = &s.topology();
+    let (lo, hi) = s.positions().iter().fold(
+        (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+        |(lo, hi), &p| (lo.min(p), hi.max(p)),
+    );
+    // Face groups (materials) and the edges between them.
+    let groups = s.groups().as_ref().map_or(0, |g| {
+        g.iter().collect::<std::collections::BTreeSet<_>>().len()
+    });
+    let material_edges: u32 = s
+        .edge_lines()
+        .material_sides
+        .iter()
+        .map(|b| b.count_ones())
+        .sum();
+    let text = match a.format {
+        InfoFormat::Json => {
+            let doc = json!({
+                "model": a.model,
+                "vertices": s.vertex_count(),
+                "faces": s.face_count(),
+                "unreferenced_vertices": t.unreferenced_vertices,
+                "edges": t.edges.len(),
+                "boundary_edges": t.boundary_edges,
+                "nonmanifold_edges": t.nonmanifold_edges,
+                "components": t.components,
+                "face_groups": groups,
+                "material_edges": material_edges,
+                "bounding_box": { "min": lo.to_array(), "max": hi.to_array() },
+                "bounding_sphere": { "center": s.bsphere().center.to_array(), "radius": s.bsphere().radius },
+                "feature_size": s.feature_size(),
+                "load_ms": ms(m.load_time),
+                "prepare_ms": ms(m.prepare_time),
+                "threads": rayon::current_num_threads(),
+            });
+            serde_json::to_string_pretty(&doc)? + "\n"
+        }
+        InfoFormat::Text => {
+            let c = s.bsphere().center;
+            format!(
+                "model                 {}\nvertices              {}\nfaces                 {}\nunreferenced vertices {}\nedges                 {}\nboundary edges        {}\nnon-manifold edges    {}\ncomponents            {}\nface groups           {}\nmaterial edges        {}\nbounding box          ({}, {}, {}) to ({}, {}, {})\nbounding sphere       centre ({}, {}, {}) radius {}\nfeature size          {}\nload                  {:.2} ms\nprepare               {:.2} ms on {} threads\n",
+                a.model,
+                s.vertex_count(),
+                s.face_count(),
+                t.unreferenced_vertices,
+                t.edges.len(),
+                t.boundary_edges,
+                t.nonmanifold_edges,
+                t.components,
+                groups,
+                material_edges,
+                lo.x,
+                lo.y,
+                lo.z,
+                hi.x,
+                hi.y,
+                hi.z,
+                c.x,
+                c.y,
+                c.z,
+                s.bsphere().radius,
+                s.feature_size(),
+                ms(m.load_time),
+                ms(m.prepare_time),
+                rayon::current_num_threads(),
+            )
+        }
+    };
+    write_output(None, text.as_bytes())
+}

@@ -1,0 +1,122 @@
+//! `linedraw render`: one drawing to SVG, PDF or PNG.
+
+use crate::args::*;
+use crate::backend::*;
+use crate::model::*;
+use crate::output::*;
+use crate::settings::*;
+use anyhow::{Result, bail};
+use linedraw_core::export::{ExportError, export_image};
+use linedraw_core::raster::{DrawOptions, HiddenLines, Shading};
+use linedraw_core::{LineType, View};
+use std::path::{Path, PathBuf};
+
+pub(crate) fn render(a: RenderArgs) -> Result<()> {
+    let spec = a.model.as_deref().unwrap_or("builtin:blob");
+    let m = load_model(spec)?;
+    let cam = camera(&a.camera, &m.surf, a.size)?;
+    let (fp, ep, light) = line_params(&a.lines)?;
+    let view = View::from_camera(&cam, m.surf.bsphere().center, light);
+    let mut gpu = gpu_extractor(a.backend.backend, &m.surf)?;
+    let segs = extract_on(&mut gpu, &m.surf, &view, fp, &ep)?;
+    let output = a
+        .output
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("{}.svg", m.name)));
+    let format = match a.format {
+        Some(f) => f,
+        None => match output
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase)
+            .as_deref()
+        {
+            Some("png") => ImageFormat::Png,
+            Some("svg") => ImageFormat::Svg,
+            Some("pdf") => ImageFormat::Pdf,
+            _ if output == Path::new("-") => ImageFormat::Svg,
+            _ => bail!(
+                "{}: cannot tell the output format from the extension (use .svg, .pdf or .png, or --format)",
+                output.display()
+            ),
+        },
+    };
+    let mut opts = DrawOptions {
+        hidden: match a.hidden {
+            Hidden::None => HiddenLines::None,
+            Hidden::Dashed => HiddenLines::Dashed,
+            Hidden::Show => HiddenLines::Show,
+        },
+        shading: match a.shading {
+            ShadingArg::None => Shading::None,
+            ShadingArg::Gray => Shading::Gray,
+            ShadingArg::Toon => Shading::Toon,
+            ShadingArg::Gooch => Shading::Gooch,
+        },
+        ..DrawOptions::default()
+    };
+    if let Some(w) = a.width {
+        if !(w.is_finite() && w > 0.0 && w < 1000.0) {
+            bail!("--width must be a positive number of pixels, got {w}");
+        }
+        let scale = w / opts.style.for_kind(LineType::Contour).width_px;
+        for s in &mut opts.style.lines {
+            s.width_px *= scale;
+        }
+    }
+    let v = &a.vector;
+    for (name, x) in [
+        ("--merge-tol", v.merge_tol),
+        ("--min-length", v.min_length),
+        ("--simplify", v.simplify),
+        ("--margin", v.margin),
+    ] {
+        if !(x.is_finite() && x >= 0.0) {
+            bail!("{name} must be a non-negative number, got {x}");
+        }
+    }
+    if let Some(mm) = v.width_mm
+        && !(mm.is_finite() && mm > 0.0)
+    {
+        bail!("--width-mm must be a positive number, got {mm}");
+    }
+    let vs = vector_settings(v);
+    let bytes = match (format, gpu.as_mut()) {
+        // On the GPU: depth pre-pass, then the segments straight from GPU memory as instanced
+        // quads by an indirect draw, read back once for the file. The global types
+        // (intersections, silhouette) are not in GPU memory: with them, the CPU draws.
+        (ImageFormat::Png, Some(g))
+            if !v.qi && (ep.lines.bits() & linedraw_core::extract::global::GLOBAL.bits()) == 0 =>
+        {
+            let (w, h) = linedraw_core::raster::image_size(&cam);
+            let mut r = linedraw_gpu::render::GpuRenderer::new(g.context(), w, h)?;
+            let rgb = r.render(g, &cam, &view, fp, &ep, &opts)?;
+            linedraw_core::raster::encode_png(&rgb, w, h)
+        }
+        _ => {
+            let out = export_image(&m.surf, &segs, &cam, &opts, &vs, format.into()).map_err(
+                |e| match e {
+                    ExportError::QiNeedsExact => anyhow::anyhow!(
+                        "--qi needs exact visibility (vector output with --visibility exact)"
+                    ),
+                    e => e.into(),
+                },
+            )?;
+            if let Some(report) = out.plotter_report {
+                eprintln!("{report}");
+            }
+            out.bytes
+        }
+    };
+    write_output(Some(&output), &bytes)?;
+    if output != Path::new("-") {
+        eprintln!(
+            "wrote {} ({} segments, {}x{})",
+            output.display(),
+            segs.len(),
+            cam.width,
+            cam.height
+        );
+    }
+    Ok(())
+}

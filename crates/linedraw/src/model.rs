@@ -1,0 +1,57 @@
+//! Loading and preparing the model a command names (a mesh file or `builtin:NAME`).
+
+use anyhow::{Result, bail};
+use linedraw_core::{Mesh, Surface, io, mesh::shapes};
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+/// A loaded and prepared model.
+pub(crate) struct Model {
+    pub(crate) name: String,
+    pub(crate) surf: Surface,
+    pub(crate) load_time: Duration,
+    pub(crate) prepare_time: Duration,
+}
+
+/// Loads a mesh file or a built-in shape.
+pub(crate) fn load_mesh(spec: &str) -> Result<(String, Mesh)> {
+    if let Some(name) = spec.strip_prefix("builtin:") {
+        let Some(mesh) = shapes::builtin(name) else {
+            bail!("unknown built-in shape '{name}' (expected blob, sphere or torus)");
+        };
+        return Ok((name.to_string(), mesh));
+    }
+    let path = Path::new(spec);
+    let mesh = io::load(path)?;
+    let stem = path
+        .file_stem()
+        .map_or_else(|| "model".into(), |s| s.to_string_lossy().into_owned());
+    Ok((stem, mesh))
+}
+
+/// Loads and prepares, with a spinner on a terminal for large models.
+pub(crate) fn load_model(spec: &str) -> Result<Model> {
+    let t0 = Instant::now();
+    let (name, mesh) = load_mesh(spec)?;
+    let load_time = t0.elapsed();
+    let spinner = (mesh.face_count() > 500_000
+        && std::io::IsTerminal::is_terminal(&std::io::stderr()))
+    .then(|| {
+        let pb = indicatif::ProgressBar::new_spinner();
+        pb.set_message(format!("preparing {} faces", mesh.face_count()));
+        pb.enable_steady_tick(Duration::from_millis(100));
+        pb
+    });
+    let t1 = Instant::now();
+    let surf = Surface::prepare(mesh);
+    let prepare_time = t1.elapsed();
+    if let Some(pb) = spinner {
+        pb.finish_and_clear();
+    }
+    Ok(Model {
+        name,
+        surf,
+        load_time,
+        prepare_time,
+    })
+}
