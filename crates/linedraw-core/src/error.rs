@@ -29,6 +29,14 @@ pub enum LoadError {
         /// What is wrong.
         message: String,
     },
+    /// `builtin:NAME` names no built-in shape.
+    #[error("unknown built-in shape '{name}' (expected one of: {expected})")]
+    UnknownBuiltin {
+        /// The name given.
+        name: String,
+        /// The names there are, comma separated.
+        expected: String,
+    },
     /// The file parsed but holds no triangles.
     #[error("{path}: the mesh has no faces")]
     NoFaces {

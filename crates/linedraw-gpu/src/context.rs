@@ -60,6 +60,7 @@ impl GpuContext {
                 ..Default::default()
             }))
         })?;
+        check_adapter(&adapter)?;
         let features = adapter.features() & wgpu::Features::TIMESTAMP_QUERY;
         let (device, queue) =
             pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
@@ -240,5 +241,19 @@ impl GpuContext {
         };
         buf.unmap();
         Ok(out)
+    }
+}
+
+/// Whether `adapter` can run this crate's passes (compute shaders): the one check of
+/// [`GpuContext::new`] and of a window that lends its device (the viewer).
+pub fn check_adapter(adapter: &wgpu::Adapter) -> Result<(), GpuError> {
+    let caps = adapter.get_downlevel_capabilities();
+    if caps.flags.contains(wgpu::DownlevelFlags::COMPUTE_SHADERS) {
+        Ok(())
+    } else {
+        Err(GpuError::Unsupported(format!(
+            "{} has no compute shaders",
+            adapter.get_info().name
+        )))
     }
 }

@@ -107,7 +107,7 @@ mod timestamp_trust;
 mod timestamps;
 mod uniforms;
 
-pub use context::GpuContext;
+pub use context::{GpuContext, check_adapter};
 pub use error::GpuError;
 pub use extractor::{FeatureFieldsReadback, GpuExtractor};
 pub use pipelines::WORKGROUP_SIZE;

@@ -152,28 +152,21 @@ impl ViewerApp {
                 backend_note = Some("no wgpu device: drawing on the CPU".into());
                 None
             }
-            (b, Some(rs)) => {
-                let caps = rs.adapter.get_downlevel_capabilities();
-                if caps.flags.contains(wgpu::DownlevelFlags::COMPUTE_SHADERS) {
+            (b, Some(rs)) => match linedraw_gpu::check_adapter(&rs.adapter) {
+                Ok(()) => {
                     let ctx = GpuContext::from_device(
                         rs.device.clone(),
                         rs.queue.clone(),
                         rs.adapter.get_info(),
                     );
                     Some(GpuDrawer::new(ctx, rs.renderer.clone()))
-                } else if b == Backend::Gpu {
-                    return Err(ViewerError::NoGpu(format!(
-                        "{} has no compute shaders",
-                        rs.adapter.get_info().name
-                    )));
-                } else {
-                    backend_note = Some(format!(
-                        "{} has no compute shaders: drawing on the CPU",
-                        rs.adapter.get_info().name
-                    ));
+                }
+                Err(e) if b == Backend::Gpu => return Err(ViewerError::NoGpu(e.to_string())),
+                Err(e) => {
+                    backend_note = Some(format!("{e}: drawing on the CPU"));
                     None
                 }
-            }
+            },
         };
         let spec = opts.model.clone().unwrap_or_else(|| "builtin:blob".into());
         let (tx, rx) = mpsc::channel();

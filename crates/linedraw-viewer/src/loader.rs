@@ -1,9 +1,8 @@
 //! Loading and preparing a model on a background thread, with its stage reported to the
 //! window, so that the window stays responsive while a big mesh is prepared.
 
-use linedraw_core::{LoadError, Surface, io, mesh::shapes};
+use linedraw_core::{LoadError, Surface, io};
 use linedraw_gpu::{GpuContext, GpuError, GpuExtractor, GpuSurface};
-use std::path::Path;
 use std::sync::Arc;
 use std::sync::mpsc::{self, Receiver, TryRecvError};
 use std::time::{Duration, Instant};
@@ -14,9 +13,6 @@ pub enum ModelError {
     /// The file could not be read or parsed.
     #[error(transparent)]
     Load(#[from] LoadError),
-    /// `builtin:NAME` with an unknown name.
-    #[error("unknown built-in shape '{0}' (expected {names})", names = shapes::BUILTIN_NAMES.join(", "))]
-    UnknownBuiltin(String),
     /// The loader thread stopped without an answer.
     #[error("the loader thread stopped: {0}")]
     Thread(String),
@@ -59,18 +55,10 @@ pub struct Loading {
     rx: Receiver<Msg>,
 }
 
-/// Loads the mesh of a path or `builtin:NAME`; returns its short name too.
+/// Loads the mesh of a path or `builtin:NAME` ([`io::load_spec`], shared with the command
+/// line); returns its short name too.
 pub fn load_mesh(spec: &str) -> Result<(String, linedraw_core::Mesh), ModelError> {
-    if let Some(name) = spec.strip_prefix("builtin:") {
-        let mesh = shapes::builtin(name).ok_or_else(|| ModelError::UnknownBuiltin(name.into()))?;
-        return Ok((name.to_string(), mesh));
-    }
-    let path = Path::new(spec);
-    let mesh = io::load(path)?;
-    let name = path
-        .file_stem()
-        .map_or_else(|| "model".into(), |s| s.to_string_lossy().into_owned());
-    Ok((name, mesh))
+    Ok(io::load_spec(spec)?)
 }
 
 impl Loading {
@@ -180,7 +168,10 @@ mod tests {
         assert_eq!(m.surf.face_count(), 81_920);
         assert!(m.gpu.is_none());
         let e = Loading::start("builtin:nope".into(), None, || {}).wait();
-        assert!(matches!(e, Err(ModelError::UnknownBuiltin(_))));
+        assert!(matches!(
+            e,
+            Err(ModelError::Load(LoadError::UnknownBuiltin { .. }))
+        ));
         let e = Loading::start("/no/such/file.ply".into(), None, || {}).wait();
         let msg = e.err().unwrap().to_string();
         assert!(msg.contains("/no/such/file.ply"), "{msg}");

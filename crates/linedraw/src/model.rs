@@ -1,8 +1,7 @@
 //! Loading and preparing the model a command names (a mesh file or `builtin:NAME`).
 
-use anyhow::{Result, bail};
-use linedraw_core::{Mesh, Surface, io, mesh::shapes};
-use std::path::Path;
+use anyhow::Result;
+use linedraw_core::{Mesh, Surface, io};
 use std::time::{Duration, Instant};
 
 /// A loaded and prepared model.
@@ -13,20 +12,9 @@ pub(crate) struct Model {
     pub(crate) prepare_time: Duration,
 }
 
-/// Loads a mesh file or a built-in shape.
+/// Loads a mesh file or a built-in shape ([`io::load_spec`], shared with the viewer).
 pub(crate) fn load_mesh(spec: &str) -> Result<(String, Mesh)> {
-    if let Some(name) = spec.strip_prefix("builtin:") {
-        let Some(mesh) = shapes::builtin(name) else {
-            bail!("unknown built-in shape '{name}' (expected blob, sphere or torus)");
-        };
-        return Ok((name.to_string(), mesh));
-    }
-    let path = Path::new(spec);
-    let mesh = io::load(path)?;
-    let stem = path
-        .file_stem()
-        .map_or_else(|| "model".into(), |s| s.to_string_lossy().into_owned());
-    Ok((stem, mesh))
+    Ok(io::load_spec(spec)?)
 }
 
 /// Loads and prepares, with a spinner on a terminal for large models.

@@ -89,6 +89,30 @@ impl Format {
 /// Errors: [`LoadError::Io`] if the file cannot be read, [`LoadError::UnknownFormat`] if no
 /// format matches, [`LoadError::Parse`] (naming the element or line) if it is malformed, and
 /// [`LoadError::NoFaces`] if it holds no triangles.
+/// Loads what a model argument names, for the command line and the viewer alike: a mesh file,
+/// or `builtin:NAME` for a procedural shape ([`crate::mesh::shapes::BUILTIN_NAMES`]). Returns
+/// a short name (the file stem or the shape's name) with the mesh.
+pub fn load_spec(spec: &str) -> Result<(String, Mesh), LoadError> {
+    use crate::mesh::shapes;
+    if let Some(name) = spec.strip_prefix(BUILTIN_PREFIX) {
+        let mesh = shapes::builtin(name).ok_or_else(|| LoadError::UnknownBuiltin {
+            name: name.to_string(),
+            expected: shapes::BUILTIN_NAMES.join(", "),
+        })?;
+        return Ok((name.to_string(), mesh));
+    }
+    let path = Path::new(spec);
+    let mesh = load(path)?;
+    let name = path
+        .file_stem()
+        .map_or_else(|| "model".into(), |s| s.to_string_lossy().into_owned());
+    Ok((name, mesh))
+}
+
+/// The prefix of a built-in shape's name in a model argument (`builtin:blob`).
+pub const BUILTIN_PREFIX: &str = "builtin:";
+
+/// Loads a mesh file in any supported format (by extension, else by contents).
 pub fn load(path: &Path) -> Result<Mesh, LoadError> {
     let bytes = std::fs::read(path).map_err(|source| LoadError::Io {
         path: path.to_path_buf(),
