@@ -100,9 +100,9 @@ fn render_png_bunny_1440x900(b: Bencher) {
         return;
     };
     let surf = SurfaceRef {
-        positions: &s.positions(),
-        normals: &s.normals(),
-        faces: &s.faces(),
+        positions: s.positions(),
+        normals: s.normals(),
+        faces: s.faces(),
     };
     b.bench_local(|| render_png(&surf, &segs, &cam, &DrawOptions::default()));
 }
@@ -115,13 +115,13 @@ fn vector_bunny_chain_bvh_and_exact_visibility(b: Bencher) {
         return;
     };
     let surf = SurfaceRef {
-        positions: &s.positions(),
-        normals: &s.normals(),
-        faces: &s.faces(),
+        positions: s.positions(),
+        normals: s.normals(),
+        faces: s.faces(),
     };
     b.bench_local(|| {
-        let chains = chain_segments(&segs, &s.topology());
-        let bvh = Bvh::new(&s.positions(), &s.faces());
+        let chains = chain_segments(&segs, s.topology());
+        let bvh = Bvh::new(s.positions(), s.faces());
         visibility::strokes(
             &chains,
             &surf,

@@ -135,9 +135,9 @@ pub fn export_image(
         return Err(ExportError::QiNeedsExact);
     }
     let sref = SurfaceRef {
-        positions: &surf.positions(),
-        normals: &surf.normals(),
-        faces: &surf.faces(),
+        positions: surf.positions(),
+        normals: surf.normals(),
+        faces: surf.faces(),
     };
     let plain = |bytes| Exported {
         bytes,
@@ -160,9 +160,9 @@ fn vector_drawing(
     format: ImageFormat,
 ) -> Result<Exported, ExportError> {
     let sref = SurfaceRef {
-        positions: &s.positions(),
-        normals: &s.normals(),
-        faces: &s.faces(),
+        positions: s.positions(),
+        normals: s.normals(),
+        faces: s.faces(),
     };
     let (w, h) = image_size(cam);
     // The depth buffer, where depth visibility or the silhouette fill needs it.
@@ -172,7 +172,7 @@ fn vector_drawing(
         d.rasterize(&sref, &cam.projector());
         d
     });
-    let chains = chain::chain_segments(segs, &s.topology());
+    let chains = chain::chain_segments(segs, s.topology());
     let mut strokes = match (v.visibility, &depth) {
         (Visibility::Depth, Some(d)) => depth_visibility::strokes(&chains, cam, d),
         _ => {

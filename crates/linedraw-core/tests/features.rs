@@ -571,7 +571,7 @@ fn isophote_chains_stay_on_one_level_where_levels_share_edges() {
         .filter(|e| segs.iter().flat_map(|h| h.edge).filter(|x| x == e).count() > 2)
         .count();
     assert!(multi > 0, "the test needs edges crossed by several levels");
-    let chains = linedraw_core::vector::chain::chain_segments(&segs, &s.topology());
+    let chains = linedraw_core::vector::chain::chain_segments(&segs, s.topology());
     let level = |p: Vec3| (p.dot(light) / r * niso as f32).round();
     let mut joined = 0;
     for c in &chains {
@@ -766,8 +766,8 @@ fn principal_highlight_strength_uses_each_corners_own_view_vector() {
                     // Positions come from v·pdir1 alone: the same in both versions.
                     assert_eq!(*qf, want[f].0, "{name} {kind:?}: ends moved");
                     let af = if swap { [af[1], af[0]] } else { *af };
-                    for j in 0..2 {
-                        da_first = da_first.max((g.alpha[j] - af[j]).abs());
+                    for (j, afj) in af.iter().enumerate() {
+                        da_first = da_first.max((g.alpha[j] - afj).abs());
                     }
                 }
             }

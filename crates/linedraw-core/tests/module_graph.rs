@@ -247,7 +247,7 @@ fn graph() -> BTreeMap<Vec<String>, BTreeSet<Vec<String>>> {
     let mut reexports: BTreeMap<String, Vec<String>> = BTreeMap::new();
     for p in paths(&code(&lib)) {
         if let Some((name, module)) = p.split_last()
-            && modules.contains(&module.to_vec())
+            && modules.contains(module)
         {
             reexports.insert(name.clone(), module.to_vec());
         }

@@ -18,9 +18,9 @@ use std::time::Instant;
 
 fn surf(s: &Surface) -> SurfaceRef<'_> {
     SurfaceRef {
-        positions: &s.positions(),
-        normals: &s.normals(),
-        faces: &s.faces(),
+        positions: s.positions(),
+        normals: s.normals(),
+        faces: s.faces(),
     }
 }
 
@@ -68,7 +68,7 @@ fn piece_lengths(pieces: &[Piece]) -> (f32, f32) {
 /// The unit icosphere (level 5, 20480 faces) seen by rtsc's default camera from (0, 0, 5).
 fn unit_sphere() -> (Surface, Bvh, Camera) {
     let s = Surface::prepare(icosphere(1.0, 5));
-    let bvh = Bvh::new(&s.positions(), &s.faces());
+    let bvh = Bvh::new(s.positions(), s.faces());
     let cam = Camera::rtsc_default(Vec3::ZERO, 1.0, 800, 600);
     (s, bvh, cam)
 }
@@ -219,7 +219,7 @@ fn sphere_behind_sphere_has_quantitative_invisibility_two() {
     let mut faces = a.faces.clone();
     faces.extend(b.faces.iter().map(|f| f.map(|v| v + nv)));
     let s = Surface::prepare(Mesh::new(positions, faces));
-    let bvh = Bvh::new(&s.positions(), &s.faces());
+    let bvh = Bvh::new(s.positions(), s.faces());
     let cam = Camera::rtsc_default(Vec3::ZERO, 1.0, 800, 600);
     let segs: Vec<Segment> = extract_view(
         &s,
@@ -296,7 +296,7 @@ fn compare_with_depth_buffer(name: &str) -> Option<(f32, f32)> {
     let (db_vis, db_hid) = piece_lengths(&pieces);
 
     let t = Instant::now();
-    let bvh = Bvh::new(&s.positions(), &s.faces());
+    let bvh = Bvh::new(s.positions(), s.faces());
     let t_bvh = t.elapsed();
     let chains = segment_chains(&segs);
     let t = Instant::now();
@@ -358,7 +358,7 @@ fn run_threads(threads: usize, s: &Surface, segs: &[Segment], cam: &Camera) -> (
         .build()
         .unwrap();
     pool.install(|| {
-        let bvh = Bvh::new(&s.positions(), &s.faces());
+        let bvh = Bvh::new(s.positions(), s.faces());
         let opts = VisibilityOptions {
             qi: true,
             ..Default::default()
@@ -393,7 +393,7 @@ fn same_strokes_with_one_and_two_threads() {
 
 /// Random segments through the mesh's bounding box: the BVH's counts equal brute force.
 fn check_against_brute_force(s: &Surface, n: usize, seed: u64) {
-    let bvh = Bvh::new(&s.positions(), &s.faces());
+    let bvh = Bvh::new(s.positions(), s.faces());
     assert_eq!(bvh.len(), s.faces().len());
     let (lo, hi) = bvh.bounds().unwrap();
     let pad = (hi - lo) * 0.25;
@@ -408,14 +408,14 @@ fn check_against_brute_force(s: &Surface, n: usize, seed: u64) {
         } else {
             rng.in_box(lo - pad, hi + pad)
         };
-        let want = Bvh::occluders_brute_force(&s.positions(), &s.faces(), a, b, |_| false);
+        let want = Bvh::occluders_brute_force(s.positions(), s.faces(), a, b, |_| false);
         let got = bvh.occluders(a, b, |_| false, u32::MAX);
         assert_eq!(got, want, "segment {k}: {a} -> {b}");
         // Stopping at max.
         assert_eq!(bvh.occluders(a, b, |_| false, 1), want.min(1));
         // Skipping even faces.
         let even = |f: u32| f.is_multiple_of(2);
-        let want_odd = Bvh::occluders_brute_force(&s.positions(), &s.faces(), a, b, even);
+        let want_odd = Bvh::occluders_brute_force(s.positions(), s.faces(), a, b, even);
         assert_eq!(bvh.occluders(a, b, even, u32::MAX), want_odd);
         skipped += want - want_odd;
         total += want;

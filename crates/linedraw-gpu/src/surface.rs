@@ -205,7 +205,7 @@ impl GpuSurface {
         let ranges = if single {
             vec![(0, nf)]
         } else {
-            face_ranges(&surf.faces(), &esides, nv, max_segs, max_elems)
+            face_ranges(surf.faces(), &esides, nv, max_segs, max_elems)
         };
         let c = &surf.curvature();
         let v4 = |a: Vec3, w: f32| [a.x, a.y, a.z, w];

@@ -341,7 +341,7 @@ fn split_ranges_match_cpu() {
         // Fields: every vertex some face uses, against the CPU's, bit for bit.
         let vp = eyes(s)[1];
         ex.run(
-            &View::of(&s, vp),
+            &View::of(s, vp),
             FieldParams::default(),
             &ExtractParams::default(),
         )

@@ -47,9 +47,9 @@ fn both(ctx: &GpuContext, surf: &Surface, cam: &Camera) -> (Vec<u8>, Vec<u8>) {
         .expect("GPU render");
     let segs = extract_view(surf, &View::of(surf, cam.viewpoint()), fp, &ep);
     let sref = SurfaceRef {
-        positions: &surf.positions(),
-        normals: &surf.normals(),
-        faces: &surf.faces(),
+        positions: surf.positions(),
+        normals: surf.normals(),
+        faces: surf.faces(),
     };
     let cpu = render_rgb(&sref, &segs, cam, &opts);
     assert_eq!(gpu.len(), cpu.len());
@@ -214,9 +214,9 @@ fn hidden_lines_shown_faintly() {
         .unwrap();
     let segs = extract_view(&surf, &View::of(&surf, cam.viewpoint()), fp, &ep);
     let sref = SurfaceRef {
-        positions: &surf.positions(),
-        normals: &surf.normals(),
-        faces: &surf.faces(),
+        positions: surf.positions(),
+        normals: surf.normals(),
+        faces: surf.faces(),
     };
     let cpu = render_rgb(&sref, &segs, &cam, &opts);
     // The hidden square's boundary: bluish, light (35 % opacity).
@@ -343,9 +343,9 @@ fn both_with(
         .expect("GPU render");
     let segs = extract_view(surf, &View::of(surf, cam.viewpoint()), fp, &ep);
     let sref = SurfaceRef {
-        positions: &surf.positions(),
-        normals: &surf.normals(),
-        faces: &surf.faces(),
+        positions: surf.positions(),
+        normals: surf.normals(),
+        faces: surf.faces(),
     };
     (gpu, render_rgb(&sref, &segs, cam, opts))
 }

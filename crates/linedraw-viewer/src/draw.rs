@@ -180,6 +180,7 @@ impl GpuDrawer {
     /// otherwise ([`TimingSource::GpuWallClock`]) the frames that read them wait for the
     /// device (the whole frame's wall time) and then run the view's compute passes once more
     /// alone, waited for (their wall time).
+    #[allow(clippy::too_many_arguments)]
     pub fn draw(
         &mut self,
         ex: &mut GpuExtractor,
@@ -328,6 +329,7 @@ pub struct CpuDrawer {
 
 impl CpuDrawer {
     /// Draws one view of `surf` into the texture; returns its id and the figures.
+    #[allow(clippy::too_many_arguments)]
     pub fn draw(
         &mut self,
         ctx: &egui::Context,
@@ -345,9 +347,9 @@ impl CpuDrawer {
             .extract_all(surf, &self.fields, ep, &mut self.segs);
         let t2 = Instant::now();
         let sref = SurfaceRef {
-            positions: &surf.positions(),
-            normals: &surf.normals(),
-            faces: &surf.faces(),
+            positions: surf.positions(),
+            normals: surf.normals(),
+            faces: surf.faces(),
         };
         let rgb = render_rgb(&sref, &self.segs, cam, opts);
         let t3 = Instant::now();

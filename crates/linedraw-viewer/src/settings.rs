@@ -97,7 +97,6 @@ impl Settings {
             td: self.td,
             lod: self.lod,
             feature_size: None,
-            ..FieldParams::default()
         }
     }
 

@@ -42,8 +42,8 @@ impl Surface {
 /// the rayon pool; the result does not depend on the number of threads.
 pub fn intersection_lines(surf: &Surface) -> Vec<Segment> {
     intersections_of(
-        &surf.positions(),
-        &surf.faces(),
+        surf.positions(),
+        surf.faces(),
         &surf.topology().face_edges,
         surf.bvh(),
     )

@@ -178,7 +178,7 @@ pub fn subpaths(d: &str) -> Vec<(Vec<Vec2>, bool)> {
         match c {
             'M' | 'L' => {
                 assert!(
-                    !nums.is_empty() && nums.len() % 2 == 0,
+                    !nums.is_empty() && nums.len().is_multiple_of(2),
                     "{c} needs coordinate pairs in {d:?}"
                 );
                 for (k, xy) in nums.chunks(2).enumerate() {

@@ -35,9 +35,9 @@ pub(crate) fn coherence(a: CoherenceArgs) -> Result<()> {
     let (w, h) = a.size;
     let fov = fit_fov_y_deg(w, h);
     let sref = SurfaceRef {
-        positions: &s.positions(),
-        normals: &s.normals(),
-        faces: &s.faces(),
+        positions: s.positions(),
+        normals: s.normals(),
+        faces: s.faces(),
     };
     let configs = [
         CoherenceConfig {
