@@ -3,7 +3,7 @@
 //! the level-of-detail rule, and the validation the command line and the viewer share.
 //!
 //! Thresholds are given as rtsc's sliders give them: dimensionless multiples of a power of the
-//! feature size fs ([`crate::feature_size`]). A curvature (units 1 / length) is compared with
+//! feature size fs ([`crate::prepare::feature_size`]). A curvature (units 1 / length) is compared with
 //! `t / fs`, a curvature derivative or a squared curvature (1 / length²) with `t / fs²`.
 //! [`FieldThresholds`] and [`ExtractThresholds`] hold the object-space values; both the CPU
 //! code and the GPU uniforms are filled from them, so the two paths divide the same numbers in

@@ -165,7 +165,7 @@ impl GpuContext {
         }
     }
 
-    /// Blocks until the queue's work is done (see [`Self::poll_until`]).
+    /// Blocks until the queue's work is done (polling in steps, so that a lost device is noticed).
     pub fn wait(&self) -> Result<(), GpuError> {
         let mut idle = false;
         self.poll_until(|| {

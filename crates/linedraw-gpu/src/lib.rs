@@ -86,7 +86,7 @@
 //! | `segments.wgsl` | [`linedraw_core::lines::Segment`] (the record of [`GpuSegment`]) |
 //! | `extract.wgsl` | `linedraw_core::extract`: crossings, contours, suggestive contours, edge lines |
 //! | `feature_fields.wgsl` | [`linedraw_core::extract::features::FeatureFields`] (q1, t1, D_t1 q1, shtest) |
-//! | `features.wgsl` | [`linedraw_core::features`]: ridges, apparent ridges, highlights, isolines |
+//! | `features.wgsl` | [`linedraw_core::extract::features`]: ridges, apparent ridges, highlights, isolines |
 //! | `args.wgsl` | none (the indirect draw arguments of the line pass) |
 //! | `raster_view.wgsl` | [`linedraw_core::view::camera::Projector`] and [`linedraw_core::raster::DrawOptions`] (the render uniform) |
 //! | `depth.wgsl` | `linedraw_core::raster`'s depth buffer and shading (pass 1) |

@@ -34,7 +34,7 @@ pub const FEATURE_FIELDS_WGSL: &str = concat!(
     include_str!("shaders/feature_fields.wgsl")
 );
 /// WGSL of the feature lines' extraction: prelude.wgsl, segments.wgsl, extract.wgsl, then
-/// features.wgsl (entry point `features_main`; twin of [`linedraw_core::features`]'s
+/// features.wgsl (entry point `features_main`; twin of [`linedraw_core::extract::features`]'s
 /// per-face rules).
 pub const FEATURES_WGSL: &str = concat!(
     include_str!("shaders/prelude.wgsl"),

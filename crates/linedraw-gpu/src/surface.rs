@@ -53,7 +53,7 @@ pub(crate) struct FaceRange {
     /// Global edge ids of the three sides, 0 (`vec4<u32>` per face).
     pub(crate) face_edges: wgpu::Buffer,
     /// Dihedral angle of each side the face owns, radians, else -1; 0 (`vec4<f32>` per face;
-    /// [`linedraw_core::edges::EdgeLines::side_angle`]).
+    /// [`linedraw_core::prepare::edges::EdgeLines::side_angle`]).
     pub(crate) side_angle: wgpu::Buffer,
     /// Output: `[ndotv, kr, sctest_num, td_test]` per local vertex.
     pub(crate) fields: wgpu::Buffer,

@@ -1,7 +1,7 @@
 //! Stage 4, extraction: the line segments of one view (DESIGN.md, "Extraction").
 //!
 //! In data-flow order:
-//! * [`crossing`] (crate-internal): the zero crossing of a per-vertex field on a face and its
+//! * `crossing` (crate-internal): the zero crossing of a per-vertex field on a face and its
 //!   cut where a test changes sign, shared by every per-face type;
 //! * the per-face types, one face at a time in parallel (the paper's geometry shader):
 //!   [`Extractor`] with [`ExtractParams`] (contours, suggestive contours, boundaries,

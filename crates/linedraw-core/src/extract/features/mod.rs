@@ -9,9 +9,9 @@
 //!
 //! Two shapes of per-face rule are shared by the families:
 //! * the zero set of a per-vertex scalar, optionally cut by a test num/den ≥ 0 and faded
-//!   ([`isoline`], rtsc's `draw_face_isoline`), and
+//!   (`isoline`, rtsc's `draw_face_isoline`), and
 //! * the extremum of a scalar along a direction field, found where a vector field flips along
-//!   the face's edges, thresholded and faded on a second scalar ([`RidgeSegments`], rtsc's
+//!   the face's edges, thresholded and faded on a second scalar (`RidgeSegments`, rtsc's
 //!   `draw_segment_ridge` and `draw_segment_app_ridge`).
 
 pub mod apparent;

@@ -1,7 +1,7 @@
 //! Ridges and valleys (view-independent; Ohtake et al. 2004 in rtsc's form, `draw_face_ridges`):
 //! on a face where curv1 > 0 (ridges) or < 0 (valleys) at every corner, the line crosses a
 //! side where the principal direction pdir1, oriented by the sign of the curvature's
-//! derivative along it (C111 = dcurv[0]), flips; rtsc's test keeps only sides where curv1 has
+//! derivative along it (C111 = `dcurv[0]`), flips; rtsc's test keeps only sides where curv1 has
 //! a maximum (ridges) or minimum (valleys) of the right flavour. Thresholded on |curv1| >
 //! rv_thresh / fs, faded as k / (k + thresh), back faces culled.
 
