@@ -85,20 +85,27 @@ pub struct VectorSettings {
 
 impl Default for VectorSettings {
     fn default() -> Self {
-        VectorSettings {
-            visibility: Visibility::Exact,
-            qi: false,
-            taper: false,
-            fill: None,
-            width_mm: None,
-            page_mm: (210.0, 297.0),
-            margin_mm: 10.0,
-            plotter: false,
-            merge_tol_px: 0.5,
-            min_length_px: 1.0,
-            simplify_px: 0.2,
-        }
+        VectorSettings::DEFAULT
     }
+}
+
+impl VectorSettings {
+    /// `linedraw render`'s defaults (its `--help` shows these values): exact visibility, an
+    /// A4 page with 10 mm margins, plotter tolerances 0.5 px (merge), 1 px (shortest stroke),
+    /// 0.2 px (simplification).
+    pub const DEFAULT: VectorSettings = VectorSettings {
+        visibility: Visibility::Exact,
+        qi: false,
+        taper: false,
+        fill: None,
+        width_mm: None,
+        page_mm: (210.0, 297.0),
+        margin_mm: 10.0,
+        plotter: false,
+        merge_tol_px: 0.5,
+        min_length_px: 1.0,
+        simplify_px: 0.2,
+    };
 }
 
 /// Why a view could not be turned into an image.

@@ -16,7 +16,7 @@
 //! let gsurf = GpuSurface::upload(&ctx, &surf)?;
 //! let mut ex = GpuExtractor::new(&ctx, gsurf)?;
 //! let eye = Viewpoint::Eye(glam::Vec3::new(0.0, 0.0, 4.0));
-//! let view = View::from_viewpoint(eye, surf.bsphere.center, 5.0 * surf.bsphere.radius);
+//! let view = View::of(&surf, eye);
 //! let segs = ex.extract(&view, FieldParams::default(), &ExtractParams::default())?;
 //! # Ok::<(), linedraw_gpu::GpuError>(())
 //! ```

@@ -2,6 +2,7 @@
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use glam::Vec3;
+use linedraw_core::export::VectorSettings;
 use linedraw_core::{LineType, params};
 use std::path::PathBuf;
 
@@ -259,7 +260,7 @@ pub struct VectorArgs {
     #[arg(long, value_name = "PAGE", value_parser = parse_page, default_value = "A4")]
     pub page: (f32, f32),
     /// PDF margin on every side, millimetres.
-    #[arg(long, value_name = "MM", default_value_t = 10.0)]
+    #[arg(long, value_name = "MM", default_value_t = VectorSettings::DEFAULT.margin_mm)]
     pub margin: f32,
     /// Pen-plotter mode: join strokes whose ends meet, drop short ones, simplify, order to
     /// shorten pen-up travel (nearest neighbour, then 2-opt), one layer per pen; prints
@@ -268,13 +269,13 @@ pub struct VectorArgs {
     #[arg(long)]
     pub plotter: bool,
     /// Plotter: join stroke ends closer than this, pixels.
-    #[arg(long, value_name = "PX", default_value_t = 0.5)]
+    #[arg(long, value_name = "PX", default_value_t = VectorSettings::DEFAULT.merge_tol_px)]
     pub merge_tol: f32,
     /// Plotter: drop strokes shorter than this, pixels.
-    #[arg(long, value_name = "PX", default_value_t = 1.0)]
+    #[arg(long, value_name = "PX", default_value_t = VectorSettings::DEFAULT.min_length_px)]
     pub min_length: f32,
     /// Plotter: simplification tolerance (Ramer–Douglas–Peucker), pixels.
-    #[arg(long, value_name = "PX", default_value_t = 0.2)]
+    #[arg(long, value_name = "PX", default_value_t = VectorSettings::DEFAULT.simplify_px)]
     pub simplify: f32,
 }
 
