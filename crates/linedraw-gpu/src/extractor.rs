@@ -219,8 +219,8 @@ impl GpuExtractor {
         params: &ExtractParams,
     ) -> Result<(), GpuError> {
         self.ctx.check()?;
-        let s = &self.surf;
-        let ft = FieldThresholds::new(&fields, s.feature_size, view.distance, s.bsphere_radius);
+        let (fs, r) = (self.surf.feature_size, self.surf.bsphere_radius);
+        let ft = FieldThresholds::new(&fields, fs, view.distance, r);
         let et = ExtractThresholds::new(params, ft.feature_size);
         if let Some(k) = params.lines.iter().find(|&k| !GPU_LINE_TYPES.contains(k)) {
             return Err(GpuError::UnsupportedLines(k.long_name().to_string()));

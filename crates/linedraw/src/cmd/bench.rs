@@ -8,7 +8,6 @@ use crate::settings::*;
 use anyhow::{Context, Result, bail};
 use glam::Vec3;
 use linedraw_core::extract::{ExtractParams, Extractor};
-use linedraw_core::params::RTSC_EYE_DISTANCE_RADII;
 use linedraw_core::raster::DrawOptions;
 use linedraw_core::view::camera::{Camera, Projection, fit_fov_y_deg};
 use linedraw_core::view::{FieldParams, ViewFields};
@@ -46,7 +45,7 @@ pub(crate) fn bench(a: BenchArgs) -> Result<()> {
     for i in 0..=frames {
         let rot = glam::Quat::from_rotation_y((0.5 * i as f32).to_radians());
         let vp = linedraw_core::Viewpoint::Eye(c + rot * eye0);
-        let view = View::from_viewpoint(vp, c, RTSC_EYE_DISTANCE_RADII * s.bsphere().radius);
+        let view = View::of(s, vp);
         let (f, e, n) = match &mut gpu {
             // GPU: the passes' own times from timestamp queries where the device has them,
             // else the whole submission (both passes and the counter read) as "extraction".
