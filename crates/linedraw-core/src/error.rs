@@ -14,7 +14,7 @@ pub enum LoadError {
         source: std::io::Error,
     },
     /// The file's extension or contents match no supported format.
-    #[error("{path}: unknown mesh format (expected .ply, .obj, .off or .stl)")]
+    #[error("{path}: unknown mesh format (expected .ply, .obj, .off, .stl, .gltf or .glb)")]
     UnknownFormat {
         /// The file.
         path: PathBuf,

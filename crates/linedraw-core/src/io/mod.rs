@@ -1,11 +1,14 @@
-//! Mesh file input and output: PLY, OBJ, OFF and STL readers, and a binary PLY writer.
+//! Mesh file input and output: PLY, OBJ, OFF, STL and glTF 2.0 readers, and a binary PLY
+//! writer.
 //!
 //! Every reader keeps the file's vertex and face order exactly: polygons with more than three
 //! corners are fan-triangulated in place (`(v0,v1,v2), (v0,v2,v3), ...`), triangle strips are
 //! unrolled in order, degenerate faces and unreferenced vertices are kept. Coordinates are the
 //! file's own (object space, file units); nothing is scaled, centred or re-oriented. The one
-//! exception is STL, which stores every triangle's corners separately: its vertices are welded
-//! by exact position and numbered in order of first appearance.
+//! exceptions are STL, which stores every triangle's corners separately, and glTF, which splits
+//! vertices at every UV or normal seam: their vertices are welded by exact position and
+//! numbered in order of first appearance (`weld.rs`). glTF files are scenes: their node
+//! transforms are applied, so their positions are in the scene's frame (see [`Format::Gltf`]).
 //!
 //! Malformed input is an error ([`LoadError::Parse`]) naming the file and the element or line;
 //! no input makes a reader panic or allocate much more than the file's own size.
@@ -15,10 +18,12 @@ use crate::mesh::Mesh;
 use std::fmt::Display;
 use std::path::Path;
 
+mod gltf;
 mod obj;
 mod off;
 mod ply;
 mod stl;
+mod weld;
 
 /// A supported mesh file format.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -32,10 +37,17 @@ pub enum Format {
     Off,
     /// STL, ASCII or binary; vertices are welded by exact position.
     Stl,
+    /// glTF 2.0, `.gltf` (JSON with external or base64 `data:` buffers) or `.glb`: the
+    /// triangle primitives of the default scene with their node transforms applied (composed
+    /// in `f64`, rounded to `f32`), instances expanded, skinned meshes in their bind pose,
+    /// vertices welded by exact position, one face group per material. Units and axes are the
+    /// file's (glTF: metres, +Y up).
+    Gltf,
 }
 
 impl Format {
-    /// The format named by the file's extension (`.ply`, `.obj`, `.off`, `.stl`, any case).
+    /// The format named by the file's extension (`.ply`, `.obj`, `.off`, `.stl`, `.gltf`,
+    /// `.glb`, any case).
     pub fn from_path(path: &Path) -> Option<Format> {
         let ext = path.extension()?.to_str()?.to_ascii_lowercase();
         match ext.as_str() {
@@ -43,16 +55,21 @@ impl Format {
             "obj" => Some(Format::Obj),
             "off" => Some(Format::Off),
             "stl" => Some(Format::Stl),
+            "gltf" | "glb" => Some(Format::Gltf),
             _ => None,
         }
     }
 
     /// The format the contents look like, for files without a known extension: `ply` magic
-    /// line, binary STL whose size is exactly `84 + 50 n`, `OFF`-family keyword, text starting
-    /// with `solid` (ASCII STL), or a line starting with `v ` (OBJ). `None` if none matches.
+    /// line, GLB magic `glTF` or a JSON object with an `"asset"` key (glTF), binary STL whose
+    /// size is exactly `84 + 50 n`, `OFF`-family keyword, text starting with `solid` (ASCII
+    /// STL), or a line starting with `v ` (OBJ). `None` if none matches.
     pub fn detect(bytes: &[u8]) -> Option<Format> {
         if bytes.starts_with(b"ply\n") || bytes.starts_with(b"ply\r\n") {
             return Some(Format::Ply);
+        }
+        if gltf::looks_like_gltf(bytes) {
+            return Some(Format::Gltf);
         }
         if stl::binary_size_matches(bytes) {
             return Some(Format::Stl);
@@ -76,44 +93,84 @@ impl Format {
             Format::Obj => "obj",
             Format::Off => "off",
             Format::Stl => "stl",
+            Format::Gltf => "gltf",
         }
     }
 }
 
-/// Loads a mesh file.
-///
-/// The whole file is read into memory once. The format is chosen by the extension
-/// (case-insensitive `.ply`, `.obj`, `.off`, `.stl`) or, when the extension is none of those,
-/// by the contents ([`Format::detect`]). Positions are in the file's units and frame.
-///
-/// Errors: [`LoadError::Io`] if the file cannot be read, [`LoadError::UnknownFormat`] if no
-/// format matches, [`LoadError::Parse`] (naming the element or line) if it is malformed, and
-/// [`LoadError::NoFaces`] if it holds no triangles.
+/// What loading a file noticed besides the mesh itself.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct LoadReport {
+    /// Things the user may want to know, one sentence each: skipped primitives, ignored
+    /// extensions, skinned meshes drawn in their bind pose, ... Empty for most files.
+    pub notes: Vec<String>,
+    /// The counts of a glTF scene; `None` for the other formats.
+    pub gltf: Option<GltfStats>,
+}
+
+/// The counts of a glTF scene as loaded ([`Format::Gltf`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct GltfStats {
+    /// Distinct triangle primitives (mesh, primitive) drawn, each counted once however many
+    /// times it is placed.
+    pub primitives: usize,
+    /// Mesh placements: one per node with a mesh, or per `EXT_mesh_gpu_instancing` instance.
+    pub instances: usize,
+    /// Distinct materials of the drawn primitives (primitives without one not counted).
+    pub materials: usize,
+    /// Vertices of every placed triangle primitive, before welding.
+    pub vertices_before_weld: usize,
+    /// Vertices after welding by exact position: the mesh's vertex count.
+    pub vertices_after_weld: usize,
+    /// Distinct `POINTS` and `LINES*` primitives skipped.
+    pub skipped_primitives: usize,
+}
+
 /// Loads what a model argument names, for the command line and the viewer alike: a mesh file,
 /// or `builtin:NAME` for a procedural shape ([`crate::mesh::shapes::BUILTIN_NAMES`]). Returns
 /// a short name (the file stem or the shape's name) with the mesh.
 pub fn load_spec(spec: &str) -> Result<(String, Mesh), LoadError> {
+    load_spec_with_report(spec).map(|(name, mesh, _)| (name, mesh))
+}
+
+/// [`load_spec`], with what loading noticed ([`LoadReport`]; empty for built-in shapes).
+pub fn load_spec_with_report(spec: &str) -> Result<(String, Mesh, LoadReport), LoadError> {
     use crate::mesh::shapes;
     if let Some(name) = spec.strip_prefix(BUILTIN_PREFIX) {
         let mesh = shapes::builtin(name).ok_or_else(|| LoadError::UnknownBuiltin {
             name: name.to_string(),
             expected: shapes::BUILTIN_NAMES.join(", "),
         })?;
-        return Ok((name.to_string(), mesh));
+        return Ok((name.to_string(), mesh, LoadReport::default()));
     }
     let path = Path::new(spec);
-    let mesh = load(path)?;
+    let (mesh, report) = load_with_report(path)?;
     let name = path
         .file_stem()
         .map_or_else(|| "model".into(), |s| s.to_string_lossy().into_owned());
-    Ok((name, mesh))
+    Ok((name, mesh, report))
 }
 
 /// The prefix of a built-in shape's name in a model argument (`builtin:blob`).
 pub const BUILTIN_PREFIX: &str = "builtin:";
 
-/// Loads a mesh file in any supported format (by extension, else by contents).
+/// Loads a mesh file.
+///
+/// The whole file is read into memory once. The format is chosen by the extension
+/// (case-insensitive `.ply`, `.obj`, `.off`, `.stl`, `.gltf`, `.glb`) or, when the extension is
+/// none of those, by the contents ([`Format::detect`]). Positions are in the file's units and
+/// frame (for glTF, the scene's: node transforms applied).
+///
+/// Errors: [`LoadError::Io`] if the file cannot be read, [`LoadError::UnknownFormat`] if no
+/// format matches, [`LoadError::Parse`] (naming the element or line; for glTF the chunk,
+/// accessor, buffer view, buffer or URI, node or primitive) if it is malformed, and
+/// [`LoadError::NoFaces`] if it holds no triangles.
 pub fn load(path: &Path) -> Result<Mesh, LoadError> {
+    load_with_report(path).map(|(mesh, _)| mesh)
+}
+
+/// [`load`], with what loading noticed ([`LoadReport`]).
+pub fn load_with_report(path: &Path) -> Result<(Mesh, LoadReport), LoadError> {
     let bytes = std::fs::read(path).map_err(|source| LoadError::Io {
         path: path.to_path_buf(),
         source,
@@ -123,26 +180,38 @@ pub fn load(path: &Path) -> Result<Mesh, LoadError> {
         .ok_or_else(|| LoadError::UnknownFormat {
             path: path.to_path_buf(),
         })?;
-    load_bytes(&bytes, format, path)
+    load_bytes_with_report(&bytes, format, path)
 }
 
-/// Parses a mesh held in memory in the given format; `path` is used only in error messages.
+/// Parses a mesh held in memory in the given format; `path` is used in error messages and,
+/// for glTF, to find external buffers (relative to its folder).
 ///
 /// Same rules and errors as [`load`] (except `Io` and `UnknownFormat`).
 pub fn load_bytes(bytes: &[u8], format: Format, path: &Path) -> Result<Mesh, LoadError> {
+    load_bytes_with_report(bytes, format, path).map(|(mesh, _)| mesh)
+}
+
+/// [`load_bytes`], with what loading noticed ([`LoadReport`]).
+pub fn load_bytes_with_report(
+    bytes: &[u8],
+    format: Format,
+    path: &Path,
+) -> Result<(Mesh, LoadReport), LoadError> {
     let ctx = Ctx { path };
-    let mesh = match format {
-        Format::Ply => ply::parse(bytes, ctx)?,
-        Format::Obj => obj::parse(bytes, ctx)?,
-        Format::Off => off::parse(bytes, ctx)?,
-        Format::Stl => stl::parse(bytes, ctx)?,
+    let plain = |m: Mesh| (m, LoadReport::default());
+    let (mesh, report) = match format {
+        Format::Ply => plain(ply::parse(bytes, ctx)?),
+        Format::Obj => plain(obj::parse(bytes, ctx)?),
+        Format::Off => plain(off::parse(bytes, ctx)?),
+        Format::Stl => plain(stl::parse(bytes, ctx)?),
+        Format::Gltf => gltf::parse(bytes, ctx)?,
     };
     if mesh.faces.is_empty() {
         return Err(LoadError::NoFaces {
             path: path.to_path_buf(),
         });
     }
-    Ok(mesh)
+    Ok((mesh, report))
 }
 
 /// Encodes a mesh as a binary little-endian PLY file.

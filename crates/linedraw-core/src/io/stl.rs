@@ -3,15 +3,13 @@
 //! Binary: 80-byte header, `u32` triangle count, 50-byte records (normal, 3 corners, attribute
 //! word). A file is binary when its size is exactly `84 + 50 n`, even if it starts with `solid`;
 //! otherwise text starting with `solid` is ASCII. Facet normals are ignored. Corners are welded
-//! when their `f32` x, y, z are bitwise equal (`-0.0` counted as `0.0`); vertices are numbered
-//! in order of first appearance.
+//! by exact position (`io/weld.rs`).
 
+use super::weld::Welder;
 use super::{Ctx, Tokens, capacity, parse_f32, push_polygon, show, trim_start};
 use crate::error::LoadError;
 use crate::mesh::Mesh;
 use glam::Vec3;
-use std::collections::HashMap;
-use std::hash::{BuildHasherDefault, Hash, Hasher};
 
 /// The triangle count stored at byte 80, if the file is long enough to have one.
 fn binary_count(bytes: &[u8]) -> Option<u32> {
@@ -29,72 +27,6 @@ pub(super) fn looks_like_text(bytes: &[u8]) -> bool {
     bytes[..bytes.len().min(512)]
         .iter()
         .all(|&b| b >= 0x20 || matches!(b, b'\t' | b'\n' | b'\r' | 0x0c))
-}
-
-/// Multiplicative hash (FxHash) for the welding map: fast, and the keys are not adversarial
-/// enough to matter.
-#[derive(Default)]
-struct Fx(u64);
-
-impl Hasher for Fx {
-    fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.add(b as u64);
-        }
-    }
-    fn write_u32(&mut self, i: u32) {
-        self.add(i as u64);
-    }
-    fn write_u64(&mut self, i: u64) {
-        self.add(i);
-    }
-    fn finish(&self) -> u64 {
-        self.0
-    }
-}
-
-impl Fx {
-    #[inline]
-    fn add(&mut self, x: u64) {
-        self.0 = (self.0.rotate_left(5) ^ x).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
-    }
-}
-
-#[derive(PartialEq, Eq, Clone, Copy)]
-struct Key([u32; 3]);
-
-impl Hash for Key {
-    fn hash<H: Hasher>(&self, h: &mut H) {
-        h.write_u64(((self.0[0] as u64) << 32) | self.0[1] as u64);
-        h.write_u32(self.0[2]);
-    }
-}
-
-/// Numbers distinct positions in order of first appearance.
-struct Welder {
-    map: HashMap<Key, u32, BuildHasherDefault<Fx>>,
-    positions: Vec<Vec3>,
-}
-
-impl Welder {
-    fn new(cap: usize) -> Self {
-        Self {
-            map: HashMap::with_capacity_and_hasher(cap, Default::default()),
-            positions: Vec::with_capacity(cap),
-        }
-    }
-
-    #[inline]
-    fn index(&mut self, p: Vec3) -> u32 {
-        let bits = |c: f32| if c == 0.0 { 0u32 } else { c.to_bits() };
-        let key = Key([bits(p.x), bits(p.y), bits(p.z)]);
-        let next = self.positions.len() as u32;
-        let positions = &mut self.positions;
-        *self.map.entry(key).or_insert_with(|| {
-            positions.push(p);
-            next
-        })
-    }
 }
 
 pub(super) fn parse(bytes: &[u8], ctx: Ctx) -> Result<Mesh, LoadError> {
@@ -152,7 +84,7 @@ fn parse_binary(bytes: &[u8], ctx: Ctx) -> Result<Mesh, LoadError> {
         }
         faces.push(face);
     }
-    Ok(Mesh::new(weld.positions, faces))
+    Ok(Mesh::new(weld.into_positions(), faces))
 }
 
 fn parse_ascii(bytes: &[u8], ctx: Ctx) -> Result<Mesh, LoadError> {
@@ -267,5 +199,5 @@ fn parse_ascii(bytes: &[u8], ctx: Ctx) -> Result<Mesh, LoadError> {
         push_polygon(&mut faces, &corners);
         facet += 1;
     }
-    Ok(Mesh::new(weld.positions, faces))
+    Ok(Mesh::new(weld.into_positions(), faces))
 }
