@@ -2,12 +2,21 @@
 //! file of each format must give `Ok` or `Err`, never a panic (nor a huge allocation or an
 //! endless loop, which would show as a test timeout or abort).
 
+#[path = "common/gltf_builder.rs"]
+mod gltf_builder;
+
 use linedraw_core::io::{Format, load_bytes, write_ply};
 use linedraw_models::model_path;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::Path;
 
-const FORMATS: [Format; 4] = [Format::Ply, Format::Obj, Format::Off, Format::Stl];
+const FORMATS: [Format; 5] = [
+    Format::Ply,
+    Format::Obj,
+    Format::Off,
+    Format::Stl,
+    Format::Gltf,
+];
 
 /// xorshift64*: deterministic pseudo-random numbers.
 struct Rng(u64);
@@ -232,6 +241,56 @@ fn fuzz_stl() {
     fuzz("stl binary", &stl_binary(), Format::Stl, 10000, 8);
 }
 
+/// A small glTF scene: two nodes (TRS and matrix) placing a strided, sparse, indexed mesh with
+/// two materials, plus a strip.
+fn gltf_scene() -> gltf_builder::Gltf {
+    use gltf_builder::*;
+    use serde_json::json;
+    let (p, f) = tetrahedron();
+    let mut g = Gltf::default();
+    let bytes: Vec<u8> = p
+        .iter()
+        .flat_map(|q| q.iter().flat_map(|c| c.to_le_bytes()).chain([0u8; 4]))
+        .collect();
+    let view = g.view(&bytes, Some(16));
+    let pos = g.accessor(
+        json!({"bufferView": view, "componentType": FLOAT, "count": 4,
+        "type": "VEC3"}),
+    );
+    let sidx = g.view(&[1u8, 0, 0, 0], None);
+    let sval = g.view(&[0u8; 12], None);
+    g.accessors[pos]["sparse"] = json!({"count": 1,
+        "indices": {"bufferView": sidx, "componentType": UNSIGNED_BYTE},
+        "values": {"bufferView": sval}});
+    let a = g.indices(&f[..2].concat(), UNSIGNED_SHORT);
+    let b = g.indices(&f[2..].concat(), UNSIGNED_INT);
+    let strip = g.indices(&[0, 1, 2, 3], UNSIGNED_BYTE);
+    g.materials = 2;
+    let m = g.mesh(vec![
+        json!({"attributes": {"POSITION": pos}, "indices": a, "material": 0}),
+        json!({"attributes": {"POSITION": pos}, "indices": b, "material": 1}),
+        json!({"attributes": {"POSITION": pos}, "indices": strip, "mode": 5}),
+        json!({"attributes": {"POSITION": pos}, "mode": 0}),
+    ]);
+    let child = g.node(
+        json!({"mesh": m, "matrix": [1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0,
+        0.0, 0.0, -1.0, 0.0, 2.0, 0.0, 0.0, 1.0]}),
+    );
+    let top = g.node(
+        json!({"mesh": m, "children": [child], "translation": [0.0, 1.0, 0.0],
+        "rotation": [0.0, 0.6, 0.0, 0.8], "scale": [1.0, 2.0, 1.0]}),
+    );
+    g.scene = Some(vec![top]);
+    g
+}
+
+#[test]
+fn fuzz_gltf() {
+    let g = gltf_scene();
+    fuzz("gltf data uri", &g.data_uri(), Format::Gltf, 4000, 9);
+    fuzz("glb", &g.glb(), Format::Gltf, 10000, 10);
+}
+
 #[test]
 fn fuzz_real_files() {
     // A few truncations and mutations of real files (fewer: each parse is a whole mesh).
@@ -256,7 +315,8 @@ fn fuzz_random_bytes() {
         let n = rng.below(300);
         let mut b: Vec<u8> = (0..n).map(|_| rng.next() as u8).collect();
         // Sometimes behind a plausible header.
-        match rng.below(4) {
+        match rng.below(5) {
+            4 => b.splice(0..0, b"glTF\x02\0\0\0".iter().copied()),
             0 => b.splice(
                 0..0,
                 b"ply\nformat binary_little_endian 1.0\n".iter().copied(),

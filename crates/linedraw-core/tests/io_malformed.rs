@@ -1,9 +1,14 @@
 //! A corpus of malformed files, written by the tests into a temporary directory: each must give
 //! the right error kind, with a message naming the file and the element or line.
 
+#[path = "common/gltf_builder.rs"]
+mod gltf_builder;
+
 use glam::Vec3;
+use gltf_builder::{FLOAT, Gltf, UNSIGNED_SHORT, tetra_file};
 use linedraw_core::io::{load, write_ply};
 use linedraw_core::{LoadError, Mesh};
+use serde_json::json;
 use std::path::PathBuf;
 use std::sync::OnceLock;
 
@@ -508,4 +513,301 @@ fn files_without_faces_are_no_faces_errors() {
     let mut m = cube();
     m.faces.clear();
     no_faces("nofaces-bin.ply", &write_ply(&m));
+}
+
+// ---------------------------------------------------------------------------------------------
+// glTF: every case names the file and the chunk, accessor, buffer view, buffer or URI, node or
+// primitive.
+
+/// A valid one-tetrahedron file (accessor 0 POSITION, 1 indices; bufferViews 0, 1).
+fn tetra() -> Gltf {
+    tetra_file(json!({}))
+}
+
+/// `g` as a `.gltf` with a data URI, after `edit` on its JSON.
+fn gltf_edited(g: &Gltf, edit: impl FnOnce(&mut serde_json::Value)) -> Vec<u8> {
+    let uri = format!(
+        "data:application/octet-stream;base64,{}",
+        gltf_builder::base64(&g.bin)
+    );
+    let mut j = g.json(Some(uri));
+    edit(&mut j);
+    serde_json::to_vec(&j).unwrap()
+}
+
+#[test]
+fn truncated_glb_names_the_header_or_chunk() {
+    let glb = tetra().glb();
+    assert!(load_file("whole.glb", &glb).is_ok());
+    let t = parse_error("cut.glb", &glb[..glb.len() / 2], "GLB header");
+    assert_contains(&t, "truncated");
+    let t = parse_error("tiny.glb", &glb[..7], "GLB header");
+    assert_contains(&t, "12");
+    // The header's length made to match the cut, so that the BIN chunk itself is short.
+    let mut cut = glb[..glb.len() - 8].to_vec();
+    let n = cut.len() as u32;
+    cut[8..12].copy_from_slice(&n.to_le_bytes());
+    let t = parse_error("cut-bin.glb", &cut, "GLB chunk 1 (BIN)");
+    assert_contains(&t, "truncated");
+    // A declared length under the header's own size, and a wrong version.
+    let mut bad = glb.clone();
+    bad[8..12].copy_from_slice(&4u32.to_le_bytes());
+    parse_error("short-length.glb", &bad, "GLB header");
+    let mut v1 = glb.clone();
+    v1[4..8].copy_from_slice(&1u32.to_le_bytes());
+    let t = parse_error("v1.glb", &v1, "GLB header");
+    assert_contains(&t, "version 1");
+    // The first chunk is not JSON.
+    let mut swapped = glb.clone();
+    swapped[16..20].copy_from_slice(b"BIN\0");
+    parse_error("bin-first.glb", &swapped, "GLB chunk 0");
+}
+
+#[test]
+fn json_errors_name_the_line() {
+    let t = parse_error(
+        "broken.gltf",
+        b"{\"asset\": {\"version\": \"2.0\"},\n \"meshes\": [\n",
+        "JSON",
+    );
+    assert_contains(&t, "line 3");
+    let t = parse_error("no-asset.gltf", b"{\"meshes\": []}", "JSON");
+    assert_contains(&t, "asset");
+    let t = parse_error(
+        "gltf1.gltf",
+        b"{\"asset\": {\"version\": \"1.0\"}}",
+        "asset",
+    );
+    assert_contains(&t, "1.0");
+}
+
+#[test]
+fn buffers_shorter_than_declared_or_missing() {
+    let g = tetra();
+    let b = gltf_edited(&g, |j| j["buffers"][0]["byteLength"] = json!(4096));
+    let t = parse_error("short-buffer.gltf", &b, "buffer 0 (data URI");
+    assert_contains(&t, "4096");
+    // A GLB whose BIN chunk is shorter than buffer 0 says.
+    let mut j = g.json(None);
+    j["buffers"][0]["byteLength"] = json!(g.bin.len() + 100);
+    let glb = gltf_builder::glb(&serde_json::to_vec(&j).unwrap(), Some(&g.bin));
+    let t = parse_error("short-bin.glb", &glb, "buffer 0 (GLB BIN chunk)");
+    assert_contains(&t, "shorter");
+    // A buffer view past the end of its buffer.
+    let b = gltf_edited(&g, |j| j["bufferViews"][1]["byteOffset"] = json!(1000));
+    parse_error("view-past.gltf", &b, "bufferView 1");
+    // A missing external file: the URI and the path tried.
+    let dir = dir().join("missing-bin");
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = g.write_external(&dir, "m");
+    std::fs::remove_file(dir.join("m.bin")).unwrap();
+    let e = load(&p).unwrap_err();
+    let t = e.to_string();
+    assert!(matches!(e, LoadError::Parse { .. }), "{t}");
+    assert_contains(&t, "m.gltf");
+    assert_contains(&t, "buffer 0 (uri 'm.bin')");
+    // An external file shorter than declared, and an undecodable data URI.
+    let p = g.write_external(&dir, "s");
+    std::fs::write(dir.join("s.bin"), &g.bin[..10]).unwrap();
+    let t = load(&p).unwrap_err().to_string();
+    assert_contains(&t, "buffer 0 (uri 's.bin')");
+    assert_contains(&t, "shorter");
+    let b = gltf_edited(&g, |j| {
+        j["buffers"][0]["uri"] = json!("data:application/octet-stream;base64,AA*A")
+    });
+    let t = parse_error("bad-base64.gltf", &b, "buffer 0 (data URI");
+    assert_contains(&t, "base64");
+    let b = gltf_edited(&g, |j| {
+        j["buffers"][0]["uri"] = json!("https://example.com/x.bin")
+    });
+    parse_error(
+        "remote.gltf",
+        &b,
+        "buffer 0 (uri 'https://example.com/x.bin')",
+    );
+}
+
+#[test]
+fn accessor_offset_stride_and_count_past_the_view() {
+    let g = tetra();
+    let b = gltf_edited(&g, |j| j["accessors"][0]["byteOffset"] = json!(40));
+    let t = parse_error("acc-offset.gltf", &b, "accessor 0");
+    assert_contains(&t, "POSITION of mesh 0 primitive 0");
+    assert_contains(&t, "past the end of bufferView 0");
+    let b = gltf_edited(&g, |j| j["accessors"][1]["count"] = json!(13));
+    let t = parse_error("acc-count.gltf", &b, "accessor 1");
+    assert_contains(&t, "indices of mesh 0 primitive 0");
+    let b = gltf_edited(&g, |j| j["bufferViews"][0]["byteStride"] = json!(8));
+    let t = parse_error("stride-small.gltf", &b, "accessor 0");
+    assert_contains(&t, "byteStride 8");
+    let b = gltf_edited(&g, |j| j["bufferViews"][0]["byteStride"] = json!(256));
+    parse_error("stride-big.gltf", &b, "bufferView 0");
+    let b = gltf_edited(&g, |j| j["bufferViews"][0]["byteStride"] = json!(16));
+    parse_error("stride-past.gltf", &b, "accessor 0");
+}
+
+#[test]
+fn wrong_component_types() {
+    let g = tetra();
+    let b = gltf_edited(&g, |j| {
+        j["accessors"][0]["componentType"] = json!(UNSIGNED_SHORT)
+    });
+    let t = parse_error("pos-ushort.gltf", &b, "accessor 0");
+    assert_contains(&t, "must be FLOAT VEC3, found UNSIGNED_SHORT VEC3");
+    let b = gltf_edited(&g, |j| j["accessors"][0]["type"] = json!("VEC2"));
+    parse_error("pos-vec2.gltf", &b, "accessor 0");
+    let b = gltf_edited(&g, |j| j["accessors"][1]["componentType"] = json!(FLOAT));
+    let t = parse_error("idx-float.gltf", &b, "accessor 1");
+    assert_contains(&t, "found FLOAT SCALAR");
+    let b = gltf_edited(&g, |j| j["accessors"][1]["componentType"] = json!(1234));
+    parse_error("idx-unknown.gltf", &b, "accessor 1");
+    let b = gltf_edited(&g, |j| j["accessors"][0]["normalized"] = json!(true));
+    parse_error("pos-normalized.gltf", &b, "accessor 0");
+    let b = gltf_edited(&g, |j| j["meshes"][0]["primitives"][0]["mode"] = json!(9));
+    parse_error("bad-mode.gltf", &b, "mesh 0 primitive 0");
+}
+
+#[test]
+fn gltf_index_out_of_range_names_the_row() {
+    let mut g = Gltf::default();
+    let (p, _) = gltf_builder::tetrahedron();
+    let pos = g.positions(&p);
+    let idx = g.indices(&[0, 1, 2, 0, 3, 7], UNSIGNED_SHORT);
+    let m = g.mesh(vec![
+        json!({"attributes": {"POSITION": pos}, "indices": idx}),
+    ]);
+    let n = g.node(json!({ "mesh": m }));
+    g.scene = Some(vec![n]);
+    let t = parse_error("index-range.gltf", &g.data_uri(), "accessor 1");
+    assert_contains(&t, "row 5: index 7 out of range");
+    // References to things that do not exist (the `gltf` crate's own validation panics on an
+    // out-of-range POSITION accessor: a regression test).
+    let g = tetra();
+    let b = gltf_edited(&g, |j| {
+        j["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = json!(9)
+    });
+    let t = parse_error("position-missing.gltf", &b, "accessor 9");
+    assert_contains(&t, "does not exist");
+    let b = gltf_edited(&g, |j| j["accessors"][0]["bufferView"] = json!(5));
+    parse_error("view-missing.gltf", &b, "accessor 0");
+    let b = gltf_edited(&g, |j| j["bufferViews"][0]["buffer"] = json!(3));
+    parse_error("buffer-missing.gltf", &b, "bufferView 0");
+    let b = gltf_edited(&g, |j| j["nodes"][0]["mesh"] = json!(4));
+    parse_error("mesh-missing.gltf", &b, "node 0");
+    let b = gltf_edited(&g, |j| j["scene"] = json!(2));
+    parse_error("scene-missing.gltf", &b, "scene");
+    let b = gltf_edited(&g, |j| j["scenes"][0]["nodes"] = json!([3]));
+    parse_error("scene-node-missing.gltf", &b, "scene 0");
+    let b = gltf_edited(&g, |j| {
+        j["meshes"][0]["primitives"][0]["material"] = json!(2)
+    });
+    parse_error("material-missing.gltf", &b, "mesh 0 primitive 0");
+    let b = gltf_edited(&g, |j| {
+        j["meshes"][0]["primitives"][0]["attributes"] = json!({})
+    });
+    parse_error("no-position.gltf", &b, "mesh 0 primitive 0");
+}
+
+#[test]
+fn node_cycles_and_shared_children_are_errors() {
+    let g = tetra();
+    let b = gltf_edited(&g, |j| {
+        j["nodes"] = json!([{"mesh": 0, "children": [1]}, {"children": [0]}])
+    });
+    let t = parse_error("cycle.gltf", &b, "node");
+    assert_contains(&t, "cycle");
+    let b = gltf_edited(&g, |j| j["nodes"][0]["children"] = json!([0]));
+    parse_error("self-child.gltf", &b, "node 0");
+    let b = gltf_edited(&g, |j| {
+        j["nodes"] = json!([{"mesh": 0}, {"children": [0]}, {"children": [0]}]);
+        j["scenes"][0]["nodes"] = json!([1, 2]);
+    });
+    let t = parse_error("two-parents.gltf", &b, "node 0");
+    assert_contains(&t, "two parents");
+    let b = gltf_edited(&g, |j| {
+        j["nodes"][0]["rotation"] = json!([0.0, 0.0, 0.0, 0.0])
+    });
+    parse_error("zero-rotation.gltf", &b, "node 0");
+}
+
+#[test]
+fn huge_gltf_counts_fail_fast_without_allocating() {
+    let g = tetra();
+    let start = std::time::Instant::now();
+    for (name, count) in [
+        ("huge-count.gltf", json!(1u64 << 62)),
+        ("max-count.gltf", json!(u64::MAX)),
+        ("big-count.gltf", json!(4_000_000_000u64)),
+    ] {
+        let b = gltf_edited(&g, |j| j["accessors"][0]["count"] = count);
+        parse_error(name, &b, "accessor 0");
+        let b = gltf_edited(&g, |j| j["accessors"][1]["count"] = json!(4_000_000_000u64));
+        parse_error(&format!("idx-{name}"), &b, "accessor 1");
+    }
+    // A sparse accessor without a buffer view claiming billions of zeros.
+    let b = gltf_edited(&g, |j| {
+        j["accessors"][0] = json!({"componentType": FLOAT, "count": 3_000_000_000u64,
+            "type": "VEC3", "sparse": {"count": 1,
+            "indices": {"bufferView": 1, "componentType": UNSIGNED_SHORT},
+            "values": {"bufferView": 0}}});
+    });
+    parse_error("huge-sparse.gltf", &b, "accessor 0");
+    // A huge byteLength for a data URI.
+    let b = gltf_edited(&g, |j| j["buffers"][0]["byteLength"] = json!(u64::MAX));
+    parse_error("huge-buffer.gltf", &b, "buffer 0");
+    assert!(start.elapsed().as_secs_f64() < 2.0, "{:?}", start.elapsed());
+}
+
+#[test]
+fn compressed_gltf_names_the_extension() {
+    let g = tetra();
+    for ext in ["KHR_draco_mesh_compression", "EXT_meshopt_compression"] {
+        let b = gltf_edited(&g, |j| {
+            j["extensionsUsed"] = json!([ext]);
+            j["extensionsRequired"] = json!([ext]);
+        });
+        let t = parse_error(&format!("required-{ext}.gltf"), &b, "extensionsRequired");
+        assert_contains(&t, ext);
+    }
+    let b = gltf_edited(&g, |j| {
+        j["extensionsUsed"] = json!(["KHR_draco_mesh_compression"]);
+        j["meshes"][0]["primitives"][0]["extensions"] =
+            json!({"KHR_draco_mesh_compression": {"bufferView": 0, "attributes": {"POSITION": 0}}});
+    });
+    let t = parse_error("draco-primitive.gltf", &b, "mesh 0 primitive 0");
+    assert_contains(&t, "KHR_draco_mesh_compression");
+    let b = gltf_edited(&g, |j| {
+        j["extensionsUsed"] = json!(["EXT_meshopt_compression"]);
+        j["bufferViews"][0]["extensions"] = json!({"EXT_meshopt_compression": {"buffer": 0,
+            "byteLength": 48, "byteStride": 12, "count": 4, "mode": "ATTRIBUTES"}});
+    });
+    let t = parse_error("meshopt-view.gltf", &b, "bufferView 0");
+    assert_contains(&t, "EXT_meshopt_compression");
+}
+
+#[test]
+fn gltf_nan_and_infinite_coordinates_name_the_accessor_and_row() {
+    for (name, bad) in [("nan.gltf", f32::NAN), ("inf.gltf", f32::INFINITY)] {
+        let mut g = tetra();
+        // Vertex 2's y coordinate.
+        let at = 2 * 12 + 4;
+        g.bin[at..at + 4].copy_from_slice(&bad.to_le_bytes());
+        let t = parse_error(name, &g.data_uri(), "accessor 0");
+        assert_contains(&t, "row 2");
+        assert_contains(&t, "non-finite");
+    }
+    // Finite positions that a node's scale sends to infinity.
+    let g = tetra_file(json!({"scale": [1e38, 1.0, 1.0], "translation": [3e38, 0.0, 0.0]}));
+    let t = parse_error("overflow.gltf", &g.data_uri(), "node 0");
+    assert_contains(&t, "not finite");
+}
+
+#[test]
+fn gltf_without_triangles_is_a_no_faces_error() {
+    let g = tetra();
+    let b = gltf_edited(&g, |j| j["meshes"][0]["primitives"][0]["mode"] = json!(0));
+    match load_file("points.gltf", &b) {
+        Err(e @ LoadError::NoFaces { .. }) => assert_contains(&e.to_string(), "points.gltf"),
+        other => panic!("expected NoFaces, got {other:?}"),
+    }
 }
