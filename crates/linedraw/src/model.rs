@@ -10,6 +10,8 @@ pub(crate) struct Model {
     pub(crate) surf: Surface,
     pub(crate) load_time: Duration,
     pub(crate) prepare_time: Duration,
+    /// What loading noticed ([`io::LoadReport`]: glTF counts, notes).
+    pub(crate) report: io::LoadReport,
 }
 
 /// Loads a mesh file or a built-in shape ([`io::load_spec`], shared with the viewer).
@@ -17,10 +19,14 @@ pub(crate) fn load_mesh(spec: &str) -> Result<(String, Mesh)> {
     Ok(io::load_spec(spec)?)
 }
 
-/// Loads and prepares, with a spinner on a terminal for large models.
+/// Loads and prepares, with a spinner on a terminal for large models; the loader's notes go to
+/// standard error.
 pub(crate) fn load_model(spec: &str) -> Result<Model> {
     let t0 = Instant::now();
-    let (name, mesh) = load_mesh(spec)?;
+    let (name, mesh, report) = io::load_spec_with_report(spec)?;
+    for note in &report.notes {
+        eprintln!("note: {spec}: {note}");
+    }
     let load_time = t0.elapsed();
     let spinner = (mesh.face_count() > 500_000
         && std::io::IsTerminal::is_terminal(&std::io::stderr()))
@@ -41,5 +47,6 @@ pub(crate) fn load_model(spec: &str) -> Result<Model> {
         surf,
         load_time,
         prepare_time,
+        report,
     })
 }

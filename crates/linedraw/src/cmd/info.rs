@@ -1,4 +1,5 @@
-//! `linedraw info`: counts, topology, bounds, feature size and timings.
+//! `linedraw info`: counts, topology, bounds, feature size and timings; for glTF, the scene's
+//! primitives, instances, materials and vertices before and after welding.
 
 use crate::args::*;
 use crate::model::*;
@@ -25,9 +26,10 @@ pub(crate) fn info(a: InfoArgs) -> Result<()> {
         .iter()
         .map(|b| b.count_ones())
         .sum();
+    let gltf = m.report.gltf;
     let text = match a.format {
         InfoFormat::Json => {
-            let doc = json!({
+            let mut doc = json!({
                 "model": a.model,
                 "vertices": s.vertex_count(),
                 "faces": s.face_count(),
@@ -44,7 +46,18 @@ pub(crate) fn info(a: InfoArgs) -> Result<()> {
                 "load_ms": ms(m.load_time),
                 "prepare_ms": ms(m.prepare_time),
                 "threads": rayon::current_num_threads(),
+                "notes": m.report.notes,
             });
+            if let Some(g) = gltf {
+                doc["gltf"] = json!({
+                    "primitives": g.primitives,
+                    "instances": g.instances,
+                    "materials": g.materials,
+                    "vertices_before_weld": g.vertices_before_weld,
+                    "vertices_after_weld": g.vertices_after_weld,
+                    "skipped_primitives": g.skipped_primitives,
+                });
+            }
             serde_json::to_string_pretty(&doc)? + "\n"
         }
         InfoFormat::Text => {
@@ -75,7 +88,17 @@ pub(crate) fn info(a: InfoArgs) -> Result<()> {
                 ms(m.load_time),
                 ms(m.prepare_time),
                 rayon::current_num_threads(),
-            )
+            ) + &gltf.map_or_else(String::new, |g| {
+                format!(
+                    "gltf primitives       {}\ngltf instances        {}\ngltf materials        {}\nvertices before weld  {}\nvertices after weld   {}\nskipped primitives    {}\n",
+                    g.primitives,
+                    g.instances,
+                    g.materials,
+                    g.vertices_before_weld,
+                    g.vertices_after_weld,
+                    g.skipped_primitives,
+                )
+            })
         }
     };
     write_output(None, text.as_bytes())
