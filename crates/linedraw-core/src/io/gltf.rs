@@ -771,7 +771,7 @@ impl<'a> Reader<'a> {
                 .map(|i| [c[i + 1], c[i + 2], c[0]])
                 .collect(),
             _ => {
-                if n % 3 != 0 {
+                if !n.is_multiple_of(3) {
                     return Err(self.err(
                         at,
                         format!("TRIANGLES with {n} vertices, not a multiple of 3"),
@@ -1076,7 +1076,7 @@ impl<'a> Reader<'a> {
         }
         let stride = view.byte_stride.map(|s| s.0 as u64);
         if let Some(s) = stride
-            && (!(4..=252).contains(&s) || s % 4 != 0)
+            && (!(4..=252).contains(&s) || !s.is_multiple_of(4))
         {
             return Err(self.err(
                 vat,

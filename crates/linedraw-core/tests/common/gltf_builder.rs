@@ -32,7 +32,7 @@ pub struct Gltf {
 impl Gltf {
     /// Appends `bytes` to the buffer (aligned to 4) as a new buffer view.
     pub fn view(&mut self, bytes: &[u8], stride: Option<usize>) -> usize {
-        while self.bin.len() % 4 != 0 {
+        while !self.bin.len().is_multiple_of(4) {
             self.bin.push(0);
         }
         let mut v = json!({"buffer": 0, "byteOffset": self.bin.len(), "byteLength": bytes.len()});
@@ -146,7 +146,7 @@ impl Gltf {
 /// A GLB container around a JSON text and an optional binary chunk.
 pub fn glb(json: &[u8], bin: Option<&[u8]>) -> Vec<u8> {
     let mut j = json.to_vec();
-    while j.len() % 4 != 0 {
+    while !j.len().is_multiple_of(4) {
         j.push(b' ');
     }
     let mut chunks = Vec::new();
@@ -155,7 +155,7 @@ pub fn glb(json: &[u8], bin: Option<&[u8]>) -> Vec<u8> {
     chunks.extend(&j);
     if let Some(b) = bin {
         let mut b = b.to_vec();
-        while b.len() % 4 != 0 {
+        while !b.len().is_multiple_of(4) {
             b.push(0);
         }
         chunks.extend((b.len() as u32).to_le_bytes());
