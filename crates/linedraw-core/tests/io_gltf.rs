@@ -254,7 +254,8 @@ fn strips_and_fans_follow_the_specification_and_points_and_lines_are_skipped() {
     );
     let s = stats(&r);
     assert_eq!((s.primitives, s.skipped_primitives), (3, 2));
-    assert_eq!(s.vertices_before_weld, 15);
+    // One POSITION accessor shared by the three triangle primitives.
+    assert_eq!(s.vertices_before_weld, 5);
     assert!(
         r.notes
             .iter()
@@ -336,7 +337,8 @@ fn a_cube_split_at_every_corner_welds_to_a_closed_surface() {
     assert_eq!(mesh.positions.len(), 8);
     assert_eq!(mesh.faces.len(), 12);
     let s = stats(&r);
-    assert_eq!((s.vertices_before_weld, s.vertices_after_weld), (24 * 6, 8));
+    // One POSITION accessor shared by the six primitives: 24 vertices, welded to 8.
+    assert_eq!((s.vertices_before_weld, s.vertices_after_weld), (24, 8));
     assert_eq!(mesh.groups, None, "one group (no material): no groups");
     // The eight distinct corners of the cube, numbered in order of first appearance.
     let corners: BTreeSet<[u32; 3]> = mesh
@@ -475,4 +477,32 @@ fn flight_helmet_matches_its_published_figures() {
     );
     assert!(s.vertices_after_weld < 55_392);
     assert!(t.boundary_edges < 15_826);
+}
+
+#[test]
+fn external_buffers_are_found_relative_to_the_file_with_percent_escapes() {
+    let d = dir().join("external-escapes");
+    let bins = d.join("bins");
+    std::fs::create_dir_all(d.join("scene")).unwrap();
+    std::fs::create_dir_all(&bins).unwrap();
+    let g = tetra_file(json!({}));
+    std::fs::write(bins.join("my mesh.bin"), &g.bin).unwrap();
+    let p = d.join("scene").join("t.gltf");
+    let j = g.json(Some("../bins/my%20mesh.bin".into()));
+    std::fs::write(&p, serde_json::to_vec(&j).unwrap()).unwrap();
+    let (m, _) = load_with_report(&p).unwrap_or_else(|e| panic!("{e}"));
+    let (pos, f) = tetrahedron();
+    assert_eq!(m, Mesh::new(pos.into_iter().map(v).collect(), f));
+}
+
+#[test]
+fn glb_json_padded_with_nuls_loads() {
+    let g = tetra_file(json!({}));
+    let mut j = serde_json::to_vec(&g.json(None)).unwrap();
+    // 1 to 4 NULs up to a multiple of 4 bytes, so that the container adds no spaces.
+    let pad = 4 - j.len() % 4;
+    j.extend(std::iter::repeat_n(0u8, pad));
+    let glb = glb(&j, Some(&g.bin));
+    let (m, _) = load_bytes_with_report(&glb, Format::Gltf, Path::new("t.glb")).unwrap();
+    assert_eq!(m.faces.len(), 4);
 }

@@ -15,7 +15,8 @@
 //!
 //! glTF splits vertices at every UV or normal seam, which would cut contours there, so all
 //! positions are welded by exact position after their transforms (`io/weld.rs`), numbered in
-//! order of first appearance (every vertex of each placed primitive, in accessor order). Each
+//! order of first appearance (every vertex of each placement's POSITION accessors, in accessor
+//! order; unreferenced vertices are kept, as the other readers keep them). Each
 //! material is a face group ([`Mesh::groups`], ids by first appearance; primitives without a
 //! material share one group), set only when there is more than one group.
 //!
@@ -45,10 +46,10 @@ use std::rc::Rc;
 
 /// At most this many vertices before welding, summed over every placed primitive: a small
 /// file that places a large mesh many times must not run for hours.
-pub(crate) const MAX_VERTICES: u64 = 1 << 28;
+const MAX_VERTICES: u64 = 1 << 28;
 
 /// At most this many triangles after instancing (3 GiB of faces).
-pub(crate) const MAX_TRIANGLES: u64 = 1 << 28;
+const MAX_TRIANGLES: u64 = 1 << 28;
 
 /// At most this many elements in an accessor that has no buffer view (zeros plus sparse
 /// values): such a count is backed by no bytes.
@@ -87,6 +88,11 @@ pub(super) fn parse(bytes: &[u8], ctx: Ctx) -> Result<(Mesh, LoadReport), LoadEr
     } else {
         (bytes, None)
     };
+    // Some exporters pad the GLB JSON chunk with NULs instead of spaces.
+    let json_bytes = json_bytes.strip_suffix(b"\0").map_or(json_bytes, |j| {
+        let n = j.iter().rev().take_while(|&&c| c == 0).count();
+        &j[..j.len() - n]
+    });
     let root: json::Root = json::deserialize::from_slice(strip_bom(json_bytes))
         .map_err(|e| ctx.err("JSON", format!("not valid glTF JSON: {e}")))?;
     let mut reader = Reader {
@@ -596,10 +602,11 @@ impl<'a> Reader<'a> {
         let mut groups: Vec<u32> = Vec::new();
         let mut group_ids: HashMap<Option<usize>, u32> = HashMap::new();
         let mut before_weld = 0u64;
-        let mut map: Vec<u32> = Vec::new();
         for pl in placements {
             let mesh = &root.meshes[pl.mesh];
             let flip = pl.transform.determinant() < 0.0;
+            // Per POSITION accessor of this placement: its vertices' welded indices.
+            let mut maps: Vec<(usize, Vec<u32>)> = Vec::new();
             for (p, prim) in mesh.primitives.iter().enumerate() {
                 let at = format!("mesh {} primitive {p}", pl.mesh);
                 if let Some(ext) = prim
@@ -682,36 +689,46 @@ impl<'a> Reader<'a> {
                     None => Rc::new((0..nv as u32).collect()),
                 };
                 let tris = self.triangles(mode, &corners, &at)?;
-                before_weld += nv as u64;
-                if before_weld > MAX_VERTICES {
-                    return Err(self.err(
-                        "scene",
-                        format!(
-                            "the scene places more than {MAX_VERTICES} vertices (before welding)"
-                        ),
-                    ));
-                }
                 if (faces.len() + tris.len()) as u64 > MAX_TRIANGLES {
                     return Err(self.err(
                         "scene",
                         format!("the scene places more than {MAX_TRIANGLES} triangles"),
                     ));
                 }
-                map.clear();
-                for (i, &q) in positions.iter().enumerate() {
-                    let w = pl.transform.transform_point3(q.as_dvec3()).as_vec3();
-                    if !w.is_finite() {
-                        return Err(self.err(
-                            format!("node {}", pl.node),
-                            format!(
-                                "vertex {i} of accessor {pa} ({at}) is not finite after the \
-                                 node's transform: ({}, {}, {})",
-                                w.x, w.y, w.z
-                            ),
-                        ));
+                // The welded index of each vertex of the POSITION accessor, once per placement
+                // (primitives of one mesh often share their vertices).
+                let map: &[u32] = match maps.iter().position(|(a, _)| *a == pa) {
+                    Some(k) => &maps[k].1,
+                    None => {
+                        before_weld += nv as u64;
+                        if before_weld > MAX_VERTICES {
+                            return Err(self.err(
+                                "scene",
+                                format!(
+                                    "the scene places more than {MAX_VERTICES} vertices (before \
+                                     welding)"
+                                ),
+                            ));
+                        }
+                        let mut map = Vec::with_capacity(nv);
+                        for (i, &q) in positions.iter().enumerate() {
+                            let w = pl.transform.transform_point3(q.as_dvec3()).as_vec3();
+                            if !w.is_finite() {
+                                return Err(self.err(
+                                    format!("node {}", pl.node),
+                                    format!(
+                                        "vertex {i} of accessor {pa} ({at}) is not finite after \
+                                         the node's transform: ({}, {}, {})",
+                                        w.x, w.y, w.z
+                                    ),
+                                ));
+                            }
+                            map.push(weld.index(w));
+                        }
+                        maps.push((pa, map));
+                        &maps[maps.len() - 1].1
                     }
-                    map.push(weld.index(w));
-                }
+                };
                 let material = match prim.material {
                     Some(mi) if mi.value() >= root.materials.len() => {
                         return Err(self.err(
