@@ -15,6 +15,7 @@
 //! [`PlotReport`] counts (plus the fill layer's one path when a fill is asked for).
 
 use crate::lines::Segment;
+use crate::params::{ParamError, check};
 use crate::prepare::Surface;
 use crate::raster::{DepthBuffer, DrawOptions, HiddenLines, SurfaceRef, image_size, render_png};
 use crate::vector::plotter::PlotReport;
@@ -106,6 +107,31 @@ impl VectorSettings {
         min_length_px: 1.0,
         simplify_px: 0.2,
     };
+
+    /// Checks the settings' ranges (the one validation of `linedraw render`, `linedraw batch`
+    /// and the Python package): the plotter tolerances ([`Self::merge_tol_px`],
+    /// [`Self::min_length_px`], [`Self::simplify_px`]) and the PDF margin must be finite and
+    /// non-negative, the SVG width ([`Self::width_mm`]) positive. Errors name the setting as
+    /// its command-line flag without the dashes (`merge_tol`, `width_mm`, ...).
+    pub fn validate(&self) -> Result<(), ParamError> {
+        for (name, x) in [
+            ("merge_tol", self.merge_tol_px),
+            ("min_length", self.min_length_px),
+            ("simplify", self.simplify_px),
+            ("margin", self.margin_mm),
+        ] {
+            check(x.is_finite() && x >= 0.0, name, "a non-negative number", x)?;
+        }
+        if let Some(mm) = self.width_mm {
+            check(
+                mm.is_finite() && mm > 0.0,
+                "width_mm",
+                "a positive number",
+                mm,
+            )?;
+        }
+        Ok(())
+    }
 }
 
 /// Why a view could not be turned into an image.
@@ -117,6 +143,9 @@ pub enum ExportError {
     /// A setting is out of range; the message names it.
     #[error("{0}")]
     Invalid(String),
+    /// A vector setting is out of range ([`VectorSettings::validate`]).
+    #[error(transparent)]
+    Param(#[from] ParamError),
 }
 
 /// An encoded image and, in plotter mode, the plotter's report.
@@ -141,6 +170,7 @@ pub fn export_image(
     if vs.qi && (vs.visibility == Visibility::Depth || format == ImageFormat::Png) {
         return Err(ExportError::QiNeedsExact);
     }
+    vs.validate()?;
     let sref = SurfaceRef {
         positions: surf.positions(),
         normals: surf.normals(),
@@ -210,13 +240,9 @@ fn vector_drawing(
         (Some(colour), Some(d)) => Some((colour, fill::silhouette_polygons(d))),
         _ => None,
     };
+    // `export_image` validated the width (`VectorSettings::validate`).
     let units = match v.width_mm {
-        Some(mm) if mm.is_finite() && mm > 0.0 => svg::Units::PageWidthMm(mm),
-        Some(mm) => {
-            return Err(ExportError::Invalid(format!(
-                "the SVG width must be a positive number of millimetres, got {mm}"
-            )));
-        }
+        Some(mm) => svg::Units::PageWidthMm(mm),
         None => svg::Units::Px,
     };
     let mut style = opts.style;

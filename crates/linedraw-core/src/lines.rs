@@ -286,6 +286,16 @@ pub struct Segment {
     pub alpha: [f32; 2],
 }
 
+/// The deterministic order of a view's segments that every output is drawn in: by face, then
+/// line type ([`LineType`]'s order: contour, suggestive, boundary, ...), keeping the order of
+/// `segs` within a face and type (a stable sort). The GPU path returns its segments in this
+/// order; applied to the CPU path's output ([`crate::extract::extract_view`], which emits
+/// boundaries, contours and suggestive contours in face order per chunk) it gives exactly the
+/// GPU path's order, so that both draw the same image.
+pub fn sort_segments(segs: &mut [Segment]) {
+    segs.sort_by_key(|s| (s.face, s.kind));
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -306,7 +306,9 @@ pub enum ParamError {
     },
 }
 
-fn check(
+/// `Ok` if `ok`, else [`ParamError::OutOfRange`] for `name` (the one way a range check is
+/// reported).
+pub(crate) fn check(
     ok: bool,
     name: &'static str,
     expected: &'static str,

@@ -65,14 +65,9 @@ fn line_type(id: u32) -> LineType {
         .unwrap_or(LineType::ALL[LineType::COUNT - 1])
 }
 
-/// The deterministic order [`crate::GpuExtractor::extract`] returns: by face, then line type
-/// ([`LineType`]'s order: contour, suggestive, boundary), keeping the order of `segs` within
-/// a face and type (a stable sort). Applied to the CPU path's output
-/// ([`linedraw_core::extract::extract_view`], which emits boundaries, contours and suggestive
-/// contours in face order per chunk) it gives exactly the GPU path's order.
-pub fn sort_segments(segs: &mut [Segment]) {
-    segs.sort_by_key(|s| (s.face, s.kind));
-}
+/// The deterministic order [`crate::GpuExtractor::extract`] returns (defined in the core, as
+/// the batch renderer sorts its CPU segments the same way).
+pub use linedraw_core::lines::sort_segments;
 
 /// A segment buffer of `capacity` records (at least one).
 pub(crate) fn segment_buffer(dev: &wgpu::Device, capacity: u32) -> wgpu::Buffer {

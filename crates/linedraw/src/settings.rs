@@ -8,6 +8,7 @@ use linedraw_core::export::{VectorSettings, Visibility};
 use linedraw_core::extract::ExtractParams;
 use linedraw_core::extract::features::FeatureParams;
 use linedraw_core::params::RTSC_EYE_DISTANCE_RADII;
+use linedraw_core::raster::{DrawOptions, HiddenLines, Shading};
 use linedraw_core::view::FieldParams;
 use linedraw_core::view::camera::{Camera, Projection, fit_fov_y_deg};
 use linedraw_core::{Light, ParamError, Surface};
@@ -112,9 +113,10 @@ pub(crate) fn camera(
     })
 }
 
-/// The vector settings of the command line (validated by the caller).
-pub(crate) fn vector_settings(v: &VectorArgs) -> VectorSettings {
-    VectorSettings {
+/// The vector settings of the command line, validated by the core's rule
+/// ([`VectorSettings::validate`], which `linedraw batch` and the Python package share).
+pub(crate) fn vector_settings(v: &VectorArgs) -> Result<VectorSettings> {
+    let vs = VectorSettings {
         visibility: match v.visibility {
             VisibilityArg::Exact => Visibility::Exact,
             VisibilityArg::Depth => Visibility::Depth,
@@ -129,5 +131,40 @@ pub(crate) fn vector_settings(v: &VectorArgs) -> VectorSettings {
         merge_tol_px: v.merge_tol,
         min_length_px: v.min_length,
         simplify_px: v.simplify,
+    };
+    vs.validate().map_err(flag_error)?;
+    Ok(vs)
+}
+
+/// The hidden-line mode of the command line.
+pub(crate) fn hidden_lines(h: Hidden) -> HiddenLines {
+    match h {
+        Hidden::None => HiddenLines::None,
+        Hidden::Dashed => HiddenLines::Dashed,
+        Hidden::Show => HiddenLines::Show,
+    }
+}
+
+/// The shading of the command line.
+pub(crate) fn shading(s: ShadingArg) -> Shading {
+    match s {
+        ShadingArg::None => Shading::None,
+        ShadingArg::Gray => Shading::Gray,
+        ShadingArg::Toon => Shading::Toon,
+        ShadingArg::Gooch => Shading::Gooch,
+    }
+}
+
+/// The drawing options of `--hidden`, `--shading` and `--width` (contour width in pixels,
+/// checked by [`DrawOptions::with_contour_width`]).
+pub(crate) fn draw_options(h: Hidden, s: ShadingArg, width: Option<f32>) -> Result<DrawOptions> {
+    let opts = DrawOptions {
+        hidden: hidden_lines(h),
+        shading: shading(s),
+        ..DrawOptions::default()
+    };
+    match width {
+        Some(w) => opts.with_contour_width(w).map_err(flag_error),
+        None => Ok(opts),
     }
 }

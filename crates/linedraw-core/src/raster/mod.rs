@@ -163,6 +163,28 @@ impl Default for DrawOptions {
     }
 }
 
+/// Widest contour line [`DrawOptions::with_contour_width`] accepts, pixels (exclusive).
+pub const MAX_LINE_WIDTH_PX: f32 = 1000.0;
+
+impl DrawOptions {
+    /// These options with contours `px` pixels wide and every other line type scaled by the
+    /// same factor (so their widths keep their ratios to the contour's). `px` must be a
+    /// positive number of pixels below [`MAX_LINE_WIDTH_PX`]; the error names it `width`.
+    pub fn with_contour_width(mut self, px: f32) -> Result<DrawOptions, crate::ParamError> {
+        crate::params::check(
+            px.is_finite() && px > 0.0 && px < MAX_LINE_WIDTH_PX,
+            "width",
+            "a positive number of pixels below 1000",
+            px,
+        )?;
+        let scale = px / self.style.for_kind(LineType::Contour).width_px;
+        for s in &mut self.style.lines {
+            s.width_px *= scale;
+        }
+        Ok(self)
+    }
+}
+
 /// The surface lines are drawn on, borrowed: positions and unit vertex normals in object space,
 /// counter-clockwise triangles. Faces with an index out of range are skipped; if `normals` is
 /// shorter than `positions`, shading falls back to face normals.

@@ -182,8 +182,15 @@ pub fn rtsc_fov_y_deg(width: u32, height: u32) -> f32 {
 /// with a 5% margin on its tighter side: the default of linedraw's views. (rtsc's own,
 /// [`rtsc_fov_y_deg`], crops the bounding sphere of wide images.)
 pub fn fit_fov_y_deg(width: u32, height: u32) -> f32 {
+    fit_fov_y_deg_at(width, height, crate::params::RTSC_EYE_DISTANCE_RADII)
+}
+
+/// Vertical field of view (degrees) at which a sphere seen from `distance_radii` of its radii
+/// away (from its centre; more than 1) fills the image with a 5% margin on its tighter side:
+/// [`fit_fov_y_deg`] for any distance (the same value at 5 radii).
+pub fn fit_fov_y_deg_at(width: u32, height: u32, distance_radii: f32) -> f32 {
     let aspect = width.max(1) as f32 / height.max(1) as f32;
-    let half_tan = 1.05 * (0.2f32.asin()).tan() / aspect.min(1.0);
+    let half_tan = 1.05 * ((1.0 / distance_radii).asin()).tan() / aspect.min(1.0);
     2.0 * half_tan.atan().to_degrees()
 }
 
@@ -345,6 +352,20 @@ mod tests {
         let p = pr.project(Vec3::new(0.0, 1.0, -3.0));
         assert!(p.y.abs() < 1e-4 && (p.z - 8.0).abs() < 1e-5);
         assert_eq!(cam.viewpoint(), Viewpoint::Direction(Vec3::Z));
+    }
+
+    #[test]
+    fn fitted_field_of_view_holds_the_sphere() {
+        // The old constant (asin 0.2) at rtsc's 5 radii, to the bit.
+        let old = 2.0 * (1.05 * (0.2f32.asin()).tan() / 1.0).atan().to_degrees();
+        assert_eq!(fit_fov_y_deg(1440, 900), old);
+        // From d radii a unit sphere's silhouette spans asin(1/d) off the axis: the fitted
+        // half angle's tangent is 5% above tan(asin(1/d)) on the tighter side.
+        for d in [1.5f32, 3.0, 10.0] {
+            let half = 0.5 * fit_fov_y_deg_at(900, 1440, d).to_radians();
+            let want = 1.05 * (1.0 / d).asin().tan() * 1440.0 / 900.0;
+            assert!((half.tan() - want).abs() < 1e-5 * want, "{d}");
+        }
     }
 
     #[test]

@@ -6,9 +6,8 @@ use crate::model::*;
 use crate::output::*;
 use crate::settings::*;
 use anyhow::{Result, bail};
+use linedraw_core::View;
 use linedraw_core::export::{ExportError, export_image};
-use linedraw_core::raster::{DrawOptions, HiddenLines, Shading};
-use linedraw_core::{LineType, View};
 use std::path::{Path, PathBuf};
 
 pub(crate) fn render(a: RenderArgs) -> Result<()> {
@@ -41,46 +40,9 @@ pub(crate) fn render(a: RenderArgs) -> Result<()> {
             ),
         },
     };
-    let mut opts = DrawOptions {
-        hidden: match a.hidden {
-            Hidden::None => HiddenLines::None,
-            Hidden::Dashed => HiddenLines::Dashed,
-            Hidden::Show => HiddenLines::Show,
-        },
-        shading: match a.shading {
-            ShadingArg::None => Shading::None,
-            ShadingArg::Gray => Shading::Gray,
-            ShadingArg::Toon => Shading::Toon,
-            ShadingArg::Gooch => Shading::Gooch,
-        },
-        ..DrawOptions::default()
-    };
-    if let Some(w) = a.width {
-        if !(w.is_finite() && w > 0.0 && w < 1000.0) {
-            bail!("--width must be a positive number of pixels, got {w}");
-        }
-        let scale = w / opts.style.for_kind(LineType::Contour).width_px;
-        for s in &mut opts.style.lines {
-            s.width_px *= scale;
-        }
-    }
+    let opts = draw_options(a.hidden, a.shading, a.width)?;
     let v = &a.vector;
-    for (name, x) in [
-        ("--merge-tol", v.merge_tol),
-        ("--min-length", v.min_length),
-        ("--simplify", v.simplify),
-        ("--margin", v.margin),
-    ] {
-        if !(x.is_finite() && x >= 0.0) {
-            bail!("{name} must be a non-negative number, got {x}");
-        }
-    }
-    if let Some(mm) = v.width_mm
-        && !(mm.is_finite() && mm > 0.0)
-    {
-        bail!("--width-mm must be a positive number, got {mm}");
-    }
-    let vs = vector_settings(v);
+    let vs = vector_settings(v)?;
     let bytes = match (format, gpu.as_mut()) {
         // On the GPU: depth pre-pass, then the segments straight from GPU memory as instanced
         // quads by an indirect draw, read back once for the file. The global types
