@@ -182,7 +182,12 @@ fn expand_one(input: &str, out: &mut Vec<Raw>) -> Result<(), PlanError> {
         return read_manifest(path, out);
     }
     if !path.exists() && input.contains(['*', '?', '[']) {
-        let matches = glob::glob(input).map_err(|e| PlanError::BadGlob {
+        // As a shell: `*` does not match a leading dot (hidden files, temporaries).
+        let opts = glob::MatchOptions {
+            require_literal_leading_dot: true,
+            ..glob::MatchOptions::new()
+        };
+        let matches = glob::glob_with(input, opts).map_err(|e| PlanError::BadGlob {
             pattern: input.to_string(),
             message: e.to_string(),
         })?;
@@ -311,7 +316,15 @@ fn parse_jsonl(text: &str) -> Vec<Row> {
             continue;
         }
         rows.push(match serde_json::from_str::<serde_json::Value>(t) {
-            Ok(v) => json_row(line, &v).unwrap_or_else(|e| bad_row(line, e)),
+            Ok(v) => json_row(line, &v).unwrap_or_else(|e| {
+                // Keep what can be read of a bad row, so that its error row is named after it.
+                let text = |k: &str| v.get(k).and_then(|x| x.as_str()).map(str::to_string);
+                Row {
+                    path: text("path"),
+                    name: text("name"),
+                    ..bad_row(line, e)
+                }
+            }),
             Err(e) => bad_row(line, format!("not JSON: {e}")),
         });
     }
@@ -535,7 +548,16 @@ fn parse_csv(text: &str) -> Vec<Row> {
                 views: view.map(|v| vec![v]),
                 error: None,
             },
-            Err(e) => bad_row(line, e),
+            Err(e) => {
+                let path = csv_fields(l).ok().and_then(|f| {
+                    let i = header.iter().position(|h| h == "path")?;
+                    f.get(i).filter(|p| !p.is_empty()).cloned()
+                });
+                Row {
+                    path,
+                    ..bad_row(line, e)
+                }
+            }
         });
     }
     rows

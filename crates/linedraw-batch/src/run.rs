@@ -107,11 +107,10 @@ fn plain_file(p: &Path) -> bool {
     std::fs::symlink_metadata(p).is_ok_and(|m| m.file_type().is_file())
 }
 
-/// The model's folder `out/name`, created if missing; a symbolic link or a file there is an
-/// error, never followed.
-fn model_dir(out: &Path, name: &str) -> Result<PathBuf, String> {
-    let dir = out.join(name);
-    let check = |dir: &Path| match std::fs::symlink_metadata(dir) {
+/// Checks the model's folder `dir`: `Ok(true)` if it is a folder, `Ok(false)` if missing; a
+/// symbolic link or a file there is an error, never followed.
+fn check_dir(dir: &Path) -> Result<bool, String> {
+    match std::fs::symlink_metadata(dir) {
         Ok(m) if m.file_type().is_symlink() => Err(format!(
             "{}: is a symbolic link; refusing to write through it (outputs stay inside the output folder)",
             dir.display()
@@ -120,18 +119,21 @@ fn model_dir(out: &Path, name: &str) -> Result<PathBuf, String> {
         Ok(_) => Ok(true),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(false),
         Err(e) => Err(format!("{}: {e}", dir.display())),
-    };
-    if !check(&dir)? {
-        match std::fs::create_dir(&dir) {
-            Ok(()) => {}
-            // Another process made it meanwhile: check what it is.
-            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
-                check(&dir)?;
-            }
-            Err(e) => return Err(format!("{}: {e}", dir.display())),
-        }
     }
-    Ok(dir)
+}
+
+/// Makes the model's folder `dir` if missing (just before its first file is written, so that
+/// a model that fails to load leaves no empty folder), checked by [`check_dir`].
+fn make_dir(dir: &Path) -> Result<(), String> {
+    if check_dir(dir)? {
+        return Ok(());
+    }
+    match std::fs::create_dir(dir) {
+        Ok(()) => Ok(()),
+        // Another view or process made it meanwhile: check what it is.
+        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => check_dir(dir).map(|_| ()),
+        Err(e) => Err(format!("{}: {e}", dir.display())),
+    }
 }
 
 /// The finished row of view `view`, if an earlier run left one for the same model and
@@ -189,10 +191,10 @@ pub fn run_item(item: &Item, settings: &Settings, out: &Path) -> Vec<Row> {
     if let Err(e) = std::fs::create_dir_all(out) {
         return all_failed(format!("{}: {e}", out.display()));
     }
-    let dir = match model_dir(out, &item.name) {
-        Ok(d) => d,
-        Err(e) => return all_failed(e),
-    };
+    let dir = out.join(&item.name);
+    if let Err(e) = check_dir(&dir) {
+        return all_failed(e);
+    }
     let mut rows: Vec<Option<Row>> = (0..specs.len())
         .map(|i| {
             (!settings.force)
@@ -364,6 +366,9 @@ impl ViewContext<'_> {
         row.timings.draw_ms = ms(t);
         let t = Instant::now();
         let names = view_files(item, i, s);
+        if let Err(e) = make_dir(self.dir) {
+            return fail(row, e);
+        }
         for ((_, bytes), rel) in files.iter().zip(&names) {
             if let Err(e) = write_file(&self.out.join(rel), bytes) {
                 return fail(row, e);

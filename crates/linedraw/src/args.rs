@@ -43,6 +43,11 @@ pub enum Command {
     /// Measure temporal coherence: how much visible line length appears and disappears from
     /// frame to frame along a camera path, with and without fade and level of detail.
     Coherence(CoherenceArgs),
+    /// Draw many models from many views (PNG, SVG, PDF, .npz) into a folder, with an
+    /// index.jsonl of every drawing's camera, counts, timings and status. Resumable (finished
+    /// drawings are kept on a rerun), shardable (--shard K/N), every core busy. Exit code: the
+    /// number of failed drawings (at most 100), 101 when the batch cannot start.
+    Batch(BatchArgs),
     /// Open the interactive viewer: the live line drawing in a window (eframe, wgpu), drawn on
     /// the GPU or the CPU. See the README's Viewer section for mouse and keys.
     View(ViewArgs),
@@ -286,6 +291,76 @@ pub enum VisibilityArg {
 }
 
 #[derive(Args, Debug)]
+pub struct BatchArgs {
+    /// Mesh files, builtin:NAME, directories (every mesh file inside, recursively), globs
+    /// (quoted: 'models/*.ply') or manifests (.jsonl: {"path", "name", "views": [{"azimuth",
+    /// "elevation", "distance"} or {"eye", "target", "up"}]} a line; .csv: a header of path,
+    /// name, azimuth, elevation, distance, eye, target, up, one view a row). Paths in a
+    /// manifest are relative to it.
+    #[arg(value_name = "INPUT")]
+    pub inputs: Vec<String>,
+    /// Output folder: OUTDIR/MODEL/v000.png (...), OUTDIR/MODEL/v000.json (the drawing's row)
+    /// and OUTDIR/index.jsonl.
+    #[arg(short, long, value_name = "OUTDIR")]
+    pub output: PathBuf,
+    /// Files per drawing, comma separated: png, svg, pdf, npz (the lines, object space, with
+    /// the camera matrices, for NumPy).
+    #[arg(long, value_name = "LIST", default_value = "png", value_parser = linedraw_batch::options::parse_formats)]
+    pub format: linedraw_batch::options::Formats,
+    /// Views per model: N directions spread evenly over the sphere (a Fibonacci lattice)
+    /// [default: 8].
+    #[arg(long, value_name = "N", conflicts_with_all = ["azimuths", "elevations"])]
+    pub views: Option<u32>,
+    /// Views on a grid: N azimuths 360/N degrees apart about +y (0 = the eye on +z) at each
+    /// of --elevations [default: 8].
+    #[arg(long, value_name = "N")]
+    pub azimuths: Option<u32>,
+    /// Elevations of the grid, degrees above the x-z plane, comma separated [default: 0].
+    #[arg(
+        long,
+        value_name = "DEG,...",
+        value_delimiter = ',',
+        allow_hyphen_values = true
+    )]
+    pub elevations: Option<Vec<f32>>,
+    /// Eye distance from the bounding-sphere centre, in bounding radii (rtsc's is 5).
+    #[arg(long, value_name = "RADII", default_value_t = params::RTSC_EYE_DISTANCE_RADII)]
+    pub distance: f32,
+    /// Image size in pixels.
+    #[arg(long, value_name = "WxH", value_parser = parse_size, default_value = "1440x900")]
+    pub size: (u32, u32),
+    /// Vertical field of view in degrees (default: the bounding sphere fits with a 5% margin,
+    /// from each view's own distance).
+    #[arg(long, value_name = "DEG")]
+    pub fov: Option<f32>,
+    /// Orthographic projection (the image spans what the perspective view spans at the target).
+    #[arg(long)]
+    pub ortho: bool,
+    #[command(flatten)]
+    pub lines: LineArgs,
+    /// Hidden parts of lines: none (removed), dashed, or show (drawn faint).
+    #[arg(long, value_enum, default_value = "none")]
+    pub hidden: Hidden,
+    /// Base mesh under the lines (PNG): none, gray, toon or gooch.
+    #[arg(long, value_enum, default_value = "none")]
+    pub shading: ShadingArg,
+    /// Line width of contours in pixels (other types scale with it).
+    #[arg(long, value_name = "PX")]
+    pub width: Option<f32>,
+    #[command(flatten)]
+    pub vector: VectorArgs,
+    /// Redraw everything (by default a drawing finished by an earlier run with the same
+    /// settings is kept).
+    #[arg(long)]
+    pub force: bool,
+    /// Draw only share K of N (K in 0..N): the models whose position in the plan is K modulo
+    /// N; the index is written as index.shard-K-of-N.jsonl. For Slurm array jobs:
+    /// --shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT.
+    #[arg(long, value_name = "K/N", value_parser = linedraw_batch::plan::parse_shard)]
+    pub shard: Option<(u32, u32)>,
+}
+
+#[derive(Args, Debug)]
 pub struct LinesArgs {
     /// Mesh file or builtin:NAME.
     pub model: String,
@@ -435,81 +510,7 @@ pub enum ShadingArg {
     Gooch,
 }
 
-/// Parses `X,Y,Z`.
-pub fn parse_vec3(s: &str) -> Result<Vec3, String> {
-    let v: Vec<f32> = s
-        .split(',')
-        .map(|t| t.trim().parse::<f32>().map_err(|e| format!("'{t}': {e}")))
-        .collect::<Result<_, _>>()?;
-    match v[..] {
-        [x, y, z] if v.iter().all(|c| c.is_finite()) => Ok(Vec3::new(x, y, z)),
-        _ => Err(format!("expected three finite numbers X,Y,Z, got '{s}'")),
-    }
-}
-
-/// Parses `WxH`.
-pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
-    let (w, h) = s
-        .split_once(['x', 'X'])
-        .ok_or_else(|| format!("expected WxH, got '{s}'"))?;
-    let parse = |t: &str| t.trim().parse::<u32>().map_err(|e| format!("'{t}': {e}"));
-    let (w, h) = (parse(w)?, parse(h)?);
-    if !(1..=16384).contains(&w) || !(1..=16384).contains(&h) {
-        return Err(format!(
-            "size {w}x{h} out of range (1 to 16384 pixels a side)"
-        ));
-    }
-    Ok((w, h))
-}
-
-/// Parses a line type's short or long name.
-pub fn parse_line_type(s: &str) -> Result<LineType, String> {
-    LineType::parse(s.trim()).ok_or_else(|| {
-        let names: Vec<_> = LineType::ALL.iter().map(|t| t.short_name()).collect();
-        format!(
-            "unknown line type '{s}' (expected one of {})",
-            names.join(", ")
-        )
-    })
-}
-
-/// Parses `#rrggbb` (or `rrggbb`).
-pub fn parse_colour(s: &str) -> Result<[u8; 3], String> {
-    let h = s.trim().trim_start_matches('#');
-    let bad = || format!("expected a colour #rrggbb, got '{s}'");
-    if h.len() != 6 || !h.is_ascii() {
-        return Err(bad());
-    }
-    let c = |i: usize| u8::from_str_radix(&h[i..i + 2], 16).map_err(|_| bad());
-    Ok([c(0)?, c(2)?, c(4)?])
-}
-
-/// Parses a page name or `WxH` in millimetres.
-pub fn parse_page(s: &str) -> Result<(f32, f32), String> {
-    let size = match s.to_ascii_lowercase().as_str() {
-        "a3" => (297.0, 420.0),
-        "a4" => (210.0, 297.0),
-        "a5" => (148.0, 210.0),
-        "letter" => (215.9, 279.4),
-        other => {
-            let (w, h) = other
-                .split_once('x')
-                .ok_or_else(|| format!("unknown page '{s}' (A3, A4, A5, letter or WxH in mm)"))?;
-            let parse = |t: &str| t.trim().parse::<f32>().map_err(|e| format!("'{t}': {e}"));
-            (parse(w)?, parse(h)?)
-        }
-    };
-    if !(size.0.is_finite()
-        && size.1.is_finite()
-        && size.0 >= 10.0
-        && size.1 >= 10.0
-        && size.0 <= 5000.0
-        && size.1 <= 5000.0)
-    {
-        return Err(format!(
-            "page {}x{} mm out of range (10 to 5000 mm a side)",
-            size.0, size.1
-        ));
-    }
-    Ok(size)
-}
+// The value parsers `linedraw batch`'s settings and the Python package read values with too.
+pub use linedraw_batch::options::{
+    parse_colour, parse_line_type, parse_page, parse_size, parse_vec3,
+};

@@ -55,7 +55,11 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("linedraw: {e:#}");
-            ExitCode::FAILURE
+            // `batch` tells how many drawings failed (or 101: it could not start).
+            match e.downcast_ref::<cmd::batch::BatchExit>() {
+                Some(b) => ExitCode::from(b.code),
+                None => ExitCode::FAILURE,
+            }
         }
     }
 }

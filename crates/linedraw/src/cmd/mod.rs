@@ -1,5 +1,6 @@
 //! One module per subcommand; [`run`] dispatches.
 
+pub(crate) mod batch;
 pub(crate) mod bench;
 pub(crate) mod coherence;
 pub(crate) mod curvature;
@@ -16,6 +17,7 @@ use anyhow::Result;
 pub fn run(cmd: Command) -> Result<()> {
     match cmd {
         Command::Render(a) => render::render(a),
+        Command::Batch(a) => batch::batch(a),
         Command::Lines(a) => lines::lines(a),
         Command::Curvature(a) => curvature::curvature(a),
         Command::Info(a) => info::info(a),
