@@ -152,7 +152,7 @@ fn finished(item: &Item, view: usize, settings: &Settings, fp: &str, dir: &Path)
         && row.view == view
         && row.files == files
         && files.iter().all(|f| plain_file(&out.join(f)));
-    whole.then(|| Row {
+    whole.then_some(Row {
         status: Status::Skipped,
         resumed: true,
         ..row

@@ -200,7 +200,8 @@ pub fn camera_in(
         return Err(ViewError::NotFinite);
     }
     let distance_radii = eye.distance(center) / radius.max(f32::MIN_POSITIVE);
-    if !(distance_radii > 1.0) {
+    // NaN (a zero radius) counts as inside.
+    if distance_radii.is_nan() || distance_radii <= 1.0 {
         return Err(ViewError::EyeInside { distance_radii });
     }
     if eye == target {

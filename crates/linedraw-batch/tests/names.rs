@@ -71,6 +71,16 @@ fn clashes_get_distinct_deterministic_suffixes() {
         );
     }
     assert_eq!(unique_names(&raw, &keys), names, "deterministic");
+    // A model cannot take the index's name.
+    let idx = unique_names(
+        &["index.jsonl".into(), "INDEX.shard-0-of-2".into()],
+        &["a".into(), "b".into()],
+    );
+    assert!(
+        idx.iter()
+            .all(|n| n.len() > 12 && n.rsplit_once('-').unwrap().1.len() == 8),
+        "{idx:?}"
+    );
     assert_eq!(view_stem(7), "v007");
     assert_eq!(view_stem(1234), "v1234");
 }
