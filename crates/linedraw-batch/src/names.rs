@@ -37,7 +37,7 @@ pub fn safe_name(raw: &str) -> String {
 /// Safe names for items whose raw names are `raw[i]` and whose identities (input spec and
 /// position) are `keys[i]`: [`safe_name`] of each, and where two or more fold to the same
 /// name (ignoring case), every one after the first gets `-` and 8 hex digits of the FNV-1a hash
-/// of its key; so does a name of the batch's own files (`index.*`). Deterministic: the same inputs give the same names, in any process.
+/// of its key; so does a name of the batch's own files (`index.jsonl`, `index.shard-*.jsonl`). Deterministic: the same inputs give the same names, in any process.
 pub fn unique_names(raw: &[String], keys: &[String]) -> Vec<String> {
     assert_eq!(raw.len(), keys.len(), "one key per name");
     let mut taken = std::collections::HashSet::new();
@@ -60,7 +60,8 @@ pub fn unique_names(raw: &[String], keys: &[String]) -> Vec<String> {
 /// True for names the batch's own files use in OUTDIR (`index.jsonl`,
 /// `index.shard-K-of-N.jsonl`): a model folder named so gets a hash suffix too.
 fn is_reserved(name: &str) -> bool {
-    name.to_ascii_lowercase().starts_with("index.")
+    let n = name.to_ascii_lowercase();
+    n == "index.jsonl" || (n.starts_with("index.shard-") && n.ends_with(".jsonl"))
 }
 
 /// The file stem of a view: `v000`, `v001`, ... (at least three digits).

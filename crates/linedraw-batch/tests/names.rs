@@ -73,7 +73,7 @@ fn clashes_get_distinct_deterministic_suffixes() {
     assert_eq!(unique_names(&raw, &keys), names, "deterministic");
     // A model cannot take the index's name.
     let idx = unique_names(
-        &["index.jsonl".into(), "INDEX.shard-0-of-2".into()],
+        &["index.jsonl".into(), "INDEX.shard-0-of-2.jsonl".into()],
         &["a".into(), "b".into()],
     );
     assert!(
