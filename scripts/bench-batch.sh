@@ -2,7 +2,8 @@
 # Batch throughput: `linedraw batch` over the ~100k-face shared models (dragon, armadillo,
 # max-planck, horse, lucy) at 8 views each and 1440x900, once for PNG and once for SVG; prints
 # drawings per second and per core (wall time of the whole run, loading and preparation
-# included, and of the drawing alone from the rows' per-view timings).
+# included) and the rows' mean per-view timings (wall time of each view, with views running in
+# parallel: not CPU time). The machine's load average is printed too: other work skews it.
 #
 #   scripts/bench-batch.sh [BIN]      # BIN defaults to target/release/linedraw
 #
@@ -22,7 +23,7 @@ for m in stanford-dragon armadillo max-planck horse lucy; do
     inputs+=("$f")
 done
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
-echo "linedraw batch: ${#inputs[@]} models x $views views at $size on $cores threads"
+echo "linedraw batch: ${#inputs[@]} models x $views views at $size on $cores threads (load average: $(cut -d' ' -f1-3 /proc/loadavg))"
 for fmt in png svg; do
     start=$(date +%s.%N)
     "$bin" --threads "$cores" batch "${inputs[@]}" -o "$tmp/$fmt" --views "$views" \
@@ -35,13 +36,12 @@ rows = [json.loads(l) for l in open(sys.argv[1]) if l.strip()]
 start, end, cores, fmt = float(sys.argv[2]), float(sys.argv[3]), int(sys.argv[4]), sys.argv[5]
 ok = [r for r in rows if r["status"] == "ok"]
 wall = end - start
-# Per-view work (extraction, drawing, writing) summed over the views: the CPU time of a
-# drawing once its model is prepared.
-per_view = sum(r["timings"]["extract_ms"] + r["timings"]["draw_ms"] + r["timings"]["write_ms"] for r in ok) / 1e3
-prep = sum({r["name"]: r["timings"]["load_ms"] + r["timings"]["prepare_ms"] for r in ok}.values()) / 1e3
 n = len(ok)
+mean = lambda k: sum(r["timings"][k] for r in ok) / max(n, 1)
+# Load and prepare once per model (the rows of a model share them).
+prep = sum({r["name"]: r["timings"]["load_ms"] + r["timings"]["prepare_ms"] for r in ok}.values()) / 1e3
 print(f"{fmt}: {n} drawings in {wall:.2f} s wall: {n / wall:.2f} drawings/s, {n / wall / cores:.2f} per core;"
-      f" per view {1e3 * per_view / max(n, 1):.1f} ms (extract+draw+write; {n / max(per_view, 1e-9):.2f} drawings/s per busy core),"
-      f" load+prepare {prep:.2f} s in all")
+      f" mean per view (wall, views in parallel) extract {mean('extract_ms'):.1f} ms, draw {mean('draw_ms'):.1f} ms,"
+      f" write {mean('write_ms'):.1f} ms; load + prepare {prep:.2f} s for all models")
 PY
 done
