@@ -1,5 +1,5 @@
 //! The record of each drawing ([`Row`]) and the batch's index: `OUTDIR/index.jsonl` (or
-//! `index.shard-K-of-N.jsonl`), one row a line in plan order ([`write`]).
+//! `index.shard-K-of-N.jsonl`), one row a line in plan order ([`write()`]).
 //!
 //! A row is also written beside its drawing as `OUTDIR/MODEL/VIEW.json`, last and atomically,
 //! so that its presence marks the drawing finished. Numbers are written in their shortest
@@ -154,7 +154,7 @@ pub fn text(rows: &[Row]) -> String {
     s
 }
 
-/// Writes the index of `rows` (in their order) to [`path`]`(out, shard)`, atomically.
+/// Writes the index of `rows` (in their order) to [`path()`]`(out, shard)`, atomically.
 pub fn write(
     out: &Path,
     rows: &[Row],
