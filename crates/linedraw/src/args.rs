@@ -9,8 +9,8 @@ use std::path::PathBuf;
 /// Line drawings of triangle meshes: occluding contours, suggestive contours and boundaries,
 /// extracted in object space on every CPU core, hidden-line tested, written as SVG or PNG.
 ///
-/// MODEL is a mesh file (.ply, .obj, .off, .stl) or a built-in shape: builtin:blob (the
-/// default of `render`), builtin:sphere, builtin:torus.
+/// MODEL is a mesh file (.ply, .obj, .off, .stl) or a built-in shape: builtin:swirl (the
+/// default of `render`), builtin:blob, builtin:sphere, builtin:torus.
 #[derive(Parser, Debug)]
 #[command(
     name = "linedraw",
@@ -184,7 +184,7 @@ pub struct CameraArgs {
 
 #[derive(Args, Debug)]
 pub struct RenderArgs {
-    /// Mesh file or builtin:NAME (default: builtin:blob).
+    /// Mesh file or builtin:NAME (default: builtin:swirl).
     pub model: Option<String>,
     /// Output file, .svg, .pdf or .png; - for stdout (default: MODEL_STEM.svg in the current
     /// directory).

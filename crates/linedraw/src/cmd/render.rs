@@ -12,7 +12,7 @@ use linedraw_core::{LineType, View};
 use std::path::{Path, PathBuf};
 
 pub(crate) fn render(a: RenderArgs) -> Result<()> {
-    let spec = a.model.as_deref().unwrap_or("builtin:blob");
+    let spec = a.model.as_deref().unwrap_or("builtin:swirl");
     let m = load_model(spec)?;
     let cam = camera(&a.camera, &m.surf, a.size)?;
     let (fp, ep, light) = line_params(&a.lines)?;
