@@ -19,15 +19,22 @@ fn png_size(bytes: &[u8]) -> (u32, u32, Vec<u8>) {
 #[test]
 fn render_builtin_shape_to_svg_and_png() {
     let d = tmpdir("render");
-    let svg = d.join("blob.svg");
-    stdout(&linedraw(&["render", "-o", svg.to_str().unwrap()]));
+    // A bare `linedraw render` draws the default shape, the swirl, to swirl.svg here.
+    stdout(
+        &Command::new(env!("CARGO_BIN_EXE_linedraw"))
+            .arg("render")
+            .current_dir(&d)
+            .output()
+            .unwrap(),
+    );
+    let svg = d.join("swirl.svg");
     let text = std::fs::read_to_string(&svg).unwrap();
     assert!(text.contains("viewBox=\"0 0 1440 900\""));
     assert!(text.contains("id=\"contour-visible\"") && text.contains("id=\"suggestive-visible\""));
     let subpaths = text.matches('M').count();
     assert!(subpaths > 5, "{subpaths} subpaths");
 
-    let png = d.join("blob.png");
+    let png = d.join("swirl.png");
     stdout(&linedraw(&[
         "render",
         "-o",
@@ -53,7 +60,7 @@ fn render_builtin_shape_to_svg_and_png() {
         .map(|e| e.unwrap().file_name().into_string().unwrap())
         .collect();
     names.sort();
-    assert_eq!(names, ["blob.png", "blob.svg"]);
+    assert_eq!(names, ["swirl.png", "swirl.svg"]);
 
     // To stdout, same document as to a file for the same arguments.
     let o = linedraw(&["render", "-o", "-", "--format", "svg"]);
@@ -497,7 +504,7 @@ fn bench_table1_prints_every_row_with_numbers() {
 #[test]
 fn gpu_png_with_gooch_and_dashed_hidden_lines() {
     let d = tmpdir("gpu-gooch");
-    let png = d.join("blob.png");
+    let png = d.join("swirl.png");
     let o = linedraw(&[
         "render",
         "-o",
