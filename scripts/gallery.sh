@@ -5,6 +5,7 @@
 #                                       # docs/gallery/* and the README's gallery table
 #   scripts/gallery.sh --check [BIN]    # run every command into a temporary folder and fail
 #                                       # if the README's table is not the one this list makes
+#                                       # (GALLERY_README=FILE checks another copy instead)
 #
 # BIN defaults to target/release/linedraw, built first with `cargo build --release -p linedraw`.
 # The commands run exactly as printed (`linedraw` standing for BIN) in a scratch folder where
@@ -96,7 +97,7 @@ done <<< "$GALLERY"
 
 table > "$work/table.md"
 readme_table() {
-    awk '/<!-- gallery:end -->/ { on = 0 } on { print } /<!-- gallery:start -->/ { on = 1 }' README.md
+    awk '/<!-- gallery:end -->/ { on = 0 } on { print } /<!-- gallery:start -->/ { on = 1 }' "${GALLERY_README:-README.md}"
 }
 if $check; then
     status=0
@@ -106,7 +107,7 @@ if $check; then
         done
     done <<< "$GALLERY"
     if ! diff <(readme_table) "$work/table.md" > "$work/diff.txt"; then
-        echo "gallery: README.md's gallery table differs from scripts/gallery.sh's list (< README, > list); run scripts/gallery.sh:" >&2
+        echo "gallery: ${GALLERY_README:-README.md}'s gallery table differs from scripts/gallery.sh's list (< README, > list); run scripts/gallery.sh:" >&2
         cat "$work/diff.txt" >&2
         status=1
     fi

@@ -69,9 +69,9 @@ CASES
 export -f render_cases
 
 run_all() {
-    { ls "$models"/*.ply; echo builtin:blob; echo builtin:sphere; echo builtin:torus; } \
+    { ls "$models"/*.ply; echo builtin:blob; echo builtin:sphere; echo builtin:torus; echo builtin:swirl; } \
         | xargs -P 2 -I{} bash -c 'one_model {}'
-    for m in "$models/stanford-bunny.ply" "$models/fandisk.ply" "$models/teapot.ply" builtin:blob builtin:torus; do
+    for m in "$models/stanford-bunny.ply" "$models/fandisk.ply" "$models/teapot.ply" builtin:blob builtin:torus builtin:swirl; do
         echo "$m"
     done | xargs -P 2 -I{} bash -c 'render_cases {}'
 }
