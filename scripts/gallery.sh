@@ -25,6 +25,7 @@ swirl-apparent.png|Apparent ridges (Judd et al. 2007), the contours among them|l
 torus-isophotes.png|Isophotes over toon shading|linedraw render builtin:torus --eye 0,-4.5,4.5 --lines c,iso --niso 6 --shading toon -o torus-isophotes.png --size 640x480
 spot-hidden.png|Hidden lines dashed (spot, CC0, Keenan Crane)|linedraw render spot.ply --eye 5,1,2 --hidden dashed -o spot-hidden.png --size 640x480
 spot-gooch.png|Gooch shading under the lines|linedraw render spot.ply --eye 3,1.5,-4 --shading gooch -o spot-gooch.png --size 640x480
+helmet.png|FlightHelmet (glTF, CC0, Khronos sample model): contours, suggestive contours, borders and creases|linedraw render FlightHelmet/FlightHelmet.gltf --eye 1.2,0.9,1.8 --lines c,sc,bdy,crease -o helmet.png --size 640x480
 swirl-plotter.svg|A pen-plotter SVG: strokes joined, simplified and ordered, faint ones dropped (shown as PNG; click for the SVG)|linedraw render --plotter --width-mm 160 -o swirl-plotter.svg --size 640x480
 LIST
 )

@@ -17,6 +17,7 @@ fn root() -> PathBuf {
 fn check(readme: &Path) -> Option<Output> {
     // The gallery's models: spot and FlightHelmet (CC0), besides the built-in shapes.
     let spot = linedraw_models::model_path("spot.ply")?;
+    linedraw_models::model_path("gltf/FlightHelmet/FlightHelmet.gltf")?;
     let models = spot.parent().unwrap();
     Some(
         Command::new("bash")
