@@ -38,6 +38,10 @@ else
     cargo build --release -p linedraw >&2
     bin=$(realpath target/release/linedraw)
 fi
+if ! $check && ! command -v rsvg-convert > /dev/null; then
+    echo "gallery: rsvg-convert (Debian: librsvg2-bin) is needed to show SVG outputs as PNG" >&2
+    exit 2
+fi
 models=${LINEDRAW_MODELS:-../shared/models}
 if [ ! -d "$models" ]; then
     echo "gallery: models folder $models not found (set LINEDRAW_MODELS)" >&2
