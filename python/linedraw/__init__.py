@@ -14,6 +14,7 @@ options by their flag names. ``linedraw.batch.run`` draws many models and views 
 ``linedraw batch``, locally or on Ray or Dask.
 """
 
+from . import cameras
 from ._linedraw import (
     LinedrawError,
     LoadError,
@@ -30,6 +31,8 @@ LINE_TYPES = tuple(line_type_names())
 
 __all__ = [
     "LINE_TYPES",
+    "batch",
+    "cameras",
     "LinedrawError",
     "LoadError",
     "Mesh",
@@ -38,3 +41,4 @@ __all__ = [
     "ViewError",
     "load",
 ]
+from . import batch  # noqa: E402  (after the names batch.py uses)

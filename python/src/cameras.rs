@@ -2,7 +2,7 @@
 //! the view and projection matrices of a camera.
 
 use crate::errors::view_error;
-use glam::{Mat4, Vec3};
+use glam::Vec3;
 use linedraw_core::view::camera::{Camera, Projection, fit_fov_y_deg};
 use linedraw_core::{Surface, params::RTSC_EYE_DISTANCE_RADII};
 use pyo3::prelude::*;
@@ -94,31 +94,34 @@ pub(crate) fn render_camera(
     })
 }
 
-/// A camera's view matrix (object space → eye space, right-handed, looking down −z) and
-/// OpenGL-style projection matrix (eye space → clip space), both column-major as nested lists
-/// of rows for Python (`m[row][col]`).
-pub(crate) fn matrices(cam: &Camera, near: f32, far: f32) -> ([[f32; 4]; 4], [[f32; 4]; 4]) {
-    let (_, _, _) = cam.basis();
-    let view = Mat4::look_at_rh(cam.eye, cam.target, cam.up);
-    let aspect = cam.width.max(1) as f32 / cam.height.max(1) as f32;
-    let proj = match cam.projection {
-        Projection::Perspective { fov_y_deg } => {
-            Mat4::perspective_rh_gl(fov_y_deg.to_radians(), aspect, near, far)
-        }
-        Projection::Orthographic { height } => {
-            let (hh, hw) = (0.5 * height, 0.5 * height * aspect);
-            Mat4::orthographic_rh_gl(-hw, hw, -hh, hh, near, far)
-        }
-    };
-    (rows(view), rows(proj))
+/// The cameras of a view set for a prepared surface, as `linedraw batch` places them: the
+/// options `views` (a Fibonacci sphere of N directions) or `azimuths` and `elevations` (a
+/// grid; one elevation is an orbit), `distance` (bounding radii), `size`, `fov`, `ortho`.
+/// Each camera is the index row's JSON (eye, target, up, fov_y_deg, width, height, near, far,
+/// view_matrix, projection_matrix), which the Python side turns into a dict.
+#[pyfunction]
+#[pyo3(signature = (surface, **options))]
+fn view_cameras(
+    surface: &Bound<'_, crate::surface::PySurface>,
+    options: Option<&Bound<'_, pyo3::types::PyDict>>,
+) -> PyResult<Vec<String>> {
+    use linedraw_batch::{run, views};
+    let settings = crate::options::settings_from(&crate::options::option_pairs(options)?)?;
+    let surf = &surface.get().surf;
+    let b = surf.bsphere();
+    views::ViewSpec::from_settings(&settings)
+        .iter()
+        .map(|spec| {
+            let cam =
+                views::camera(surf, spec, &settings).map_err(|e| view_error(e.to_string()))?;
+            serde_json::to_string(&run::camera_row(&cam, b.center, b.radius))
+                .map_err(|e| view_error(e.to_string()))
+        })
+        .collect()
 }
 
-fn rows(m: Mat4) -> [[f32; 4]; 4] {
-    let t = m.transpose().to_cols_array_2d();
-    [t[0], t[1], t[2], t[3]]
-}
-
-/// Nothing is registered yet besides the classes; the view sets come from the batch crate.
-pub(crate) fn register(_m: &Bound<'_, PyModule>) -> PyResult<()> {
+/// Registers the camera functions.
+pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(view_cameras, m)?)?;
     Ok(())
 }

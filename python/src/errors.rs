@@ -47,3 +47,8 @@ pub(crate) fn param_error(msg: impl Into<String>) -> PyErr {
 pub(crate) fn view_error(msg: impl Into<String>) -> PyErr {
     ViewError::new_err(msg.into())
 }
+
+/// A message as `linedraw.LoadError` (inputs that give no model).
+pub(crate) fn load_error_text(msg: impl Into<String>) -> PyErr {
+    LoadError::new_err(msg.into())
+}

@@ -9,7 +9,7 @@ use crate::errors::param_error;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString, PyTuple};
 
-pub(crate) use stand_in::Settings;
+pub(crate) use linedraw_batch::Settings;
 
 /// A keyword's value as the command line would write it.
 pub(crate) fn value_string(key: &str, v: &Bound<'_, PyAny>) -> PyResult<String> {
@@ -43,9 +43,10 @@ fn is_ndarray(v: &Bound<'_, PyAny>) -> bool {
     v.cast::<numpy::PyUntypedArray>().is_ok()
 }
 
-/// The settings with every keyword of `options` applied (names with `_` or `-`), validated.
-pub(crate) fn settings_from(base: Settings, pairs: &[(String, String)]) -> PyResult<Settings> {
-    let mut s = base;
+/// [`Settings::DEFAULT`] with every pair applied ([`Settings::set`]: names with `_` or `-`,
+/// values as on the command line), validated; errors are `ParamError`s naming the option.
+pub(crate) fn settings_from(pairs: &[(String, String)]) -> PyResult<Settings> {
+    let mut s = Settings::DEFAULT;
     for (k, v) in pairs {
         s.set(k, v).map_err(|e| param_error(e.to_string()))?;
     }
@@ -64,93 +65,4 @@ pub(crate) fn option_pairs(options: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<
         }
     }
     Ok(out)
-}
-
-mod stand_in {
-    //! Until `linedraw-batch` lands: the few options the tests use.
-    use linedraw_core::export::VectorSettings;
-    use linedraw_core::extract::ExtractParams;
-    use linedraw_core::raster::{DrawOptions, HiddenLines, Shading};
-    use linedraw_core::view::FieldParams;
-    use linedraw_core::{Light, LineType};
-
-    /// The settings of one drawing.
-    #[derive(Clone, Debug)]
-    pub(crate) struct Settings {
-        pub(crate) fields: FieldParams,
-        pub(crate) extract: ExtractParams,
-        pub(crate) light: Light,
-        pub(crate) draw: DrawOptions,
-        pub(crate) vector: VectorSettings,
-        pub(crate) size: (u32, u32),
-    }
-
-    impl Settings {
-        pub(crate) fn default_settings() -> Self {
-            Settings {
-                fields: FieldParams::default(),
-                extract: ExtractParams::DEFAULT,
-                light: Light::default(),
-                draw: DrawOptions::default(),
-                vector: VectorSettings::DEFAULT,
-                size: (1440, 900),
-            }
-        }
-
-        pub(crate) fn set(&mut self, key: &str, value: &str) -> Result<(), String> {
-            let f = || {
-                value
-                    .parse::<f32>()
-                    .map_err(|e| format!("{key}: '{value}': {e}"))
-            };
-            match key.replace('-', "_").as_str() {
-                "lines" | "types" => {
-                    let mut set = linedraw_core::LineSet::default();
-                    for t in value.split(',') {
-                        let k = LineType::parse(t.trim())
-                            .ok_or_else(|| format!("unknown line type '{t}'"))?;
-                        set.set(k, true);
-                    }
-                    self.extract.lines = set;
-                }
-                "sug_thresh" => self.fields.sug_thresh = f()?,
-                "fade" => self.extract.fade = f()?,
-                "theta_c" => self.extract.theta_c_deg = f()?,
-                "td" => self.fields.td = f()?,
-                "hidden" => {
-                    self.draw.hidden = match value {
-                        "none" => HiddenLines::None,
-                        "dashed" => HiddenLines::Dashed,
-                        "show" => HiddenLines::Show,
-                        _ => return Err(format!("hidden: unknown value '{value}'")),
-                    }
-                }
-                "shading" => {
-                    self.draw.shading = match value {
-                        "none" => Shading::None,
-                        "gray" => Shading::Gray,
-                        "toon" => Shading::Toon,
-                        "gooch" => Shading::Gooch,
-                        _ => return Err(format!("shading: unknown value '{value}'")),
-                    }
-                }
-                "size" => {
-                    let (w, h) = value
-                        .split_once('x')
-                        .ok_or_else(|| format!("size: expected WxH, got '{value}'"))?;
-                    self.size = (
-                        w.parse().map_err(|e| format!("size: {e}"))?,
-                        h.parse().map_err(|e| format!("size: {e}"))?,
-                    );
-                }
-                _ => return Err(format!("unknown option '{key}'")),
-            }
-            Ok(())
-        }
-
-        pub(crate) fn validate(&self) -> Result<(), String> {
-            linedraw_core::params::validate(&self.fields, &self.extract, self.light.dir)
-                .map_err(|e| e.to_string())
-        }
-    }
 }

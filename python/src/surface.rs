@@ -21,7 +21,7 @@ pub struct PySurface {
 /// Fields and extraction for one view, in the command line's order (face, then line type).
 pub(crate) fn extract(surf: &Surface, view: &View, s: &Settings) -> Vec<Segment> {
     let mut segs = linedraw_core::extract::extract_view(surf, view, s.fields, &s.extract);
-    segs.sort_by_key(|g| (g.face, g.kind));
+    linedraw_core::lines::sort_segments(&mut segs);
     segs
 }
 
@@ -81,22 +81,31 @@ impl PySurface {
     /// default rtsc's 5 radii along +z, at the bounding-sphere centre or ``target``, with
     /// ``up`` = +y).
     ///
+    /// ``camera`` (a dict of ``linedraw.cameras``) gives ``eye``, ``target`` and ``up`` instead.
     /// ``options`` are the command line's line flags by name (``lines="c,sc"`` or a list,
     /// ``sug_thresh=0.02``, ``theta_c``, ``fade``, ...). Returns a dict of numpy arrays:
     /// ``type`` (names), ``type_id`` (uint8), ``p0``, ``p1`` (float32 ``(k, 3)``), ``alpha``
     /// (float32 ``(k, 2)``), ``face`` (uint32), ``edge`` (int64 ``(k, 2)``, -1 where an end lies
     /// inside its face). Raises ``ParamError`` for an unknown or bad option, ``ViewError`` for
     /// a degenerate camera.
-    #[pyo3(signature = (eye = None, target = None, up = None, **options))]
+    #[pyo3(signature = (eye = None, target = None, up = None, camera = None, **options))]
     fn lines<'py>(
         &self,
         py: Python<'py>,
         eye: Option<[f32; 3]>,
         target: Option<[f32; 3]>,
         up: Option<[f32; 3]>,
+        camera: Option<&Bound<'py, PyAny>>,
         options: Option<&Bound<'py, PyDict>>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let settings = settings_from(Settings::default_settings(), &option_pairs(options)?)?;
+        let (eye, target, up) = match camera {
+            Some(c) => {
+                let c = CameraArg::read(c)?;
+                (Some(c.eye), Some(c.target), Some(c.up))
+            }
+            None => (eye, target, up),
+        };
+        let settings = settings_from(&option_pairs(options)?)?;
         let cam = lines_camera(
             &self.surf,
             vec3_arg("eye", eye)?,
@@ -115,12 +124,13 @@ impl PySurface {
     /// ``"svg"`` or ``"pdf"`` gives the file's bytes; ``"rgba"`` gives the PNG's pixels as a
     /// uint8 array of shape ``(h, w, 4)`` (alpha 255).
     ///
-    /// ``size`` is ``(width, height)`` in pixels; ``eye``, ``target``, ``up``, ``fov``
+    /// ``camera`` (a dict of ``linedraw.cameras``) gives the size, eye, target, up, field of
+    /// view and projection instead of the keywords. ``size`` is ``(width, height)`` in pixels; ``eye``, ``target``, ``up``, ``fov``
     /// (degrees, default: the bounding sphere fits) and ``ortho`` place the camera as the
     /// command line's flags do; ``hidden`` (``"none"``, ``"dashed"``, ``"show"``), ``shading``
     /// (``"none"``, ``"gray"``, ``"toon"``, ``"gooch"``) and the other ``options`` are the
     /// command line's render flags by name. The GIL is released while drawing.
-    #[pyo3(signature = (format = "png", size = (1440, 900), eye = None, target = None, up = None, fov = None, ortho = false, **options))]
+    #[pyo3(signature = (format = "png", size = (1440, 900), eye = None, target = None, up = None, camera = None, **options))]
     #[allow(clippy::too_many_arguments)]
     fn render<'py>(
         &self,
@@ -130,10 +140,14 @@ impl PySurface {
         eye: Option<[f32; 3]>,
         target: Option<[f32; 3]>,
         up: Option<[f32; 3]>,
-        fov: Option<f32>,
-        ortho: bool,
+        camera: Option<&Bound<'py, PyAny>>,
         options: Option<&Bound<'py, PyDict>>,
     ) -> PyResult<Bound<'py, PyAny>> {
+        let camera = camera.map(CameraArg::read).transpose()?;
+        let (size, eye, target, up) = match &camera {
+            Some(c) => (c.size, Some(c.eye), Some(c.target), Some(c.up)),
+            None => (size, eye, target, up),
+        };
         let (image_format, rgba) = match format {
             "png" => (ImageFormat::Png, false),
             "rgba" => (ImageFormat::Png, true),
@@ -145,16 +159,26 @@ impl PySurface {
                 )));
             }
         };
-        let mut pairs = option_pairs(options)?;
-        pairs.insert(0, ("size".into(), format!("{}x{}", size.0, size.1)));
-        let settings = settings_from(Settings::default_settings(), &pairs)?;
+        let mut pairs = vec![
+            ("size".to_string(), format!("{}x{}", size.0, size.1)),
+            (
+                "format".to_string(),
+                if rgba { "png" } else { format }.to_string(),
+            ),
+        ];
+        if let Some(c) = &camera {
+            pairs.push(("fov".into(), c.fov_y_deg.to_string()));
+            pairs.push(("ortho".into(), c.ortho.to_string()));
+        }
+        pairs.extend(option_pairs(options)?);
+        let settings = settings_from(&pairs)?;
         let cam = render_camera(
             &self.surf,
             vec3_arg("eye", eye)?,
             vec3_arg("target", target)?,
             vec3_arg("up", up)?,
-            fov,
-            ortho,
+            settings.fov_y_deg,
+            settings.ortho,
             settings.size,
         )?;
         let surf = &self.surf;
@@ -170,7 +194,7 @@ impl PySurface {
 
     /// Jupyter's inline drawing: the default view as SVG, 720x450.
     fn _repr_svg_(&self, py: Python<'_>) -> PyResult<String> {
-        let settings = Settings::default_settings();
+        let settings = Settings::DEFAULT;
         let cam = render_camera(&self.surf, None, None, None, None, false, (720, 450))?;
         let surf = &self.surf;
         match py.detach(|| draw(surf, &cam, &settings, ImageFormat::Svg, false))? {
@@ -181,7 +205,7 @@ impl PySurface {
 
     /// Jupyter's inline drawing as PNG (where SVG is not shown): the default view, 720x450.
     fn _repr_png_<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
-        let settings = Settings::default_settings();
+        let settings = Settings::DEFAULT;
         let cam = render_camera(&self.surf, None, None, None, None, false, (720, 450))?;
         let surf = &self.surf;
         match py.detach(|| draw(surf, &cam, &settings, ImageFormat::Png, false))? {
@@ -201,6 +225,38 @@ impl PySurface {
     }
 }
 
+/// A camera given as a dict (``linedraw.cameras``' and the index rows' keys).
+struct CameraArg {
+    eye: [f32; 3],
+    target: [f32; 3],
+    up: [f32; 3],
+    fov_y_deg: f32,
+    ortho: bool,
+    size: (u32, u32),
+}
+
+impl CameraArg {
+    fn read(c: &Bound<'_, PyAny>) -> PyResult<CameraArg> {
+        let get = |k: &str| {
+            c.get_item(k)
+                .map_err(|_| crate::errors::view_error(format!("camera: no '{k}'")))
+        };
+        let vec3 = |k: &str| -> PyResult<[f32; 3]> {
+            let v: Vec<f32> = get(k)?.extract()?;
+            <[f32; 3]>::try_from(v)
+                .map_err(|_| crate::errors::view_error(format!("camera: '{k}' needs 3 numbers")))
+        };
+        Ok(CameraArg {
+            eye: vec3("eye")?,
+            target: vec3("target")?,
+            up: vec3("up")?,
+            fov_y_deg: get("fov_y_deg")?.extract()?,
+            ortho: get("ortho")?.extract()?,
+            size: (get("width")?.extract()?, get("height")?.extract()?),
+        })
+    }
+}
+
 /// A drawing: a file's bytes, or RGBA pixels with their width and height.
 enum Drawn {
     Bytes(Vec<u8>),
@@ -215,6 +271,7 @@ fn draw(
     format: ImageFormat,
     rgba: bool,
 ) -> PyResult<Drawn> {
+    let opts = s.draw_options().map_err(|e| param_error(e.to_string()))?;
     let view = View::from_camera(cam, surf.bsphere().center, s.light);
     let segs = extract(surf, &view, s);
     if rgba {
@@ -224,14 +281,14 @@ fn draw(
             faces: surf.faces(),
         };
         let (w, h) = linedraw_core::raster::image_size(cam);
-        let rgb = linedraw_core::raster::render_rgb(&sref, &segs, cam, &s.draw);
+        let rgb = linedraw_core::raster::render_rgb(&sref, &segs, cam, &opts);
         let px = rgb
             .chunks_exact(3)
             .flat_map(|p| [p[0], p[1], p[2], 255])
             .collect();
         return Ok(Drawn::Rgba(px, w, h));
     }
-    let out = export_image(surf, &segs, cam, &s.draw, &s.vector, format).map_err(|e| match e {
+    let out = export_image(surf, &segs, cam, &opts, &s.vector, format).map_err(|e| match e {
         ExportError::QiNeedsExact => {
             param_error("qi needs exact visibility (vector output with visibility=\"exact\")")
         }
