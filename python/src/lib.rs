@@ -1,9 +1,11 @@
 //! `linedraw._linedraw`: the Python extension module of linedraw (pyo3 and the numpy crate).
 //!
-//! The Python package `linedraw` (`python/linedraw/`) re-exports what is here: [`mesh::PyMesh`]
-//! (`linedraw.Mesh`, from numpy arrays or a file), [`surface::PySurface`] (a prepared surface:
-//! lines, render, curvature), the view sets of [`cameras`], the batch work units of
-//! [`batch`], and the exceptions of [`errors`]. Every heavy call releases the GIL.
+//! The Python package `linedraw` (`python/linedraw/`) re-exports what is here: `Mesh`
+//! (`mesh.rs`: from numpy arrays or a file), `Surface` (`surface.rs`: a prepared surface's
+//! lines, drawings and curvature), the view-set cameras (`cameras.rs`), the batch work units
+//! (`batch.rs`, on the `linedraw-batch` crate), keyword options (`options.rs`, read by
+//! `linedraw_batch::Settings::set`) and the exceptions (`errors.rs`). Every heavy call
+//! releases the GIL.
 
 #![warn(missing_docs)]
 
