@@ -60,6 +60,8 @@ def test_lines_equal_the_cli(name, eye, options, flags):
         ("svg", {}, []),
         ("svg", {"hidden": "show"}, ["--hidden", "show"]),
         ("pdf", {}, []),
+        ("svg", {"ortho": True, "fov": 30, "taper": True}, ["--ortho", "--fov", "30", "--taper"]),
+        ("png", {"width": 2.5, "lines": ["c", "bdy", "crease"], "crease_angle": 40}, ["--width", "2.5", "--lines", "c,bdy,crease", "--crease-angle", "40"]),
     ],
 )
 def test_render_bytes_equal_the_cli(tmp_path, fmt, kwargs, flags):
