@@ -11,8 +11,8 @@ import linedraw
 from linedraw import batch
 from conftest import model, need, run_cli
 
-OPTIONS = {"views": 2, "format": "png,svg", "size": (320, 200)}
-FLAGS = ["--views", "2", "--format", "png,svg", "--size", "320x200"]
+OPTIONS = {"views": 2, "format": "png,svg,npz", "size": (320, 200)}
+FLAGS = ["--views", "2", "--format", "png,svg,npz", "--size", "320x200"]
 
 
 def inputs():
@@ -53,8 +53,8 @@ def reference(tmp_path_factory):
     out = tmp_path_factory.mktemp("cli")
     run_cli("batch", *inputs(), "-o", out, *FLAGS)
     files = tree(out)
-    # 3 models x 2 views x (png, svg, json) and the index.
-    assert len(files) == 3 * 2 * 3 + 1
+    # 3 models x 2 views x (png, svg, npz, json) and the index.
+    assert len(files) == 3 * 2 * 4 + 1
     return out
 
 
@@ -66,6 +66,17 @@ def test_local_equals_the_cli(reference, tmp_path):
     # A rerun keeps every drawing.
     again = batch.run(inputs(), out=tmp_path, engine="local", **OPTIONS)
     assert all(r["status"] == "skipped" and r["resumed"] for r in again)
+
+
+def test_shards_equal_the_cli(tmp_path):
+    shapes = ["builtin:sphere", "builtin:torus", "builtin:blob"]
+    opts = {"size": (96, 64), "format": "svg", "azimuths": 3, "elevations": [10]}
+    run_cli("batch", *shapes, "-o", tmp_path / "cli", "--shard", "1/2", "--size", "96x64",
+            "--format", "svg", "--azimuths", "3", "--elevations", "10")
+    rows = batch.run(shapes, out=tmp_path / "py", shard=(1, 2), **opts)
+    assert [r["name"] for r in rows] == ["torus"] * 3
+    assert (tmp_path / "py" / "index.shard-1-of-2.jsonl").is_file()
+    assert_same_as(tmp_path / "cli", tmp_path / "py")
 
 
 @pytest.fixture(scope="module")
