@@ -14,17 +14,9 @@ options by their flag names. ``linedraw.batch.run`` draws many models and views 
 ``linedraw batch``, locally or on Ray or Dask.
 """
 
+from ._errors import LinedrawError, LoadError, ParamError, ViewError
+from ._linedraw import Mesh, Surface, line_type_names, load
 from . import cameras
-from ._linedraw import (
-    LinedrawError,
-    LoadError,
-    Mesh,
-    ParamError,
-    Surface,
-    ViewError,
-    line_type_names,
-    load,
-)
 
 #: The short names of every line type, in type-id order (``lines()["type_id"]`` indexes it).
 LINE_TYPES = tuple(line_type_names())

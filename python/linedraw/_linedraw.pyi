@@ -6,18 +6,6 @@ from typing import Any, Literal, Mapping, Sequence, overload
 import numpy as np
 import numpy.typing as npt
 
-class LinedrawError(Exception):
-    """Base class of linedraw's exceptions."""
-
-class LoadError(LinedrawError):
-    """A mesh file could not be read or parsed; the message names the file."""
-
-class ParamError(ValueError):
-    """An option is unknown or out of range; the message names the option."""
-
-class ViewError(ValueError):
-    """A camera or view set is invalid."""
-
 Vec3 = Sequence[float]
 Camera = Mapping[str, Any]
 

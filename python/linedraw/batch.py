@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any, Iterable, Sequence
 
 from . import _linedraw
+from ._errors import ParamError
 
 __all__ = ["run", "ENGINES"]
 
@@ -90,7 +91,7 @@ def run(
         _remove_temporaries(out, items)
         _linedraw.batch_index(out, rows, shard)
     else:
-        raise _linedraw.ParamError(
+        raise ParamError(
             f"engine must be one of {', '.join(ENGINES)}, got {engine!r}"
         )
     import json

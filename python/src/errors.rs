@@ -1,37 +1,17 @@
 //! The exceptions of the Python package, and the conversion of the library's typed errors.
 //!
-//! `LinedrawError` is the base of all; `LoadError` (a file that cannot be
+//! `LinedrawError` is the base of all; `LoadError` (an `OSError` too: a file that cannot be
 //! read or parsed, the message naming the file), `ParamError` and `ViewError` (both
-//! `ValueError`s: an option or a camera that is out of range, the message naming it).
+//! `ValueError`s too: an option or a camera that is out of range, the message naming it).
 
-use pyo3::exceptions::{PyException, PyValueError};
 use pyo3::prelude::*;
 
-pyo3::create_exception!(
-    linedraw,
-    LinedrawError,
-    PyException,
-    "Base class of linedraw's exceptions."
-);
-pyo3::create_exception!(
-    linedraw,
-    LoadError,
-    LinedrawError,
-    "A mesh file could not be read or parsed; the message names the file and, for a parse \
-     error, the line or element."
-);
-pyo3::create_exception!(
-    linedraw,
-    ParamError,
-    PyValueError,
-    "An option is unknown or out of range; the message names the option."
-);
-pyo3::create_exception!(
-    linedraw,
-    ViewError,
-    PyValueError,
-    "A camera or view set is invalid (eye at the target, up parallel to the view, ...)."
-);
+// Defined in Python (`linedraw/_errors.py`) so that each is both a `LinedrawError` and the
+// built-in error it is a kind of (`OSError`, `ValueError`).
+pyo3::import_exception!(linedraw._errors, LinedrawError);
+pyo3::import_exception!(linedraw._errors, LoadError);
+pyo3::import_exception!(linedraw._errors, ParamError);
+pyo3::import_exception!(linedraw._errors, ViewError);
 
 /// A core load error as `linedraw.LoadError`.
 pub(crate) fn load_error(e: linedraw_core::LoadError) -> PyErr {

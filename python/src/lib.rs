@@ -22,11 +22,6 @@ use pyo3::prelude::*;
 /// The extension module.
 #[pymodule]
 fn _linedraw(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    let py = m.py();
-    m.add("LinedrawError", py.get_type::<errors::LinedrawError>())?;
-    m.add("LoadError", py.get_type::<errors::LoadError>())?;
-    m.add("ParamError", py.get_type::<errors::ParamError>())?;
-    m.add("ViewError", py.get_type::<errors::ViewError>())?;
     m.add_class::<mesh::PyMesh>()?;
     m.add_class::<surface::PySurface>()?;
     m.add_function(wrap_pyfunction!(mesh::load, m)?)?;

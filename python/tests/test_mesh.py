@@ -103,6 +103,7 @@ def test_load_errors_name_the_file(tmp_path):
     with pytest.raises(linedraw.LoadError, match="unknown built-in shape"):
         linedraw.load("builtin:nope")
     assert issubclass(linedraw.LoadError, linedraw.LinedrawError)
+    assert issubclass(linedraw.LoadError, OSError)
 
 
 def test_load_reads_what_the_cli_reads():
@@ -128,5 +129,5 @@ def test_bad_options_and_views():
         s.render(eye=(0, 5, 0), size=(10, 10))
     with pytest.raises(linedraw.ViewError, match="finite"):
         s.lines(eye=(float("nan"), 0, 5))
-    assert issubclass(linedraw.ParamError, ValueError)
-    assert issubclass(linedraw.ViewError, ValueError)
+    for e in (linedraw.ParamError, linedraw.ViewError):
+        assert issubclass(e, ValueError) and issubclass(e, linedraw.LinedrawError)
