@@ -92,3 +92,14 @@ def test_bad_view_sets_raise():
         linedraw.cameras.fibonacci(s, 0)
     with pytest.raises(linedraw.ParamError, match="elevations"):
         linedraw.cameras.grid(s, 4, [100])
+
+
+def test_lines_from_a_camera_are_those_of_its_eye(torus):
+    cam = linedraw.cameras.fibonacci(torus, 3)[2]
+    a = torus.lines(camera=cam, lines="c,sc")
+    b = torus.lines(eye=cam["eye"], target=cam["target"], up=cam["up"], lines="c,sc")
+    assert len(a["p0"]) > 100
+    for k in a:
+        np.testing.assert_array_equal(a[k], b[k])
+    with pytest.raises(linedraw.ViewError, match="eye"):
+        torus.lines(camera={"target": [0, 0, 0]})
