@@ -16,6 +16,7 @@ the command line's writer.
 
 from __future__ import annotations
 
+import json
 import os
 import threading
 import time
@@ -94,8 +95,6 @@ def run(
         raise ParamError(
             f"engine must be one of {', '.join(ENGINES)}, got {engine!r}"
         )
-    import json
-
     return [json.loads(r) for r in rows]
 
 
@@ -161,8 +160,6 @@ def _remove_temporaries(out: str, items) -> None:
     """Removes what a killed worker left half written: the atomic writer's temporaries
     (``.NAME.tmpPID-N``) in the model folders of this batch, once all its tasks are done.
     They never count as outputs; this only tidies."""
-    import json
-
     for it in items:
         d = Path(out) / json.loads(it)["name"]
         if not d.is_dir():
