@@ -145,3 +145,12 @@ def test_bad_arguments_raise(tmp_path):
     with pytest.raises(linedraw.LoadError):
         batch.run([str(tmp_path / "nothing-*.ply")], out=tmp_path)
     assert not any(tmp_path.iterdir()), "nothing written"
+
+
+def test_dask_without_a_client_starts_and_stops_its_own_cluster(tmp_path):
+    need("distributed")
+    opts = {"views": 2, "size": (96, 64), "format": "svg"}
+    local = batch.run(["builtin:sphere"], out=tmp_path / "local", **opts)
+    rows = batch.run(["builtin:sphere"], out=tmp_path / "dask", engine="dask", **opts)
+    assert [r["status"] for r in rows] == ["ok", "ok"] == [r["status"] for r in local]
+    assert_same_as(tmp_path / "local", tmp_path / "dask")
