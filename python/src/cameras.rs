@@ -1,5 +1,7 @@
-//! Cameras from Python arguments: the `lines` command's camera, the `render` command's, and
-//! the view and projection matrices of a camera.
+//! Cameras from Python arguments: the `lines` command's camera and the `render` command's
+//! (the same rules as the CLI's `settings.rs`, which lives in the binary crate), and the
+//! cameras of view sets with their matrices (`linedraw_batch::views`, as `linedraw batch`
+//! places them).
 
 use crate::errors::view_error;
 use glam::Vec3;
