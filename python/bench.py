@@ -72,7 +72,7 @@ def main():
         elif engine == "dask":
             from distributed import Client, LocalCluster
 
-            cluster = LocalCluster(n_workers=cores, threads_per_worker=1, dashboard_address=None)
+            cluster = LocalCluster(n_workers=cores, threads_per_worker=1, dashboard_address=":0")
             kw["client"] = Client(cluster)
         startup = time.perf_counter() - t0
         n, dt = timed(engine, inputs, options, **kw)

@@ -140,7 +140,7 @@ def _run_dask(items, pairs, out, kill, client, address, retries, threads):
                 n_workers=max(1, (os.cpu_count() or 1) // max(threads, 1)),
                 threads_per_worker=1,
                 processes=True,
-                dashboard_address=None,
+                dashboard_address=":0",
             )
             client = Client(cluster)
     try:
