@@ -408,3 +408,49 @@ fn shards_split_the_plan_and_symlinks_are_refused() {
     }
     std::fs::remove_dir_all(&out).unwrap();
 }
+
+#[test]
+fn two_runs_of_the_same_batch_at_once_leave_one_whole_set() {
+    let out = tmpdir("batch-twice");
+    let o_s = out.display().to_string();
+    let args = [
+        "batch",
+        "builtin:sphere",
+        "builtin:torus",
+        "-o",
+        &o_s,
+        "--views",
+        "4",
+        "--size",
+        "160x100",
+        "--format",
+        "png,svg,npz",
+        "--force",
+    ];
+    let spawn = || {
+        std::process::Command::new(env!("CARGO_BIN_EXE_linedraw"))
+            .args(args)
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap()
+    };
+    let (mut a, mut b) = (spawn(), spawn());
+    assert!(a.wait().unwrap().success() && b.wait().unwrap().success());
+    let rs = rows(&out);
+    assert_eq!(rs.len(), 8);
+    for r in &rs {
+        assert_eq!(r.status, Status::Ok);
+        // Each file whole: the PNG decodes, the row beside it parses and names its files.
+        let png = std::fs::read(out.join(&r.files[0])).unwrap();
+        let mut dec = png::Decoder::new(std::io::Cursor::new(png))
+            .read_info()
+            .unwrap();
+        let mut buf = vec![0; dec.output_buffer_size()];
+        dec.next_frame(&mut buf).unwrap();
+        let side = std::fs::read_to_string(out.join(&r.name).join(format!("v{:03}.json", r.view)));
+        assert_eq!(Row::from_json(&side.unwrap()).unwrap().files, r.files);
+    }
+    let all = files(&out);
+    assert_eq!(all.len(), 1 + 8 * 4, "{all:?}");
+    std::fs::remove_dir_all(&out).unwrap();
+}
