@@ -86,6 +86,10 @@ pub struct Row {
     pub resumed: bool,
     /// The settings' fingerprint ([`crate::options::Settings::fingerprint`]).
     pub settings: String,
+    /// The input file's size and modification time (`BYTES:SECONDS.NANOS`) when drawn, so
+    /// that a rerun redraws a model whose file changed; `None` for a built-in shape.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub input: Option<String>,
     /// The manifest line the model came from.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub source: Option<String>,

@@ -62,8 +62,34 @@ pub fn view_files(item: &Item, view: usize, settings: &Settings) -> Vec<String> 
         .collect()
 }
 
+/// The size and modification time of the file `spec` names (`BYTES:SECONDS.NANOS` since the
+/// Unix epoch), `None` for a built-in shape or a file that cannot be read.
+pub fn input_stamp(spec: &str) -> Option<String> {
+    if spec.starts_with(io::BUILTIN_PREFIX) {
+        return None;
+    }
+    let m = std::fs::metadata(spec).ok()?;
+    let t = m
+        .modified()
+        .ok()?
+        .duration_since(std::time::UNIX_EPOCH)
+        .ok()?;
+    Some(format!(
+        "{}:{}.{:09}",
+        m.len(),
+        t.as_secs(),
+        t.subsec_nanos()
+    ))
+}
+
 /// A row of `item`'s view `view` before drawing: what the plan knows.
-fn base_row(item: &Item, view: usize, spec: &ViewSpec, fingerprint: &str) -> Row {
+fn base_row(
+    item: &Item,
+    view: usize,
+    spec: &ViewSpec,
+    fingerprint: &str,
+    input: &Option<String>,
+) -> Row {
     let (az, el, d) = match spec {
         ViewSpec::Around {
             view,
@@ -83,6 +109,7 @@ fn base_row(item: &Item, view: usize, spec: &ViewSpec, fingerprint: &str) -> Row
         error: None,
         resumed: false,
         settings: fingerprint.to_string(),
+        input: input.clone(),
         source: item.source.clone(),
         camera: None,
         azimuth_deg: az,
@@ -137,8 +164,15 @@ fn make_dir(dir: &Path) -> Result<(), String> {
 }
 
 /// The finished row of view `view`, if an earlier run left one for the same model and
-/// settings with every file in place.
-fn finished(item: &Item, view: usize, settings: &Settings, fp: &str, dir: &Path) -> Option<Row> {
+/// settings, the same input file (size and modification time) and every file in place.
+fn finished(
+    item: &Item,
+    view: usize,
+    settings: &Settings,
+    fp: &str,
+    stamp: &Option<String>,
+    dir: &Path,
+) -> Option<Row> {
     let json = dir.join(format!("{}.json", view_stem(view)));
     if !plain_file(&json) {
         return None;
@@ -149,6 +183,7 @@ fn finished(item: &Item, view: usize, settings: &Settings, fp: &str, dir: &Path)
     let whole = matches!(row.status, Status::Ok | Status::Skipped)
         && row.settings == fp
         && row.model == item.spec
+        && row.input == *stamp
         && row.view == view
         && row.files == files
         && files.iter().all(|f| plain_file(&out.join(f)));
@@ -168,10 +203,11 @@ fn finished(item: &Item, view: usize, settings: &Settings, fp: &str, dir: &Path)
 pub fn run_item(item: &Item, settings: &Settings, out: &Path) -> Vec<Row> {
     let fp = settings.fingerprint();
     let specs = item_views(item, settings);
+    let stamp = input_stamp(&item.spec);
     let base: Vec<Row> = specs
         .iter()
         .enumerate()
-        .map(|(i, s)| base_row(item, i, s, &fp))
+        .map(|(i, s)| base_row(item, i, s, &fp, &stamp))
         .collect();
     let all_failed = |msg: String| -> Vec<Row> {
         base.iter()
@@ -198,7 +234,7 @@ pub fn run_item(item: &Item, settings: &Settings, out: &Path) -> Vec<Row> {
     let mut rows: Vec<Option<Row>> = (0..specs.len())
         .map(|i| {
             (!settings.force)
-                .then(|| finished(item, i, settings, &fp, &dir))
+                .then(|| finished(item, i, settings, &fp, &stamp, &dir))
                 .flatten()
         })
         .collect();

@@ -454,3 +454,46 @@ fn two_runs_of_the_same_batch_at_once_leave_one_whole_set() {
     assert_eq!(all.len(), 1 + 8 * 4, "{all:?}");
     std::fs::remove_dir_all(&out).unwrap();
 }
+
+#[test]
+fn a_changed_model_file_is_redrawn() {
+    let dir = tmpdir("batch-changed");
+    let off = dir.join("octa.off");
+    let octa = |s: f32| {
+        format!(
+            "OFF\n6 8 0\n{s} 0 0\n-{s} 0 0\n0 {s} 0\n0 -{s} 0\n0 0 {s}\n0 0 -{s}\n\
+             3 0 2 4\n3 2 1 4\n3 1 3 4\n3 3 0 4\n3 2 0 5\n3 1 2 5\n3 3 1 5\n3 0 3 5\n"
+        )
+    };
+    std::fs::write(&off, octa(1.0)).unwrap();
+    let (o_s, f_s) = (
+        dir.join("out").display().to_string(),
+        off.display().to_string(),
+    );
+    let args = [
+        "batch", &f_s, "-o", &o_s, "--views", "2", "--size", "64x48", "--format", "svg",
+    ];
+    assert_eq!(code(&linedraw(&args)), 0);
+    assert_eq!(code(&linedraw(&args)), 0);
+    assert!(
+        rows(&dir.join("out"))
+            .iter()
+            .all(|r| r.status == Status::Skipped)
+    );
+    // Another file under the same name: drawn again.
+    std::fs::write(&off, octa(2.5)).unwrap();
+    assert_eq!(code(&linedraw(&args)), 0);
+    let rs = rows(&dir.join("out"));
+    assert!(
+        rs.iter().all(|r| r.status == Status::Ok && !r.resumed),
+        "{rs:?}"
+    );
+    assert!(
+        rs[0]
+            .input
+            .as_deref()
+            .unwrap()
+            .starts_with(&format!("{}:", octa(2.5).len()))
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
