@@ -247,10 +247,10 @@ pub fn run_item(item: &Item, settings: &Settings, out: &Path) -> Vec<Row> {
         None => msg,
     };
     let t0 = Instant::now();
-    let loaded = catch_unwind(|| io::load_spec(&item.spec));
+    let loaded = catch_unwind(|| io::load_spec_with_report(&item.spec));
     let load_ms = ms(t0);
-    let mesh = match loaded {
-        Ok(Ok((_, mesh))) => mesh,
+    let (mesh, notes) = match loaded {
+        Ok(Ok((_, mesh, report))) => (mesh, report.notes),
         Ok(Err(e)) => {
             for &i in &pending {
                 rows[i] = Some(failed(base[i].clone(), with_source(e.to_string())));
@@ -265,8 +265,6 @@ pub fn run_item(item: &Item, settings: &Settings, out: &Path) -> Vec<Row> {
             return rows.into_iter().flatten().collect();
         }
     };
-    // Until the glTF loader reports its notes, a mesh has none.
-    let notes: Vec<String> = Vec::new();
     let t1 = Instant::now();
     let surf = match catch_unwind(AssertUnwindSafe(|| Surface::prepare(mesh))) {
         Ok(s) => s,
