@@ -12,8 +12,12 @@ pub const NEAR_DEPTH: f32 = 1e-5;
 /// Marks a pixel no triangle covers in [`DepthBuffer::face_at`].
 pub const NO_FACE: u32 = u32::MAX;
 
-/// Rows of pixels processed together by one task.
-const BAND_ROWS: usize = 8;
+/// Faces set up by one task of the depth pass.
+const SETUP_CHUNK: usize = 8192;
+
+/// Rows of pixels drawn together by one task of the depth pass (small enough that the band's
+/// depths, slopes and faces stay in cache while its triangles stream by).
+const BAND_ROWS: usize = 16;
 
 /// Relative `units` term of the depth bias (see [`super::DrawOptions::depth_bias`]).
 const BIAS_UNITS_REL: f32 = 1e-4;
@@ -85,14 +89,70 @@ struct Tri {
     area2: f32,
     /// Interpolated quantity per corner: 1/depth (perspective) or depth (orthographic).
     w: [f32; 3],
-    /// Screen gradient of w.
-    grad: Vec2,
+    /// Length of the screen gradient of w.
+    grad_len: f32,
     /// Pixel bounding box, inclusive, clamped to the image.
     x0: u32,
     x1: u32,
     y0: u32,
     y1: u32,
     face: u32,
+}
+
+/// Working memory of the depth pass, kept between drawings: the projected positions and the
+/// set-up triangles per chunk of faces and band of rows.
+#[derive(Debug, Default)]
+pub(super) struct RasterScratch {
+    /// The surface's positions projected to pixels and depth.
+    pub(super) screen: Vec<Vec3>,
+    /// `lists[chunk][band]`: the triangles of a chunk of faces that reach a band, in face order.
+    lists: Vec<Vec<Vec<Tri>>>,
+}
+
+/// Rows `j0..=j1` of the buffer, borrowed: the slices start at row `j0`.
+struct Band<'a> {
+    depth: &'a mut [f32],
+    slope: &'a mut [f32],
+    face: &'a mut [u32],
+    row: usize,
+    j0: u32,
+    j1: u32,
+}
+
+impl Band<'_> {
+    /// Draws the part of a triangle in the band: at every pixel centre inside it, its
+    /// interpolated depth where nearer than the buffer's (and than [`NEAR_DEPTH`]).
+    #[inline]
+    fn draw(&mut self, tri: &Tri, perspective: bool) {
+        let (ya, yb) = (tri.y0.max(self.j0), tri.y1.min(self.j1));
+        for j in ya..=yb {
+            let py = j as f32 + 0.5;
+            let base = (j - self.j0) as usize * self.row;
+            for i in tri.x0..=tri.x1 {
+                let p = Vec2::new(i as f32 + 0.5, py);
+                let e0 = tri.edges[0].eval(p);
+                let e1 = tri.edges[1].eval(p);
+                let e2 = tri.edges[2].eval(p);
+                if !(tri.edges[0].inside(e0) && tri.edges[1].inside(e1) && tri.edges[2].inside(e2))
+                {
+                    continue;
+                }
+                let wv = (e0 * tri.w[0] + e1 * tri.w[1] + e2 * tri.w[2]) / tri.area2;
+                let (d, s) = if perspective {
+                    let d = 1.0 / wv;
+                    (d, tri.grad_len * d * d)
+                } else {
+                    (wv, tri.grad_len)
+                };
+                let k = base + i as usize;
+                if d > NEAR_DEPTH && d < self.depth[k] {
+                    self.depth[k] = d;
+                    self.slope[k] = s;
+                    self.face[k] = tri.face;
+                }
+            }
+        }
+    }
 }
 
 impl DepthBuffer {
@@ -173,12 +233,26 @@ impl DepthBuffer {
     /// bands of rows; the result does not depend on the number of threads (ties between equal
     /// depths go to the lower face index).
     pub fn rasterize(&mut self, surf: &SurfaceRef, proj: &Projector) {
-        let screen: Vec<Vec3> = surf
-            .positions
-            .par_iter()
-            .map(|&p| proj.project(p))
-            .collect();
-        self.rasterize_projected(surf, &screen, proj.is_perspective());
+        self.rasterize_with(surf, proj, &mut RasterScratch::default(), false);
+    }
+
+    /// [`Self::rasterize`] with reused working memory: the projected positions (pixels and
+    /// depth) are left in `scratch`. With `fresh` the buffer's old contents are ignored (each
+    /// band of rows is reset to background just before it is drawn), as if cleared first.
+    pub(super) fn rasterize_with(
+        &mut self,
+        surf: &SurfaceRef,
+        proj: &Projector,
+        scratch: &mut RasterScratch,
+        fresh: bool,
+    ) {
+        scratch.screen.clear();
+        scratch
+            .screen
+            .par_extend(surf.positions.par_iter().map(|&p| proj.project(p)));
+        let screen = std::mem::take(&mut scratch.screen);
+        self.rasterize_projected(surf, &screen, proj.is_perspective(), scratch, fresh);
+        scratch.screen = screen;
     }
 
     pub(super) fn rasterize_projected(
@@ -186,71 +260,71 @@ impl DepthBuffer {
         surf: &SurfaceRef,
         screen: &[Vec3],
         perspective: bool,
+        scratch: &mut RasterScratch,
+        fresh: bool,
     ) {
         let (w, h) = (self.width, self.height);
+        if fresh {
+            // Bands are reset as they are drawn; without faces, nothing is drawn.
+            if surf.faces.is_empty() {
+                self.clear();
+            }
+        }
         if w == 0 || h == 0 || surf.faces.is_empty() {
             return;
         }
-        let tris: Vec<Tri> = surf
-            .faces
-            .par_iter()
-            .enumerate()
-            .with_min_len(1024)
-            .filter_map(|(f, face)| setup(f as u32, face, screen, perspective, w, h))
-            .collect();
-        let nbands = (h as usize).div_ceil(BAND_ROWS);
-        let mut bins: Vec<Vec<u32>> = vec![Vec::new(); nbands];
-        for (t, tri) in tris.iter().enumerate() {
-            for b in bins
-                .iter_mut()
-                .take(tri.y1 as usize / BAND_ROWS + 1)
-                .skip(tri.y0 as usize / BAND_ROWS)
-            {
-                b.push(t as u32);
-            }
-        }
         let row = w as usize;
+        let nbands = (h as usize).div_ceil(BAND_ROWS);
+        let nchunks = surf.faces.len().div_ceil(SETUP_CHUNK);
+        // Set-up triangles, per chunk of faces and per band of rows they reach, in face order.
+        // The chunks and bands are fixed sizes: each band draws its triangles in face order,
+        // and every pixel keeps the nearest depth, ties to the lowest face index, whatever the
+        // number of threads.
+        let lists = &mut scratch.lists;
+        lists.resize_with(nchunks, Vec::new);
+        lists.truncate(nchunks);
+        lists.par_iter_mut().enumerate().for_each(|(c, bands)| {
+            bands.resize_with(nbands, Vec::new);
+            bands.truncate(nbands);
+            bands.iter_mut().for_each(Vec::clear);
+            let f0 = c * SETUP_CHUNK;
+            let end = (f0 + SETUP_CHUNK).min(surf.faces.len());
+            for (f, face) in surf.faces[f0..end].iter().enumerate() {
+                let Some(tri) = setup((f0 + f) as u32, face, screen, perspective, w, h) else {
+                    continue;
+                };
+                let (b0, b1) = (tri.y0 as usize / BAND_ROWS, tri.y1 as usize / BAND_ROWS);
+                for band in &mut bands[b0..=b1] {
+                    band.push(tri);
+                }
+            }
+        });
+        let lists = &scratch.lists;
         let chunk = row * BAND_ROWS;
         self.depth
             .par_chunks_mut(chunk)
             .zip(self.slope.par_chunks_mut(chunk))
             .zip(self.face.par_chunks_mut(chunk))
-            .zip(bins.par_iter())
             .enumerate()
-            .for_each(|(band, (((depth, slope), face), bin))| {
-                let j0 = (band * BAND_ROWS) as u32;
+            .for_each(|(b, ((depth, slope), face))| {
+                if fresh {
+                    depth.fill(f32::INFINITY);
+                    slope.fill(0.0);
+                    face.fill(NO_FACE);
+                }
+                let j0 = (b * BAND_ROWS) as u32;
                 let j1 = j0 + (depth.len() / row) as u32 - 1;
-                for &t in bin {
-                    let tri = &tris[t as usize];
-                    let (ya, yb) = (tri.y0.max(j0), tri.y1.min(j1));
-                    for j in ya..=yb {
-                        let py = j as f32 + 0.5;
-                        let base = (j - j0) as usize * row;
-                        for i in tri.x0..=tri.x1 {
-                            let p = Vec2::new(i as f32 + 0.5, py);
-                            let e0 = tri.edges[0].eval(p);
-                            let e1 = tri.edges[1].eval(p);
-                            let e2 = tri.edges[2].eval(p);
-                            if !(tri.edges[0].inside(e0)
-                                && tri.edges[1].inside(e1)
-                                && tri.edges[2].inside(e2))
-                            {
-                                continue;
-                            }
-                            let wv = (e0 * tri.w[0] + e1 * tri.w[1] + e2 * tri.w[2]) / tri.area2;
-                            let (d, s) = if perspective {
-                                let d = 1.0 / wv;
-                                (d, tri.grad.length() * d * d)
-                            } else {
-                                (wv, tri.grad.length())
-                            };
-                            let k = base + i as usize;
-                            if d > NEAR_DEPTH && d < depth[k] {
-                                depth[k] = d;
-                                slope[k] = s;
-                                face[k] = tri.face;
-                            }
-                        }
+                let mut band = Band {
+                    depth,
+                    slope,
+                    face,
+                    row,
+                    j0,
+                    j1,
+                };
+                for bands in lists {
+                    for tri in &bands[b] {
+                        band.draw(tri, perspective);
                     }
                 }
             });
@@ -352,7 +426,7 @@ fn setup(
         edges,
         area2,
         w,
-        grad,
+        grad_len: grad.length(),
         x0: x0 as u32,
         x1: x1 as u32,
         y0: y0 as u32,
@@ -408,7 +482,7 @@ mod tests {
         }
         // And the rasteriser agrees: the whole 8x8 block of interior centres is covered.
         let mut db = DepthBuffer::new(10, 10);
-        db.rasterize_projected(&surf, &screen, false);
+        db.rasterize_projected(&surf, &screen, false, &mut RasterScratch::default(), false);
         for i in 1..8 {
             assert_eq!(db.depth_at(i, i), 1.0, "diagonal pixel {i}");
             assert_eq!(db.depth_at(i, 8 - i), 1.0);
@@ -434,7 +508,7 @@ mod tests {
             faces: &faces,
         };
         let mut db = DepthBuffer::new(20, 20);
-        db.rasterize_projected(&surf, &screen, false);
+        db.rasterize_projected(&surf, &screen, false, &mut RasterScratch::default(), false);
         assert!((db.depth_at(4, 2) - (1.0 + 0.5 * 4.5)).abs() < 1e-5);
         assert!((db.slope_at(4, 2) - 0.5).abs() < 1e-5);
         assert_eq!(db.face_at(4, 2), 0);

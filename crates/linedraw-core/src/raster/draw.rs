@@ -34,21 +34,25 @@ fn clamp01(x: f32) -> f32 {
     if x > 0.0 { x.min(1.0) } else { 0.0 }
 }
 
-/// Draws the image: RGB8, row by row from the top.
+/// Draws the image into `out` (resized to `3 * width * height` bytes): RGB8, row by row from
+/// the top. `screen` holds the surface's positions projected by `camera` (pixels and depth),
+/// as the depth pass used them.
 pub(super) fn draw_rgb(
     surf: &SurfaceRef,
+    screen: &[Vec3],
     depth: &DepthBuffer,
     pieces: &[Piece],
     camera: &Camera,
     opts: &DrawOptions,
-) -> Vec<u8> {
+    out: &mut Vec<u8>,
+) {
     let (w, h) = (depth.width() as usize, depth.height() as usize);
     let style = &opts.style;
     let bg = style.background.map(|c| c as f32 / 255.0);
-    let mut canvas = vec![bg; w * h];
-
-    if opts.shading != Shading::None && w > 0 && h > 0 {
-        shade(surf, depth, camera, opts.shading, &mut canvas);
+    out.clear();
+    out.resize(w * h * 3, 0);
+    if w == 0 || h == 0 {
+        return;
     }
 
     // Strokes per line type.
@@ -114,14 +118,31 @@ pub(super) fn draw_rgb(
         }
     }
 
-    if w > 0 && h > 0 {
-        canvas
-            .par_chunks_mut(w * BAND_ROWS)
-            .enumerate()
-            .for_each(|(band, rows)| {
+    let shader = (opts.shading != Shading::None).then(|| Shader {
+        surf,
+        screen,
+        depth,
+        view: camera.viewpoint(),
+        perspective: camera.projector().is_perspective(),
+        shading: opts.shading,
+    });
+    // Each band of rows is drawn in its own canvas (linear RGB in [0, 1]) and written out.
+    out.par_chunks_mut(3 * w * BAND_ROWS)
+        .enumerate()
+        .for_each_init(
+            || (Vec::new(), Vec::new()),
+            |(canvas, cov): &mut (Vec<[f32; 3]>, Vec<f32>), (band, o)| {
                 let j0 = band * BAND_ROWS;
-                let nrows = rows.len() / w;
-                let mut cov = vec![0.0f32; rows.len()];
+                let nrows = o.len() / (3 * w);
+                canvas.clear();
+                canvas.resize(nrows * w, bg);
+                if let Some(sh) = &shader {
+                    for (r, row) in canvas.chunks_mut(w).enumerate() {
+                        sh.shade_row(j0 + r, row);
+                    }
+                }
+                cov.clear();
+                cov.resize(nrows * w, 0.0);
                 for k in LineType::DRAW_ORDER {
                     let t = k as usize;
                     let bin = &bins[t][band];
@@ -132,18 +153,10 @@ pub(super) fn draw_rgb(
                     let thin = ls.width_px.min(1.0);
                     cov.fill(0.0);
                     for &s in bin {
-                        draw_stroke(
-                            &strokes[t][s as usize],
-                            radius[t],
-                            thin,
-                            j0,
-                            nrows,
-                            w,
-                            &mut cov,
-                        );
+                        draw_stroke(&strokes[t][s as usize], radius[t], thin, j0, nrows, w, cov);
                     }
                     let col = ls.color.map(|c| c as f32 / 255.0);
-                    for (px, &c) in rows.iter_mut().zip(&cov) {
+                    for (px, &c) in canvas.iter_mut().zip(cov.iter()) {
                         if c > 0.0 {
                             for ch in 0..3 {
                                 px[ch] += (col[ch] - px[ch]) * c;
@@ -151,20 +164,13 @@ pub(super) fn draw_rgb(
                         }
                     }
                 }
-            });
-    }
-
-    let mut out = vec![0u8; w * h * 3];
-    out.par_chunks_mut(3 * w.max(1))
-        .zip(canvas.par_chunks(w.max(1)))
-        .for_each(|(o, c)| {
-            for (o, c) in o.chunks_exact_mut(3).zip(c) {
-                for ch in 0..3 {
-                    o[ch] = (clamp01(c[ch]) * 255.0 + 0.5) as u8;
+                for (o, c) in o.chunks_exact_mut(3).zip(canvas.iter()) {
+                    for ch in 0..3 {
+                        o[ch] = (clamp01(c[ch]) * 255.0 + 0.5) as u8;
+                    }
                 }
-            }
-        });
-    out
+            },
+        );
 }
 
 /// Adds the stroke's coverage (max per pixel) to the band's coverage buffer, which holds rows
@@ -261,26 +267,29 @@ fn dash_phases(pieces: &[Piece], hidden: HiddenLines) -> Option<Vec<Option<(f32,
     Some(out)
 }
 
-/// Paints the shaded surface into the canvas (pixels the depth buffer covers).
-fn shade(
-    surf: &SurfaceRef,
-    depth: &DepthBuffer,
-    camera: &Camera,
+/// What shading a row of pixels needs.
+struct Shader<'a> {
+    surf: &'a SurfaceRef<'a>,
+    /// Positions projected to pixels and depth.
+    screen: &'a [Vec3],
+    depth: &'a DepthBuffer,
+    view: Viewpoint,
+    perspective: bool,
     shading: Shading,
-    canvas: &mut [[f32; 3]],
-) {
-    let proj = camera.projector();
-    let view: Viewpoint = camera.viewpoint();
-    let perspective = proj.is_perspective();
-    let screen: Vec<Vec3> = surf
-        .positions
-        .par_iter()
-        .map(|&p| proj.project(p))
-        .collect();
-    let w = depth.width() as usize;
-    canvas.par_chunks_mut(w).enumerate().for_each(|(j, row)| {
+}
+
+impl Shader<'_> {
+    /// Paints the shaded surface into row `j` of the canvas (pixels the depth buffer covers).
+    fn shade_row(&self, j: usize, row: &mut [[f32; 3]]) {
+        let (surf, screen, view, perspective, shading) = (
+            self.surf,
+            self.screen,
+            self.view,
+            self.perspective,
+            self.shading,
+        );
         for (i, px) in row.iter_mut().enumerate() {
-            let f = depth.face_at(i as u32, j as u32);
+            let f = self.depth.face_at(i as u32, j as u32);
             if f == NO_FACE {
                 continue;
             }
@@ -339,7 +348,7 @@ fn shade(
                 *px = [g; 3];
             }
         }
-    });
+    }
 }
 
 /// Encodes RGB8 pixels (rows top-down, `3 * width * height` bytes) as a PNG file.

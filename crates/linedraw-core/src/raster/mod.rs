@@ -31,6 +31,8 @@ pub use split::split_visibility;
 use crate::lines::{LineType, Segment};
 use crate::view::camera::Camera;
 use glam::Vec3;
+use std::cell::Cell;
+use std::time::Duration;
 
 /// What to do with the hidden (occluded) parts of lines.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -197,21 +199,61 @@ pub fn image_size(camera: &Camera) -> (u32, u32) {
     (camera.width.max(1), camera.height.max(1))
 }
 
-/// Runs both passes for a camera: rasterises the surface and splits the segments.
+/// The buffers of one drawing, kept by each thread for its next drawing, so that a batch of
+/// drawings does not pay for fresh pages every time.
+#[derive(Default)]
+struct Scratch {
+    /// The depth buffer of the last drawing.
+    depth: Option<DepthBuffer>,
+    /// The depth pass's working memory.
+    raster: depth::RasterScratch,
+    /// The pieces of the last drawing.
+    pieces: Vec<Piece>,
+    /// The RGB8 pixels of the last drawing.
+    rgb: Vec<u8>,
+}
+
+thread_local! {
+    /// This thread's [`Scratch`], taken out while a drawing uses it (a drawing that starts on
+    /// the same thread meanwhile, e.g. a rayon task stolen while waiting, makes its own).
+    static SCRATCH: Cell<Option<Box<Scratch>>> = const { Cell::new(None) };
+}
+
+/// Runs `f` with this thread's scratch buffers.
+fn with_scratch<R>(f: impl FnOnce(&mut Scratch) -> R) -> R {
+    let mut scratch = SCRATCH.with(Cell::take).unwrap_or_default();
+    let r = f(&mut scratch);
+    SCRATCH.with(|c| c.set(Some(scratch)));
+    r
+}
+
+/// Runs both passes for a camera: rasterises the surface and splits the segments into the
+/// scratch buffers' pieces; returns the depth buffer (the scratch's, cleared, if it has the
+/// right size).
 fn passes(
     surf: &SurfaceRef,
     segments: &[Segment],
     camera: &Camera,
     opts: &DrawOptions,
-) -> (DepthBuffer, Vec<Piece>) {
+    scratch: &mut Scratch,
+    timings: &mut RenderTimings,
+    clock: &dyn Fn() -> Duration,
+) -> DepthBuffer {
+    let t = clock();
     let (w, h) = image_size(camera);
     let proj = camera.projector();
-    let mut depth = DepthBuffer::new(w, h);
+    let mut depth = match scratch.depth.take() {
+        Some(d) if d.width() == w && d.height() == h => d,
+        _ => DepthBuffer::new(w, h),
+    };
     depth.set_bias(opts.depth_bias);
-    depth.rasterize(surf, &proj);
-    let mut pieces = Vec::new();
-    split_visibility(segments, &proj, &depth, &mut pieces);
-    (depth, pieces)
+    // Fresh: the old contents are reset band by band as the pass draws.
+    depth.rasterize_with(surf, &proj, &mut scratch.raster, true);
+    let t1 = clock();
+    split_visibility(segments, &proj, &depth, &mut scratch.pieces);
+    timings.depth = t1.saturating_sub(t);
+    timings.split = clock().saturating_sub(t1);
+    depth
 }
 
 /// Renders a PNG image of `camera.width` x `camera.height` pixels (each clamped to at least 1):
@@ -223,8 +265,42 @@ pub fn render_png(
     camera: &Camera,
     opts: &DrawOptions,
 ) -> Vec<u8> {
+    render_png_timed(surf, segments, camera, opts, &|| Duration::ZERO).0
+}
+
+/// How long each step of a drawing took, by the clock given to [`render_png_timed`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct RenderTimings {
+    /// Pass 1, the depth buffer (projection of the vertices included).
+    pub depth: Duration,
+    /// Pass 2, cutting the segments into visible and hidden pieces.
+    pub split: Duration,
+    /// Background, shading and lines into RGB8 pixels.
+    pub draw: Duration,
+    /// PNG encoding.
+    pub encode: Duration,
+}
+
+/// [`render_png`], also telling how long each step took by `clock`, which gives the time
+/// since a fixed start: e.g. `&|| start.elapsed()` for the wall clock, or a thread's CPU time
+/// to leave out the time other processes had the core.
+pub fn render_png_timed(
+    surf: &SurfaceRef,
+    segments: &[Segment],
+    camera: &Camera,
+    opts: &DrawOptions,
+    clock: &dyn Fn() -> Duration,
+) -> (Vec<u8>, RenderTimings) {
     let (w, h) = image_size(camera);
-    draw::encode_png(&render_rgb(surf, segments, camera, opts), w, h)
+    with_scratch(|s| {
+        let mut rgb = std::mem::take(&mut s.rgb);
+        let mut timings = draw_scratch(surf, segments, camera, opts, s, &mut rgb, clock);
+        let t = clock();
+        let png = draw::encode_png(&rgb, w, h);
+        timings.encode = clock().saturating_sub(t);
+        s.rgb = rgb;
+        (png, timings)
+    })
 }
 
 /// Renders the RGB8 pixels [`render_png`] would encode, row by row from the top,
@@ -235,6 +311,30 @@ pub fn render_rgb(
     camera: &Camera,
     opts: &DrawOptions,
 ) -> Vec<u8> {
-    let (depth, pieces) = passes(surf, segments, camera, opts);
-    draw::draw_rgb(surf, &depth, &pieces, camera, opts)
+    let mut rgb = Vec::new();
+    with_scratch(|s| {
+        draw_scratch(surf, segments, camera, opts, s, &mut rgb, &|| {
+            Duration::ZERO
+        })
+    });
+    rgb
+}
+
+/// Both passes and the drawing, into `rgb`; the timings of all but the encoding.
+fn draw_scratch(
+    surf: &SurfaceRef,
+    segments: &[Segment],
+    camera: &Camera,
+    opts: &DrawOptions,
+    s: &mut Scratch,
+    rgb: &mut Vec<u8>,
+    clock: &dyn Fn() -> Duration,
+) -> RenderTimings {
+    let mut timings = RenderTimings::default();
+    let depth = passes(surf, segments, camera, opts, s, &mut timings, clock);
+    let t = clock();
+    draw::draw_rgb(surf, &s.raster.screen, &depth, &s.pieces, camera, opts, rgb);
+    timings.draw = clock().saturating_sub(t);
+    s.depth = Some(depth);
+    timings
 }
