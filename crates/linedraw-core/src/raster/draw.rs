@@ -7,6 +7,7 @@ use crate::lines::LineType;
 use crate::view::camera::{Camera, Viewpoint};
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
+use std::cell::Cell;
 
 /// Rows of pixels drawn together by one task.
 const BAND_ROWS: usize = 16;
@@ -127,22 +128,29 @@ pub(super) fn draw_rgb(
         shading: opts.shading,
     });
     // Each band of rows is drawn in its own canvas (linear RGB in [0, 1]) and written out.
+    // Without shading, only the columns that strokes reach differ from the background.
+    let bg8 = bg.map(to_u8);
+    let bg_row: Vec<u8> = (0..w).flat_map(|_| bg8).collect();
     out.par_chunks_mut(3 * w * BAND_ROWS)
         .enumerate()
-        .for_each_init(
-            || (Vec::new(), Vec::new()),
-            |(canvas, cov): &mut (Vec<[f32; 3]>, Vec<f32>), (band, o)| {
-                let j0 = band * BAND_ROWS;
-                let nrows = o.len() / (3 * w);
+        .for_each(|(band, o)| {
+            let j0 = band * BAND_ROWS;
+            let nrows = o.len() / (3 * w);
+            with_band_buffers(|canvas, cov| {
+                let n = nrows * w;
                 canvas.clear();
-                canvas.resize(nrows * w, bg);
+                canvas.resize(n, bg);
+                // Every coverage value is 0 outside the columns being drawn.
+                cov.clear();
+                cov.resize(n, 0.0);
+                // Columns that may differ from the background.
+                let mut dirty: Option<(usize, usize)> = None;
                 if let Some(sh) = &shader {
                     for (r, row) in canvas.chunks_mut(w).enumerate() {
                         sh.shade_row(j0 + r, row);
                     }
+                    dirty = Some((0, w - 1));
                 }
-                cov.clear();
-                cov.resize(nrows * w, 0.0);
                 for k in LineType::DRAW_ORDER {
                     let t = k as usize;
                     let bin = &bins[t][band];
@@ -151,31 +159,91 @@ pub(super) fn draw_rgb(
                     }
                     let ls = style.for_kind(k);
                     let thin = ls.width_px.min(1.0);
-                    cov.fill(0.0);
+                    let mut cols: Option<(usize, usize)> = None;
                     for &s in bin {
-                        draw_stroke(&strokes[t][s as usize], radius[t], thin, j0, nrows, w, cov);
+                        let c = draw_stroke(
+                            &strokes[t][s as usize],
+                            radius[t],
+                            thin,
+                            j0,
+                            nrows,
+                            w,
+                            cov,
+                        );
+                        cols = union(cols, c);
                     }
+                    let Some((x0, x1)) = cols else {
+                        continue;
+                    };
+                    dirty = union(dirty, cols);
                     let col = ls.color.map(|c| c as f32 / 255.0);
-                    for (px, &c) in canvas.iter_mut().zip(cov.iter()) {
-                        if c > 0.0 {
+                    for (prow, crow) in canvas.chunks_mut(w).zip(cov.chunks_mut(w)) {
+                        for (px, c) in prow[x0..=x1].iter_mut().zip(&mut crow[x0..=x1]) {
+                            if *c > 0.0 {
+                                for ch in 0..3 {
+                                    px[ch] += (col[ch] - px[ch]) * *c;
+                                }
+                            }
+                            *c = 0.0;
+                        }
+                    }
+                }
+                for (orow, crow) in o.chunks_mut(3 * w).zip(canvas.chunks(w)) {
+                    orow.copy_from_slice(&bg_row);
+                    if let Some((x0, x1)) = dirty {
+                        let orow = &mut orow[3 * x0..3 * (x1 + 1)];
+                        for (o, c) in orow.chunks_exact_mut(3).zip(&crow[x0..=x1]) {
                             for ch in 0..3 {
-                                px[ch] += (col[ch] - px[ch]) * c;
+                                o[ch] = to_u8(c[ch]);
                             }
                         }
                     }
                 }
-                for (o, c) in o.chunks_exact_mut(3).zip(canvas.iter()) {
-                    for ch in 0..3 {
-                        o[ch] = (clamp01(c[ch]) * 255.0 + 0.5) as u8;
-                    }
-                }
-            },
-        );
+            });
+        });
+}
+
+/// A linear value in [0, 1] (clamped) as 8 bits.
+#[inline]
+fn to_u8(c: f32) -> u8 {
+    (clamp01(c) * 255.0 + 0.5) as u8
+}
+
+/// The smallest column range holding both.
+fn union(a: Option<(usize, usize)>, b: Option<(usize, usize)>) -> Option<(usize, usize)> {
+    match (a, b) {
+        (Some(a), Some(b)) => Some((a.0.min(b.0), a.1.max(b.1))),
+        (a, None) => a,
+        (None, b) => b,
+    }
+}
+
+thread_local! {
+    /// A band's canvas and coverage, kept by each thread for its next band (taken out while
+    /// in use).
+    static BAND_BUFFERS: Cell<Option<BandBuffers>> = const { Cell::new(None) };
+}
+
+type BandBuffers = (Vec<[f32; 3]>, Vec<f32>);
+
+/// Runs `f` with this thread's band canvas and coverage buffers.
+fn with_band_buffers(f: impl FnOnce(&mut Vec<[f32; 3]>, &mut Vec<f32>)) {
+    let (mut canvas, mut cov) = BAND_BUFFERS.with(Cell::take).unwrap_or_default();
+    f(&mut canvas, &mut cov);
+    BAND_BUFFERS.with(|c| c.set(Some((canvas, cov))));
 }
 
 /// Adds the stroke's coverage (max per pixel) to the band's coverage buffer, which holds rows
-/// `j0 .. j0 + nrows` of width `w`.
-fn draw_stroke(st: &Stroke, r: f32, thin: f32, j0: usize, nrows: usize, w: usize, cov: &mut [f32]) {
+/// `j0 .. j0 + nrows` of width `w`. Returns the columns it may have changed (inclusive), if any.
+fn draw_stroke(
+    st: &Stroke,
+    r: f32,
+    thin: f32,
+    j0: usize,
+    nrows: usize,
+    w: usize,
+    cov: &mut [f32],
+) -> Option<(usize, usize)> {
     let pad = r + 1.0;
     let (ya, yb) = (j0 as f32 - pad, (j0 + nrows) as f32 + pad);
     // Clip the segment to the band's rows (with padding) to get a tight x range.
@@ -185,23 +253,23 @@ fn draw_stroke(st: &Stroke, r: f32, thin: f32, j0: usize, nrows: usize, w: usize
         t0 = t0.max(ta.min(tb));
         t1 = t1.min(ta.max(tb));
         if t0 > t1 {
-            return;
+            return None;
         }
     } else if st.a.y < ya || st.a.y > yb {
-        return;
+        return None;
     }
     let (xa, xb) = (st.a.x + st.d.x * t0, st.a.x + st.d.x * t1);
     let xmin = (xa.min(xb) - pad).floor().max(0.0);
     let xmax = (xa.max(xb) + pad).ceil().min(w as f32 - 1.0);
     if xmin.is_nan() || xmax.is_nan() || xmin > xmax {
-        return;
+        return None;
     }
     let ymin = (st.a.y.min(st.a.y + st.d.y) - pad).floor().max(j0 as f32);
     let ymax = (st.a.y.max(st.a.y + st.d.y) + pad)
         .ceil()
         .min((j0 + nrows) as f32 - 1.0);
     if ymin.is_nan() || ymax.is_nan() || ymin > ymax {
-        return;
+        return None;
     }
     let (i0, i1) = (xmin as usize, xmax as usize);
     for j in ymin as usize..=ymax as usize {
@@ -228,6 +296,7 @@ fn draw_stroke(st: &Stroke, r: f32, thin: f32, j0: usize, nrows: usize, w: usize
             }
         }
     }
+    Some((i0, i1))
 }
 
 /// Dash pattern at arc length `s`: 1 on dashes, 0 in gaps, a one-pixel ramp between.
