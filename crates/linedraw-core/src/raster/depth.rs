@@ -1,6 +1,6 @@
 //! Pass 1: the depth buffer.
 
-use super::{DEFAULT_DEPTH_BIAS, SurfaceRef};
+use super::{DEFAULT_DEPTH_BIAS, SurfaceRef, ceil_f32, floor_f32};
 use crate::view::camera::Projector;
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
@@ -47,7 +47,8 @@ struct Edge {
 
 impl Edge {
     fn new(p: Vec2, q: Vec2, interior: Vec2) -> Self {
-        let (a, b) = if (p.y, p.x) < (q.y, q.x) {
+        // (p.y, p.x) < (q.y, q.x), for finite corners.
+        let (a, b) = if p.y < q.y || (p.y == q.y && p.x < q.x) {
             (p, q)
         } else {
             (q, p)
@@ -68,15 +69,17 @@ impl Edge {
         self.d.x * (p.y - self.a.y) - self.d.y * (p.x - self.a.x)
     }
 
-    /// Signed value (positive inside) and whether a zero value counts as inside.
-    #[inline]
+    /// Signed value (positive inside); [`Band::draw`] computes the same with the row's term
+    /// hoisted.
+    #[cfg(test)]
     fn eval(&self, p: Vec2) -> f32 {
         self.sign * self.raw(p)
     }
 
     #[inline]
     fn inside(&self, v: f32) -> bool {
-        v > 0.0 || (v == 0.0 && self.sign > 0.0)
+        // Non-short-circuit, so that a pixel test has no branch per edge.
+        (v > 0.0) | ((v == 0.0) & (self.sign > 0.0))
     }
 }
 
@@ -121,20 +124,30 @@ struct Band<'a> {
 
 impl Band<'_> {
     /// Draws the part of a triangle in the band: at every pixel centre inside it, its
-    /// interpolated depth where nearer than the buffer's (and than [`NEAR_DEPTH`]).
+    /// interpolated depth where nearer than the buffer's (and than [`NEAR_DEPTH`]). The edge
+    /// functions are `Edge::eval`'s operations, the row's term computed once a row.
     #[inline]
     fn draw(&mut self, tri: &Tri, perspective: bool) {
         let (ya, yb) = (tri.y0.max(self.j0), tri.y1.min(self.j1));
-        for j in ya..=yb {
+        let [g0, g1, g2] = tri.edges;
+        let (x0, x1) = (tri.x0 as usize, tri.x1 as usize);
+        for j in ya..yb + 1 {
             let py = j as f32 + 0.5;
+            let (r0, r1, r2) = (
+                g0.d.x * (py - g0.a.y),
+                g1.d.x * (py - g1.a.y),
+                g2.d.x * (py - g2.a.y),
+            );
             let base = (j - self.j0) as usize * self.row;
-            for i in tri.x0..=tri.x1 {
-                let p = Vec2::new(i as f32 + 0.5, py);
-                let e0 = tri.edges[0].eval(p);
-                let e1 = tri.edges[1].eval(p);
-                let e2 = tri.edges[2].eval(p);
-                if !(tri.edges[0].inside(e0) && tri.edges[1].inside(e1) && tri.edges[2].inside(e2))
-                {
+            let depth = &mut self.depth[base + x0..base + x1 + 1];
+            let slope = &mut self.slope[base + x0..base + x1 + 1];
+            let face = &mut self.face[base + x0..base + x1 + 1];
+            for (n, ((dk, sk), fk)) in depth.iter_mut().zip(slope).zip(face).enumerate() {
+                let px = (x0 + n) as f32 + 0.5;
+                let e0 = g0.sign * (r0 - g0.d.y * (px - g0.a.x));
+                let e1 = g1.sign * (r1 - g1.d.y * (px - g1.a.x));
+                let e2 = g2.sign * (r2 - g2.d.y * (px - g2.a.x));
+                if !(g0.inside(e0) & g1.inside(e1) & g2.inside(e2)) {
                     continue;
                 }
                 let wv = (e0 * tri.w[0] + e1 * tri.w[1] + e2 * tri.w[2]) / tri.area2;
@@ -144,11 +157,10 @@ impl Band<'_> {
                 } else {
                     (wv, tri.grad_len)
                 };
-                let k = base + i as usize;
-                if d > NEAR_DEPTH && d < self.depth[k] {
-                    self.depth[k] = d;
-                    self.slope[k] = s;
-                    self.face[k] = tri.face;
+                if d > NEAR_DEPTH && d < *dk {
+                    *dk = d;
+                    *sk = s;
+                    *fk = tri.face;
                 }
             }
         }
@@ -345,8 +357,8 @@ impl DepthBuffer {
         if !(p.x >= 0.0 && p.y >= 0.0 && p.x < w && p.y < h) {
             return true;
         }
-        let i0 = (p.x - 0.5).floor() as i64;
-        let j0 = (p.y - 0.5).floor() as i64;
+        let i0 = floor_f32(p.x - 0.5) as i64;
+        let j0 = floor_f32(p.y - 0.5) as i64;
         for j in j0..=j0 + 1 {
             if j < 0 || j >= self.height as i64 {
                 continue;
@@ -385,10 +397,6 @@ fn setup(
         v[k] = p;
     }
     let s = [v[0].truncate(), v[1].truncate(), v[2].truncate()];
-    let area2 = (s[1] - s[0]).perp_dot(s[2] - s[0]).abs();
-    if !area2.is_finite() || area2 <= 0.0 {
-        return None;
-    }
     let (xmin, xmax) = (
         s[0].x.min(s[1].x).min(s[2].x),
         s[0].x.max(s[1].x).max(s[2].x),
@@ -398,11 +406,16 @@ fn setup(
         s[0].y.max(s[1].y).max(s[2].y),
     );
     // Pixel centres i + 0.5 inside [min, max]: i in [ceil(min - 0.5), floor(max - 0.5)].
-    let x0 = (xmin - 0.5).ceil().max(0.0);
-    let x1 = (xmax - 0.5).floor().min(width as f32 - 1.0);
-    let y0 = (ymin - 0.5).ceil().max(0.0);
-    let y1 = (ymax - 0.5).floor().min(height as f32 - 1.0);
+    // (A zero's sign does not matter: both ends become integers.)
+    let x0 = ceil_f32(xmin - 0.5).max(0.0);
+    let x1 = floor_f32(xmax - 0.5).min(width as f32 - 1.0);
+    let y0 = ceil_f32(ymin - 0.5).max(0.0);
+    let y1 = floor_f32(ymax - 0.5).min(height as f32 - 1.0);
     if x0 > x1 || y0 > y1 {
+        return None;
+    }
+    let area2 = (s[1] - s[0]).perp_dot(s[2] - s[0]).abs();
+    if !area2.is_finite() || area2 <= 0.0 {
         return None;
     }
     let edges = [

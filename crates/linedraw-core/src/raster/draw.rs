@@ -2,7 +2,9 @@
 
 use super::dash::chain_pieces;
 use super::depth::NO_FACE;
-use super::{DepthBuffer, DrawOptions, HiddenLines, Piece, Shading, SurfaceRef};
+use super::{
+    DepthBuffer, DrawOptions, HiddenLines, Piece, Shading, SurfaceRef, ceil_f32, floor_f32,
+};
 use crate::lines::LineType;
 use crate::view::camera::{Camera, Viewpoint};
 use glam::{Vec2, Vec3};
@@ -259,15 +261,13 @@ fn draw_stroke(
         return None;
     }
     let (xa, xb) = (st.a.x + st.d.x * t0, st.a.x + st.d.x * t1);
-    let xmin = (xa.min(xb) - pad).floor().max(0.0);
-    let xmax = (xa.max(xb) + pad).ceil().min(w as f32 - 1.0);
+    let xmin = floor_f32(xa.min(xb) - pad).max(0.0);
+    let xmax = ceil_f32(xa.max(xb) + pad).min(w as f32 - 1.0);
     if xmin.is_nan() || xmax.is_nan() || xmin > xmax {
         return None;
     }
-    let ymin = (st.a.y.min(st.a.y + st.d.y) - pad).floor().max(j0 as f32);
-    let ymax = (st.a.y.max(st.a.y + st.d.y) + pad)
-        .ceil()
-        .min((j0 + nrows) as f32 - 1.0);
+    let ymin = floor_f32(st.a.y.min(st.a.y + st.d.y) - pad).max(j0 as f32);
+    let ymax = ceil_f32(st.a.y.max(st.a.y + st.d.y) + pad).min((j0 + nrows) as f32 - 1.0);
     if ymin.is_nan() || ymax.is_nan() || ymin > ymax {
         return None;
     }

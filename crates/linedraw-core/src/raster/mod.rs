@@ -199,6 +199,30 @@ pub fn image_size(camera: &Camera) -> (u32, u32) {
     (camera.width.max(1), camera.height.max(1))
 }
 
+/// `x.floor()`, without the library call that baseline x86-64 makes of it. Equal to it for
+/// every `x`, but for the sign of a zero result (`-0.0` may come out as `0.0`).
+#[inline]
+fn floor_f32(x: f32) -> f32 {
+    // 2^23: from there on every f32 is an integer.
+    if x.abs() < 8_388_608.0 {
+        let t = x as i32 as f32;
+        if t > x { t - 1.0 } else { t }
+    } else {
+        x
+    }
+}
+
+/// `x.ceil()`, without the library call; equal to it but for the sign of a zero result.
+#[inline]
+fn ceil_f32(x: f32) -> f32 {
+    if x.abs() < 8_388_608.0 {
+        let t = x as i32 as f32;
+        if t < x { t + 1.0 } else { t }
+    } else {
+        x
+    }
+}
+
 /// The buffers of one drawing, kept by each thread for its next drawing, so that a batch of
 /// drawings does not pay for fresh pages every time.
 #[derive(Default)]

@@ -1,6 +1,6 @@
 //! Pass 2: cutting segments into visible and hidden pieces.
 
-use super::{DepthBuffer, NEAR_DEPTH, Piece};
+use super::{DepthBuffer, NEAR_DEPTH, Piece, ceil_f32};
 use crate::lines::Segment;
 use crate::view::camera::Projector;
 use rayon::prelude::*;
@@ -68,7 +68,7 @@ fn split_one(s: &Segment, proj: &Projector, depth: &DepthBuffer, out: &mut Vec<P
         return;
     }
     let len = (b.truncate() - a.truncate()).length();
-    let n = len.ceil().clamp(1.0, MAX_SAMPLES) as u32;
+    let n = ceil_f32(len).clamp(1.0, MAX_SAMPLES) as u32;
     let param = |k: u32| t0 + (t1 - t0) * (k as f32 / n as f32);
 
     let mut start_t = t0;
