@@ -45,3 +45,58 @@ fn same_surface_and_segments_with_one_and_two_threads() {
     assert!(sa.len() > 100);
     assert_eq!(sa, sb);
 }
+
+/// PNG drawings of the blob with every option that changes the drawing path (shading, hidden
+/// lines dashed or shown), two image sizes, on a pool of `threads`. Each is drawn twice on
+/// the same pool, so that the second reuses the buffers the first left on its thread.
+fn drawings(threads: usize) -> Vec<Vec<u8>> {
+    use linedraw_core::raster::{DrawOptions, HiddenLines, Shading, SurfaceRef, render_png};
+    use linedraw_core::{Camera, Light};
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let s = Surface::prepare(builtin_blob());
+        let b = *s.bsphere();
+        let surf = SurfaceRef {
+            positions: s.positions(),
+            normals: s.normals(),
+            faces: s.faces(),
+        };
+        let mut out = Vec::new();
+        for (w, h) in [(400, 300), (160, 240)] {
+            let mut cam = Camera::rtsc_default(b.center, b.radius, w, h);
+            cam.eye = b.center + Vec3::new(1.0, 2.0, 4.0).normalize() * 5.0 * b.radius;
+            let view = View::from_camera(&cam, b.center, Light::HEADLIGHT);
+            let segs = extract_view(&s, &view, FieldParams::default(), &ExtractParams::default());
+            for (hidden, shading) in [
+                (HiddenLines::None, Shading::None),
+                (HiddenLines::Dashed, Shading::Gooch),
+                (HiddenLines::Show, Shading::Toon),
+            ] {
+                let opts = DrawOptions {
+                    hidden,
+                    shading,
+                    ..DrawOptions::default()
+                };
+                let first = render_png(&surf, &segs, &cam, &opts);
+                let again = render_png(&surf, &segs, &cam, &opts);
+                assert_eq!(first, again, "{w}x{h} {hidden:?} {shading:?} drawn again");
+                out.push(first);
+            }
+        }
+        out
+    })
+}
+
+#[test]
+fn same_png_drawings_with_one_two_and_three_threads() {
+    let one = drawings(1);
+    assert_eq!(one.len(), 6);
+    // The options do change the drawing.
+    assert_ne!(one[0], one[1]);
+    assert_ne!(one[1], one[2]);
+    assert_eq!(one, drawings(2));
+    assert_eq!(one, drawings(3));
+}

@@ -362,3 +362,49 @@ fn draw_scratch(
     s.depth = Some(depth);
     timings
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn floor_and_ceil_agree_with_the_library() {
+        let mut xs = vec![
+            0.0f32,
+            -0.0,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            1.5,
+            -1.5,
+            8_388_607.5,
+            -8_388_607.5,
+            8_388_608.0,
+            16_777_217.0,
+            -3e9,
+            3e9,
+            f32::MAX,
+            f32::MIN,
+            f32::MIN_POSITIVE,
+            -f32::MIN_POSITIVE,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+        ];
+        // A spread of values, pixel coordinates and beyond, with fractions of all sizes.
+        let mut x = 1e-3f32;
+        while x < 1e8 {
+            for v in [x, x + 0.5, x.next_up(), x.next_down()] {
+                xs.push(v);
+                xs.push(-v);
+            }
+            x *= 1.37;
+        }
+        for x in xs {
+            // Equal as numbers (a zero's sign may differ).
+            assert_eq!(floor_f32(x), x.floor(), "floor {x}");
+            assert_eq!(ceil_f32(x), x.ceil(), "ceil {x}");
+        }
+        assert!(floor_f32(f32::NAN).is_nan() && ceil_f32(f32::NAN).is_nan());
+    }
+}
