@@ -37,9 +37,18 @@ fn clamp01(x: f32) -> f32 {
     if x > 0.0 { x.min(1.0) } else { 0.0 }
 }
 
+/// Working memory of [`draw_rgb`], kept between drawings: the strokes per line type and their
+/// bins per band of rows.
+#[derive(Debug, Default)]
+pub(super) struct DrawScratch {
+    strokes: [Vec<Stroke>; LineType::COUNT],
+    bins: [Vec<Vec<u32>>; LineType::COUNT],
+}
+
 /// Draws the image into `out` (resized to `3 * width * height` bytes): RGB8, row by row from
 /// the top. `screen` holds the surface's positions projected by `camera` (pixels and depth),
 /// as the depth pass used them.
+#[allow(clippy::too_many_arguments)]
 pub(super) fn draw_rgb(
     surf: &SurfaceRef,
     screen: &[Vec3],
@@ -47,20 +56,25 @@ pub(super) fn draw_rgb(
     pieces: &[Piece],
     camera: &Camera,
     opts: &DrawOptions,
+    scratch: &mut DrawScratch,
     out: &mut Vec<u8>,
 ) {
     let (w, h) = (depth.width() as usize, depth.height() as usize);
     let style = &opts.style;
     let bg = style.background.map(|c| c as f32 / 255.0);
-    out.clear();
-    out.resize(w * h * 3, 0);
+    // Every byte is written below.
+    if out.len() != w * h * 3 {
+        out.clear();
+        out.resize(w * h * 3, 0);
+    }
     if w == 0 || h == 0 {
         return;
     }
 
     // Strokes per line type.
     let dashes = dash_phases(pieces, opts.hidden);
-    let mut strokes: [Vec<Stroke>; LineType::COUNT] = Default::default();
+    let DrawScratch { strokes, bins } = scratch;
+    strokes.iter_mut().for_each(Vec::clear);
     for (i, p) in pieces.iter().enumerate() {
         let opacity = if p.visible {
             1.0
@@ -91,7 +105,6 @@ pub(super) fn draw_rgb(
 
     // Bin strokes into bands of rows.
     let nbands = h.div_ceil(BAND_ROWS);
-    let mut bins: [Vec<Vec<u32>>; LineType::COUNT] = Default::default();
     let mut radius = [0.0f32; LineType::COUNT];
     for k in LineType::ALL {
         let t = k as usize;
@@ -101,7 +114,9 @@ pub(super) fn draw_rgb(
         } else {
             0.0
         };
-        bins[t] = vec![Vec::new(); nbands];
+        bins[t].resize_with(nbands, Vec::new);
+        bins[t].truncate(nbands);
+        bins[t].iter_mut().for_each(Vec::clear);
         if radius[t] == 0.0 {
             continue;
         }

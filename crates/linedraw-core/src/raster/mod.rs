@@ -231,6 +231,8 @@ struct Scratch {
     depth: Option<DepthBuffer>,
     /// The depth pass's working memory.
     raster: depth::RasterScratch,
+    /// The drawing's working memory.
+    draw: draw::DrawScratch,
     /// The pieces of the last drawing.
     pieces: Vec<Piece>,
     /// The RGB8 pixels of the last drawing.
@@ -357,7 +359,16 @@ fn draw_scratch(
     let mut timings = RenderTimings::default();
     let depth = passes(surf, segments, camera, opts, s, &mut timings, clock);
     let t = clock();
-    draw::draw_rgb(surf, &s.raster.screen, &depth, &s.pieces, camera, opts, rgb);
+    draw::draw_rgb(
+        surf,
+        &s.raster.screen,
+        &depth,
+        &s.pieces,
+        camera,
+        opts,
+        &mut s.draw,
+        rgb,
+    );
     timings.draw = clock().saturating_sub(t);
     s.depth = Some(depth);
     timings
