@@ -100,3 +100,52 @@ fn same_png_drawings_with_one_two_and_three_threads() {
     assert_eq!(one, drawings(2));
     assert_eq!(one, drawings(3));
 }
+
+/// Views of the blob drawn as a batch does: several drawings at once on a pool of `threads`
+/// (each drawing parallel inside too, so that a thread may start one while inside another).
+fn batch(threads: usize) -> Vec<Vec<u8>> {
+    use linedraw_core::raster::{DrawOptions, Shading, SurfaceRef, render_png};
+    use linedraw_core::{Camera, Light};
+    use rayon::prelude::*;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let s = Surface::prepare(builtin_blob());
+        let b = *s.bsphere();
+        let surf = SurfaceRef {
+            positions: s.positions(),
+            normals: s.normals(),
+            faces: s.faces(),
+        };
+        (0..8)
+            .into_par_iter()
+            .map(|v| {
+                let a = v as f32 * 0.8;
+                let mut cam = Camera::rtsc_default(b.center, b.radius, 320, 200);
+                cam.eye = b.center + Vec3::new(a.cos(), 0.3, a.sin()).normalize() * 5.0 * b.radius;
+                let view = View::from_camera(&cam, b.center, Light::HEADLIGHT);
+                let segs =
+                    extract_view(&s, &view, FieldParams::default(), &ExtractParams::default());
+                let opts = DrawOptions {
+                    shading: if v % 2 == 0 {
+                        Shading::None
+                    } else {
+                        Shading::Gray
+                    },
+                    ..DrawOptions::default()
+                };
+                render_png(&surf, &segs, &cam, &opts)
+            })
+            .collect()
+    })
+}
+
+#[test]
+fn drawings_in_parallel_equal_drawings_one_at_a_time() {
+    let one = batch(1);
+    assert_ne!(one[0], one[2], "the views differ");
+    assert_eq!(one, batch(2));
+    assert_eq!(one, batch(3));
+}

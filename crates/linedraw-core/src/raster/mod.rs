@@ -239,17 +239,34 @@ struct Scratch {
     rgb: Vec<u8>,
 }
 
+/// Most [`Scratch`]es a thread keeps: one for its drawing and a few for drawings it starts
+/// while waiting inside another (a rayon task stolen by a thread blocked in a join, as in a
+/// batch that draws views in parallel).
+const SCRATCH_PER_THREAD: usize = 3;
+
 thread_local! {
-    /// This thread's [`Scratch`], taken out while a drawing uses it (a drawing that starts on
-    /// the same thread meanwhile, e.g. a rayon task stolen while waiting, makes its own).
-    static SCRATCH: Cell<Option<Box<Scratch>>> = const { Cell::new(None) };
+    /// This thread's spare [`Scratch`]es; a drawing takes one out while it runs.
+    static SCRATCH: Cell<Vec<Box<Scratch>>> = const { Cell::new(Vec::new()) };
 }
 
-/// Runs `f` with this thread's scratch buffers.
+/// Runs `f` with one of this thread's scratch buffers.
 fn with_scratch<R>(f: impl FnOnce(&mut Scratch) -> R) -> R {
-    let mut scratch = SCRATCH.with(Cell::take).unwrap_or_default();
+    let mut scratch = SCRATCH
+        .with(|c| {
+            let mut spare = c.take();
+            let s = spare.pop();
+            c.set(spare);
+            s
+        })
+        .unwrap_or_default();
     let r = f(&mut scratch);
-    SCRATCH.with(|c| c.set(Some(scratch)));
+    SCRATCH.with(|c| {
+        let mut spare = c.take();
+        if spare.len() < SCRATCH_PER_THREAD {
+            spare.push(scratch);
+        }
+        c.set(spare);
+    });
     r
 }
 
