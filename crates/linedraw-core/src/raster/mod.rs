@@ -246,7 +246,7 @@ const SCRATCH_PER_THREAD: usize = 3;
 
 thread_local! {
     /// This thread's spare [`Scratch`]es; a drawing takes one out while it runs.
-    static SCRATCH: Cell<Vec<Box<Scratch>>> = const { Cell::new(Vec::new()) };
+    static SCRATCH: Cell<Vec<Scratch>> = const { Cell::new(Vec::new()) };
 }
 
 /// Runs `f` with one of this thread's scratch buffers.
