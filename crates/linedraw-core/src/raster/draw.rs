@@ -2,11 +2,14 @@
 
 use super::dash::chain_pieces;
 use super::depth::NO_FACE;
-use super::{DepthBuffer, DrawOptions, HiddenLines, Piece, Shading, SurfaceRef};
+use super::{
+    DepthBuffer, DrawOptions, HiddenLines, Piece, Shading, SurfaceRef, ceil_f32, floor_f32,
+};
 use crate::lines::LineType;
 use crate::view::camera::{Camera, Viewpoint};
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
+use std::cell::Cell;
 
 /// Rows of pixels drawn together by one task.
 const BAND_ROWS: usize = 16;
@@ -34,26 +37,44 @@ fn clamp01(x: f32) -> f32 {
     if x > 0.0 { x.min(1.0) } else { 0.0 }
 }
 
-/// Draws the image: RGB8, row by row from the top.
+/// Working memory of [`draw_rgb`], kept between drawings: the strokes per line type and their
+/// bins per band of rows.
+#[derive(Debug, Default)]
+pub(super) struct DrawScratch {
+    strokes: [Vec<Stroke>; LineType::COUNT],
+    bins: [Vec<Vec<u32>>; LineType::COUNT],
+}
+
+/// Draws the image into `out` (resized to `3 * width * height` bytes): RGB8, row by row from
+/// the top. `screen` holds the surface's positions projected by `camera` (pixels and depth),
+/// as the depth pass used them.
+#[allow(clippy::too_many_arguments)]
 pub(super) fn draw_rgb(
     surf: &SurfaceRef,
+    screen: &[Vec3],
     depth: &DepthBuffer,
     pieces: &[Piece],
     camera: &Camera,
     opts: &DrawOptions,
-) -> Vec<u8> {
+    scratch: &mut DrawScratch,
+    out: &mut Vec<u8>,
+) {
     let (w, h) = (depth.width() as usize, depth.height() as usize);
     let style = &opts.style;
     let bg = style.background.map(|c| c as f32 / 255.0);
-    let mut canvas = vec![bg; w * h];
-
-    if opts.shading != Shading::None && w > 0 && h > 0 {
-        shade(surf, depth, camera, opts.shading, &mut canvas);
+    // Every byte is written below.
+    if out.len() != w * h * 3 {
+        out.clear();
+        out.resize(w * h * 3, 0);
+    }
+    if w == 0 || h == 0 {
+        return;
     }
 
     // Strokes per line type.
     let dashes = dash_phases(pieces, opts.hidden);
-    let mut strokes: [Vec<Stroke>; LineType::COUNT] = Default::default();
+    let DrawScratch { strokes, bins } = scratch;
+    strokes.iter_mut().for_each(Vec::clear);
     for (i, p) in pieces.iter().enumerate() {
         let opacity = if p.visible {
             1.0
@@ -84,7 +105,6 @@ pub(super) fn draw_rgb(
 
     // Bin strokes into bands of rows.
     let nbands = h.div_ceil(BAND_ROWS);
-    let mut bins: [Vec<Vec<u32>>; LineType::COUNT] = Default::default();
     let mut radius = [0.0f32; LineType::COUNT];
     for k in LineType::ALL {
         let t = k as usize;
@@ -94,7 +114,9 @@ pub(super) fn draw_rgb(
         } else {
             0.0
         };
-        bins[t] = vec![Vec::new(); nbands];
+        bins[t].resize_with(nbands, Vec::new);
+        bins[t].truncate(nbands);
+        bins[t].iter_mut().for_each(Vec::clear);
         if radius[t] == 0.0 {
             continue;
         }
@@ -114,14 +136,38 @@ pub(super) fn draw_rgb(
         }
     }
 
-    if w > 0 && h > 0 {
-        canvas
-            .par_chunks_mut(w * BAND_ROWS)
-            .enumerate()
-            .for_each(|(band, rows)| {
-                let j0 = band * BAND_ROWS;
-                let nrows = rows.len() / w;
-                let mut cov = vec![0.0f32; rows.len()];
+    let shader = (opts.shading != Shading::None).then(|| Shader {
+        surf,
+        screen,
+        depth,
+        view: camera.viewpoint(),
+        perspective: camera.projector().is_perspective(),
+        shading: opts.shading,
+    });
+    // Each band of rows is drawn in its own canvas (linear RGB in [0, 1]) and written out.
+    // Without shading, only the columns that strokes reach differ from the background.
+    let bg8 = bg.map(to_u8);
+    let bg_row: Vec<u8> = (0..w).flat_map(|_| bg8).collect();
+    out.par_chunks_mut(3 * w * BAND_ROWS)
+        .enumerate()
+        .for_each(|(band, o)| {
+            let j0 = band * BAND_ROWS;
+            let nrows = o.len() / (3 * w);
+            with_band_buffers(|canvas, cov| {
+                let n = nrows * w;
+                canvas.clear();
+                canvas.resize(n, bg);
+                // Every coverage value is 0 outside the columns being drawn.
+                cov.clear();
+                cov.resize(n, 0.0);
+                // Columns that may differ from the background.
+                let mut dirty: Option<(usize, usize)> = None;
+                if let Some(sh) = &shader {
+                    for (r, row) in canvas.chunks_mut(w).enumerate() {
+                        sh.shade_row(j0 + r, row);
+                    }
+                    dirty = Some((0, w - 1));
+                }
                 for k in LineType::DRAW_ORDER {
                     let t = k as usize;
                     let bin = &bins[t][band];
@@ -130,46 +176,91 @@ pub(super) fn draw_rgb(
                     }
                     let ls = style.for_kind(k);
                     let thin = ls.width_px.min(1.0);
-                    cov.fill(0.0);
+                    let mut cols: Option<(usize, usize)> = None;
                     for &s in bin {
-                        draw_stroke(
+                        let c = draw_stroke(
                             &strokes[t][s as usize],
                             radius[t],
                             thin,
                             j0,
                             nrows,
                             w,
-                            &mut cov,
+                            cov,
                         );
+                        cols = union(cols, c);
                     }
+                    let Some((x0, x1)) = cols else {
+                        continue;
+                    };
+                    dirty = union(dirty, cols);
                     let col = ls.color.map(|c| c as f32 / 255.0);
-                    for (px, &c) in rows.iter_mut().zip(&cov) {
-                        if c > 0.0 {
+                    for (prow, crow) in canvas.chunks_mut(w).zip(cov.chunks_mut(w)) {
+                        for (px, c) in prow[x0..=x1].iter_mut().zip(&mut crow[x0..=x1]) {
+                            if *c > 0.0 {
+                                for ch in 0..3 {
+                                    px[ch] += (col[ch] - px[ch]) * *c;
+                                }
+                            }
+                            *c = 0.0;
+                        }
+                    }
+                }
+                for (orow, crow) in o.chunks_mut(3 * w).zip(canvas.chunks(w)) {
+                    orow.copy_from_slice(&bg_row);
+                    if let Some((x0, x1)) = dirty {
+                        let orow = &mut orow[3 * x0..3 * (x1 + 1)];
+                        for (o, c) in orow.chunks_exact_mut(3).zip(&crow[x0..=x1]) {
                             for ch in 0..3 {
-                                px[ch] += (col[ch] - px[ch]) * c;
+                                o[ch] = to_u8(c[ch]);
                             }
                         }
                     }
                 }
             });
-    }
-
-    let mut out = vec![0u8; w * h * 3];
-    out.par_chunks_mut(3 * w.max(1))
-        .zip(canvas.par_chunks(w.max(1)))
-        .for_each(|(o, c)| {
-            for (o, c) in o.chunks_exact_mut(3).zip(c) {
-                for ch in 0..3 {
-                    o[ch] = (clamp01(c[ch]) * 255.0 + 0.5) as u8;
-                }
-            }
         });
-    out
+}
+
+/// A linear value in [0, 1] (clamped) as 8 bits.
+#[inline]
+fn to_u8(c: f32) -> u8 {
+    (clamp01(c) * 255.0 + 0.5) as u8
+}
+
+/// The smallest column range holding both.
+fn union(a: Option<(usize, usize)>, b: Option<(usize, usize)>) -> Option<(usize, usize)> {
+    match (a, b) {
+        (Some(a), Some(b)) => Some((a.0.min(b.0), a.1.max(b.1))),
+        (a, None) => a,
+        (None, b) => b,
+    }
+}
+
+thread_local! {
+    /// A band's canvas and coverage, kept by each thread for its next band (taken out while
+    /// in use).
+    static BAND_BUFFERS: Cell<Option<BandBuffers>> = const { Cell::new(None) };
+}
+
+type BandBuffers = (Vec<[f32; 3]>, Vec<f32>);
+
+/// Runs `f` with this thread's band canvas and coverage buffers.
+fn with_band_buffers(f: impl FnOnce(&mut Vec<[f32; 3]>, &mut Vec<f32>)) {
+    let (mut canvas, mut cov) = BAND_BUFFERS.with(Cell::take).unwrap_or_default();
+    f(&mut canvas, &mut cov);
+    BAND_BUFFERS.with(|c| c.set(Some((canvas, cov))));
 }
 
 /// Adds the stroke's coverage (max per pixel) to the band's coverage buffer, which holds rows
-/// `j0 .. j0 + nrows` of width `w`.
-fn draw_stroke(st: &Stroke, r: f32, thin: f32, j0: usize, nrows: usize, w: usize, cov: &mut [f32]) {
+/// `j0 .. j0 + nrows` of width `w`. Returns the columns it may have changed (inclusive), if any.
+fn draw_stroke(
+    st: &Stroke,
+    r: f32,
+    thin: f32,
+    j0: usize,
+    nrows: usize,
+    w: usize,
+    cov: &mut [f32],
+) -> Option<(usize, usize)> {
     let pad = r + 1.0;
     let (ya, yb) = (j0 as f32 - pad, (j0 + nrows) as f32 + pad);
     // Clip the segment to the band's rows (with padding) to get a tight x range.
@@ -179,23 +270,21 @@ fn draw_stroke(st: &Stroke, r: f32, thin: f32, j0: usize, nrows: usize, w: usize
         t0 = t0.max(ta.min(tb));
         t1 = t1.min(ta.max(tb));
         if t0 > t1 {
-            return;
+            return None;
         }
     } else if st.a.y < ya || st.a.y > yb {
-        return;
+        return None;
     }
     let (xa, xb) = (st.a.x + st.d.x * t0, st.a.x + st.d.x * t1);
-    let xmin = (xa.min(xb) - pad).floor().max(0.0);
-    let xmax = (xa.max(xb) + pad).ceil().min(w as f32 - 1.0);
+    let xmin = floor_f32(xa.min(xb) - pad).max(0.0);
+    let xmax = ceil_f32(xa.max(xb) + pad).min(w as f32 - 1.0);
     if xmin.is_nan() || xmax.is_nan() || xmin > xmax {
-        return;
+        return None;
     }
-    let ymin = (st.a.y.min(st.a.y + st.d.y) - pad).floor().max(j0 as f32);
-    let ymax = (st.a.y.max(st.a.y + st.d.y) + pad)
-        .ceil()
-        .min((j0 + nrows) as f32 - 1.0);
+    let ymin = floor_f32(st.a.y.min(st.a.y + st.d.y) - pad).max(j0 as f32);
+    let ymax = ceil_f32(st.a.y.max(st.a.y + st.d.y) + pad).min((j0 + nrows) as f32 - 1.0);
     if ymin.is_nan() || ymax.is_nan() || ymin > ymax {
-        return;
+        return None;
     }
     let (i0, i1) = (xmin as usize, xmax as usize);
     for j in ymin as usize..=ymax as usize {
@@ -222,6 +311,7 @@ fn draw_stroke(st: &Stroke, r: f32, thin: f32, j0: usize, nrows: usize, w: usize
             }
         }
     }
+    Some((i0, i1))
 }
 
 /// Dash pattern at arc length `s`: 1 on dashes, 0 in gaps, a one-pixel ramp between.
@@ -261,26 +351,29 @@ fn dash_phases(pieces: &[Piece], hidden: HiddenLines) -> Option<Vec<Option<(f32,
     Some(out)
 }
 
-/// Paints the shaded surface into the canvas (pixels the depth buffer covers).
-fn shade(
-    surf: &SurfaceRef,
-    depth: &DepthBuffer,
-    camera: &Camera,
+/// What shading a row of pixels needs.
+struct Shader<'a> {
+    surf: &'a SurfaceRef<'a>,
+    /// Positions projected to pixels and depth.
+    screen: &'a [Vec3],
+    depth: &'a DepthBuffer,
+    view: Viewpoint,
+    perspective: bool,
     shading: Shading,
-    canvas: &mut [[f32; 3]],
-) {
-    let proj = camera.projector();
-    let view: Viewpoint = camera.viewpoint();
-    let perspective = proj.is_perspective();
-    let screen: Vec<Vec3> = surf
-        .positions
-        .par_iter()
-        .map(|&p| proj.project(p))
-        .collect();
-    let w = depth.width() as usize;
-    canvas.par_chunks_mut(w).enumerate().for_each(|(j, row)| {
+}
+
+impl Shader<'_> {
+    /// Paints the shaded surface into row `j` of the canvas (pixels the depth buffer covers).
+    fn shade_row(&self, j: usize, row: &mut [[f32; 3]]) {
+        let (surf, screen, view, perspective, shading) = (
+            self.surf,
+            self.screen,
+            self.view,
+            self.perspective,
+            self.shading,
+        );
         for (i, px) in row.iter_mut().enumerate() {
-            let f = depth.face_at(i as u32, j as u32);
+            let f = self.depth.face_at(i as u32, j as u32);
             if f == NO_FACE {
                 continue;
             }
@@ -339,7 +432,7 @@ fn shade(
                 *px = [g; 3];
             }
         }
-    });
+    }
 }
 
 /// Encodes RGB8 pixels (rows top-down, `3 * width * height` bytes) as a PNG file.

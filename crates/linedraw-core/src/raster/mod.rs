@@ -31,6 +31,8 @@ pub use split::split_visibility;
 use crate::lines::{LineType, Segment};
 use crate::view::camera::Camera;
 use glam::Vec3;
+use std::cell::Cell;
+use std::time::Duration;
 
 /// What to do with the hidden (occluded) parts of lines.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -219,21 +221,104 @@ pub fn image_size(camera: &Camera) -> (u32, u32) {
     (camera.width.max(1), camera.height.max(1))
 }
 
-/// Runs both passes for a camera: rasterises the surface and splits the segments.
+/// `x.floor()`, without the library call that baseline x86-64 makes of it. Equal to it for
+/// every `x`, but for the sign of a zero result (`-0.0` may come out as `0.0`).
+#[inline]
+fn floor_f32(x: f32) -> f32 {
+    // 2^23: from there on every f32 is an integer.
+    if x.abs() < 8_388_608.0 {
+        let t = x as i32 as f32;
+        if t > x { t - 1.0 } else { t }
+    } else {
+        x
+    }
+}
+
+/// `x.ceil()`, without the library call; equal to it but for the sign of a zero result.
+#[inline]
+fn ceil_f32(x: f32) -> f32 {
+    if x.abs() < 8_388_608.0 {
+        let t = x as i32 as f32;
+        if t < x { t + 1.0 } else { t }
+    } else {
+        x
+    }
+}
+
+/// The buffers of one drawing, kept by each thread for its next drawing, so that a batch of
+/// drawings does not pay for fresh pages every time.
+#[derive(Default)]
+struct Scratch {
+    /// The depth buffer of the last drawing.
+    depth: Option<DepthBuffer>,
+    /// The depth pass's working memory.
+    raster: depth::RasterScratch,
+    /// The drawing's working memory.
+    draw: draw::DrawScratch,
+    /// The pieces of the last drawing.
+    pieces: Vec<Piece>,
+    /// The RGB8 pixels of the last drawing.
+    rgb: Vec<u8>,
+}
+
+/// Most [`Scratch`]es a thread keeps: one for its drawing and a few for drawings it starts
+/// while waiting inside another (a rayon task stolen by a thread blocked in a join, as in a
+/// batch that draws views in parallel).
+const SCRATCH_PER_THREAD: usize = 3;
+
+thread_local! {
+    /// This thread's spare [`Scratch`]es; a drawing takes one out while it runs.
+    static SCRATCH: Cell<Vec<Scratch>> = const { Cell::new(Vec::new()) };
+}
+
+/// Runs `f` with one of this thread's scratch buffers.
+fn with_scratch<R>(f: impl FnOnce(&mut Scratch) -> R) -> R {
+    let mut scratch = SCRATCH
+        .with(|c| {
+            let mut spare = c.take();
+            let s = spare.pop();
+            c.set(spare);
+            s
+        })
+        .unwrap_or_default();
+    let r = f(&mut scratch);
+    SCRATCH.with(|c| {
+        let mut spare = c.take();
+        if spare.len() < SCRATCH_PER_THREAD {
+            spare.push(scratch);
+        }
+        c.set(spare);
+    });
+    r
+}
+
+/// Runs both passes for a camera: rasterises the surface and splits the segments into the
+/// scratch buffers' pieces; returns the depth buffer (the scratch's, cleared, if it has the
+/// right size).
 fn passes(
     surf: &SurfaceRef,
     segments: &[Segment],
     camera: &Camera,
     opts: &DrawOptions,
-) -> (DepthBuffer, Vec<Piece>) {
+    scratch: &mut Scratch,
+    timings: &mut RenderTimings,
+    clock: &dyn Fn() -> Duration,
+) -> DepthBuffer {
+    let t = clock();
     let (w, h) = image_size(camera);
     let proj = camera.projector();
-    let mut depth = DepthBuffer::new(w, h);
+    let mut depth = match scratch.depth.take() {
+        Some(d) if d.width() == w && d.height() == h => d,
+        _ => DepthBuffer::new(w, h),
+    };
     depth.set_bias(opts.depth_bias);
-    depth.rasterize(surf, &proj);
-    let mut pieces = Vec::new();
-    split_visibility(segments, &proj, &depth, &mut pieces);
-    (depth, pieces)
+    // Fresh: the old contents are reset band by band as the pass draws.
+    depth.rasterize_with(surf, &proj, &mut scratch.raster, true);
+    let t1 = clock();
+    split_visibility(segments, &proj, &depth, &mut scratch.pieces);
+    timings.depth = t1.saturating_sub(t);
+    timings.split = clock().saturating_sub(t1);
+    depth
 }
 
 /// Renders a PNG image of `camera.width` x `camera.height` pixels (each clamped to at least 1):
@@ -245,8 +330,42 @@ pub fn render_png(
     camera: &Camera,
     opts: &DrawOptions,
 ) -> Vec<u8> {
+    render_png_timed(surf, segments, camera, opts, &|| Duration::ZERO).0
+}
+
+/// How long each step of a drawing took, by the clock given to [`render_png_timed`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct RenderTimings {
+    /// Pass 1, the depth buffer (projection of the vertices included).
+    pub depth: Duration,
+    /// Pass 2, cutting the segments into visible and hidden pieces.
+    pub split: Duration,
+    /// Background, shading and lines into RGB8 pixels.
+    pub draw: Duration,
+    /// PNG encoding.
+    pub encode: Duration,
+}
+
+/// [`render_png`], also telling how long each step took by `clock`, which gives the time
+/// since a fixed start: e.g. `&|| start.elapsed()` for the wall clock, or a thread's CPU time
+/// to leave out the time other processes had the core.
+pub fn render_png_timed(
+    surf: &SurfaceRef,
+    segments: &[Segment],
+    camera: &Camera,
+    opts: &DrawOptions,
+    clock: &dyn Fn() -> Duration,
+) -> (Vec<u8>, RenderTimings) {
     let (w, h) = image_size(camera);
-    draw::encode_png(&render_rgb(surf, segments, camera, opts), w, h)
+    with_scratch(|s| {
+        let mut rgb = std::mem::take(&mut s.rgb);
+        let mut timings = draw_scratch(surf, segments, camera, opts, s, &mut rgb, clock);
+        let t = clock();
+        let png = draw::encode_png(&rgb, w, h);
+        timings.encode = clock().saturating_sub(t);
+        s.rgb = rgb;
+        (png, timings)
+    })
 }
 
 /// Renders the RGB8 pixels [`render_png`] would encode, row by row from the top,
@@ -257,6 +376,85 @@ pub fn render_rgb(
     camera: &Camera,
     opts: &DrawOptions,
 ) -> Vec<u8> {
-    let (depth, pieces) = passes(surf, segments, camera, opts);
-    draw::draw_rgb(surf, &depth, &pieces, camera, opts)
+    let mut rgb = Vec::new();
+    with_scratch(|s| {
+        draw_scratch(surf, segments, camera, opts, s, &mut rgb, &|| {
+            Duration::ZERO
+        })
+    });
+    rgb
+}
+
+/// Both passes and the drawing, into `rgb`; the timings of all but the encoding.
+fn draw_scratch(
+    surf: &SurfaceRef,
+    segments: &[Segment],
+    camera: &Camera,
+    opts: &DrawOptions,
+    s: &mut Scratch,
+    rgb: &mut Vec<u8>,
+    clock: &dyn Fn() -> Duration,
+) -> RenderTimings {
+    let mut timings = RenderTimings::default();
+    let depth = passes(surf, segments, camera, opts, s, &mut timings, clock);
+    let t = clock();
+    draw::draw_rgb(
+        surf,
+        &s.raster.screen,
+        &depth,
+        &s.pieces,
+        camera,
+        opts,
+        &mut s.draw,
+        rgb,
+    );
+    timings.draw = clock().saturating_sub(t);
+    s.depth = Some(depth);
+    timings
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn floor_and_ceil_agree_with_the_library() {
+        let mut xs = vec![
+            0.0f32,
+            -0.0,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            1.5,
+            -1.5,
+            8_388_607.5,
+            -8_388_607.5,
+            8_388_608.0,
+            16_777_217.0,
+            -3e9,
+            3e9,
+            f32::MAX,
+            f32::MIN,
+            f32::MIN_POSITIVE,
+            -f32::MIN_POSITIVE,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+        ];
+        // A spread of values, pixel coordinates and beyond, with fractions of all sizes.
+        let mut x = 1e-3f32;
+        while x < 1e8 {
+            for v in [x, x + 0.5, x.next_up(), x.next_down()] {
+                xs.push(v);
+                xs.push(-v);
+            }
+            x *= 1.37;
+        }
+        for x in xs {
+            // Equal as numbers (a zero's sign may differ).
+            assert_eq!(floor_f32(x), x.floor(), "floor {x}");
+            assert_eq!(ceil_f32(x), x.ceil(), "ceil {x}");
+        }
+        assert!(floor_f32(f32::NAN).is_nan() && ceil_f32(f32::NAN).is_nan());
+    }
 }
