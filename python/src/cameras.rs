@@ -5,13 +5,13 @@
 
 use crate::errors::view_error;
 use glam::Vec3;
-use linedraw_core::view::camera::{Camera, Projection, fit_fov_y_deg};
-use linedraw_core::{Surface, params::RTSC_EYE_DISTANCE_RADII};
+use linedraw_core::Surface;
+use linedraw_core::view::camera::{Camera, LINES_FOV_Y_DEG, fit_fov_y_deg};
 use pyo3::prelude::*;
 
-/// rtsc's default eye: 5 bounding radii from the centre along +z (the CLI's default).
+/// rtsc's default eye: [`Camera::rtsc_eye`] of the bounding sphere (the CLI's default).
 pub(crate) fn default_eye(surf: &Surface) -> Vec3 {
-    surf.bsphere().center + Vec3::new(0.0, 0.0, RTSC_EYE_DISTANCE_RADII * surf.bsphere().radius)
+    Camera::rtsc_eye(surf.bsphere().center, surf.bsphere().radius)
 }
 
 /// A point or direction from a Python sequence of three finite numbers.
@@ -26,19 +26,20 @@ pub(crate) fn vec3_arg(what: &str, v: Option<[f32; 3]>) -> PyResult<Option<Vec3>
     }
 }
 
-/// The camera checks of the command line: eye away from the target, up not along the view.
-fn check(eye: Vec3, target: Vec3, up: Vec3) -> PyResult<()> {
-    if eye.distance(target) <= 0.0 {
-        return Err(view_error("eye and target are the same point"));
-    }
-    if up.cross(target - eye).length_squared() == 0.0 {
-        return Err(view_error("up is parallel to the viewing direction"));
-    }
-    Ok(())
+/// A camera of [`Camera::look_at`] (the CLI's rule) or a `ViewError` saying why not.
+fn look_at(
+    eye: Vec3,
+    target: Vec3,
+    up: Vec3,
+    fov: f32,
+    ortho: bool,
+    size: (u32, u32),
+) -> PyResult<Camera> {
+    Camera::look_at(eye, target, up, fov, ortho, size).map_err(|e| view_error(e.to_string()))
 }
 
-/// The camera of `linedraw lines`: a 60° perspective from `eye` (default rtsc's) at the
-/// bounding-sphere centre (or `target`) with +y (or `up`) up.
+/// The camera of `linedraw lines`: a [`LINES_FOV_Y_DEG`] perspective from `eye` (default
+/// rtsc's) at the bounding-sphere centre (or `target`) with +y (or `up`) up.
 pub(crate) fn lines_camera(
     surf: &Surface,
     eye: Option<Vec3>,
@@ -48,15 +49,7 @@ pub(crate) fn lines_camera(
     let eye = eye.unwrap_or_else(|| default_eye(surf));
     let target = target.unwrap_or(surf.bsphere().center);
     let up = up.unwrap_or(Vec3::Y);
-    check(eye, target, up)?;
-    Ok(Camera {
-        eye,
-        target,
-        up,
-        projection: Projection::Perspective { fov_y_deg: 60.0 },
-        width: 1,
-        height: 1,
-    })
+    look_at(eye, target, up, LINES_FOV_Y_DEG, false, (1, 1))
 }
 
 /// The camera of `linedraw render` for `--eye`, `--target`, `--up`, `--fov` and `--ortho`.
@@ -67,33 +60,13 @@ pub(crate) fn render_camera(
     up: Option<Vec3>,
     fov: Option<f32>,
     ortho: bool,
-    (width, height): (u32, u32),
+    size: (u32, u32),
 ) -> PyResult<Camera> {
     let eye = eye.unwrap_or_else(|| default_eye(surf));
     let target = target.unwrap_or(surf.bsphere().center);
     let up = up.unwrap_or(Vec3::Y);
-    check(eye, target, up)?;
-    let fov = fov.unwrap_or_else(|| fit_fov_y_deg(width, height));
-    if !(fov > 0.0 && fov < 180.0) {
-        return Err(view_error(format!(
-            "fov must be between 0 and 180 degrees, got {fov}"
-        )));
-    }
-    let projection = if ortho {
-        Projection::Orthographic {
-            height: 2.0 * eye.distance(target) * (0.5 * fov.to_radians()).tan(),
-        }
-    } else {
-        Projection::Perspective { fov_y_deg: fov }
-    };
-    Ok(Camera {
-        eye,
-        target,
-        up,
-        projection,
-        width,
-        height,
-    })
+    let fov = fov.unwrap_or_else(|| fit_fov_y_deg(size.0, size.1));
+    look_at(eye, target, up, fov, ortho, size)
 }
 
 /// The cameras of a view set for a prepared surface, as `linedraw batch` places them: the

@@ -10,7 +10,7 @@
 use crate::options::Settings;
 use glam::{Mat4, Vec3, Vec4};
 use linedraw_core::view::camera::{Projection, fit_fov_y_deg_at};
-use linedraw_core::{Camera, Surface};
+use linedraw_core::{Camera, CameraError, Surface};
 use serde::{Deserialize, Serialize};
 
 /// A direction from a model's centre towards the eye.
@@ -155,6 +155,9 @@ pub enum ViewError {
     /// A coordinate is not a finite number.
     #[error("a view coordinate is not a finite number")]
     NotFinite,
+    /// The vertical field of view (degrees) is not inside (0, 180).
+    #[error("the field of view must be between 0 and 180 degrees, got {0}")]
+    Fov(f32),
 }
 
 /// The image's up for a view direction `forward` (eye → target): +y, or when `forward` is
@@ -204,31 +207,16 @@ pub fn camera_in(
     if distance_radii.is_nan() || distance_radii <= 1.0 {
         return Err(ViewError::EyeInside { distance_radii });
     }
-    if eye == target {
-        return Err(ViewError::EyeIsTarget);
-    }
     let up = up.unwrap_or_else(|| default_up(target - eye));
-    if up.cross(target - eye).length_squared() == 0.0 {
-        return Err(ViewError::UpParallel);
-    }
     let (width, height) = settings.size;
     let fov = settings
         .fov_y_deg
         .unwrap_or_else(|| fit_fov_y_deg_at(width, height, distance_radii));
-    let projection = if settings.ortho {
-        Projection::Orthographic {
-            height: 2.0 * eye.distance(target) * (0.5 * fov.to_radians()).tan(),
-        }
-    } else {
-        Projection::Perspective { fov_y_deg: fov }
-    };
-    Ok(Camera {
-        eye,
-        target,
-        up,
-        projection,
-        width,
-        height,
+    Camera::look_at(eye, target, up, fov, settings.ortho, settings.size).map_err(|e| match e {
+        CameraError::EyeIsTarget => ViewError::EyeIsTarget,
+        CameraError::UpParallel => ViewError::UpParallel,
+        CameraError::NotFinite => ViewError::NotFinite,
+        CameraError::Fov(fov) => ViewError::Fov(fov),
     })
 }
 

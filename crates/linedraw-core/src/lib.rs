@@ -77,5 +77,5 @@ pub use lines::{LineSet, LineType, NO_EDGE, Segment};
 pub use mesh::Mesh;
 pub use params::{ExtractThresholds, FieldThresholds, ParamError};
 pub use prepare::Surface;
-pub use view::camera::{Camera, Light, LightFrame, Projection, View, Viewpoint};
+pub use view::camera::{Camera, CameraError, Light, LightFrame, Projection, View, Viewpoint};
 pub use view::{FieldParams, ViewFields};

@@ -2,15 +2,14 @@
 //! core's validation, which the viewer shares), the camera and the vector settings.
 
 use crate::args::*;
-use anyhow::{Result, bail};
+use anyhow::Result;
 use glam::Vec3;
 use linedraw_core::export::{VectorSettings, Visibility};
 use linedraw_core::extract::ExtractParams;
 use linedraw_core::extract::features::FeatureParams;
-use linedraw_core::params::RTSC_EYE_DISTANCE_RADII;
 use linedraw_core::raster::{DrawOptions, HiddenLines, Shading};
 use linedraw_core::view::FieldParams;
-use linedraw_core::view::camera::{Camera, Projection, fit_fov_y_deg};
+use linedraw_core::view::camera::{Camera, CameraError, LINES_FOV_Y_DEG, fit_fov_y_deg};
 use linedraw_core::{Light, ParamError, Surface};
 
 /// The field and extraction parameters and the light of the command line, validated by the
@@ -62,55 +61,45 @@ pub(crate) fn flag_error(e: ParamError) -> anyhow::Error {
     }
 }
 
-/// The camera of the `lines` command: from `eye` at the bounding-sphere centre with +y up.
-pub(crate) fn lines_camera(surf: &Surface, eye: Vec3) -> Camera {
-    Camera {
+/// The camera of the `lines` command: from `eye` at the bounding-sphere centre with +y up and
+/// [`LINES_FOV_Y_DEG`] (only its eye and axis matter to the lines).
+pub(crate) fn lines_camera(surf: &Surface, eye: Vec3) -> Result<Camera> {
+    Camera::look_at(
         eye,
-        target: surf.bsphere().center,
-        up: Vec3::Y,
-        projection: Projection::Perspective { fov_y_deg: 60.0 },
-        width: 1,
-        height: 1,
+        surf.bsphere().center,
+        Vec3::Y,
+        LINES_FOV_Y_DEG,
+        false,
+        (1, 1),
+    )
+    .map_err(camera_error)
+}
+
+/// rtsc's default eye: [`Camera::rtsc_eye`] of the bounding sphere.
+pub(crate) fn default_eye(surf: &Surface) -> Vec3 {
+    Camera::rtsc_eye(surf.bsphere().center, surf.bsphere().radius)
+}
+
+/// A camera error with the flags that caused it named.
+fn camera_error(e: CameraError) -> anyhow::Error {
+    match e {
+        CameraError::EyeIsTarget => anyhow::anyhow!("--eye and --target are the same point"),
+        CameraError::UpParallel => anyhow::anyhow!("--up is parallel to the viewing direction"),
+        CameraError::Fov(fov) => {
+            anyhow::anyhow!("--fov must be between 0 and 180 degrees, got {fov}")
+        }
+        CameraError::NotFinite => anyhow::anyhow!("--eye, --target and --up must be finite"),
     }
 }
 
-/// rtsc's default eye: [`RTSC_EYE_DISTANCE_RADII`] bounding radii from the centre along +z.
-pub(crate) fn default_eye(surf: &Surface) -> Vec3 {
-    surf.bsphere().center + Vec3::new(0.0, 0.0, RTSC_EYE_DISTANCE_RADII * surf.bsphere().radius)
-}
-
-pub(crate) fn camera(
-    a: &CameraArgs,
-    surf: &Surface,
-    (width, height): (u32, u32),
-) -> Result<Camera> {
+/// The camera of `render` ([`Camera::look_at`], the rule `batch` and Python share): `--eye`
+/// (default rtsc's), `--target` (default the bounding-sphere centre), `--up`, `--fov`
+/// (default: fits the bounding sphere), `--ortho`.
+pub(crate) fn camera(a: &CameraArgs, surf: &Surface, size: (u32, u32)) -> Result<Camera> {
     let eye = a.eye.unwrap_or_else(|| default_eye(surf));
     let target = a.target.unwrap_or(surf.bsphere().center);
-    if eye.distance(target) <= 0.0 {
-        bail!("--eye and --target are the same point");
-    }
-    if a.up.cross(target - eye).length_squared() == 0.0 {
-        bail!("--up is parallel to the viewing direction");
-    }
-    let fov = a.fov.unwrap_or_else(|| fit_fov_y_deg(width, height));
-    if !(fov > 0.0 && fov < 180.0) {
-        bail!("--fov must be between 0 and 180 degrees, got {fov}");
-    }
-    let projection = if a.ortho {
-        Projection::Orthographic {
-            height: 2.0 * eye.distance(target) * (0.5 * fov.to_radians()).tan(),
-        }
-    } else {
-        Projection::Perspective { fov_y_deg: fov }
-    };
-    Ok(Camera {
-        eye,
-        target,
-        up: a.up,
-        projection,
-        width,
-        height,
-    })
+    let fov = a.fov.unwrap_or_else(|| fit_fov_y_deg(size.0, size.1));
+    Camera::look_at(eye, target, a.up, fov, a.ortho, size).map_err(camera_error)
 }
 
 /// The vector settings of the command line, validated by the core's rule

@@ -194,13 +194,34 @@ pub fn fit_fov_y_deg_at(width: u32, height: u32, distance_radii: f32) -> f32 {
     2.0 * half_tan.atan().to_degrees()
 }
 
+/// Why [`Camera::look_at`] cannot place a camera.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+pub enum CameraError {
+    /// The eye is the point looked at.
+    #[error("the eye and the target are the same point")]
+    EyeIsTarget,
+    /// The up direction is zero or parallel to the viewing direction.
+    #[error("the up direction is parallel to the viewing direction")]
+    UpParallel,
+    /// The vertical field of view is not strictly between 0 and 180 degrees.
+    #[error("the field of view must be between 0 and 180 degrees, got {0}")]
+    Fov(f32),
+    /// A coordinate is not a finite number.
+    #[error("a camera coordinate is not a finite number")]
+    NotFinite,
+}
+
+/// The vertical field of view (degrees) of the camera `linedraw lines` extracts from: only its
+/// eye and axis matter to the lines (the image is 1x1 pixel).
+pub const LINES_FOV_Y_DEG: f32 = 60.0;
+
 impl Camera {
     /// rtsc's default view of a mesh whose smallest enclosing sphere has `center` and
     /// `radius`: eye at center + (0, 0, 5 radius), looking at the center, +y up, rtsc's field
     /// of view.
     pub fn rtsc_default(center: Vec3, radius: f32, width: u32, height: u32) -> Self {
         Camera {
-            eye: center + Vec3::new(0.0, 0.0, crate::params::RTSC_EYE_DISTANCE_RADII * radius),
+            eye: Camera::rtsc_eye(center, radius),
             target: center,
             up: Vec3::Y,
             projection: Projection::Perspective {
@@ -209,6 +230,57 @@ impl Camera {
             width,
             height,
         }
+    }
+
+    /// rtsc's default eye for a bounding sphere: [`crate::params::RTSC_EYE_DISTANCE_RADII`]
+    /// radii from `center` along +z (object space).
+    pub fn rtsc_eye(center: Vec3, radius: f32) -> Vec3 {
+        center + Vec3::new(0.0, 0.0, crate::params::RTSC_EYE_DISTANCE_RADII * radius)
+    }
+
+    /// A camera at `eye` looking at `target` (object space) with `up` as the image's up, a
+    /// vertical field of view of `fov_y_deg` degrees and an image of `width` x `height`
+    /// pixels; `ortho` makes it orthographic, spanning what the perspective view spans at the
+    /// target (height 2 d tan(fov / 2), d the eye's distance from the target). The one
+    /// camera rule of `linedraw render`, `linedraw batch` and the Python package.
+    ///
+    /// Errors, checked in this order: a non-finite coordinate ([`CameraError::NotFinite`]), the
+    /// eye at the target, `up` zero or along the view, a field of view outside (0, 180) or NaN.
+    pub fn look_at(
+        eye: Vec3,
+        target: Vec3,
+        up: Vec3,
+        fov_y_deg: f32,
+        ortho: bool,
+        (width, height): (u32, u32),
+    ) -> Result<Camera, CameraError> {
+        if !(eye.is_finite() && target.is_finite() && up.is_finite()) {
+            return Err(CameraError::NotFinite);
+        }
+        if eye.distance(target) <= 0.0 {
+            return Err(CameraError::EyeIsTarget);
+        }
+        if up.cross(target - eye).length_squared() == 0.0 {
+            return Err(CameraError::UpParallel);
+        }
+        if !(fov_y_deg > 0.0 && fov_y_deg < 180.0) {
+            return Err(CameraError::Fov(fov_y_deg));
+        }
+        let projection = if ortho {
+            Projection::Orthographic {
+                height: 2.0 * eye.distance(target) * (0.5 * fov_y_deg.to_radians()).tan(),
+            }
+        } else {
+            Projection::Perspective { fov_y_deg }
+        };
+        Ok(Camera {
+            eye,
+            target,
+            up,
+            projection,
+            width,
+            height,
+        })
     }
 
     /// The orthonormal camera frame (right, up, forward), object space. Forward points from
@@ -376,5 +448,31 @@ mod tests {
             (f - 2.0 * 0.185_493_f32.atan().to_degrees()).abs() < 1e-3,
             "{f}"
         );
+    }
+
+    #[test]
+    fn look_at_checks_in_order_and_spans_the_perspective_view_when_orthographic() {
+        let (e, t, up) = (Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO, Vec3::Y);
+        let cam = Camera::look_at(e, t, up, 30.0, true, (640, 480)).unwrap();
+        // Orthographic height = 2 d tan(fov / 2) with d = 4.
+        let Projection::Orthographic { height } = cam.projection else {
+            panic!("{cam:?}")
+        };
+        assert!((height - 8.0 * 15f32.to_radians().tan()).abs() < 1e-6);
+        let p = Camera::look_at(e, t, up, 30.0, false, (640, 480)).unwrap();
+        assert_eq!(p.projection, Projection::Perspective { fov_y_deg: 30.0 });
+        assert_eq!(
+            (p.width, p.height, p.eye, p.target, p.up),
+            (640, 480, e, t, up)
+        );
+        let err = |e, t, up, fov| Camera::look_at(e, t, up, fov, false, (1, 1)).unwrap_err();
+        let nan = Vec3::new(f32::NAN, 0.0, 0.0);
+        assert_eq!(err(nan, t, up, 30.0), CameraError::NotFinite);
+        assert_eq!(err(t, t, Vec3::X, 400.0), CameraError::EyeIsTarget);
+        assert_eq!(err(e, t, Vec3::Z, 400.0), CameraError::UpParallel);
+        assert_eq!(err(e, t, Vec3::ZERO, 30.0), CameraError::UpParallel);
+        assert_eq!(err(e, t, up, 180.0), CameraError::Fov(180.0));
+        assert!(matches!(err(e, t, up, f32::NAN), CameraError::Fov(f) if f.is_nan()));
+        assert_eq!(Camera::rtsc_eye(Vec3::X, 2.0), Vec3::new(1.0, 0.0, 10.0));
     }
 }

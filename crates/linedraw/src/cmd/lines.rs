@@ -14,7 +14,7 @@ pub(crate) fn lines(a: LinesArgs) -> Result<()> {
     let m = load_model(&a.model)?;
     let eye = a.eye.unwrap_or_else(|| default_eye(&m.surf));
     let (fp, ep, light) = line_params(&a.lines)?;
-    let view = View::from_camera(&lines_camera(&m.surf, eye), m.surf.bsphere().center, light);
+    let view = View::from_camera(&lines_camera(&m.surf, eye)?, m.surf.bsphere().center, light);
     let mut gpu = gpu_extractor(a.backend.backend, &m.surf)?;
     let segs = extract_on(&mut gpu, &m.surf, &view, fp, &ep)?;
     let text = match a.format {
