@@ -157,16 +157,11 @@ def _run_dask(items, pairs, out, kill, client, address, retries, threads):
 
 
 def _remove_temporaries(out: str, items) -> None:
-    """Removes what a killed worker left half written: the atomic writer's temporaries
-    (``.NAME.tmpPID-N``) in the model folders of this batch, once all its tasks are done.
-    They never count as outputs; this only tidies."""
+    """Removes what a killed worker left half written in the model folders of this batch, once
+    all its tasks are done: the atomic writer's temporaries whose process has died (the core's
+    rule, ``linedraw_core::output::remove_stale_temporaries``). They never count as outputs;
+    this only tidies."""
     for it in items:
         d = Path(out) / json.loads(it)["name"]
-        if not d.is_dir():
-            continue
-        for p in d.iterdir():
-            if p.name.startswith(".") and ".tmp" in p.name and p.is_file():
-                try:
-                    p.unlink()
-                except OSError:
-                    pass
+        if d.is_dir():
+            _linedraw.remove_stale_temporaries(str(d))

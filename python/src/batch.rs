@@ -109,6 +109,15 @@ fn batch_index(out: PathBuf, rows: Vec<String>, shard: Option<(u32, u32)>) -> Py
     Ok(p.display().to_string())
 }
 
+/// Removes from the folder `dir` the atomic writer's temporaries whose process has died (what
+/// a killed worker left half written; a live writer's are kept): the core's one rule,
+/// `linedraw_core::output::remove_stale_temporaries`. Returns how many were removed.
+#[pyfunction]
+fn remove_stale_temporaries(dir: PathBuf) -> PyResult<usize> {
+    linedraw_core::output::remove_stale_temporaries(&dir)
+        .map_err(|e| LinedrawError::new_err(format!("{}: {e}", dir.display())))
+}
+
 /// Registers the batch functions.
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(batch_settings, m)?)?;
@@ -117,5 +126,6 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(batch_item, m)?)?;
     m.add_function(wrap_pyfunction!(batch_local, m)?)?;
     m.add_function(wrap_pyfunction!(batch_index, m)?)?;
+    m.add_function(wrap_pyfunction!(remove_stale_temporaries, m)?)?;
     Ok(())
 }

@@ -228,8 +228,13 @@ pub fn run_item(item: &Item, settings: &Settings, out: &Path) -> Vec<Row> {
         return all_failed(format!("{}: {e}", out.display()));
     }
     let dir = out.join(&item.name);
-    if let Err(e) = check_dir(&dir) {
-        return all_failed(e);
+    match check_dir(&dir) {
+        Err(e) => return all_failed(e),
+        // What a killed earlier run left half written goes; it never counts as an output.
+        Ok(true) => {
+            let _ = linedraw_core::output::remove_stale_temporaries(&dir);
+        }
+        Ok(false) => {}
     }
     let mut rows: Vec<Option<Row>> = (0..specs.len())
         .map(|i| {

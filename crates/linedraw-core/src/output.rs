@@ -25,10 +25,10 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
     // processes) never share a temporary: each renames a whole file into place.
     static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
     let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let tmp = dir.join(format!(
-        ".{}.tmp{}-{n}",
-        name.to_string_lossy(),
-        std::process::id()
+    let tmp = dir.join(temporary_name(
+        &name.to_string_lossy(),
+        std::process::id(),
+        n,
     ));
     let result = (|| {
         let mut f = std::fs::File::create(&tmp)?;
@@ -41,6 +41,55 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
         let _ = std::fs::remove_file(&tmp);
     }
     result.map_err(err)
+}
+
+/// The name of [`write_atomic`]'s temporary for the file `name`, written by process `pid` in
+/// its `n`-th call: `.NAME.tmpPID-N`, hidden, beside the target.
+fn temporary_name(name: &str, pid: u32, n: u64) -> String {
+    format!(".{name}.tmp{pid}-{n}")
+}
+
+/// The process id that wrote `name` if it is one of [`write_atomic`]'s temporaries
+/// (`.NAME.tmpPID-N`), else `None`.
+pub fn temporary_writer(name: &str) -> Option<u32> {
+    let rest = name.strip_prefix('.')?;
+    let at = rest.rfind(".tmp")?;
+    let (pid, n) = rest[at + 4..].split_once('-')?;
+    let digits = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
+    (at > 0 && digits(pid) && digits(n)).then(|| pid.parse().ok())?
+}
+
+/// Removes from `dir` (not its sub-folders) the temporaries of [`write_atomic`] whose writing
+/// process no longer runs on this machine: what a killed run left half written. A temporary
+/// of a live process (a writer still at work) is kept. Liveness is read from `/proc`; where
+/// there is none, nothing is removed. Returns how many were removed; a missing `dir` is 0.
+pub fn remove_stale_temporaries(dir: &Path) -> std::io::Result<usize> {
+    let proc = Path::new("/proc/self");
+    if !proc.exists() {
+        return Ok(0);
+    }
+    let entries = match std::fs::read_dir(dir) {
+        Ok(e) => e,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(0),
+        Err(e) => return Err(e),
+    };
+    let mut removed = 0;
+    for entry in entries {
+        let entry = entry?;
+        let Some(pid) = entry.file_name().to_str().and_then(temporary_writer) else {
+            continue;
+        };
+        if Path::new(&format!("/proc/{pid}")).exists() || !entry.file_type()?.is_file() {
+            continue;
+        }
+        match std::fs::remove_file(entry.path()) {
+            Ok(()) => removed += 1,
+            // Another cleaner was first.
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(removed)
 }
 
 #[cfg(test)]
@@ -64,6 +113,38 @@ mod tests {
         let bad = dir.join("missing").join("x.svg");
         let e = write_atomic(&bad, b"x").unwrap_err();
         assert!(e.to_string().contains("missing"));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn temporaries_are_recognised_and_only_dead_writers_are_removed() {
+        assert_eq!(
+            temporary_writer(&temporary_name("v000.png", 42, 7)),
+            Some(42)
+        );
+        for name in [
+            "v000.png",
+            ".v000.png",
+            ".tmp1-2",
+            ".a.tmp-1",
+            ".a.tmp1-",
+            ".a.tmpx-1",
+        ] {
+            assert_eq!(temporary_writer(name), None, "{name}");
+        }
+        let dir = std::env::temp_dir().join(format!("linedraw-stale-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        // A pid above the kernel's largest (2^22) runs nowhere; ours runs.
+        let dead = dir.join(temporary_name("v000.png", 4_194_305, 0));
+        let live = dir.join(temporary_name("v001.png", std::process::id(), 0));
+        let kept = dir.join("v002.png");
+        for f in [&dead, &live, &kept] {
+            std::fs::write(f, b"x").unwrap();
+        }
+        assert_eq!(remove_stale_temporaries(&dir).unwrap(), 1);
+        assert!(!dead.exists() && live.exists() && kept.exists());
+        assert_eq!(remove_stale_temporaries(&dir.join("missing")).unwrap(), 0);
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -230,8 +230,13 @@ fn batch_draws_what_render_draws_and_resumes() {
         mtimes(&kept).iter().zip(&kept_before).all(|(a, b)| a > b),
         "--force redraws"
     );
-    // A killed run's temporary files never count: drop one in and delete a drawing's file.
-    std::fs::write(out.join("sphere/.v000.png.tmp999-0"), b"partial").unwrap();
+    // A killed run's temporary files never count, and go: drop in one of a dead writer (a pid
+    // above the kernel's largest, 2^22) and one of a live one (this test), and delete a
+    // drawing's file.
+    let dead = out.join("sphere/.v000.png.tmp4194305-0");
+    let live = out.join(format!("sphere/.v001.png.tmp{}-0", std::process::id()));
+    std::fs::write(&dead, b"partial").unwrap();
+    std::fs::write(&live, b"partial").unwrap();
     std::fs::remove_file(out.join("sphere/v002.svg")).unwrap();
     let o = linedraw(&args);
     assert_eq!(code(&o), 0);
@@ -243,7 +248,9 @@ fn batch_draws_what_render_draws_and_resumes() {
         "only the drawing missing a file is redrawn"
     );
     assert_eq!((redone[0].name.as_str(), redone[0].view), ("sphere", 2));
-    std::fs::remove_file(out.join("sphere/.v000.png.tmp999-0")).unwrap();
+    assert!(!dead.exists(), "a dead writer's temporary is removed");
+    assert!(live.exists(), "a live writer's temporary is kept");
+    std::fs::remove_file(&live).unwrap();
     // No temporary is left behind by the batch itself.
     for f in files(&out) {
         let n = f.file_name().unwrap().to_string_lossy().into_owned();
