@@ -5,6 +5,7 @@
 //! `faces[c / 3][c % 3]`. Edge `j` of a face joins its corners `j` and `(j + 1) % 3`.
 
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicU32, Ordering};
 
 /// Connectivity of a triangle mesh, computed once.
 #[derive(Clone, Debug, Default)]
@@ -74,104 +75,92 @@ impl Topology {
     }
 }
 
+/// The edge arrays of a [`Topology`]: `edges`, `edge_faces`, `face_edges`, `boundary_sides`.
+type Edges = (Vec<[u32; 2]>, Vec<u32>, Vec<[u32; 3]>, Vec<u8>);
+
 /// Vertices per parallel block of the edge construction.
 const BLOCK: usize = 1024;
 
-/// The larger-numbered neighbours of `v` across its face sides, sorted, with repeats (one per
-/// face side): side j of a face runs corner j → j + 1, and each side is listed at its smaller
-/// vertex only (a side from a vertex to itself once).
-fn upper_neighbours(v: usize, faces: &[[u32; 3]], corners: &[u32], out: &mut Vec<u32>) {
+/// The larger-numbered neighbours of `v` across its face sides, each with the face side that
+/// reaches it, packed as `neighbour << 32 | side` (side `3 * face + j` runs corner j → j + 1)
+/// and sorted (so by neighbour), with repeats (one per face side). Each side is listed at its
+/// smaller vertex only (a side from a vertex to itself once).
+fn upper_neighbours(v: usize, faces: &[[u32; 3]], corners: &[u32], out: &mut Vec<u64>) {
     out.clear();
     let vv = v as u32;
     for &c in corners {
         let (f, j) = (c as usize / 3, c as usize % 3);
         let (next, prev) = (faces[f][(j + 1) % 3], faces[f][(j + 2) % 3]);
         if next >= vv {
-            out.push(next);
+            out.push((next as u64) << 32 | c as u64);
         }
         if prev > vv {
-            out.push(prev);
+            // The side prev → this corner is side (j + 2) % 3 of the face.
+            out.push((prev as u64) << 32 | (3 * f + (j + 2) % 3) as u64);
         }
     }
     out.sort_unstable();
 }
 
 /// Edges sorted by (smaller, larger) vertex, each edge's face count, each face's edge ids and
-/// boundary-side bits. Two parallel passes over blocks of vertices (count, then fill each
-/// block's own range of edge ids), then one over faces.
-#[allow(clippy::type_complexity)]
+/// boundary-side bits. One parallel pass over blocks of vertices lists each block's edges (in
+/// order) and gives every face side the block-local id of its edge; the blocks' lists are
+/// concatenated, and a pass over faces adds each block's first edge id.
 fn build_edges(
     vertex_count: usize,
     faces: &[[u32; 3]],
     corner_offsets: &[u32],
     vertex_corners: &[u32],
-) -> (Vec<[u32; 2]>, Vec<u32>, Vec<[u32; 3]>, Vec<u8>) {
+) -> Edges {
     let corners =
         |v: usize| &vertex_corners[corner_offsets[v] as usize..corner_offsets[v + 1] as usize];
     let blocks = vertex_count.div_ceil(BLOCK);
     let block_range = |b: usize| b * BLOCK..((b + 1) * BLOCK).min(vertex_count);
-    // Pass 1: distinct upper neighbours per block.
-    let counts: Vec<usize> = (0..blocks)
+    // The block-local edge id of each face side, written once, by the block of the side's
+    // smaller vertex.
+    let side_edge: Vec<AtomicU32> = (0..3 * faces.len()).map(|_| AtomicU32::new(0)).collect();
+    let parts: Vec<(Vec<[u32; 2]>, Vec<u32>)> = (0..blocks)
         .into_par_iter()
         .map_init(Vec::new, |nb, b| {
-            block_range(b)
-                .map(|v| {
-                    upper_neighbours(v, faces, corners(v), nb);
-                    nb.windows(2).filter(|w| w[0] != w[1]).count() + usize::from(!nb.is_empty())
-                })
-                .sum()
-        })
-        .collect();
-    let total: usize = counts.iter().sum();
-    let mut edges = vec![[0u32; 2]; total];
-    let mut edge_faces = vec![0u32; total];
-    // Each block's own slices of the edge arrays.
-    let mut parts = Vec::with_capacity(blocks);
-    let (mut e_rest, mut n_rest) = (&mut edges[..], &mut edge_faces[..]);
-    for &c in &counts {
-        let (e, er) = e_rest.split_at_mut(c);
-        let (n, nr) = n_rest.split_at_mut(c);
-        parts.push((e, n));
-        (e_rest, n_rest) = (er, nr);
-    }
-    // Pass 2: fill them.
-    parts
-        .into_par_iter()
-        .enumerate()
-        .for_each_init(Vec::new, |nb, (b, (e, n))| {
-            let mut k = 0;
-            for v in block_range(b) {
+            let range = block_range(b);
+            let sides = corner_offsets[range.end] - corner_offsets[range.start];
+            let (mut e, mut n) = (
+                Vec::with_capacity(sides as usize / 2 + 16),
+                Vec::with_capacity(sides as usize / 2 + 16),
+            );
+            for v in range {
                 upper_neighbours(v, faces, corners(v), nb);
-                for (i, &w) in nb.iter().enumerate() {
-                    if i == 0 || nb[i - 1] != w {
-                        e[k] = [v as u32, w];
-                        k += 1;
+                for (i, &x) in nb.iter().enumerate() {
+                    let w = (x >> 32) as u32;
+                    if i == 0 || (nb[i - 1] >> 32) as u32 != w {
+                        e.push([v as u32, w]);
+                        n.push(0u32);
                     }
-                    n[k - 1] += 1;
+                    let k = n.len() - 1;
+                    n[k] += 1;
+                    side_edge[x as u32 as usize].store(k as u32, Ordering::Relaxed);
                 }
             }
-        });
-    // Each face side's edge: found among its smaller vertex's edges, which are contiguous and
-    // sorted by the larger vertex.
-    let first: Vec<u32> = {
-        let mut first = vec![0u32; vertex_count + 1];
-        let mut k = 0;
-        for (v, f) in first.iter_mut().enumerate() {
-            while k < edges.len() && (edges[k][0] as usize) < v {
-                k += 1;
-            }
-            *f = k as u32;
-        }
-        first
-    };
+            (e, n)
+        })
+        .collect();
+    // Each block's first edge id, and the blocks' lists end to end.
+    let mut block_first = Vec::with_capacity(blocks);
+    let total: usize = parts.iter().map(|p| p.0.len()).sum();
+    let (mut edges, mut edge_faces) = (Vec::with_capacity(total), Vec::with_capacity(total));
+    for (e, n) in &parts {
+        block_first.push(edges.len() as u32);
+        edges.extend_from_slice(e);
+        edge_faces.extend_from_slice(n);
+    }
+    drop(parts);
     let face_edges: Vec<[u32; 3]> = faces
         .par_iter()
-        .map(|t| {
+        .enumerate()
+        .map(|(f, t)| {
             std::array::from_fn(|j| {
-                let (a, b) = (t[j].min(t[(j + 1) % 3]), t[j].max(t[(j + 1) % 3]));
-                let (lo, hi) = (first[a as usize] as usize, first[a as usize + 1] as usize);
-                let at = edges[lo..hi].partition_point(|e| e[1] < b);
-                (lo + at) as u32
+                let a = t[j].min(t[(j + 1) % 3]);
+                side_edge[3 * f + j].load(Ordering::Relaxed) + block_first[a as usize / BLOCK]
             })
         })
         .collect();
@@ -257,6 +246,59 @@ mod tests {
         assert_eq!(t.corners(0), &[0, 3]);
         assert_eq!(t.corners(2), &[2, 4]);
         assert!(t.corners(7).is_empty());
+    }
+
+    /// Edges, face counts, face edge ids and boundary bits by the plain method: sort every
+    /// face side's (smaller, larger) pair.
+    fn reference_edges(faces: &[[u32; 3]]) -> Edges {
+        let side = |t: &[u32; 3], j: usize| [t[j].min(t[(j + 1) % 3]), t[j].max(t[(j + 1) % 3])];
+        let mut all: Vec<[u32; 2]> = faces
+            .iter()
+            .flat_map(|t| (0..3).map(|j| side(t, j)))
+            .collect();
+        all.sort();
+        let mut edges: Vec<[u32; 2]> = Vec::new();
+        let mut counts: Vec<u32> = Vec::new();
+        for e in all {
+            if edges.last() != Some(&e) {
+                edges.push(e);
+                counts.push(0);
+            }
+            *counts.last_mut().unwrap() += 1;
+        }
+        let face_edges: Vec<[u32; 3]> = faces
+            .iter()
+            .map(|t| std::array::from_fn(|j| edges.binary_search(&side(t, j)).unwrap() as u32))
+            .collect();
+        let bits = face_edges
+            .iter()
+            .map(|fe| (0..3).fold(0u8, |m, j| m | ((counts[fe[j] as usize] == 1) as u8) << j))
+            .collect();
+        (edges, counts, face_edges, bits)
+    }
+
+    #[test]
+    fn edges_match_sorting_every_face_side() {
+        // A subdivided shape spans many blocks of vertices; a fan with repeated and degenerate
+        // faces (a side from a vertex to itself, three faces on one edge) tests the corners.
+        let blob = crate::mesh::shapes::builtin("blob").unwrap();
+        let mut faces = blob.faces.clone();
+        let n = blob.positions.len() as u32;
+        faces.extend([
+            [0, 1, 5],
+            [1, 0, 5],
+            [0, 0, 3],
+            [2, 2, 2],
+            [n - 1, 0, n - 2],
+            [0, 1, 5],
+        ]);
+        let t = Topology::build(blob.positions.len(), &faces);
+        let (edges, counts, face_edges, bits) = reference_edges(&faces);
+        assert!(t.corner_offsets.len() > 3 * BLOCK);
+        assert_eq!(t.edges, edges);
+        assert_eq!(t.edge_faces, counts);
+        assert_eq!(t.face_edges, face_edges);
+        assert_eq!(t.boundary_sides, bits);
     }
 
     #[test]
