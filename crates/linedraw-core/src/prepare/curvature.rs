@@ -133,16 +133,22 @@ pub fn diagonalize_curv(
 /// plane, and the three edge vectors e[j] opposite corner j.
 #[inline]
 fn face_frame(positions: &[Vec3], f: &[u32; 3]) -> ([Vec3; 3], Vec3, Vec3) {
+    let e = face_edges(positions, f);
+    let t = normalize_or_x(e[0]);
+    let n = e[0].cross(e[1]);
+    let b = normalize_or_x(n.cross(t));
+    (e, t, b)
+}
+
+/// The three edge vectors of a face, e[j] opposite corner j (as in [`face_frame`]).
+#[inline]
+fn face_edges(positions: &[Vec3], f: &[u32; 3]) -> [Vec3; 3] {
     let v = [
         positions[f[0] as usize],
         positions[f[1] as usize],
         positions[f[2] as usize],
     ];
-    let e = [v[2] - v[1], v[0] - v[2], v[1] - v[0]];
-    let t = normalize_or_x(e[0]);
-    let n = e[0].cross(e[1]);
-    let b = normalize_or_x(n.cross(t));
-    (e, t, b)
+    [v[2] - v[1], v[0] - v[2], v[1] - v[0]]
 }
 
 /// A per-face least-squares fit in its face frame (t, b): the second fundamental form
@@ -265,7 +271,9 @@ pub fn curvatures(
 }
 
 /// Derivative of curvature per vertex, (C111, C112, C122, C222) in the (pdir1, pdir2) frame
-/// (1 / object units squared). `fits` is scratch space, as for [`curvatures`].
+/// (1 / object units squared). `fits` holds the curvature fits of [`curvatures`] on entry
+/// (their face frames are reused; the frame is recomputed where that fit was singular, or
+/// everywhere if `fits` does not have one entry per face) and the derivative fits on return.
 #[allow(clippy::too_many_arguments)]
 pub fn dcurv(
     positions: &[Vec3],
@@ -276,10 +284,19 @@ pub fn dcurv(
     topo: &Topology,
     fits: &mut Vec<FaceFit>,
 ) -> Vec<[f32; 4]> {
-    faces
-        .par_iter()
-        .map(|f| {
-            let (e, t, b) = face_frame(positions, f);
+    // Scratch of another length (not this mesh's curvature fits) holds no frames to reuse.
+    if fits.len() != faces.len() {
+        fits.clear();
+        fits.resize(faces.len(), FaceFit::default());
+    }
+    fits.par_iter_mut()
+        .zip(faces.par_iter())
+        .with_min_len(512)
+        .for_each(|(fit, f)| {
+            let (e, t, b) = match fit.get() {
+                Some((t, b, _)) => (face_edges(positions, f), t, b),
+                None => face_frame(positions, f),
+            };
             let fcurv: [[f32; 3]; 3] = std::array::from_fn(|j| {
                 let v = f[j] as usize;
                 proj_curv(
@@ -308,16 +325,15 @@ pub fn dcurv(
             w[1][2] = 2.0 * w[0][1];
             w[2][2] = w[0][0] + 2.0 * w[3][3];
             w[2][3] = w[0][1];
-            match solve_spd(w, m) {
+            *fit = match solve_spd(w, m) {
                 Some(c) => FaceFit {
                     t,
                     b,
                     k: c.map(|x| x as f32),
                 },
                 None => FaceFit::default(),
-            }
-        })
-        .collect_into_vec(fits);
+            };
+        });
 
     let fits = &fits[..];
     (0..positions.len())
