@@ -26,7 +26,7 @@ use crate::prepare::bsphere::{Sphere, smallest_enclosing_sphere};
 use crate::prepare::curvature::{Curvature, curvatures, dcurv};
 use crate::prepare::edges::EdgeLines;
 use crate::prepare::feature_size::feature_size;
-use crate::prepare::normals::{normalize_or_x, vertex_normals};
+use crate::prepare::normals::{normalize_or_x, vertex_normals_and_point_areas};
 use crate::prepare::pointareas::{corner_areas, point_areas};
 use crate::prepare::view_inputs::ViewInputs;
 use crate::spatial::bvh::Bvh;
@@ -102,7 +102,7 @@ impl Surface {
         let nv = positions.len();
         let t0 = Instant::now();
         // Stages with sequential parts run beside each other: the bounding sphere beside the
-        // topology, the corner areas beside the normals.
+        // topology.
         let (topology, (bsphere, bsphere_time)) = rayon::join(
             || Topology::build(nv, &faces),
             || {
@@ -112,14 +112,23 @@ impl Surface {
         );
         let t1 = Instant::now();
         let groups = groups.filter(|g| g.len() == faces.len());
-        let (normals, ca) = rayon::join(
-            || match file_normals {
-                Some(n) if n.len() == nv => n.into_iter().map(normalize_or_x).collect(),
-                _ => vertex_normals(&positions, &faces, &topology),
-            },
-            || corner_areas(&positions, &faces),
-        );
-        let pa = point_areas(&ca, &topology, nv);
+        let (normals, ca, pa) = match file_normals {
+            Some(n) if n.len() == nv => {
+                let (normals, ca) = rayon::join(
+                    || n.into_iter().map(normalize_or_x).collect(),
+                    || corner_areas(&positions, &faces),
+                );
+                let pa = point_areas(&ca, &topology, nv);
+                (normals, ca, pa)
+            }
+            _ => {
+                // The point areas are summed in the normals' pass over each vertex's corners.
+                let ca = corner_areas(&positions, &faces);
+                let (normals, pa) =
+                    vertex_normals_and_point_areas(&positions, &faces, &topology, &ca);
+                (normals, ca, pa)
+            }
+        };
         let t2 = Instant::now();
         let mut fits = Vec::new();
         let curvature = curvatures(&positions, &faces, &normals, &ca, &pa, &topology, &mut fits);

@@ -3,6 +3,7 @@
 //! two edges meeting at the vertex, then normalised.
 
 use crate::mesh::topology::Topology;
+use crate::prepare::pointareas::point_area;
 use glam::Vec3;
 use rayon::prelude::*;
 
@@ -13,13 +14,38 @@ pub fn vertex_normals(positions: &[Vec3], faces: &[[u32; 3]], topo: &Topology) -
     (0..positions.len())
         .into_par_iter()
         .with_min_len(1024)
-        .map(|v| {
-            let sum = topo.corners(v).iter().fold(Vec3::ZERO, |s, &c| {
-                s + corner_normal(positions, &faces[c as usize / 3], c as usize % 3)
-            });
-            normalize_or_x(sum)
-        })
+        .map(|v| vertex_normal(positions, faces, topo.corners(v)))
         .collect()
+}
+
+/// [`vertex_normals`] and the point areas ([`crate::prepare::pointareas::point_areas`] of
+/// `corner_areas`) in one pass over the vertices' corners.
+pub(crate) fn vertex_normals_and_point_areas(
+    positions: &[Vec3],
+    faces: &[[u32; 3]],
+    topo: &Topology,
+    corner_areas: &[[f32; 3]],
+) -> (Vec<Vec3>, Vec<f32>) {
+    (0..positions.len())
+        .into_par_iter()
+        .with_min_len(1024)
+        .map(|v| {
+            let corners = topo.corners(v);
+            (
+                vertex_normal(positions, faces, corners),
+                point_area(corner_areas, corners),
+            )
+        })
+        .unzip()
+}
+
+/// The unit normal of the vertex whose corners are `corners` (see [`vertex_normals`]).
+#[inline]
+fn vertex_normal(positions: &[Vec3], faces: &[[u32; 3]], corners: &[u32]) -> Vec3 {
+    let sum = corners.iter().fold(Vec3::ZERO, |s, &c| {
+        s + corner_normal(positions, &faces[c as usize / 3], c as usize % 3)
+    });
+    normalize_or_x(sum)
 }
 
 /// The weighted face normal a x b / (|e1|² |e2|²) that corner `j` of face `f` adds to its

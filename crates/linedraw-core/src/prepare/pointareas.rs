@@ -63,13 +63,17 @@ pub fn point_areas(corner_areas: &[[f32; 3]], topo: &Topology, vertex_count: usi
     (0..vertex_count)
         .into_par_iter()
         .with_min_len(1024)
-        .map(|v| {
-            topo.corners(v)
-                .iter()
-                .map(|&c| corner_areas[c as usize / 3][c as usize % 3])
-                .sum()
-        })
+        .map(|v| point_area(corner_areas, topo.corners(v)))
         .collect()
+}
+
+/// The area around one vertex: the sum of the areas of its `corners` (in their order).
+#[inline]
+pub(crate) fn point_area(corner_areas: &[[f32; 3]], corners: &[u32]) -> f32 {
+    corners
+        .iter()
+        .map(|&c| corner_areas[c as usize / 3][c as usize % 3])
+        .sum()
 }
 
 #[cfg(test)]
