@@ -16,6 +16,9 @@
 //! the work is on that thread. The steps of a drawing (depth pass, split, drawing, PNG
 //! encoding) are [`render_png_timed`]'s, by the same clock.
 
+#[path = "common/cpu_time.rs"]
+mod cpu_time;
+
 use linedraw_core::export::{ImageFormat, VectorSettings, export_image};
 use linedraw_core::raster::{DrawOptions, SurfaceRef, render_png_timed};
 use linedraw_core::{Camera, ExtractParams, Extractor, FieldParams, Light, Surface, View};
@@ -95,27 +98,9 @@ enum Start {
     Wall(Instant),
 }
 
-/// This thread's CPU time, nanoseconds (`clock_gettime(CLOCK_THREAD_CPUTIME_ID)`).
-#[cfg(all(target_os = "linux", target_pointer_width = "64"))]
+/// This thread's CPU time, nanoseconds, where it can be read.
 fn thread_cpu_ns() -> Option<u64> {
-    #[repr(C)]
-    struct Timespec {
-        sec: i64,
-        nsec: i64,
-    }
-    unsafe extern "C" {
-        fn clock_gettime(clock: i32, tp: *mut Timespec) -> i32;
-    }
-    const CLOCK_THREAD_CPUTIME_ID: i32 = 3;
-    let mut t = Timespec { sec: 0, nsec: 0 };
-    // SAFETY: `t` is a valid, writable timespec (64-bit Linux layout).
-    let rc = unsafe { clock_gettime(CLOCK_THREAD_CPUTIME_ID, &mut t) };
-    (rc == 0).then(|| t.sec as u64 * 1_000_000_000 + t.nsec as u64)
-}
-
-#[cfg(not(all(target_os = "linux", target_pointer_width = "64")))]
-fn thread_cpu_ns() -> Option<u64> {
-    None
+    cpu_time::cpu_ns(cpu_time::THREAD)
 }
 
 fn now() -> Start {

@@ -15,6 +15,9 @@
 //! `linedraw` binary runs them. The wall clock is noisy on a shared machine: compare builds by
 //! alternating runs, and read the best of N rather than one run.
 
+#[path = "common/cpu_time.rs"]
+mod cpu_time;
+
 use linedraw_core::mesh::topology::Topology;
 use linedraw_core::prepare::bsphere::smallest_enclosing_sphere;
 use linedraw_core::prepare::curvature::{curvatures, dcurv};
@@ -57,31 +60,9 @@ fn resolve(arg: &str) -> String {
     }
 }
 
-/// The process's CPU time, nanoseconds (`clock_gettime(CLOCK_PROCESS_CPUTIME_ID)`).
-#[cfg(all(target_os = "linux", target_pointer_width = "64"))]
+/// The process's CPU time, nanoseconds (0 where it cannot be read).
 fn process_cpu_ns() -> u64 {
-    #[repr(C)]
-    struct Timespec {
-        sec: i64,
-        nsec: i64,
-    }
-    unsafe extern "C" {
-        fn clock_gettime(clock: i32, tp: *mut Timespec) -> i32;
-    }
-    const CLOCK_PROCESS_CPUTIME_ID: i32 = 2;
-    let mut t = Timespec { sec: 0, nsec: 0 };
-    // SAFETY: `t` is a valid, writable timespec (64-bit Linux layout).
-    let rc = unsafe { clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &mut t) };
-    if rc == 0 {
-        t.sec as u64 * 1_000_000_000 + t.nsec as u64
-    } else {
-        0
-    }
-}
-
-#[cfg(not(all(target_os = "linux", target_pointer_width = "64")))]
-fn process_cpu_ns() -> u64 {
-    0
+    cpu_time::cpu_ns(cpu_time::PROCESS).unwrap_or(0)
 }
 
 /// A start time on both clocks.
