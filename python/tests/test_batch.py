@@ -154,3 +154,24 @@ def test_dask_without_a_client_starts_and_stops_its_own_cluster(tmp_path):
     rows = batch.run(["builtin:sphere"], out=tmp_path / "dask", engine="dask", **opts)
     assert [r["status"] for r in rows] == ["ok", "ok"] == [r["status"] for r in local]
     assert_same_as(tmp_path / "local", tmp_path / "dask")
+
+
+def test_npz_reads_with_numpy_and_holds_the_view_lines(reference):
+    """NumPy, a real client, reads the batch's hand-written .npz; its lines are the ones
+    `Surface.lines` gives from the row's eye, target and up (the lines do not depend on the
+    field of view), and its matrices are the row's."""
+    import numpy as np
+
+    row = json.loads((Path(reference) / "spot" / "v001.json").read_text())
+    z = np.load(Path(reference) / "spot" / "v001.npz")
+    cam = row["camera"]
+    surf = linedraw.load(str(model("spot.ply"))).prepare()
+    lines = surf.lines(eye=cam["eye"], target=cam["target"], up=cam["up"])
+    assert len(z["p0"]) == row["segments"] == len(lines["p0"]) > 0
+    assert np.array_equal(z["p0"], lines["p0"]) and np.array_equal(z["p1"], lines["p1"])
+    assert np.array_equal(z["alpha"], lines["alpha"])
+    assert np.array_equal(z["face"], lines["face"]) and np.array_equal(z["edge"], lines["edge"])
+    assert [str(z["type_names"][t]) for t in z["type"]] == list(lines["type"])
+    assert np.array_equal(z["view_matrix"], np.array(cam["view_matrix"], dtype=np.float32))
+    assert np.array_equal(z["projection_matrix"], np.array(cam["projection_matrix"], dtype=np.float32))
+    assert list(z["image_size"]) == [cam["width"], cam["height"]]
