@@ -1,6 +1,7 @@
 //! Loading and preparing a model on a background thread, with its stage reported to the
 //! window, so that the window stays responsive while a big mesh is prepared.
 
+use linedraw_core::prepare::PrepareStage;
 use linedraw_core::{LoadError, Surface, io};
 use linedraw_gpu::{GpuContext, GpuError, GpuExtractor, GpuSurface};
 use std::sync::Arc;
@@ -82,13 +83,17 @@ impl Loading {
                 let t0 = Instant::now();
                 let result = load_mesh(&s).map(|(name, mesh)| {
                     let load_time = t0.elapsed();
-                    send(Msg::Stage(format!(
-                        "preparing {} vertices, {} faces (normals, curvatures, derivatives)",
-                        mesh.positions.len(),
-                        mesh.faces.len()
-                    )));
+                    let (nv, nf) = (mesh.positions.len(), mesh.faces.len());
                     let t1 = Instant::now();
-                    let surf = Surface::prepare(mesh);
+                    // The command line's stages, with the same names.
+                    let surf = Surface::prepare_with_progress(mesh, |stage| {
+                        send(Msg::Stage(format!(
+                            "preparing {nv} vertices, {nf} faces: {} ({}/{})",
+                            stage.name(),
+                            stage.index() + 1,
+                            PrepareStage::ALL.len()
+                        )))
+                    });
                     let (gpu, gpu_error) = match gpu {
                         Some(ctx) => {
                             send(Msg::Stage("uploading to the GPU".into()));
@@ -158,6 +163,30 @@ impl Loading {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn reports_each_preparation_stage() {
+        let l = Loading::start("builtin:torus".into(), None, || {});
+        let mut stages = Vec::new();
+        let model = loop {
+            match l.rx.recv().unwrap() {
+                Msg::Stage(s) => stages.push(s),
+                Msg::Done(r) => break r.unwrap(),
+            }
+        };
+        assert_eq!(model.name, "torus");
+        // Reading, then every preparation stage in order, numbered.
+        assert!(stages[0].starts_with("reading builtin:torus"), "{stages:?}");
+        assert_eq!(stages.len(), 1 + PrepareStage::ALL.len(), "{stages:?}");
+        for (i, st) in PrepareStage::ALL.iter().enumerate() {
+            let want = format!("{} ({}/{})", st.name(), i + 1, PrepareStage::ALL.len());
+            assert!(
+                stages[1 + i].ends_with(&want),
+                "{} vs {want}",
+                stages[1 + i]
+            );
+        }
+    }
 
     #[test]
     fn loads_builtin_in_background_and_reports_errors() {

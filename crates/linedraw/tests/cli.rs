@@ -804,3 +804,52 @@ fn gpu_backend_prints_the_cpu_curvature_lines() {
     assert!(tsv_rows(&cpu).len() > 1000);
     assert_eq!(String::from_utf8(gpu.stdout).unwrap(), cpu);
 }
+
+#[test]
+fn big_meshes_show_their_stages_on_a_terminal_only() {
+    // 1.3M faces: the level-6 icosphere subdivided twice.
+    let d = tmpdir("progress");
+    let big = d.join("big.ply");
+    stdout(&linedraw(&[
+        "subdivide",
+        "builtin:sphere",
+        "--levels",
+        "2",
+        "-o",
+        big.to_str().unwrap(),
+    ]));
+    let bin = env!("CARGO_BIN_EXE_linedraw");
+    // Not a terminal: the report alone, nothing on standard error.
+    let out = linedraw(&["info", big.to_str().unwrap()]);
+    assert!(out.status.success());
+    assert!(
+        out.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(String::from_utf8_lossy(&out.stdout).contains("faces                 1310720"));
+    // On a terminal (a pseudo-terminal from util-linux's `script`), a bar of the six stages.
+    let Ok(tty) = Command::new("script")
+        .args([
+            "-qec",
+            &format!("{bin} info {}", big.display()),
+            "/dev/null",
+        ])
+        .output()
+    else {
+        eprintln!("skipped: no `script` (util-linux) to give the command a terminal");
+        return;
+    };
+    assert!(tty.status.success());
+    let text = String::from_utf8_lossy(&tty.stdout);
+    for want in [
+        "big.ply: loading",
+        "/6 big.ply: preparing 1310720 faces: ",
+        "faces: curvatures",
+        "faces                 1310720",
+    ] {
+        assert!(text.contains(want), "no {want:?} in {text}");
+    }
+    // The bar is cleared once done: the report ends the output.
+    assert!(text.trim_end().ends_with("bytes a face)"), "{text}");
+}

@@ -87,12 +87,60 @@ pub struct PrepareTimings {
     pub total: Duration,
 }
 
-impl PrepareTimings {}
+/// The stages of [`Surface::prepare`], in the order they run, as reported to the observer of
+/// [`Surface::prepare_with_progress`] (a progress bar's steps).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum PrepareStage {
+    /// Connectivity (adjacency, edges, components), beside the bounding sphere.
+    Topology,
+    /// Vertex normals and Voronoi point areas.
+    Normals,
+    /// Principal curvatures and directions.
+    Curvature,
+    /// Derivative of curvature.
+    Dcurv,
+    /// Feature size and the per-view kernel's inputs.
+    ViewInputs,
+}
+
+impl PrepareStage {
+    /// Every stage, in order.
+    pub const ALL: [PrepareStage; 5] = [
+        PrepareStage::Topology,
+        PrepareStage::Normals,
+        PrepareStage::Curvature,
+        PrepareStage::Dcurv,
+        PrepareStage::ViewInputs,
+    ];
+
+    /// A short name for a progress display ("curvatures").
+    pub fn name(self) -> &'static str {
+        match self {
+            PrepareStage::Topology => "topology",
+            PrepareStage::Normals => "normals and point areas",
+            PrepareStage::Curvature => "curvatures",
+            PrepareStage::Dcurv => "curvature derivatives",
+            PrepareStage::ViewInputs => "feature size and view inputs",
+        }
+    }
+
+    /// Position in [`Self::ALL`], from 0.
+    pub fn index(self) -> usize {
+        self as usize
+    }
+}
 
 impl Surface {
     /// Prepares a mesh (in parallel on the current rayon pool). Results do not depend on the
     /// number of threads.
     pub fn prepare(mesh: Mesh) -> Surface {
+        Self::prepare_with_progress(mesh, |_| {})
+    }
+
+    /// [`Self::prepare`], calling `progress` as each stage ([`PrepareStage`]) begins, in the
+    /// order of [`PrepareStage::ALL`], each once, on the calling thread. The result is the
+    /// same as `prepare`'s.
+    pub fn prepare_with_progress(mesh: Mesh, mut progress: impl FnMut(PrepareStage)) -> Surface {
         let Mesh {
             positions,
             faces,
@@ -101,6 +149,7 @@ impl Surface {
         } = mesh;
         let nv = positions.len();
         let t0 = Instant::now();
+        progress(PrepareStage::Topology);
         // Stages with sequential parts run beside each other: the bounding sphere beside the
         // topology.
         let (topology, (bsphere, bsphere_time)) = rayon::join(
@@ -111,6 +160,7 @@ impl Surface {
             },
         );
         let t1 = Instant::now();
+        progress(PrepareStage::Normals);
         let groups = groups.filter(|g| g.len() == faces.len());
         let (normals, ca, pa) = match file_normals {
             Some(n) if n.len() == nv => {
@@ -130,14 +180,17 @@ impl Surface {
             }
         };
         let t2 = Instant::now();
+        progress(PrepareStage::Curvature);
         let mut fits = Vec::new();
         let curvature = curvatures(&positions, &faces, &normals, &ca, &pa, &topology, &mut fits);
         let t3 = Instant::now();
+        progress(PrepareStage::Dcurv);
         let dcurv = dcurv(
             &positions, &faces, &curvature, &ca, &pa, &topology, &mut fits,
         );
         drop(fits);
         let t4 = Instant::now();
+        progress(PrepareStage::ViewInputs);
         let feature_size = feature_size(&curvature.curv1, &curvature.curv2, bsphere.radius);
         let view_inputs = ViewInputs::new(&positions, &normals, &curvature, &dcurv);
         let t5 = Instant::now();
@@ -265,5 +318,26 @@ impl Surface {
     /// Number of faces.
     pub fn face_count(&self) -> usize {
         self.faces.len()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn progress_reports_each_stage_once_in_order_and_changes_nothing() {
+        let mesh = crate::mesh::shapes::torus(1.0, 0.4, 24, 12);
+        let mut seen = Vec::new();
+        let a = Surface::prepare_with_progress(mesh.clone(), |s| seen.push(s));
+        assert_eq!(seen, PrepareStage::ALL);
+        for (i, s) in PrepareStage::ALL.iter().enumerate() {
+            assert_eq!(s.index(), i);
+        }
+        let b = Surface::prepare(mesh);
+        assert_eq!(a.normals, b.normals);
+        assert_eq!(a.curvature.curv1, b.curvature.curv1);
+        assert_eq!(a.dcurv, b.dcurv);
+        assert_eq!(a.feature_size, b.feature_size);
     }
 }

@@ -27,6 +27,7 @@ pub(crate) fn info(a: InfoArgs) -> Result<()> {
         .map(|b| b.count_ones())
         .sum();
     let gltf = m.report.gltf;
+    let peak = peak_memory_bytes();
     let text = match a.format {
         InfoFormat::Json => {
             let mut doc = json!({
@@ -46,6 +47,7 @@ pub(crate) fn info(a: InfoArgs) -> Result<()> {
                 "load_ms": ms(m.load_time),
                 "prepare_ms": ms(m.prepare_time),
                 "threads": rayon::current_num_threads(),
+                "peak_memory_bytes": peak,
                 "notes": m.report.notes,
             });
             if let Some(g) = gltf {
@@ -63,7 +65,7 @@ pub(crate) fn info(a: InfoArgs) -> Result<()> {
         InfoFormat::Text => {
             let c = s.bsphere().center;
             format!(
-                "model                 {}\nvertices              {}\nfaces                 {}\nunreferenced vertices {}\nedges                 {}\nboundary edges        {}\nnon-manifold edges    {}\ncomponents            {}\nface groups           {}\nmaterial edges        {}\nbounding box          ({}, {}, {}) to ({}, {}, {})\nbounding sphere       centre ({}, {}, {}) radius {}\nfeature size          {}\nload                  {:.2} ms\nprepare               {:.2} ms on {} threads\n",
+                "model                 {}\nvertices              {}\nfaces                 {}\nunreferenced vertices {}\nedges                 {}\nboundary edges        {}\nnon-manifold edges    {}\ncomponents            {}\nface groups           {}\nmaterial edges        {}\nbounding box          ({}, {}, {}) to ({}, {}, {})\nbounding sphere       centre ({}, {}, {}) radius {}\nfeature size          {}\nload                  {:.2} ms\nprepare               {:.2} ms on {} threads\npeak memory           {}\n",
                 a.model,
                 s.vertex_count(),
                 s.face_count(),
@@ -88,6 +90,14 @@ pub(crate) fn info(a: InfoArgs) -> Result<()> {
                 ms(m.load_time),
                 ms(m.prepare_time),
                 rayon::current_num_threads(),
+                peak.map_or_else(
+                    || "unknown".to_string(),
+                    |b| format!(
+                        "{:.1} MB ({:.0} bytes a face)",
+                        b as f64 / 1e6,
+                        b as f64 / s.face_count().max(1) as f64
+                    )
+                ),
             ) + &gltf.map_or_else(String::new, |g| {
                 format!(
                     "gltf primitives       {}\ngltf instances        {}\ngltf materials        {}\nvertices before weld  {}\nvertices after weld   {}\nskipped primitives    {}\n",
@@ -102,4 +112,18 @@ pub(crate) fn info(a: InfoArgs) -> Result<()> {
         }
     };
     write_output(None, text.as_bytes())
+}
+
+/// The process's peak resident memory so far, bytes (`VmHWM` of `/proc/self/status`; `None`
+/// where that is not available).
+fn peak_memory_bytes() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line["VmHWM:".len()..]
+        .trim()
+        .strip_suffix("kB")?
+        .trim()
+        .parse()
+        .ok()?;
+    Some(kb * 1024)
 }
