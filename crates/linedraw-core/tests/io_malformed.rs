@@ -12,10 +12,17 @@ use serde_json::json;
 use std::path::PathBuf;
 use std::sync::OnceLock;
 
-/// The corpus directory, shared by the tests of this file (created once, per process).
+/// The corpus directory, shared by the tests of this file (created once, per process):
+/// `LINEDRAW_MALFORMED_DIR` when set (`fuzz/seed.sh` keeps the corpus there as fuzz seeds),
+/// else a fresh temporary one.
 fn dir() -> &'static PathBuf {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
     DIR.get_or_init(|| {
+        if let Some(d) = std::env::var_os("LINEDRAW_MALFORMED_DIR") {
+            let d = PathBuf::from(d);
+            std::fs::create_dir_all(&d).unwrap();
+            return d;
+        }
         let d = std::env::temp_dir().join(format!("linedraw-io-malformed-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&d);
         std::fs::create_dir_all(&d).unwrap();

@@ -1,0 +1,7 @@
+//! Fuzz target: arbitrary bytes parsed as GLTF ([`linedraw_core::io::Format::Gltf`]).
+#![no_main]
+
+use libfuzzer_sys::fuzz_target;
+use linedraw_core::io::Format;
+
+fuzz_target!(|data: &[u8]| linedraw_fuzz::check(data, Format::Gltf));
