@@ -46,22 +46,27 @@ struct Edge {
 }
 
 impl Edge {
-    fn new(p: Vec2, q: Vec2, interior: Vec2) -> Self {
+    /// The edge from corner `i` to corner `j` of `s`, with the interior on the side of corner
+    /// `k`, and its code for [`Tri::edge_codes`].
+    fn new(s: &[Vec2; 3], i: usize, j: usize, k: usize) -> (Self, u8) {
+        let (p, q) = (s[i], s[j]);
         // (p.y, p.x) < (q.y, q.x), for finite corners.
-        let (a, b) = if p.y < q.y || (p.y == q.y && p.x < q.x) {
-            (p, q)
+        let (ia, ib) = if p.y < q.y || (p.y == q.y && p.x < q.x) {
+            (i, j)
         } else {
-            (q, p)
+            (j, i)
         };
         let mut e = Edge {
-            a,
-            d: b - a,
+            a: s[ia],
+            d: s[ib] - s[ia],
             sign: 1.0,
         };
-        if e.raw(interior) < 0.0 {
+        let mut code = (ia | ib << 2) as u8;
+        if e.raw(s[k]) < 0.0 {
             e.sign = -1.0;
+            code |= 16;
         }
-        e
+        (e, code)
     }
 
     #[inline]
@@ -83,11 +88,15 @@ impl Edge {
     }
 }
 
-/// A triangle set up for rasterisation.
+/// A triangle set up for rasterisation, kept small (68 bytes): the set-up triangles of a
+/// drawing stream through memory twice, once written and once read by the bands.
 #[derive(Clone, Copy, Debug)]
 struct Tri {
-    /// Edges opposite vertex 0, 1, 2.
-    edges: [Edge; 3],
+    /// Screen corners, pixels.
+    v: [Vec2; 3],
+    /// Edge k (opposite corner k) in canonical form ([`Edge`]): bits 0-1 the corner its
+    /// start `a` is, bits 2-3 the corner its end is, bit 4 set where its sign is -1.
+    edge_codes: [u8; 3],
     /// Twice the screen area, positive.
     area2: f32,
     /// Interpolated quantity per corner: 1/depth (perspective) or depth (orthographic).
@@ -100,6 +109,24 @@ struct Tri {
     y0: u32,
     y1: u32,
     face: u32,
+}
+
+const _: () = assert!(std::mem::size_of::<Tri>() == 68);
+
+impl Tri {
+    /// The three edges, as [`Edge::new`] made them: the same corners, so the same numbers.
+    #[inline]
+    fn edges(&self) -> [Edge; 3] {
+        self.edge_codes.map(|c| {
+            let a = self.v[(c & 3) as usize];
+            let b = self.v[((c >> 2) & 3) as usize];
+            Edge {
+                a,
+                d: b - a,
+                sign: if c & 16 != 0 { -1.0 } else { 1.0 },
+            }
+        })
+    }
 }
 
 /// Working memory of the depth pass, kept between drawings: the projected positions and the
@@ -126,10 +153,11 @@ impl Band<'_> {
     /// Draws the part of a triangle in the band: at every pixel centre inside it, its
     /// interpolated depth where nearer than the buffer's (and than [`NEAR_DEPTH`]). The edge
     /// functions are `Edge::eval`'s operations, the row's term computed once a row.
+    /// With `FACES`, the face index is kept per pixel too; without, `face` is empty.
     #[inline]
-    fn draw(&mut self, tri: &Tri, perspective: bool) {
+    fn draw<const FACES: bool>(&mut self, tri: &Tri, perspective: bool) {
         let (ya, yb) = (tri.y0.max(self.j0), tri.y1.min(self.j1));
-        let [g0, g1, g2] = tri.edges;
+        let [g0, g1, g2] = tri.edges();
         let (x0, x1) = (tri.x0 as usize, tri.x1 as usize);
         for j in ya..yb + 1 {
             let py = j as f32 + 0.5;
@@ -141,8 +169,7 @@ impl Band<'_> {
             let base = (j - self.j0) as usize * self.row;
             let depth = &mut self.depth[base + x0..base + x1 + 1];
             let slope = &mut self.slope[base + x0..base + x1 + 1];
-            let face = &mut self.face[base + x0..base + x1 + 1];
-            for (n, ((dk, sk), fk)) in depth.iter_mut().zip(slope).zip(face).enumerate() {
+            for (n, (dk, sk)) in depth.iter_mut().zip(slope.iter_mut()).enumerate() {
                 let px = (x0 + n) as f32 + 0.5;
                 let e0 = g0.sign * (r0 - g0.d.y * (px - g0.a.x));
                 let e1 = g1.sign * (r1 - g1.d.y * (px - g1.a.x));
@@ -160,7 +187,9 @@ impl Band<'_> {
                 if d > NEAR_DEPTH && d < *dk {
                     *dk = d;
                     *sk = s;
-                    *fk = tri.face;
+                    if FACES {
+                        self.face[base + x0 + n] = tri.face;
+                    }
                 }
             }
         }
@@ -219,9 +248,24 @@ impl DepthBuffer {
         self.index(i, j).map_or(0.0, |k| self.slope[k])
     }
 
-    /// Index of the face seen at pixel (i, j), or [`NO_FACE`].
+    /// Index of the face seen at pixel (i, j), or [`NO_FACE`] (also everywhere when the
+    /// buffer does not keep faces: [`Self::set_keep_faces`]).
     pub fn face_at(&self, i: u32, j: u32) -> u32 {
-        self.index(i, j).map_or(NO_FACE, |k| self.face[k])
+        self.index(i, j)
+            .and_then(|k| self.face.get(k).copied())
+            .unwrap_or(NO_FACE)
+    }
+
+    /// Whether the buffer keeps the face index per pixel (the default; [`Self::face_at`]).
+    /// Without, a drawing that needs only depths and slopes (an unshaded one) writes a third
+    /// less memory; depths and slopes are the same either way. Turning it on resets the faces
+    /// to [`NO_FACE`]; redraw before reading them.
+    pub fn set_keep_faces(&mut self, keep: bool) {
+        if !keep {
+            self.face = Vec::new();
+        } else if self.face.is_empty() {
+            self.face = vec![NO_FACE; self.depth.len()];
+        }
     }
 
     /// All depths, row by row from the top.
@@ -313,33 +357,22 @@ impl DepthBuffer {
         });
         let lists = &scratch.lists;
         let chunk = row * BAND_ROWS;
-        self.depth
+        let bands = self
+            .depth
             .par_chunks_mut(chunk)
             .zip(self.slope.par_chunks_mut(chunk))
-            .zip(self.face.par_chunks_mut(chunk))
-            .enumerate()
-            .for_each(|(b, ((depth, slope), face))| {
-                if fresh {
-                    depth.fill(f32::INFINITY);
-                    slope.fill(0.0);
-                    face.fill(NO_FACE);
-                }
-                let j0 = (b * BAND_ROWS) as u32;
-                let j1 = j0 + (depth.len() / row) as u32 - 1;
-                let mut band = Band {
-                    depth,
-                    slope,
-                    face,
-                    row,
-                    j0,
-                    j1,
-                };
-                for bands in lists {
-                    for tri in &bands[b] {
-                        band.draw(tri, perspective);
-                    }
-                }
+            .enumerate();
+        if self.face.is_empty() {
+            bands.for_each(|(b, (depth, slope))| {
+                draw_band::<false>(b, depth, slope, &mut [], row, lists, perspective, fresh)
             });
+        } else {
+            bands
+                .zip(self.face.par_chunks_mut(chunk))
+                .for_each(|((b, (depth, slope)), face)| {
+                    draw_band::<true>(b, depth, slope, face, row, lists, perspective, fresh)
+                });
+        }
     }
 
     /// Whether an image-space point (x, y in pixels, depth along the view axis) is in front of
@@ -375,6 +408,41 @@ impl DepthBuffer {
             }
         }
         false
+    }
+}
+
+/// Draws band `b` (its rows of depths, slopes and, with `FACES`, faces): every set-up
+/// triangle that reaches it, chunk after chunk, in face order; `fresh` resets it first.
+#[allow(clippy::too_many_arguments)]
+fn draw_band<const FACES: bool>(
+    b: usize,
+    depth: &mut [f32],
+    slope: &mut [f32],
+    face: &mut [u32],
+    row: usize,
+    lists: &[Vec<Vec<Tri>>],
+    perspective: bool,
+    fresh: bool,
+) {
+    if fresh {
+        depth.fill(f32::INFINITY);
+        slope.fill(0.0);
+        face.fill(NO_FACE);
+    }
+    let j0 = (b * BAND_ROWS) as u32;
+    let j1 = j0 + (depth.len() / row) as u32 - 1;
+    let mut band = Band {
+        depth,
+        slope,
+        face,
+        row,
+        j0,
+        j1,
+    };
+    for bands in lists {
+        for tri in &bands[b] {
+            band.draw::<FACES>(tri, perspective);
+        }
     }
 }
 
@@ -418,11 +486,12 @@ fn setup(
     if !area2.is_finite() || area2 <= 0.0 {
         return None;
     }
-    let edges = [
-        Edge::new(s[1], s[2], s[0]),
-        Edge::new(s[2], s[0], s[1]),
-        Edge::new(s[0], s[1], s[2]),
+    let [(e0, c0), (e1, c1), (e2, c2)] = [
+        Edge::new(&s, 1, 2, 0),
+        Edge::new(&s, 2, 0, 1),
+        Edge::new(&s, 0, 1, 2),
     ];
+    let edges = [e0, e1, e2];
     let w = if perspective {
         [1.0 / v[0].z, 1.0 / v[1].z, 1.0 / v[2].z]
     } else {
@@ -436,7 +505,8 @@ fn setup(
     }
     grad /= area2;
     Some(Tri {
-        edges,
+        v: s,
+        edge_codes: [c0, c1, c2],
         area2,
         w,
         grad_len: grad.length(),
@@ -478,7 +548,7 @@ mod tests {
             for j in 0..10u32 {
                 for i in 0..10u32 {
                     let p = Vec2::new(i as f32 + 0.5, j as f32 + 0.5);
-                    if tri.edges.iter().all(|e| e.inside(e.eval(p))) {
+                    if tri.edges().iter().all(|e| e.inside(e.eval(p))) {
                         counts[j as usize][i as usize] += 1;
                     }
                 }
@@ -504,6 +574,43 @@ mod tests {
         // strictly inside plus the 7 inner diagonal ones.
         let covered = db.depths().iter().filter(|d| d.is_finite()).count();
         assert!((56..=81).contains(&covered), "{covered}");
+    }
+
+    #[test]
+    fn without_faces_depths_and_slopes_are_the_same() {
+        // A fan of overlapping triangles at different depths, perspective.
+        let screen: Vec<Vec3> = (0..12)
+            .map(|i| {
+                let a = i as f32 * 0.9;
+                Vec3::new(
+                    20.0 + 15.0 * a.cos(),
+                    17.0 + 12.0 * a.sin(),
+                    1.0 + 0.1 * i as f32,
+                )
+            })
+            .chain([Vec3::new(20.0, 17.0, 0.8)])
+            .collect();
+        let faces: Vec<[u32; 3]> = (0..12).map(|i| [12, i, (i + 5) % 12]).collect();
+        let surf = SurfaceRef {
+            positions: &[],
+            normals: &[],
+            faces: &faces,
+        };
+        let mut with = DepthBuffer::new(40, 34);
+        let mut without = DepthBuffer::new(40, 34);
+        without.set_keep_faces(false);
+        let mut scratch = RasterScratch::default();
+        with.rasterize_projected(&surf, &screen, true, &mut scratch, true);
+        without.rasterize_projected(&surf, &screen, true, &mut scratch, true);
+        assert_eq!(with.depth, without.depth);
+        assert_eq!(with.slope, without.slope);
+        let seen = (0..34).flat_map(|j| (0..40).map(move |i| (i, j)));
+        assert!(seen.clone().any(|(i, j)| with.face_at(i, j) != NO_FACE));
+        assert!(seen.clone().all(|(i, j)| without.face_at(i, j) == NO_FACE));
+        // Faces back on: kept again after the next drawing.
+        without.set_keep_faces(true);
+        without.rasterize_projected(&surf, &screen, true, &mut scratch, true);
+        assert_eq!(with, without);
     }
 
     #[test]

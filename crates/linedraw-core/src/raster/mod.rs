@@ -312,6 +312,8 @@ fn passes(
         _ => DepthBuffer::new(w, h),
     };
     depth.set_bias(opts.depth_bias);
+    // Only shading reads the face seen at each pixel.
+    depth.set_keep_faces(opts.shading != Shading::None);
     // Fresh: the old contents are reset band by band as the pass draws.
     depth.rasterize_with(surf, &proj, &mut scratch.raster, true);
     let t1 = clock();
