@@ -4,6 +4,7 @@
 
 use glam::Vec3;
 use linedraw_core::extract::{ExtractParams, extract_view};
+use linedraw_core::io::{DEFAULT_MODEL, load_spec};
 use linedraw_core::mesh::shapes::{BUILTIN_NAMES, builtin, builtin_blob, builtin_swirl};
 use linedraw_core::params::RTSC_EYE_DISTANCE_RADII;
 use linedraw_core::view::FieldParams;
@@ -111,4 +112,12 @@ fn every_builtin_name_gives_its_shape_and_the_default_is_first() {
         builtin_swirl().positions
     );
     assert!(builtin("swirly").is_none());
+}
+
+#[test]
+fn the_default_model_is_the_swirl() {
+    // `linedraw render` and the viewer open it when given no model.
+    let (name, mesh) = load_spec(DEFAULT_MODEL).unwrap();
+    assert_eq!(name, "swirl");
+    assert_eq!(mesh, builtin_swirl());
 }

@@ -168,7 +168,10 @@ impl ViewerApp {
                 }
             },
         };
-        let spec = opts.model.clone().unwrap_or_else(|| "builtin:blob".into());
+        let spec = opts
+            .model
+            .clone()
+            .unwrap_or_else(|| linedraw_core::io::DEFAULT_MODEL.into());
         let (tx, rx) = mpsc::channel();
         let mut app = ViewerApp {
             settings: Settings::default(),
@@ -412,7 +415,7 @@ impl ViewerApp {
         ui.horizontal(|ui| {
             let r = ui.add(
                 egui::TextEdit::singleline(&mut self.path_field)
-                    .hint_text("model file or builtin:blob")
+                    .hint_text("model file or builtin:NAME")
                     .desired_width(180.0),
             );
             let enter = r.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));

@@ -43,7 +43,7 @@ pub enum Backend {
 /// How to start the viewer.
 #[derive(Clone, Debug, Default)]
 pub struct ViewerOptions {
-    /// Mesh file or `builtin:NAME` (default `builtin:blob`).
+    /// Mesh file or `builtin:NAME` (default [`linedraw_core::io::DEFAULT_MODEL`], the swirl).
     pub model: Option<String>,
     /// Where the per-view work runs.
     pub backend: Backend,

@@ -10,7 +10,7 @@ use std::path::PathBuf;
 /// extracted in object space on every CPU core, hidden-line tested, written as SVG or PNG.
 ///
 /// MODEL is a mesh file (.ply, .obj, .off, .stl) or a built-in shape: builtin:swirl (the
-/// default of `render`), builtin:blob, builtin:sphere, builtin:torus.
+/// default of `render` and `view`), builtin:blob, builtin:sphere, builtin:torus.
 #[derive(Parser, Debug)]
 #[command(
     name = "linedraw",
@@ -55,7 +55,7 @@ pub enum Command {
 
 #[derive(Args, Debug)]
 pub struct ViewArgs {
-    /// Mesh file or builtin:NAME (default: builtin:blob).
+    /// Mesh file or builtin:NAME (default: builtin:swirl).
     pub model: Option<String>,
     /// Where the per-view work runs: auto (the window's GPU when it can run compute shaders,
     /// else the CPU), gpu (an error where it cannot) or cpu.

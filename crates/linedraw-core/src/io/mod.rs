@@ -154,6 +154,10 @@ pub fn load_spec_with_report(spec: &str) -> Result<(String, Mesh, LoadReport), L
 /// The prefix of a built-in shape's name in a model argument (`builtin:blob`).
 pub const BUILTIN_PREFIX: &str = "builtin:";
 
+/// The model that `linedraw render` and the viewer open when given none: the swirl, a
+/// built-in shape whose drawing shows contours and suggestive contours together.
+pub const DEFAULT_MODEL: &str = "builtin:swirl";
+
 /// Loads a mesh file.
 ///
 /// The whole file is read into memory once. The format is chosen by the extension

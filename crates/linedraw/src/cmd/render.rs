@@ -6,12 +6,12 @@ use crate::model::*;
 use crate::output::*;
 use crate::settings::*;
 use anyhow::{Result, bail};
-use linedraw_core::View;
 use linedraw_core::export::{ExportError, export_image};
+use linedraw_core::{View, io};
 use std::path::{Path, PathBuf};
 
 pub(crate) fn render(a: RenderArgs) -> Result<()> {
-    let spec = a.model.as_deref().unwrap_or("builtin:swirl");
+    let spec = a.model.as_deref().unwrap_or(io::DEFAULT_MODEL);
     let m = load_model(spec)?;
     let cam = camera(&a.camera, &m.surf, a.size)?;
     let (fp, ep, light) = line_params(&a.lines)?;
