@@ -162,6 +162,31 @@ pub struct FaceFit {
     k: [f32; 4],
 }
 
+/// How many vertices ahead the per-vertex passes prefetch the fits of their faces.
+const PREFETCH_AHEAD: usize = 8;
+
+/// Asks the cache for the fits of the faces around vertex `v` (nothing past the last vertex):
+/// the per-vertex passes read them in vertex order, scattered over the faces.
+#[inline(always)]
+fn prefetch_fits(v: usize, topo: &Topology, fits: &[FaceFit]) {
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (v, topo, fits);
+    #[cfg(target_arch = "x86_64")]
+    if v + 1 < topo.corner_offsets.len() {
+        for &c in topo.corners(v) {
+            if let Some(fit) = fits.get(c as usize / 3) {
+                // SAFETY: SSE is part of x86-64's baseline, and a prefetch only hints the
+                // cache (it reads nothing, and `fit` is a valid reference anyway).
+                unsafe {
+                    std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(
+                        (fit as *const FaceFit).cast(),
+                    )
+                };
+            }
+        }
+    }
+}
+
 impl FaceFit {
     #[inline]
     fn get(&self) -> Option<(Vec3, Vec3, [f32; 4])> {
@@ -253,6 +278,7 @@ pub fn curvatures(
         .enumerate()
         .with_min_len(512)
         .for_each(|(v, (k1, k2, d1, d2))| {
+            prefetch_fits(v + PREFETCH_AHEAD, topo, fits);
             let (u0, v0) = initial_frame(v, positions, faces, normals[v], topo);
             let mut k = [0.0f32; 3];
             for &c in topo.corners(v) {
@@ -340,6 +366,7 @@ pub fn dcurv(
         .into_par_iter()
         .with_min_len(512)
         .map(|v| {
+            prefetch_fits(v + PREFETCH_AHEAD, topo, fits);
             let mut acc = [0.0f32; 4];
             for &c in topo.corners(v) {
                 let (f, j) = (c as usize / 3, c as usize % 3);
