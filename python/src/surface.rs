@@ -275,11 +275,7 @@ fn draw(
     let view = View::from_camera(cam, surf.bsphere().center, s.light);
     let segs = extract(surf, &view, s);
     if rgba {
-        let sref = linedraw_core::raster::SurfaceRef {
-            positions: surf.positions(),
-            normals: surf.normals(),
-            faces: surf.faces(),
-        };
+        let sref = linedraw_core::raster::SurfaceRef::of(surf);
         let (w, h) = linedraw_core::raster::image_size(cam);
         let rgb = linedraw_core::raster::render_rgb(&sref, &segs, cam, &opts);
         let px = rgb

@@ -99,11 +99,7 @@ fn render_png_bunny_1440x900(b: Bencher) {
     let Some((s, cam, segs)) = bunny_drawing() else {
         return;
     };
-    let surf = SurfaceRef {
-        positions: s.positions(),
-        normals: s.normals(),
-        faces: s.faces(),
-    };
+    let surf = SurfaceRef::of(&s);
     b.bench_local(|| render_png(&surf, &segs, &cam, &DrawOptions::default()));
 }
 
@@ -114,11 +110,7 @@ fn vector_bunny_chain_bvh_and_exact_visibility(b: Bencher) {
     let Some((s, cam, segs)) = bunny_drawing() else {
         return;
     };
-    let surf = SurfaceRef {
-        positions: s.positions(),
-        normals: s.normals(),
-        faces: s.faces(),
-    };
+    let surf = SurfaceRef::of(&s);
     b.bench_local(|| {
         let chains = chain_segments(&segs, s.topology());
         let bvh = Bvh::new(s.positions(), s.faces());

@@ -151,11 +151,7 @@ fn run_model(spec: &str, out: Option<&PathBuf>) -> Result<Cost, Err> {
     let mut fields = ViewFields::default();
     let mut extractor = Extractor::new();
     let mut segs = Vec::new();
-    let sref = SurfaceRef {
-        positions: surf.positions(),
-        normals: surf.normals(),
-        faces: surf.faces(),
-    };
+    let sref = SurfaceRef::of(&surf);
     // The clock of the steps of a drawing: the same as `ms`'s.
     let start = now();
     let clock = move || Duration::from_secs_f64(ms(start) * 1e-3);

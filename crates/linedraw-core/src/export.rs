@@ -171,11 +171,7 @@ pub fn export_image(
         return Err(ExportError::QiNeedsExact);
     }
     vs.validate()?;
-    let sref = SurfaceRef {
-        positions: surf.positions(),
-        normals: surf.normals(),
-        faces: surf.faces(),
-    };
+    let sref = SurfaceRef::of(surf);
     let plain = |bytes| Exported {
         bytes,
         plotter_report: None,
@@ -196,11 +192,7 @@ fn vector_drawing(
     v: &VectorSettings,
     format: ImageFormat,
 ) -> Result<Exported, ExportError> {
-    let sref = SurfaceRef {
-        positions: s.positions(),
-        normals: s.normals(),
-        faces: s.faces(),
-    };
+    let sref = SurfaceRef::of(s);
     let (w, h) = image_size(cam);
     // The depth buffer, where depth visibility or the silhouette fill needs it.
     let depth = (v.visibility == Visibility::Depth || v.fill.is_some()).then(|| {

@@ -94,11 +94,7 @@ fn expected_strokes(surf: &Surface, segs: &[Segment], cam: &Camera) -> Vec<Strok
 }
 
 fn geom_surf(s: &Surface) -> linedraw_core::raster::SurfaceRef<'_> {
-    linedraw_core::raster::SurfaceRef {
-        positions: s.positions(),
-        normals: s.normals(),
-        faces: s.faces(),
-    }
+    linedraw_core::raster::SurfaceRef::of(s)
 }
 
 /// A stroke's points as the SVG writer keeps them: x, y with consecutive repeats removed.

@@ -59,11 +59,7 @@ fn drawings(threads: usize) -> Vec<Vec<u8>> {
     pool.install(|| {
         let s = Surface::prepare(builtin_blob());
         let b = *s.bsphere();
-        let surf = SurfaceRef {
-            positions: s.positions(),
-            normals: s.normals(),
-            faces: s.faces(),
-        };
+        let surf = SurfaceRef::of(&s);
         let mut out = Vec::new();
         for (w, h) in [(400, 300), (160, 240)] {
             let mut cam = Camera::rtsc_default(b.center, b.radius, w, h);
@@ -114,11 +110,7 @@ fn batch(threads: usize) -> Vec<Vec<u8>> {
     pool.install(|| {
         let s = Surface::prepare(builtin_blob());
         let b = *s.bsphere();
-        let surf = SurfaceRef {
-            positions: s.positions(),
-            normals: s.normals(),
-            faces: s.faces(),
-        };
+        let surf = SurfaceRef::of(&s);
         (0..8)
             .into_par_iter()
             .map(|v| {

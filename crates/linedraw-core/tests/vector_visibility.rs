@@ -17,11 +17,7 @@ use linedraw_models::model_path;
 use std::time::Instant;
 
 fn surf(s: &Surface) -> SurfaceRef<'_> {
-    SurfaceRef {
-        positions: s.positions(),
-        normals: s.normals(),
-        faces: s.faces(),
-    }
+    SurfaceRef::of(s)
 }
 
 /// Small deterministic generator (xorshift64*), uniform in [0, 1).

@@ -46,11 +46,7 @@ fn both(ctx: &GpuContext, surf: &Surface, cam: &Camera) -> (Vec<u8>, Vec<u8>) {
         )
         .expect("GPU render");
     let segs = extract_view(surf, &View::of(surf, cam.viewpoint()), fp, &ep);
-    let sref = SurfaceRef {
-        positions: surf.positions(),
-        normals: surf.normals(),
-        faces: surf.faces(),
-    };
+    let sref = SurfaceRef::of(surf);
     let cpu = render_rgb(&sref, &segs, cam, &opts);
     assert_eq!(gpu.len(), cpu.len());
     (gpu, cpu)
@@ -213,11 +209,7 @@ fn hidden_lines_shown_faintly() {
         )
         .unwrap();
     let segs = extract_view(&surf, &View::of(&surf, cam.viewpoint()), fp, &ep);
-    let sref = SurfaceRef {
-        positions: surf.positions(),
-        normals: surf.normals(),
-        faces: surf.faces(),
-    };
+    let sref = SurfaceRef::of(&surf);
     let cpu = render_rgb(&sref, &segs, &cam, &opts);
     // The hidden square's boundary: bluish, light (35 % opacity).
     let tint = |rgb: &[u8]| {
@@ -342,11 +334,7 @@ fn both_with(
         )
         .expect("GPU render");
     let segs = extract_view(surf, &View::of(surf, cam.viewpoint()), fp, &ep);
-    let sref = SurfaceRef {
-        positions: surf.positions(),
-        normals: surf.normals(),
-        faces: surf.faces(),
-    };
+    let sref = SurfaceRef::of(surf);
     (gpu, render_rgb(&sref, &segs, cam, opts))
 }
 

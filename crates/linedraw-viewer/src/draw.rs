@@ -346,11 +346,7 @@ impl CpuDrawer {
         self.extractor
             .extract_all(surf, &self.fields, ep, &mut self.segs);
         let t2 = Instant::now();
-        let sref = SurfaceRef {
-            positions: surf.positions(),
-            normals: surf.normals(),
-            faces: surf.faces(),
-        };
+        let sref = SurfaceRef::of(surf);
         let rgb = render_rgb(&sref, &self.segs, cam, opts);
         let t3 = Instant::now();
         let (w, h) = linedraw_core::raster::image_size(cam);

@@ -205,6 +205,16 @@ pub struct RenderArgs {
     pub camera: CameraArgs,
     #[command(flatten)]
     pub lines: LineArgs,
+    #[command(flatten)]
+    pub style: StyleArgs,
+    #[command(flatten)]
+    pub backend: BackendArgs,
+}
+
+/// How a drawing looks: hidden lines, shading, line width and the vector outputs' options
+/// (shared by `render` and `batch`).
+#[derive(Args, Debug)]
+pub struct StyleArgs {
     /// Hidden parts of lines: none (removed), dashed, or show (drawn faint).
     #[arg(long, value_enum, default_value = "none")]
     pub hidden: Hidden,
@@ -217,8 +227,6 @@ pub struct RenderArgs {
     pub width: Option<f32>,
     #[command(flatten)]
     pub vector: VectorArgs,
-    #[command(flatten)]
-    pub backend: BackendArgs,
 }
 
 /// Where the per-view fields and the extraction run.
@@ -338,17 +346,8 @@ pub struct BatchArgs {
     pub ortho: bool,
     #[command(flatten)]
     pub lines: LineArgs,
-    /// Hidden parts of lines: none (removed), dashed, or show (drawn faint).
-    #[arg(long, value_enum, default_value = "none")]
-    pub hidden: Hidden,
-    /// Base mesh under the lines (PNG): none, gray, toon or gooch.
-    #[arg(long, value_enum, default_value = "none")]
-    pub shading: ShadingArg,
-    /// Line width of contours in pixels (other types scale with it).
-    #[arg(long, value_name = "PX")]
-    pub width: Option<f32>,
     #[command(flatten)]
-    pub vector: VectorArgs,
+    pub style: StyleArgs,
     /// Redraw everything (by default a drawing finished by an earlier run with the same
     /// settings is kept).
     #[arg(long)]

@@ -105,22 +105,25 @@ pub fn ellipsoid(a: f32, b: f32, c: f32, levels: u32) -> Mesh {
     m
 }
 
+/// `n` points of the unit sphere on a Fibonacci (golden-angle) spiral, numbered: point `k` at
+/// height `y = 1 - (2k + 1) / n` and longitude `k · π (3 - √5)` (the bump centres of
+/// [`builtin_blob`] and [`builtin_swirl`]).
+fn fibonacci_points(n: usize) -> impl Iterator<Item = (usize, Vec3)> {
+    let golden = std::f32::consts::PI * (3.0 - 5f32.sqrt());
+    (0..n).map(move |k| {
+        let y = 1.0 - 2.0 * (k as f32 + 0.5) / n as f32;
+        let rho = (1.0 - y * y).sqrt();
+        let a = golden * k as f32;
+        (k, Vec3::new(rho * a.cos(), y, rho * a.sin()))
+    })
+}
+
 /// A smooth blob (`builtin:blob`, the default shape before the swirl): a sphere with twelve
 /// Gaussian bulges of varied size on a Fibonacci spiral, whose valleys between the bulges carry
 /// many suggestive contours. 81,920 faces (an icosphere of level 6 displaced along its radii).
 pub fn builtin_blob() -> Mesh {
-    let n = 12;
-    let golden = std::f32::consts::PI * (3.0 - 5f32.sqrt());
-    let bumps: Vec<(Vec3, f32)> = (0..n)
-        .map(|k| {
-            let y = 1.0 - 2.0 * (k as f32 + 0.5) / n as f32;
-            let rho = (1.0 - y * y).sqrt();
-            let a = golden * k as f32;
-            (
-                Vec3::new(rho * a.cos(), y, rho * a.sin()),
-                0.22 + 0.14 * ((k * 7) % 5) as f32 / 4.0,
-            )
-        })
+    let bumps: Vec<(Vec3, f32)> = fibonacci_points(12)
+        .map(|(k, c)| (c, 0.22 + 0.14 * ((k * 7) % 5) as f32 / 4.0))
         .collect();
     let mut m = icosphere(1.0, 6);
     for p in &mut m.positions {
@@ -159,18 +162,8 @@ pub fn builtin_swirl() -> Mesh {
         };
         ramp(theta) * ramp(std::f32::consts::PI - theta)
     };
-    let n = 9;
-    let golden = std::f32::consts::PI * (3.0 - 5f32.sqrt());
-    let bumps: Vec<(Vec3, f32)> = (0..n)
-        .map(|k| {
-            let y = 1.0 - 2.0 * (k as f32 + 0.5) / n as f32;
-            let rho = (1.0 - y * y).sqrt();
-            let a = golden * k as f32;
-            (
-                Vec3::new(rho * a.cos(), y, rho * a.sin()),
-                0.1 * (0.7 + 0.6 * ((k * 7) % 5) as f32 / 4.0),
-            )
-        })
+    let bumps: Vec<(Vec3, f32)> = fibonacci_points(9)
+        .map(|(k, c)| (c, 0.1 * (0.7 + 0.6 * ((k * 7) % 5) as f32 / 4.0)))
         .collect();
     let mut m = icosphere(1.0, 6);
     for p in &mut m.positions {

@@ -149,7 +149,49 @@ struct Band<'a> {
     j1: u32,
 }
 
-impl Band<'_> {
+impl<'a> Band<'a> {
+    /// Band `b` of an image `row` pixels wide: its rows of depths, slopes and (empty when
+    /// faces are not kept) faces; `fresh` resets them to background.
+    fn new(
+        b: usize,
+        row: usize,
+        depth: &'a mut [f32],
+        slope: &'a mut [f32],
+        face: &'a mut [u32],
+        fresh: bool,
+    ) -> Self {
+        if fresh {
+            depth.fill(f32::INFINITY);
+            slope.fill(0.0);
+            face.fill(NO_FACE);
+        }
+        let j0 = (b * BAND_ROWS) as u32;
+        let j1 = j0 + (depth.len() / row) as u32 - 1;
+        Band {
+            depth,
+            slope,
+            face,
+            row,
+            j0,
+            j1,
+        }
+    }
+
+    /// Draws every set-up triangle that reaches band `b` (this band), chunk after chunk, in
+    /// face order.
+    fn draw_lists<const FACES: bool>(
+        &mut self,
+        b: usize,
+        lists: &[Vec<Vec<Tri>>],
+        perspective: bool,
+    ) {
+        for bands in lists {
+            for tri in &bands[b] {
+                self.draw::<FACES>(tri, perspective);
+            }
+        }
+    }
+
     /// Draws the part of a triangle in the band: at every pixel centre inside it, its
     /// interpolated depth where nearer than the buffer's (and than [`NEAR_DEPTH`]). The edge
     /// functions are `Edge::eval`'s operations, the row's term computed once a row.
@@ -364,13 +406,21 @@ impl DepthBuffer {
             .enumerate();
         if self.face.is_empty() {
             bands.for_each(|(b, (depth, slope))| {
-                draw_band::<false>(b, depth, slope, &mut [], row, lists, perspective, fresh)
+                Band::new(b, row, depth, slope, &mut [], fresh).draw_lists::<false>(
+                    b,
+                    lists,
+                    perspective,
+                )
             });
         } else {
             bands
                 .zip(self.face.par_chunks_mut(chunk))
                 .for_each(|((b, (depth, slope)), face)| {
-                    draw_band::<true>(b, depth, slope, face, row, lists, perspective, fresh)
+                    Band::new(b, row, depth, slope, face, fresh).draw_lists::<true>(
+                        b,
+                        lists,
+                        perspective,
+                    )
                 });
         }
     }
@@ -408,41 +458,6 @@ impl DepthBuffer {
             }
         }
         false
-    }
-}
-
-/// Draws band `b` (its rows of depths, slopes and, with `FACES`, faces): every set-up
-/// triangle that reaches it, chunk after chunk, in face order; `fresh` resets it first.
-#[allow(clippy::too_many_arguments)]
-fn draw_band<const FACES: bool>(
-    b: usize,
-    depth: &mut [f32],
-    slope: &mut [f32],
-    face: &mut [u32],
-    row: usize,
-    lists: &[Vec<Vec<Tri>>],
-    perspective: bool,
-    fresh: bool,
-) {
-    if fresh {
-        depth.fill(f32::INFINITY);
-        slope.fill(0.0);
-        face.fill(NO_FACE);
-    }
-    let j0 = (b * BAND_ROWS) as u32;
-    let j1 = j0 + (depth.len() / row) as u32 - 1;
-    let mut band = Band {
-        depth,
-        slope,
-        face,
-        row,
-        j0,
-        j1,
-    };
-    for bands in lists {
-        for tri in &bands[b] {
-            band.draw::<FACES>(tri, perspective);
-        }
     }
 }
 

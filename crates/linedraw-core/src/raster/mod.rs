@@ -200,6 +200,17 @@ pub struct SurfaceRef<'a> {
     pub faces: &'a [[u32; 3]],
 }
 
+impl<'a> SurfaceRef<'a> {
+    /// The positions, normals and faces of a prepared surface.
+    pub fn of(surf: &'a crate::Surface) -> Self {
+        SurfaceRef {
+            positions: surf.positions(),
+            normals: surf.normals(),
+            faces: surf.faces(),
+        }
+    }
+}
+
 /// A piece of a segment that is either wholly visible or wholly hidden, in image space.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Piece {

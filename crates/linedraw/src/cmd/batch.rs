@@ -60,10 +60,10 @@ fn settings_of(a: &BatchArgs) -> Result<Settings> {
     s.fields = fields;
     s.extract = extract;
     s.light = light;
-    s.hidden = hidden_lines(a.hidden);
-    s.shading = shading(a.shading);
-    s.contour_width_px = a.width;
-    s.vector = vector_settings(&a.vector)?;
+    s.hidden = hidden_lines(a.style.hidden);
+    s.shading = shading(a.style.shading);
+    s.contour_width_px = a.style.width;
+    s.vector = vector_settings(&a.style.vector)?;
     s.size = a.size;
     s.fov_y_deg = a.fov;
     s.ortho = a.ortho;

@@ -34,11 +34,7 @@ pub(crate) fn coherence(a: CoherenceArgs) -> Result<()> {
     let (c, r) = (s.bsphere().center, s.bsphere().radius);
     let (w, h) = a.size;
     let fov = fit_fov_y_deg(w, h);
-    let sref = SurfaceRef {
-        positions: s.positions(),
-        normals: s.normals(),
-        faces: s.faces(),
-    };
+    let sref = SurfaceRef::of(s);
     let configs = [
         CoherenceConfig {
             name: "plain",

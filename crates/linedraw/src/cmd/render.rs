@@ -40,8 +40,8 @@ pub(crate) fn render(a: RenderArgs) -> Result<()> {
             ),
         },
     };
-    let opts = draw_options(a.hidden, a.shading, a.width)?;
-    let v = &a.vector;
+    let opts = draw_options(a.style.hidden, a.style.shading, a.style.width)?;
+    let v = &a.style.vector;
     let vs = vector_settings(v)?;
     let bytes = match (format, gpu.as_mut()) {
         // On the GPU: depth pre-pass, then the segments straight from GPU memory as instanced
