@@ -7,12 +7,22 @@
 //! corner's vertex frame and accumulated weighted by the corner's Voronoi area share. The
 //! derivative of curvature C = (C111, C112, C122, C222) is fitted the same way from the change
 //! of the per-vertex second fundamental forms along edges, in the (pdir1, pdir2) frame.
+//!
+//! The scalar functions here ([`rot_coord_sys`], [`proj_curv`], [`proj_dcurv`],
+//! [`diagonalize_curv`]) are the formulas. The per-face fits, where most of the arithmetic is,
+//! run eight faces at a time on [`lanes`] (in 256-bit registers where the CPU has AVX2), with
+//! the same operations in the same order, so that every fit is bit for bit what the scalar
+//! loop of the module `scalar` (kept for the tests) gives. The per-vertex sums add each
+//! vertex's corner terms in corner order, as trimesh2's serial loop over faces does.
 
 use crate::mesh::topology::Topology;
-use crate::prepare::linalg::solve_spd;
+use crate::prepare::lanes::{self, D, F, LANES, M, V3};
 use crate::prepare::normals::normalize_or_x;
 use glam::Vec3;
 use rayon::prelude::*;
+
+#[cfg(test)]
+mod scalar;
 
 /// Per-vertex curvature, object space (curvatures in 1 / object units).
 #[derive(Clone, Debug, Default)]
@@ -129,28 +139,6 @@ pub fn diagonalize_curv(
     (pdir1, new_norm.cross(pdir1), k1, k2)
 }
 
-/// The face frame of trimesh2: t along edge 0 (corner 1 → corner 2), b = n × t in the face
-/// plane, and the three edge vectors e[j] opposite corner j.
-#[inline]
-fn face_frame(positions: &[Vec3], f: &[u32; 3]) -> ([Vec3; 3], Vec3, Vec3) {
-    let e = face_edges(positions, f);
-    let t = normalize_or_x(e[0]);
-    let n = e[0].cross(e[1]);
-    let b = normalize_or_x(n.cross(t));
-    (e, t, b)
-}
-
-/// The three edge vectors of a face, e[j] opposite corner j (as in [`face_frame`]).
-#[inline]
-fn face_edges(positions: &[Vec3], f: &[u32; 3]) -> [Vec3; 3] {
-    let v = [
-        positions[f[0] as usize],
-        positions[f[1] as usize],
-        positions[f[2] as usize],
-    ];
-    [v[2] - v[1], v[0] - v[2], v[1] - v[0]]
-}
-
 /// A per-face least-squares fit in its face frame (t, b): the second fundamental form
 /// (ku, kuv, kv, unused) or the derivative of curvature (C111, C112, C122, C222). `t` is zero
 /// where the system was singular (degenerate faces), which then contribute nothing, as in
@@ -162,32 +150,8 @@ pub struct FaceFit {
     k: [f32; 4],
 }
 
-/// How many vertices ahead the per-vertex passes prefetch the fits of their faces.
-const PREFETCH_AHEAD: usize = 8;
-
-/// Asks the cache for the fits of the faces around vertex `v` (nothing past the last vertex):
-/// the per-vertex passes read them in vertex order, scattered over the faces.
-#[inline(always)]
-fn prefetch_fits(v: usize, topo: &Topology, fits: &[FaceFit]) {
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = (v, topo, fits);
-    #[cfg(target_arch = "x86_64")]
-    if v + 1 < topo.corner_offsets.len() {
-        for &c in topo.corners(v) {
-            if let Some(fit) = fits.get(c as usize / 3) {
-                // SAFETY: SSE is part of x86-64's baseline, and a prefetch only hints the
-                // cache (it reads nothing, and `fit` is a valid reference anyway).
-                unsafe {
-                    std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(
-                        (fit as *const FaceFit).cast(),
-                    )
-                };
-            }
-        }
-    }
-}
-
 impl FaceFit {
+    /// The fit, or None where its system was singular.
     #[inline]
     fn get(&self) -> Option<(Vec3, Vec3, [f32; 4])> {
         (self.t != Vec3::ZERO).then_some((self.t, self.b, self.k))
@@ -216,6 +180,128 @@ fn initial_frame(
     (p1, n.cross(p1))
 }
 
+/// The face frames (t, b) and edge vectors of eight faces: trimesh2's face frame, t along edge
+/// 0 (corner 1 → corner 2), b = n × t in the face plane, and the three edge vectors e\[j\]
+/// opposite corner j.
+#[inline(always)]
+fn face_frame_l(positions: &[Vec3], f: &[[u32; 3]; LANES]) -> ([V3; 3], V3, V3) {
+    let v = [0, 1, 2].map(|k| gather(positions, f, k));
+    let e = [v[2] - v[1], v[0] - v[2], v[1] - v[0]];
+    let t = e[0].normalize_or_x();
+    let n = e[0].cross(e[1]);
+    let b = n.cross(t).normalize_or_x();
+    (e, t, b)
+}
+
+/// [`rot_coord_sys`] on eight lanes.
+#[inline(always)]
+fn rot_coord_sys_l(old_u: V3, old_v: V3, new_norm: V3) -> (V3, V3) {
+    let old_norm = old_u.cross(old_v);
+    let ndot = old_norm.dot(new_norm);
+    let flip = ndot.le(F::splat(-1.0));
+    let perp_old = new_norm - old_norm.scale(ndot);
+    let dperp = (old_norm + new_norm).scale(F::splat(1.0) / (F::splat(1.0) + ndot));
+    (
+        V3::select(flip, -old_u, old_u - dperp.scale(old_u.dot(perp_old))),
+        V3::select(flip, -old_v, old_v - dperp.scale(old_v.dot(perp_old))),
+    )
+}
+
+/// [`proj_curv`] on eight lanes.
+#[inline(always)]
+fn proj_curv_l(old_u: V3, old_v: V3, k: [F; 3], new_u: V3, new_v: V3) -> [F; 3] {
+    let (ru, rv) = rot_coord_sys_l(new_u, new_v, old_u.cross(old_v));
+    let (u1, v1) = (ru.dot(old_u), ru.dot(old_v));
+    let (u2, v2) = (rv.dot(old_u), rv.dot(old_v));
+    let two = F::splat(2.0);
+    [
+        k[0] * u1 * u1 + k[1] * (two * u1 * v1) + k[2] * v1 * v1,
+        k[0] * u1 * u2 + k[1] * (u1 * v2 + u2 * v1) + k[2] * v1 * v2,
+        k[0] * u2 * u2 + k[1] * (two * u2 * v2) + k[2] * v2 * v2,
+    ]
+}
+
+/// Lane `l` of a chunk of `n` items: the item itself, or the chunk's last one for the lanes
+/// past its end (they compute again what their last item computes, and are not stored).
+#[inline(always)]
+fn lane_items(n: usize) -> [usize; LANES] {
+    std::array::from_fn(|l| l.min(n - 1))
+}
+
+/// The positions of corner `k` of eight faces.
+#[inline(always)]
+fn gather(points: &[Vec3], f: &[[u32; 3]; LANES], k: usize) -> V3 {
+    V3::from_fn(|l| points[f[l][k] as usize])
+}
+
+/// The second-fundamental-form fits of eight faces (see [`curvatures`]).
+#[inline(always)]
+fn curvature_fit_l(
+    positions: &[Vec3],
+    normals: &[Vec3],
+    f: &[[u32; 3]; LANES],
+) -> (V3, V3, [D; 3], M) {
+    let (e, t, b) = face_frame_l(positions, f);
+    let n = [0, 1, 2].map(|k| gather(normals, f, k));
+    let zero = D::splat(0.0);
+    let mut m = [zero; 3];
+    let mut w = [[zero; 3]; 3];
+    for j in 0..3 {
+        let (u, v) = (e[j].dot(t).to_f64(), e[j].dot(b).to_f64());
+        w[0][0] = w[0][0] + u * u;
+        w[0][1] = w[0][1] + u * v;
+        w[2][2] = w[2][2] + v * v;
+        let dn = n[prev(j)] - n[next(j)];
+        let (dnu, dnv) = (dn.dot(t).to_f64(), dn.dot(b).to_f64());
+        m[0] = m[0] + dnu * u;
+        m[1] = m[1] + (dnu * v + dnv * u);
+        m[2] = m[2] + dnv * v;
+    }
+    w[1][1] = w[0][0] + w[2][2];
+    w[1][2] = w[0][1];
+    let (k, ok) = lanes::solve_spd(w, m);
+    (t, b, k, ok)
+}
+
+/// Stores lane `l` of eight fits (or the empty fit where `ok` is false).
+#[inline(always)]
+fn store_fit(out: &mut FaceFit, l: usize, t: &V3, b: &V3, k: &[D], ok: M) {
+    *out = if ok.0[l] {
+        FaceFit {
+            t: t.lane(l),
+            b: b.lane(l),
+            k: std::array::from_fn(|i| k.get(i).map_or(0.0, |x| x.0[l] as f32)),
+        }
+    } else {
+        FaceFit::default()
+    };
+}
+
+/// How many vertices ahead the per-vertex passes prefetch the fits of their faces.
+const PREFETCH_AHEAD: usize = 8;
+
+/// Asks the cache for the fits of the faces around vertex `v` (nothing past the last vertex):
+/// the per-vertex passes read them in vertex order, scattered over the faces.
+#[inline(always)]
+fn prefetch_fits(v: usize, topo: &Topology, fits: &[FaceFit]) {
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (v, topo, fits);
+    #[cfg(target_arch = "x86_64")]
+    if v + 1 < topo.corner_offsets.len() {
+        for &c in topo.corners(v) {
+            if let Some(fit) = fits.get(c as usize / 3) {
+                // SAFETY: SSE is part of x86-64's baseline, and a prefetch only hints the
+                // cache (it reads nothing, and `fit` is a valid reference anyway).
+                unsafe {
+                    std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(
+                        (fit as *const FaceFit).cast(),
+                    )
+                };
+            }
+        }
+    }
+}
+
 /// Computes curvatures from positions, unit normals and corner areas. `fits` is scratch space
 /// (one entry per face), kept so that [`dcurv`] can reuse the allocation.
 #[allow(clippy::too_many_arguments)]
@@ -228,46 +314,190 @@ pub fn curvatures(
     topo: &Topology,
     fits: &mut Vec<FaceFit>,
 ) -> Curvature {
-    let nv = positions.len();
-    // Second fundamental form per face, by least squares on the change of normals.
-    faces
-        .par_iter()
-        .map(|f| {
-            let (e, t, b) = face_frame(positions, f);
-            let mut m = [0.0f64; 3];
-            let mut w = [[0.0f64; 3]; 3];
-            for j in 0..3 {
-                let (u, v) = (e[j].dot(t) as f64, e[j].dot(b) as f64);
-                w[0][0] += u * u;
-                w[0][1] += u * v;
-                w[2][2] += v * v;
-                let dn = normals[f[prev(j)] as usize] - normals[f[next(j)] as usize];
-                let (dnu, dnv) = (dn.dot(t) as f64, dn.dot(b) as f64);
-                m[0] += dnu * u;
-                m[1] += dnu * v + dnv * u;
-                m[2] += dnv * v;
-            }
-            w[1][1] = w[0][0] + w[2][2];
-            w[1][2] = w[0][1];
-            match solve_spd(w, m) {
-                Some(k) => FaceFit {
-                    t,
-                    b,
-                    k: [k[0] as f32, k[1] as f32, k[2] as f32, 0.0],
-                },
-                None => FaceFit::default(),
-            }
-        })
-        .collect_into_vec(fits);
+    curvature_fits(positions, faces, normals, fits);
+    accumulate_curvature(
+        positions,
+        faces,
+        normals,
+        corner_areas,
+        point_areas,
+        topo,
+        fits,
+    )
+}
 
-    // Accumulate into each vertex frame and diagonalise.
+/// Second fundamental form per face, by least squares on the change of normals, eight faces
+/// at a time.
+fn curvature_fits(
+    positions: &[Vec3],
+    faces: &[[u32; 3]],
+    normals: &[Vec3],
+    fits: &mut Vec<FaceFit>,
+) {
+    fits.clear();
+    fits.resize(faces.len(), FaceFit::default());
+    let avx2 = has_avx2();
+    fits.par_chunks_mut(LANES)
+        .zip(faces.par_chunks(LANES))
+        .with_min_len(64)
+        .for_each(|(out, fs)| {
+            #[cfg(target_arch = "x86_64")]
+            if avx2 {
+                // SAFETY: `has_avx2` saw the CPU run AVX2.
+                return unsafe { curvature_fit_chunk_avx2(out, fs, positions, normals) };
+            }
+            let _ = avx2;
+            curvature_fit_chunk(out, fs, positions, normals)
+        });
+}
+
+/// Whether this CPU runs AVX2 (the lane passes then use 256-bit registers; the results are
+/// the same either way, only the instructions differ).
+fn has_avx2() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    return std::arch::is_x86_feature_detected!("avx2");
+    #[cfg(not(target_arch = "x86_64"))]
+    false
+}
+
+/// The curvature fits of a chunk of up to eight faces into `out`.
+#[inline(always)]
+fn curvature_fit_chunk(out: &mut [FaceFit], fs: &[[u32; 3]], positions: &[Vec3], normals: &[Vec3]) {
+    let f = lane_items(fs.len()).map(|l| fs[l]);
+    let (t, b, k, ok) = curvature_fit_l(positions, normals, &f);
+    for (l, o) in out.iter_mut().enumerate() {
+        store_fit(o, l, &t, &b, &k, ok);
+    }
+}
+
+/// [`curvature_fit_chunk`] compiled for AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn curvature_fit_chunk_avx2(
+    out: &mut [FaceFit],
+    fs: &[[u32; 3]],
+    positions: &[Vec3],
+    normals: &[Vec3],
+) {
+    curvature_fit_chunk(out, fs, positions, normals)
+}
+
+/// Derivative of curvature per vertex, (C111, C112, C122, C222) in the (pdir1, pdir2) frame
+/// (1 / object units squared). `fits` holds the curvature fits of [`curvatures`] on entry
+/// (their face frames are reused; the frame is recomputed where that fit was singular, or
+/// everywhere if `fits` does not have one entry per face) and the derivative fits on return.
+#[allow(clippy::too_many_arguments)]
+pub fn dcurv(
+    positions: &[Vec3],
+    faces: &[[u32; 3]],
+    curv: &Curvature,
+    corner_areas: &[[f32; 3]],
+    point_areas: &[f32],
+    topo: &Topology,
+    fits: &mut Vec<FaceFit>,
+) -> Vec<[f32; 4]> {
+    dcurv_fits(positions, faces, curv, fits);
+    accumulate_dcurv(positions.len(), curv, corner_areas, point_areas, topo, fits)
+}
+
+/// The derivative-of-curvature fit of each face, eight faces at a time; `fits` holds the
+/// curvature fits on entry (see [`dcurv`]).
+fn dcurv_fits(positions: &[Vec3], faces: &[[u32; 3]], curv: &Curvature, fits: &mut Vec<FaceFit>) {
+    // Scratch of another length (not this mesh's curvature fits) holds no frames to reuse.
+    if fits.len() != faces.len() {
+        fits.clear();
+        fits.resize(faces.len(), FaceFit::default());
+    }
+    let avx2 = has_avx2();
+    fits.par_chunks_mut(LANES)
+        .zip(faces.par_chunks(LANES))
+        .with_min_len(64)
+        .for_each(|(out, fs)| {
+            #[cfg(target_arch = "x86_64")]
+            if avx2 {
+                // SAFETY: `has_avx2` saw the CPU run AVX2.
+                return unsafe { dcurv_fit_chunk_avx2(out, fs, positions, curv) };
+            }
+            let _ = avx2;
+            dcurv_fit_chunk(out, fs, positions, curv)
+        });
+}
+
+/// The derivative fits of a chunk of up to eight faces, in place of their curvature fits.
+#[inline(always)]
+fn dcurv_fit_chunk(out: &mut [FaceFit], fs: &[[u32; 3]], positions: &[Vec3], curv: &Curvature) {
+    let items = lane_items(fs.len());
+    let f = items.map(|l| fs[l]);
+    let (e, t_new, b_new) = face_frame_l(positions, &f);
+    let reuse = M(items.map(|l| out[l].t != Vec3::ZERO));
+    let t = V3::select(reuse, V3::from_fn(|l| out[items[l]].t), t_new);
+    let b = V3::select(reuse, V3::from_fn(|l| out[items[l]].b), b_new);
+    let fcurv: [[F; 3]; 3] = std::array::from_fn(|j| {
+        let g = |a: &[f32]| F::from_fn(|l| a[f[l][j] as usize]);
+        proj_curv_l(
+            gather(&curv.pdir1, &f, j),
+            gather(&curv.pdir2, &f, j),
+            [g(&curv.curv1), F::splat(0.0), g(&curv.curv2)],
+            t,
+            b,
+        )
+    });
+    let zero = D::splat(0.0);
+    let two = D::splat(2.0);
+    let mut m = [zero; 4];
+    let mut w = [[zero; 4]; 4];
+    for j in 0..3 {
+        let d: [D; 3] = std::array::from_fn(|i| (fcurv[prev(j)][i] - fcurv[next(j)][i]).to_f64());
+        let (u, v) = (e[j].dot(t).to_f64(), e[j].dot(b).to_f64());
+        w[0][0] = w[0][0] + u * u;
+        w[0][1] = w[0][1] + u * v;
+        w[3][3] = w[3][3] + v * v;
+        m[0] = m[0] + u * d[0];
+        m[1] = m[1] + (v * d[0] + two * u * d[1]);
+        m[2] = m[2] + (two * v * d[1] + u * d[2]);
+        m[3] = m[3] + v * d[2];
+    }
+    w[1][1] = two * w[0][0] + w[3][3];
+    w[1][2] = two * w[0][1];
+    w[2][2] = w[0][0] + two * w[3][3];
+    w[2][3] = w[0][1];
+    let (c, ok) = lanes::solve_spd(w, m);
+    for (l, o) in out.iter_mut().enumerate() {
+        store_fit(o, l, &t, &b, &c, ok);
+    }
+}
+
+/// [`dcurv_fit_chunk`] compiled for AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn dcurv_fit_chunk_avx2(
+    out: &mut [FaceFit],
+    fs: &[[u32; 3]],
+    positions: &[Vec3],
+    curv: &Curvature,
+) {
+    dcurv_fit_chunk(out, fs, positions, curv)
+}
+
+/// Each vertex's curvature: its faces' fits rotated into its frame, weighted by the corner's
+/// share of its Voronoi area, summed in corner order, and diagonalised.
+#[allow(clippy::too_many_arguments)]
+fn accumulate_curvature(
+    positions: &[Vec3],
+    faces: &[[u32; 3]],
+    normals: &[Vec3],
+    corner_areas: &[[f32; 3]],
+    point_areas: &[f32],
+    topo: &Topology,
+    fits: &[FaceFit],
+) -> Curvature {
+    let nv = positions.len();
     let mut out = Curvature {
         curv1: vec![0.0; nv],
         curv2: vec![0.0; nv],
         pdir1: vec![Vec3::ZERO; nv],
         pdir2: vec![Vec3::ZERO; nv],
     };
-    let fits = &fits[..];
     (
         out.curv1.par_iter_mut(),
         out.curv2.par_iter_mut(),
@@ -296,73 +526,17 @@ pub fn curvatures(
     out
 }
 
-/// Derivative of curvature per vertex, (C111, C112, C122, C222) in the (pdir1, pdir2) frame
-/// (1 / object units squared). `fits` holds the curvature fits of [`curvatures`] on entry
-/// (their face frames are reused; the frame is recomputed where that fit was singular, or
-/// everywhere if `fits` does not have one entry per face) and the derivative fits on return.
-#[allow(clippy::too_many_arguments)]
-pub fn dcurv(
-    positions: &[Vec3],
-    faces: &[[u32; 3]],
+/// Each vertex's derivative of curvature: its faces' fits rotated into its (pdir1, pdir2)
+/// frame, weighted by the corner's share of its Voronoi area, summed in corner order.
+fn accumulate_dcurv(
+    vertex_count: usize,
     curv: &Curvature,
     corner_areas: &[[f32; 3]],
     point_areas: &[f32],
     topo: &Topology,
-    fits: &mut Vec<FaceFit>,
+    fits: &[FaceFit],
 ) -> Vec<[f32; 4]> {
-    // Scratch of another length (not this mesh's curvature fits) holds no frames to reuse.
-    if fits.len() != faces.len() {
-        fits.clear();
-        fits.resize(faces.len(), FaceFit::default());
-    }
-    fits.par_iter_mut()
-        .zip(faces.par_iter())
-        .with_min_len(512)
-        .for_each(|(fit, f)| {
-            let (e, t, b) = match fit.get() {
-                Some((t, b, _)) => (face_edges(positions, f), t, b),
-                None => face_frame(positions, f),
-            };
-            let fcurv: [[f32; 3]; 3] = std::array::from_fn(|j| {
-                let v = f[j] as usize;
-                proj_curv(
-                    curv.pdir1[v],
-                    curv.pdir2[v],
-                    [curv.curv1[v], 0.0, curv.curv2[v]],
-                    t,
-                    b,
-                )
-            });
-            let mut m = [0.0f64; 4];
-            let mut w = [[0.0f64; 4]; 4];
-            for j in 0..3 {
-                let d: [f64; 3] =
-                    std::array::from_fn(|i| (fcurv[prev(j)][i] - fcurv[next(j)][i]) as f64);
-                let (u, v) = (e[j].dot(t) as f64, e[j].dot(b) as f64);
-                w[0][0] += u * u;
-                w[0][1] += u * v;
-                w[3][3] += v * v;
-                m[0] += u * d[0];
-                m[1] += v * d[0] + 2.0 * u * d[1];
-                m[2] += 2.0 * v * d[1] + u * d[2];
-                m[3] += v * d[2];
-            }
-            w[1][1] = 2.0 * w[0][0] + w[3][3];
-            w[1][2] = 2.0 * w[0][1];
-            w[2][2] = w[0][0] + 2.0 * w[3][3];
-            w[2][3] = w[0][1];
-            *fit = match solve_spd(w, m) {
-                Some(c) => FaceFit {
-                    t,
-                    b,
-                    k: c.map(|x| x as f32),
-                },
-                None => FaceFit::default(),
-            };
-        });
-
-    let fits = &fits[..];
-    (0..positions.len())
+    (0..vertex_count)
         .into_par_iter()
         .with_min_len(512)
         .map(|v| {
@@ -386,6 +560,74 @@ pub fn dcurv(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::mesh::Mesh;
+    use crate::prepare::normals::vertex_normals;
+    use crate::prepare::pointareas::{corner_areas, point_areas};
+
+    fn bits(v: &[Vec3]) -> Vec<[u32; 3]> {
+        v.iter().map(|p| p.to_array().map(f32::to_bits)).collect()
+    }
+
+    /// The eight-lane passes against the scalar ones, bit for bit, on `mesh`.
+    fn lanes_match_scalar(mesh: &Mesh) {
+        let (p, f) = (&mesh.positions, &mesh.faces);
+        let topo = Topology::build(p.len(), f);
+        let n = vertex_normals(p, f, &topo);
+        let ca = corner_areas(p, f);
+        let pa = point_areas(&ca, &topo, p.len());
+        let (mut fits_l, mut fits_s) = (Vec::new(), Vec::new());
+        let cl = curvatures(p, f, &n, &ca, &pa, &topo, &mut fits_l);
+        let cs = scalar::curvatures(p, f, &n, &ca, &pa, &topo, &mut fits_s);
+        let fb = |c: &[f32]| c.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(fb(&cl.curv1), fb(&cs.curv1));
+        assert_eq!(fb(&cl.curv2), fb(&cs.curv2));
+        assert_eq!(bits(&cl.pdir1), bits(&cs.pdir1));
+        assert_eq!(bits(&cl.pdir2), bits(&cs.pdir2));
+        let dl = dcurv(p, f, &cl, &ca, &pa, &topo, &mut fits_l);
+        let ds = scalar::dcurv(p, f, &cs, &ca, &pa, &topo, &mut fits_s);
+        let db = |d: &[[f32; 4]]| d.iter().map(|x| x.map(f32::to_bits)).collect::<Vec<_>>();
+        assert_eq!(db(&dl), db(&ds));
+        // Fresh scratch (no curvature fits to reuse) gives the same derivatives too.
+        assert_eq!(
+            db(&dcurv(p, f, &cl, &ca, &pa, &topo, &mut Vec::new())),
+            db(&ds)
+        );
+    }
+
+    #[test]
+    fn lane_passes_equal_the_scalar_passes_bit_for_bit() {
+        use crate::mesh::shapes;
+        lanes_match_scalar(&shapes::builtin_blob());
+        lanes_match_scalar(&shapes::builtin_swirl());
+        lanes_match_scalar(&shapes::torus(1.0, 0.3, 37, 11));
+        // Degenerate faces (repeated vertex, zero area), a flat patch (zero curvature, so
+        // kuv = 0 and no Jacobi rotation), a vertex used by no face, and face and vertex
+        // counts that are not multiples of the lane count or the block size.
+        let mut m = shapes::icosphere(1.0, 3);
+        let nv = m.positions.len() as u32;
+        m.positions.push(m.positions[0]);
+        m.positions.push(glam::Vec3::new(5.0, 5.0, 5.0));
+        m.positions.extend([
+            glam::Vec3::new(3.0, 0.0, 0.0),
+            glam::Vec3::new(4.0, 0.0, 0.0),
+            glam::Vec3::new(3.0, 1.0, 0.0),
+            glam::Vec3::new(4.0, 1.0, 0.0),
+        ]);
+        m.faces.push([0, 1, 1]);
+        m.faces.push([0, nv, 2]);
+        m.faces.push([nv + 2, nv + 3, nv + 4]);
+        m.faces.push([nv + 3, nv + 5, nv + 4]);
+        assert_ne!(m.faces.len() % LANES, 0);
+        lanes_match_scalar(&m);
+    }
+
+    #[test]
+    fn lane_passes_equal_the_scalar_passes_on_a_scanned_model() {
+        let Some(path) = linedraw_models::model_path("stanford-bunny.ply") else {
+            return;
+        };
+        lanes_match_scalar(&crate::io::load(&path).unwrap());
+    }
 
     #[test]
     fn rotating_a_frame_onto_a_tilted_normal_keeps_it_orthonormal() {

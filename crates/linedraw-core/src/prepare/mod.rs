@@ -1,7 +1,7 @@
 //! Stage 2, preparation: the prepared [`Surface`], everything computed once per mesh before any
 //! view (DESIGN.md, "Preparation"): normals ([`normals`]), Voronoi point areas
 //! ([`pointareas`]), curvatures and their derivatives ([`curvature`], with the small solver of
-//! [`linalg`]), the bounding sphere ([`bsphere`]), the feature size ([`feature_size()`](feature_size::feature_size)), the
+//! [`linalg`] and the eight-lane arithmetic of [`lanes`]), the bounding sphere ([`bsphere`]), the feature size ([`feature_size()`](feature_size::feature_size)), the
 //! dihedral angles and material sides of the edges ([`edges`], on first use) and the per-vertex
 //! inputs of the per-view kernel ([`view_inputs`]). The connectivity is built here too, by
 //! [`crate::mesh::topology`].
@@ -14,6 +14,7 @@ pub mod bsphere;
 pub mod curvature;
 pub mod edges;
 pub mod feature_size;
+pub mod lanes;
 pub mod linalg;
 pub mod normals;
 pub mod pointareas;

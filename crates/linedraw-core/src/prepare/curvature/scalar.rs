@@ -1,0 +1,146 @@
+//! The preparation's curvature passes written one face and one vertex at a time, as trimesh2
+//! writes them: the oracle that the eight-lane passes of the parent module must match bit for
+//! bit (tests only).
+
+use super::{Curvature, FaceFit, accumulate_curvature, accumulate_dcurv, next, prev, proj_curv};
+use crate::mesh::topology::Topology;
+use crate::prepare::linalg::solve_spd;
+use crate::prepare::normals::normalize_or_x;
+use glam::Vec3;
+use rayon::prelude::*;
+
+/// The face frame of trimesh2: t along edge 0 (corner 1 → corner 2), b = n × t in the face
+/// plane, and the three edge vectors e[j] opposite corner j.
+#[inline]
+fn face_frame(positions: &[Vec3], f: &[u32; 3]) -> ([Vec3; 3], Vec3, Vec3) {
+    let e = face_edges(positions, f);
+    let t = normalize_or_x(e[0]);
+    let n = e[0].cross(e[1]);
+    let b = normalize_or_x(n.cross(t));
+    (e, t, b)
+}
+
+/// The three edge vectors of a face, e[j] opposite corner j (as in [`face_frame`]).
+#[inline]
+fn face_edges(positions: &[Vec3], f: &[u32; 3]) -> [Vec3; 3] {
+    let v = [
+        positions[f[0] as usize],
+        positions[f[1] as usize],
+        positions[f[2] as usize],
+    ];
+    [v[2] - v[1], v[0] - v[2], v[1] - v[0]]
+}
+
+/// The scalar twin of [`super::curvatures`]: the same per-vertex sums over per-face fits
+/// computed one face at a time.
+#[allow(clippy::too_many_arguments)]
+pub fn curvatures(
+    positions: &[Vec3],
+    faces: &[[u32; 3]],
+    normals: &[Vec3],
+    corner_areas: &[[f32; 3]],
+    point_areas: &[f32],
+    topo: &Topology,
+    fits: &mut Vec<FaceFit>,
+) -> Curvature {
+    faces
+        .par_iter()
+        .map(|f| {
+            let (e, t, b) = face_frame(positions, f);
+            let mut m = [0.0f64; 3];
+            let mut w = [[0.0f64; 3]; 3];
+            for j in 0..3 {
+                let (u, v) = (e[j].dot(t) as f64, e[j].dot(b) as f64);
+                w[0][0] += u * u;
+                w[0][1] += u * v;
+                w[2][2] += v * v;
+                let dn = normals[f[prev(j)] as usize] - normals[f[next(j)] as usize];
+                let (dnu, dnv) = (dn.dot(t) as f64, dn.dot(b) as f64);
+                m[0] += dnu * u;
+                m[1] += dnu * v + dnv * u;
+                m[2] += dnv * v;
+            }
+            w[1][1] = w[0][0] + w[2][2];
+            w[1][2] = w[0][1];
+            match solve_spd(w, m) {
+                Some(k) => FaceFit {
+                    t,
+                    b,
+                    k: [k[0] as f32, k[1] as f32, k[2] as f32, 0.0],
+                },
+                None => FaceFit::default(),
+            }
+        })
+        .collect_into_vec(fits);
+    accumulate_curvature(
+        positions,
+        faces,
+        normals,
+        corner_areas,
+        point_areas,
+        topo,
+        fits,
+    )
+}
+
+/// The scalar twin of [`super::dcurv`].
+#[allow(clippy::too_many_arguments)]
+pub fn dcurv(
+    positions: &[Vec3],
+    faces: &[[u32; 3]],
+    curv: &Curvature,
+    corner_areas: &[[f32; 3]],
+    point_areas: &[f32],
+    topo: &Topology,
+    fits: &mut Vec<FaceFit>,
+) -> Vec<[f32; 4]> {
+    if fits.len() != faces.len() {
+        fits.clear();
+        fits.resize(faces.len(), FaceFit::default());
+    }
+    fits.par_iter_mut()
+        .zip(faces.par_iter())
+        .for_each(|(fit, f)| {
+            let (e, t, b) = match fit.get() {
+                Some((t, b, _)) => (face_edges(positions, f), t, b),
+                None => face_frame(positions, f),
+            };
+            let fcurv: [[f32; 3]; 3] = std::array::from_fn(|j| {
+                let v = f[j] as usize;
+                proj_curv(
+                    curv.pdir1[v],
+                    curv.pdir2[v],
+                    [curv.curv1[v], 0.0, curv.curv2[v]],
+                    t,
+                    b,
+                )
+            });
+            let mut m = [0.0f64; 4];
+            let mut w = [[0.0f64; 4]; 4];
+            for j in 0..3 {
+                let d: [f64; 3] =
+                    std::array::from_fn(|i| (fcurv[prev(j)][i] - fcurv[next(j)][i]) as f64);
+                let (u, v) = (e[j].dot(t) as f64, e[j].dot(b) as f64);
+                w[0][0] += u * u;
+                w[0][1] += u * v;
+                w[3][3] += v * v;
+                m[0] += u * d[0];
+                m[1] += v * d[0] + 2.0 * u * d[1];
+                m[2] += 2.0 * v * d[1] + u * d[2];
+                m[3] += v * d[2];
+            }
+            w[1][1] = 2.0 * w[0][0] + w[3][3];
+            w[1][2] = 2.0 * w[0][1];
+            w[2][2] = w[0][0] + 2.0 * w[3][3];
+            w[2][3] = w[0][1];
+            *fit = match solve_spd(w, m) {
+                Some(c) => FaceFit {
+                    t,
+                    b,
+                    k: c.map(|x| x as f32),
+                },
+                None => FaceFit::default(),
+            };
+        });
+    accumulate_dcurv(positions.len(), curv, corner_areas, point_areas, topo, fits)
+}
