@@ -37,6 +37,29 @@ pub enum LoadError {
         /// The names there are, comma separated.
         expected: String,
     },
+    /// Loading and preparing the mesh would need more memory than is available
+    /// ([`crate::memory`]); refused before the work starts.
+    #[error(
+        "{path}: preparing {faces} faces needs about {}, more than the {} available (set LINEDRAW_MEMORY_LIMIT to change the limit)",
+        human_bytes(*needed),
+        human_bytes(*available)
+    )]
+    TooBig {
+        /// The file.
+        path: PathBuf,
+        /// Faces in the mesh (from the file's header before loading, or as loaded).
+        faces: usize,
+        /// Estimated peak need, bytes ([`crate::memory::prepare_bytes`]).
+        needed: u64,
+        /// Memory available, bytes ([`crate::memory::available_bytes`]).
+        available: u64,
+    },
+    /// `LINEDRAW_MEMORY_LIMIT` is set to something that is not a size.
+    #[error("LINEDRAW_MEMORY_LIMIT={value}: expected a size in bytes, such as 4096, 512M or 8G")]
+    BadMemoryLimit {
+        /// The variable's value.
+        value: String,
+    },
     /// The file parsed but holds no triangles.
     #[error("{path}: the mesh has no faces")]
     NoFaces {
@@ -53,4 +76,16 @@ pub struct WriteError {
     pub path: PathBuf,
     /// What the operating system (or encoder) said.
     pub source: std::io::Error,
+}
+
+/// Bytes as a short figure: `1.5 GiB`, `320 MiB`.
+pub(crate) fn human_bytes(bytes: u64) -> String {
+    const GIB: f64 = (1u64 << 30) as f64;
+    const MIB: f64 = (1u64 << 20) as f64;
+    let b = bytes as f64;
+    if b >= GIB {
+        format!("{:.1} GiB", b / GIB)
+    } else {
+        format!("{:.0} MiB", (b / MIB).ceil())
+    }
 }

@@ -53,6 +53,7 @@
 
 pub mod error;
 pub mod lines;
+pub mod memory;
 pub mod output;
 pub mod params;
 pub mod spatial;

@@ -22,6 +22,7 @@ use std::path::{Path, PathBuf};
 const STAGES: &[(&str, u32)] = &[
     ("error", 0),
     ("lines", 0),
+    ("memory", 0),
     ("output", 0),
     ("params", 0),
     ("spatial", 0),

@@ -851,5 +851,110 @@ fn big_meshes_show_their_stages_on_a_terminal_only() {
         assert!(text.contains(want), "no {want:?} in {text}");
     }
     // The bar is cleared once done: the report ends the output.
-    assert!(text.trim_end().ends_with("bytes a face)"), "{text}");
+    let last = text.trim_end().lines().last().unwrap_or("");
+    assert!(last.starts_with("memory estimate"), "{text}");
+}
+
+#[test]
+fn a_mesh_that_will_not_fit_is_refused_before_the_work_starts() {
+    let d = tmpdir("memory");
+    let big = d.join("big.ply");
+    let big_s = big.to_str().unwrap();
+    stdout(&linedraw(&[
+        "subdivide",
+        "builtin:sphere",
+        "--levels",
+        "2",
+        "-o",
+        big_s,
+    ]));
+    // The estimate the check uses covers the peak `info` measures (where Linux reports it),
+    // without doubling it.
+    let doc: serde_json::Value =
+        serde_json::from_str(&stdout(&linedraw(&["info", big_s, "--format", "json"]))).unwrap();
+    let estimate = doc["memory_estimate_bytes"].as_u64().unwrap();
+    if let Some(peak) = doc["peak_memory_bytes"].as_u64() {
+        assert!(peak <= estimate && estimate < 2 * peak, "{peak} {estimate}");
+    }
+    let bin = env!("CARGO_BIN_EXE_linedraw");
+    let run = |limit: &str, args: &[&str]| {
+        Command::new(bin)
+            .env("LINEDRAW_MEMORY_LIMIT", limit)
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    // Refused from the PLY header, before loading: the error names the file, the faces and
+    // both sizes; nothing is written.
+    let svg = d.join("out.svg");
+    let svg_s = svg.to_str().unwrap();
+    let o = run("100M", &["render", big_s, "-o", svg_s]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("big.ply: preparing 1310720 faces needs about")
+            && err.contains("more than the 100 MiB available"),
+        "{err}"
+    );
+    assert!(!svg.exists());
+    // With room for it, the same command draws.
+    let o = run("8G", &["render", big_s, "-o", svg_s]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(svg.exists());
+    // An OBJ declares no counts: refused once loaded, before preparing.
+    let obj = d.join("tet.obj");
+    std::fs::write(
+        &obj,
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n",
+    )
+    .unwrap();
+    let o = run("1M", &["info", obj.to_str().unwrap()]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("tet.obj: preparing 4 faces needs about"),
+        "{err}"
+    );
+    // A limit that is not a size is an error, not ignored.
+    let o = run("lots", &["render", "builtin:blob", "-o", svg_s]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("LINEDRAW_MEMORY_LIMIT=lots"));
+    // A batch records the refusal in its index and draws the rest.
+    let out = d.join("batch");
+    let o = run(
+        "100M",
+        &[
+            "batch",
+            "builtin:blob",
+            big_s,
+            "-o",
+            out.to_str().unwrap(),
+            "--views",
+            "1",
+            "--size",
+            "120x90",
+            "--format",
+            "svg",
+        ],
+    );
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let index = std::fs::read_to_string(out.join("index.jsonl")).unwrap();
+    let rows: Vec<serde_json::Value> = index
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(rows.len(), 2);
+    let refused: Vec<_> = rows.iter().filter(|r| r["status"] == "error").collect();
+    assert_eq!(refused.len(), 1, "{index}");
+    assert!(
+        refused[0]["error"]
+            .as_str()
+            .unwrap()
+            .contains("needs about")
+    );
 }

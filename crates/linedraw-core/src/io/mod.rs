@@ -14,6 +14,7 @@
 //! no input makes a reader panic or allocate much more than the file's own size.
 
 use crate::error::LoadError;
+use crate::memory;
 use crate::mesh::Mesh;
 use std::fmt::Display;
 use std::path::Path;
@@ -129,6 +130,10 @@ pub struct GltfStats {
 /// Loads what a model argument names, for the command line and the viewer alike: a mesh file,
 /// or `builtin:NAME` for a procedural shape ([`crate::mesh::shapes::BUILTIN_NAMES`]). Returns
 /// a short name (the file stem or the shape's name) with the mesh.
+///
+/// A mesh whose loading and preparation would need more memory than is available
+/// ([`crate::memory`]) is refused with [`LoadError::TooBig`]: before reading, where the
+/// file's header declares its counts ([`header_counts`]), else right after loading.
 pub fn load_spec(spec: &str) -> Result<(String, Mesh), LoadError> {
     load_spec_with_report(spec).map(|(name, mesh, _)| (name, mesh))
 }
@@ -141,14 +146,76 @@ pub fn load_spec_with_report(spec: &str) -> Result<(String, Mesh, LoadReport), L
             name: name.to_string(),
             expected: shapes::BUILTIN_NAMES.join(", "),
         })?;
+        let needed = memory::prepare_bytes(mesh.vertex_count(), mesh.face_count());
+        memory::check(Path::new(spec), mesh.face_count(), needed)?;
         return Ok((name.to_string(), mesh, LoadReport::default()));
     }
     let path = Path::new(spec);
+    // Before reading: a header that declares the counts (PLY, OFF, binary STL) is enough to
+    // refuse a mesh that will not fit.
+    if let Some((v, f, len)) = header_counts(path) {
+        let needed = memory::load_bytes(len, v, f).max(memory::prepare_bytes(v, f));
+        memory::check(path, f, needed)?;
+    }
     let (mesh, report) = load_with_report(path)?;
+    memory::check(
+        path,
+        mesh.face_count(),
+        memory::prepare_bytes(mesh.vertex_count(), mesh.face_count()),
+    )?;
     let name = path
         .file_stem()
         .map_or_else(|| "model".into(), |s| s.to_string_lossy().into_owned());
     Ok((name, mesh, report))
+}
+
+/// The vertex and face counts a file's header declares, with the file's size: PLY (`element
+/// vertex`, `element face` or `tristrips`), OFF (the counts line) and binary STL (its triangle
+/// count; vertices taken as half the triangles, as welding leaves a closed mesh). Reads only
+/// the first 64 KiB; `None` for other formats or an unreadable header (the loader then says
+/// what is wrong).
+pub fn header_counts(path: &Path) -> Option<(usize, usize, u64)> {
+    use std::io::Read;
+    let mut file = std::fs::File::open(path).ok()?;
+    let len = file.metadata().ok()?.len();
+    let mut head = Vec::with_capacity(64 << 10);
+    file.by_ref().take(64 << 10).read_to_end(&mut head).ok()?;
+    let text = String::from_utf8_lossy(&head);
+    let mut tokens = text
+        .lines()
+        .map(|l| l.split('#').next().unwrap_or(""))
+        .flat_map(str::split_whitespace);
+    let format = Format::from_path(path).or_else(|| Format::detect(&head))?;
+    let (v, f) = match format {
+        Format::Ply => {
+            let header = &text[..text.find("end_header")?];
+            let count = |name: &str| {
+                header.lines().find_map(|l| {
+                    let mut w = l.split_whitespace();
+                    (w.next() == Some("element") && w.next() == Some(name))
+                        .then(|| w.next()?.parse::<usize>().ok())
+                        .flatten()
+                })
+            };
+            (
+                count("vertex")?,
+                count("face").or_else(|| count("tristrips"))?,
+            )
+        }
+        Format::Off => {
+            let keyword = tokens.next()?;
+            if !keyword.ends_with("OFF") {
+                return None;
+            }
+            (tokens.next()?.parse().ok()?, tokens.next()?.parse().ok()?)
+        }
+        Format::Stl if stl::binary_size_matches_len(&head, len) => {
+            let n = u32::from_le_bytes(head.get(80..84)?.try_into().ok()?) as usize;
+            (n / 2, n)
+        }
+        _ => return None,
+    };
+    Some((v, f, len))
 }
 
 /// The prefix of a built-in shape's name in a model argument (`builtin:blob`).

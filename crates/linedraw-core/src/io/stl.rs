@@ -19,7 +19,13 @@ fn binary_count(bytes: &[u8]) -> Option<u32> {
 
 /// Whether the file size is exactly that of a binary STL with the count it holds.
 pub(super) fn binary_size_matches(bytes: &[u8]) -> bool {
-    binary_count(bytes).is_some_and(|n| 84 + 50 * n as u64 == bytes.len() as u64)
+    binary_size_matches_len(bytes, bytes.len() as u64)
+}
+
+/// Whether a file of `len` bytes starting with `head` has exactly the size of the binary STL
+/// its header's triangle count declares.
+pub(super) fn binary_size_matches_len(head: &[u8], len: u64) -> bool {
+    binary_count(head).is_some_and(|n| 84 + 50 * n as u64 == len)
 }
 
 /// Whether the start of the file is plain text (no NUL or other control bytes).

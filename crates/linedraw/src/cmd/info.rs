@@ -28,6 +28,8 @@ pub(crate) fn info(a: InfoArgs) -> Result<()> {
         .sum();
     let gltf = m.report.gltf;
     let peak = peak_memory_bytes();
+    // What the refusal check (linedraw_core::memory) expects this mesh to need.
+    let estimate = linedraw_core::memory::prepare_bytes(s.vertex_count(), s.face_count());
     let text = match a.format {
         InfoFormat::Json => {
             let mut doc = json!({
@@ -48,6 +50,7 @@ pub(crate) fn info(a: InfoArgs) -> Result<()> {
                 "prepare_ms": ms(m.prepare_time),
                 "threads": rayon::current_num_threads(),
                 "peak_memory_bytes": peak,
+                "memory_estimate_bytes": estimate,
                 "notes": m.report.notes,
             });
             if let Some(g) = gltf {
@@ -65,7 +68,7 @@ pub(crate) fn info(a: InfoArgs) -> Result<()> {
         InfoFormat::Text => {
             let c = s.bsphere().center;
             format!(
-                "model                 {}\nvertices              {}\nfaces                 {}\nunreferenced vertices {}\nedges                 {}\nboundary edges        {}\nnon-manifold edges    {}\ncomponents            {}\nface groups           {}\nmaterial edges        {}\nbounding box          ({}, {}, {}) to ({}, {}, {})\nbounding sphere       centre ({}, {}, {}) radius {}\nfeature size          {}\nload                  {:.2} ms\nprepare               {:.2} ms on {} threads\npeak memory           {}\n",
+                "model                 {}\nvertices              {}\nfaces                 {}\nunreferenced vertices {}\nedges                 {}\nboundary edges        {}\nnon-manifold edges    {}\ncomponents            {}\nface groups           {}\nmaterial edges        {}\nbounding box          ({}, {}, {}) to ({}, {}, {})\nbounding sphere       centre ({}, {}, {}) radius {}\nfeature size          {}\nload                  {:.2} ms\nprepare               {:.2} ms on {} threads\npeak memory           {}\nmemory estimate       {:.1} MB\n",
                 a.model,
                 s.vertex_count(),
                 s.face_count(),
@@ -98,6 +101,7 @@ pub(crate) fn info(a: InfoArgs) -> Result<()> {
                         b as f64 / s.face_count().max(1) as f64
                     )
                 ),
+                estimate as f64 / 1e6,
             ) + &gltf.map_or_else(String::new, |g| {
                 format!(
                     "gltf primitives       {}\ngltf instances        {}\ngltf materials        {}\nvertices before weld  {}\nvertices after weld   {}\nskipped primitives    {}\n",

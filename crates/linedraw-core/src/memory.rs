@@ -1,0 +1,172 @@
+//! How much memory loading and preparing a mesh takes, and how much there is: so that a mesh
+//! that will not fit is refused with a clear error before the work starts
+//! ([`LoadError::TooBig`]), not aborted half way by the allocator.
+//!
+//! [`prepare_bytes`] adds up the arrays a prepared [`Surface`](crate::Surface) holds and the
+//! largest set of temporary ones its stages hold at once (the per-face fits and corner areas
+//! of the curvature passes); [`load_bytes`] the file, read whole, and the mesh parsed from it.
+//! Both add a fifth for the allocator and [`BASE_BYTES`] for the program itself and a drawing.
+//! `linedraw info` prints the estimate beside the measured peak.
+//!
+//! [`available_bytes`] is `LINEDRAW_MEMORY_LIMIT` if set (bytes, or with a K, M, G or T
+//! suffix, powers of 1024), else the smaller of the kernel's `MemAvailable` and what the
+//! process's cgroup (v2) may still use: on a shared node, a scheduler's limit counts.
+
+use crate::error::LoadError;
+use std::path::Path;
+
+/// Memory for the program itself, its threads and one drawing (depth buffer, segments), bytes.
+pub const BASE_BYTES: u64 = 32 << 20;
+
+/// The environment variable that sets the memory limit (see the module docs).
+pub const LIMIT_VAR: &str = "LINEDRAW_MEMORY_LIMIT";
+
+/// Edges per face assumed by the estimates (a closed manifold mesh has 1.5).
+const EDGES_PER_FACE: f64 = 1.5;
+
+/// With the allocator's share and the base added.
+fn with_overhead(bytes: f64) -> u64 {
+    (bytes * 1.2) as u64 + BASE_BYTES
+}
+
+/// Estimated peak bytes of preparing (and then drawing) a mesh of `vertices` and `faces`, the
+/// mesh itself included.
+pub fn prepare_bytes(vertices: usize, faces: usize) -> u64 {
+    let (v, f) = (vertices as f64, faces as f64);
+    let edges = EDGES_PER_FACE * f;
+    // Positions and faces.
+    let mesh = 12.0 * v + 12.0 * f;
+    // Vertex → corner lists, edges with their face counts, each face's edges and boundary sides.
+    let topology = 4.0 * v + 12.0 * f + 12.0 * edges + 12.0 * f + f;
+    // Normals, point areas, curvatures and directions, derivatives.
+    let fields = (12.0 + 4.0 + 32.0 + 16.0) * v;
+    // The stages' largest temporaries: the per-face fits with the corner areas (curvature),
+    // or the view inputs with the corner areas (last stage).
+    let temporaries = f64::max(40.0 * f + 12.0 * f, 72.0 * v + 12.0 * f);
+    with_overhead(mesh + topology + fields + temporaries)
+}
+
+/// Estimated peak bytes of loading a mesh file of `file_bytes` (read whole) holding
+/// `vertices` and `faces`.
+pub fn load_bytes(file_bytes: u64, vertices: usize, faces: usize) -> u64 {
+    with_overhead(file_bytes as f64 + 12.0 * vertices as f64 + 12.0 * faces as f64)
+}
+
+/// The memory this process may still use, bytes: `LINEDRAW_MEMORY_LIMIT`, or else the smaller
+/// of `MemAvailable` and the cgroup's remaining allowance (`None` where neither can be read,
+/// as on systems other than Linux). Errors if the variable is set but not a size.
+pub fn available_bytes() -> Result<Option<u64>, LoadError> {
+    if let Some(v) = std::env::var_os(LIMIT_VAR) {
+        let text = v.to_string_lossy();
+        return parse_size(&text)
+            .map(Some)
+            .ok_or_else(|| LoadError::BadMemoryLimit {
+                value: text.into_owned(),
+            });
+    }
+    let meminfo = std::fs::read_to_string("/proc/meminfo").ok().and_then(|s| {
+        let line = s.lines().find(|l| l.starts_with("MemAvailable:"))?;
+        let kb: u64 = line["MemAvailable:".len()..]
+            .trim()
+            .trim_end_matches("kB")
+            .trim()
+            .parse()
+            .ok()?;
+        Some(kb * 1024)
+    });
+    let cgroup = cgroup_remaining();
+    Ok(match (meminfo, cgroup) {
+        (Some(a), Some(b)) => Some(a.min(b)),
+        (a, b) => a.or(b),
+    })
+}
+
+/// What the process's cgroup (v2) may still allocate: `memory.max` less `memory.current`, or
+/// `None` without a limit.
+fn cgroup_remaining() -> Option<u64> {
+    let rel = std::fs::read_to_string("/proc/self/cgroup").ok()?;
+    let path = rel.lines().find_map(|l| l.strip_prefix("0::"))?;
+    let dir = Path::new("/sys/fs/cgroup").join(path.trim_start_matches('/'));
+    let max: u64 = std::fs::read_to_string(dir.join("memory.max"))
+        .ok()?
+        .trim()
+        .parse()
+        .ok()?;
+    let current: u64 = std::fs::read_to_string(dir.join("memory.current"))
+        .ok()?
+        .trim()
+        .parse()
+        .ok()?;
+    Some(max.saturating_sub(current))
+}
+
+/// A size in bytes: digits, optionally followed by K, M, G or T (powers of 1024; `KiB`, `MB`
+/// and the like read the same), case-insensitive.
+pub fn parse_size(text: &str) -> Option<u64> {
+    let t = text.trim();
+    let digits = t.find(|c: char| !c.is_ascii_digit()).unwrap_or(t.len());
+    let n: u64 = t[..digits].parse().ok()?;
+    let unit = t[digits..].trim().to_ascii_lowercase();
+    let unit = unit.trim_end_matches('b').trim_end_matches('i');
+    let shift = match unit {
+        "" => 0,
+        "k" => 10,
+        "m" => 20,
+        "g" => 30,
+        "t" => 40,
+        _ => return None,
+    };
+    n.checked_mul(1 << shift)
+}
+
+/// Refuses a job of `needed` bytes on the mesh of `path` (`faces` faces) when less memory is
+/// available ([`available_bytes`]); passes where the available memory cannot be read.
+pub fn check(path: &Path, faces: usize, needed: u64) -> Result<(), LoadError> {
+    match available_bytes()? {
+        Some(available) if needed > available => Err(LoadError::TooBig {
+            path: path.to_path_buf(),
+            faces,
+            needed,
+            available,
+        }),
+        _ => Ok(()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sizes_parse_with_binary_suffixes_and_reject_the_rest() {
+        assert_eq!(parse_size("4096"), Some(4096));
+        assert_eq!(parse_size("512M"), Some(512 << 20));
+        assert_eq!(parse_size("8g"), Some(8 << 30));
+        assert_eq!(parse_size("2 GiB"), Some(2 << 30));
+        assert_eq!(parse_size("1KB"), Some(1024));
+        assert_eq!(parse_size("1T"), Some(1 << 40));
+        assert_eq!(parse_size(""), None);
+        assert_eq!(parse_size("lots"), None);
+        assert_eq!(parse_size("5X"), None);
+        assert_eq!(parse_size("-3"), None);
+        assert_eq!(parse_size("99999999999999999999"), None);
+        assert_eq!(parse_size("20000000T"), None);
+    }
+
+    #[test]
+    fn estimates_grow_linearly_with_the_mesh() {
+        let a = prepare_bytes(1_000_000, 2_000_000) - BASE_BYTES;
+        let b = prepare_bytes(2_000_000, 4_000_000) - BASE_BYTES;
+        assert!((b as f64 / a as f64 - 2.0).abs() < 1e-6);
+        // A mesh with twice the faces per vertex needs more, but less than twice as much.
+        let c = prepare_bytes(1_000_000, 4_000_000);
+        assert!(c > prepare_bytes(1_000_000, 2_000_000) && c < b + BASE_BYTES);
+        // Loading reads the file whole.
+        assert_eq!(
+            load_bytes(1 << 30, 0, 0) - load_bytes(0, 0, 0),
+            ((1u64 << 30) as f64 * 1.2) as u64
+        );
+        assert_eq!(crate::error::human_bytes(3 << 29), "1.5 GiB");
+        assert_eq!(crate::error::human_bytes(320 << 20), "320 MiB");
+    }
+}
