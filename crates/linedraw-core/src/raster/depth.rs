@@ -19,6 +19,11 @@ const SETUP_CHUNK: usize = 8192;
 /// depths, slopes and faces stay in cache while its triangles stream by).
 const BAND_ROWS: usize = 16;
 
+/// Meshes of more faces than this keep only face ids between binning and drawing (4 bytes
+/// a face instead of a 68-byte set-up triangle), and the bands set their faces up again:
+/// about 5% slower, and 64 bytes a face less at the peak of a big mesh's drawing.
+pub(super) const LEAN_FACES: usize = 1 << 19;
+
 /// Relative `units` term of the depth bias (see [`super::DrawOptions::depth_bias`]).
 const BIAS_UNITS_REL: f32 = 1e-4;
 
@@ -89,7 +94,8 @@ impl Edge {
 }
 
 /// A triangle set up for rasterisation, kept small (68 bytes): the set-up triangles of a
-/// drawing stream through memory twice, once written and once read by the bands.
+/// drawing stream through memory twice, once written and once read by the bands (for meshes
+/// above [`LEAN_FACES`] faces, the bands set them up from face ids instead).
 #[derive(Clone, Copy, Debug)]
 struct Tri {
     /// Screen corners, pixels.
@@ -129,14 +135,98 @@ impl Tri {
     }
 }
 
-/// Working memory of the depth pass, kept between drawings: the projected positions and the
-/// set-up triangles per chunk of faces and band of rows.
+/// Working memory of the depth pass, kept between drawings: the projected positions and, per
+/// chunk of faces and band of rows, the set-up triangles (or, above [`LEAN_FACES`] faces,
+/// the face ids).
 #[derive(Debug, Default)]
 pub(super) struct RasterScratch {
     /// The surface's positions projected to pixels and depth.
     pub(super) screen: Vec<Vec3>,
-    /// `lists[chunk][band]`: the triangles of a chunk of faces that reach a band, in face order.
-    lists: Vec<Vec<Vec<Tri>>>,
+    /// `tris[chunk][band]`: the set-up triangles of a chunk that reach a band, in face order.
+    tris: Vec<Vec<Vec<Tri>>>,
+    /// `ids[chunk][band]`: the faces of a chunk that may reach a band, in face order (above
+    /// [`LEAN_FACES`] faces, instead of `tris`).
+    ids: Vec<Vec<Vec<u32>>>,
+}
+
+/// What the bands set their faces up from: the faces, their corners projected, the projection
+/// kind and the image size.
+struct Faces<'a> {
+    faces: &'a [[u32; 3]],
+    screen: &'a [Vec3],
+    perspective: bool,
+    width: u32,
+    height: u32,
+}
+
+/// What a band list holds: set-up triangles, or face ids set up when drawn.
+trait Listed: Copy + Send + Sync {
+    /// The item for face `f` and the rows it reaches, or `None` if it draws nothing.
+    fn bin(f: u32, faces: &Faces) -> Option<(Self, u32, u32)>;
+    /// The triangle to draw.
+    fn tri(&self, faces: &Faces) -> Option<Tri>;
+}
+
+impl Listed for Tri {
+    #[inline]
+    fn bin(f: u32, faces: &Faces) -> Option<(Tri, u32, u32)> {
+        let tri = faces.setup(f)?;
+        Some((tri, tri.y0, tri.y1))
+    }
+    #[inline]
+    fn tri(&self, _: &Faces) -> Option<Tri> {
+        Some(*self)
+    }
+}
+
+impl Listed for u32 {
+    #[inline]
+    fn bin(f: u32, faces: &Faces) -> Option<(u32, u32, u32)> {
+        let (y0, y1) = row_range(&faces.faces[f as usize], faces.screen, faces.height)?;
+        Some((f, y0, y1))
+    }
+    #[inline]
+    fn tri(&self, faces: &Faces) -> Option<Tri> {
+        faces.setup(*self)
+    }
+}
+
+impl Faces<'_> {
+    /// [`setup`] of face `f`.
+    #[inline]
+    fn setup(&self, f: u32) -> Option<Tri> {
+        let face = &self.faces[f as usize];
+        setup(
+            f,
+            face,
+            self.screen,
+            self.perspective,
+            self.width,
+            self.height,
+        )
+    }
+
+    /// `lists[chunk][band]`, refilled: each face's item in the bands of rows it reaches.
+    fn bin<T: Listed>(&self, lists: &mut Vec<Vec<Vec<T>>>, nbands: usize) {
+        let nchunks = self.faces.len().div_ceil(SETUP_CHUNK);
+        lists.resize_with(nchunks, Vec::new);
+        lists.truncate(nchunks);
+        lists.par_iter_mut().enumerate().for_each(|(c, bands)| {
+            bands.resize_with(nbands, Vec::new);
+            bands.truncate(nbands);
+            bands.iter_mut().for_each(Vec::clear);
+            let f0 = c * SETUP_CHUNK;
+            for f in f0..(f0 + SETUP_CHUNK).min(self.faces.len()) {
+                let Some((item, y0, y1)) = T::bin(f as u32, self) else {
+                    continue;
+                };
+                let (b0, b1) = (y0 as usize / BAND_ROWS, y1 as usize / BAND_ROWS);
+                for band in &mut bands[b0..=b1] {
+                    band.push(item);
+                }
+            }
+        });
+    }
 }
 
 /// Rows `j0..=j1` of the buffer, borrowed: the slices start at row `j0`.
@@ -177,17 +267,18 @@ impl<'a> Band<'a> {
         }
     }
 
-    /// Draws every set-up triangle that reaches band `b` (this band), chunk after chunk, in
-    /// face order.
-    fn draw_lists<const FACES: bool>(
+    /// Draws every triangle listed for band `b` (this band), chunk after chunk, in face order.
+    fn draw_lists<const FACES: bool, T: Listed>(
         &mut self,
         b: usize,
-        lists: &[Vec<Vec<Tri>>],
-        perspective: bool,
+        lists: &[Vec<Vec<T>>],
+        faces: &Faces,
     ) {
         for bands in lists {
-            for tri in &bands[b] {
-                self.draw::<FACES>(tri, perspective);
+            for item in &bands[b] {
+                if let Some(tri) = item.tri(faces) {
+                    self.draw::<FACES>(&tri, faces.perspective);
+                }
             }
         }
     }
@@ -361,6 +452,21 @@ impl DepthBuffer {
         scratch: &mut RasterScratch,
         fresh: bool,
     ) {
+        let lean = surf.faces.len() > LEAN_FACES;
+        self.rasterize_lists(surf, screen, perspective, scratch, fresh, lean);
+    }
+
+    /// [`Self::rasterize_projected`], keeping face ids (`lean`) or set-up triangles between
+    /// binning and drawing: the same depths either way.
+    fn rasterize_lists(
+        &mut self,
+        surf: &SurfaceRef,
+        screen: &[Vec3],
+        perspective: bool,
+        scratch: &mut RasterScratch,
+        fresh: bool,
+        lean: bool,
+    ) {
         let (w, h) = (self.width, self.height);
         if fresh {
             // Bands are reset as they are drawn; without faces, nothing is drawn.
@@ -371,33 +477,32 @@ impl DepthBuffer {
         if w == 0 || h == 0 || surf.faces.is_empty() {
             return;
         }
-        let row = w as usize;
         let nbands = (h as usize).div_ceil(BAND_ROWS);
-        let nchunks = surf.faces.len().div_ceil(SETUP_CHUNK);
-        // Set-up triangles, per chunk of faces and per band of rows they reach, in face order.
-        // The chunks and bands are fixed sizes: each band draws its triangles in face order,
-        // and every pixel keeps the nearest depth, ties to the lowest face index, whatever the
-        // number of threads.
-        let lists = &mut scratch.lists;
-        lists.resize_with(nchunks, Vec::new);
-        lists.truncate(nchunks);
-        lists.par_iter_mut().enumerate().for_each(|(c, bands)| {
-            bands.resize_with(nbands, Vec::new);
-            bands.truncate(nbands);
-            bands.iter_mut().for_each(Vec::clear);
-            let f0 = c * SETUP_CHUNK;
-            let end = (f0 + SETUP_CHUNK).min(surf.faces.len());
-            for (f, face) in surf.faces[f0..end].iter().enumerate() {
-                let Some(tri) = setup((f0 + f) as u32, face, screen, perspective, w, h) else {
-                    continue;
-                };
-                let (b0, b1) = (tri.y0 as usize / BAND_ROWS, tri.y1 as usize / BAND_ROWS);
-                for band in &mut bands[b0..=b1] {
-                    band.push(tri);
-                }
-            }
-        });
-        let lists = &scratch.lists;
+        // Set-up triangles (or face ids), per chunk of faces and per band of rows they reach,
+        // in face order. The chunks and bands are fixed sizes: each band draws its triangles
+        // in face order, and every pixel keeps the nearest depth, ties to the lowest face
+        // index, whatever the number of threads.
+        let faces = Faces {
+            faces: surf.faces,
+            screen,
+            perspective,
+            width: w,
+            height: h,
+        };
+        if lean {
+            scratch.tris.clear();
+            faces.bin(&mut scratch.ids, nbands);
+            self.draw_bands(&scratch.ids, &faces, fresh);
+        } else {
+            scratch.ids.clear();
+            faces.bin(&mut scratch.tris, nbands);
+            self.draw_bands(&scratch.tris, &faces, fresh);
+        }
+    }
+
+    /// Draws each band of rows from its lists, in parallel.
+    fn draw_bands<T: Listed>(&mut self, lists: &[Vec<Vec<T>>], faces: &Faces, fresh: bool) {
+        let row = self.width as usize;
         let chunk = row * BAND_ROWS;
         let bands = self
             .depth
@@ -406,21 +511,15 @@ impl DepthBuffer {
             .enumerate();
         if self.face.is_empty() {
             bands.for_each(|(b, (depth, slope))| {
-                Band::new(b, row, depth, slope, &mut [], fresh).draw_lists::<false>(
-                    b,
-                    lists,
-                    perspective,
-                )
+                Band::new(b, row, depth, slope, &mut [], fresh)
+                    .draw_lists::<false, T>(b, lists, faces)
             });
         } else {
             bands
                 .zip(self.face.par_chunks_mut(chunk))
                 .for_each(|((b, (depth, slope)), face)| {
-                    Band::new(b, row, depth, slope, face, fresh).draw_lists::<true>(
-                        b,
-                        lists,
-                        perspective,
-                    )
+                    Band::new(b, row, depth, slope, face, fresh)
+                        .draw_lists::<true, T>(b, lists, faces)
                 });
         }
     }
@@ -459,6 +558,26 @@ impl DepthBuffer {
         }
         false
     }
+}
+
+/// The rows of pixel centres face `face` may cover (`y0..=y1`, clamped to the image), by
+/// [`setup`]'s operations, or `None` where `setup` rejects it for a corner (bad index,
+/// non-finite, at or behind the near depth) or for its rows; `setup` may still reject it for
+/// its columns or area.
+#[inline]
+fn row_range(face: &[u32; 3], screen: &[Vec3], height: u32) -> Option<(u32, u32)> {
+    let mut y = [0.0f32; 3];
+    for (k, &i) in face.iter().enumerate() {
+        let p = *screen.get(i as usize)?;
+        if !p.is_finite() || p.z <= NEAR_DEPTH {
+            return None;
+        }
+        y[k] = p.y;
+    }
+    let (ymin, ymax) = (y[0].min(y[1]).min(y[2]), y[0].max(y[1]).max(y[2]));
+    let y0 = ceil_f32(ymin - 0.5).max(0.0);
+    let y1 = floor_f32(ymax - 0.5).min(height as f32 - 1.0);
+    (y0 <= y1).then_some((y0 as u32, y1 as u32))
 }
 
 /// Sets up face `f` for rasterisation, or `None` if it is degenerate, off-screen, has a bad
@@ -536,6 +655,83 @@ fn setup(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn lean_lists_draw_the_same_depths_slopes_and_faces() {
+        // Overlapping triangles at many depths, larger than a band, partly off the image, on
+        // a 97x61 image (bands that end early), drawn both ways, over a dirty buffer too.
+        let mut s = 99u64;
+        let mut r = || {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1);
+            (s >> 40) as f32 / (1u64 << 24) as f32
+        };
+        let screen: Vec<Vec3> = (0..600)
+            .map(|_| Vec3::new(r() * 120.0 - 10.0, r() * 80.0 - 10.0, r() * 3.0 + 0.1))
+            .collect();
+        let faces: Vec<[u32; 3]> = (0..3000)
+            .map(|i| [(i * 7) % 600, (i * 13 + 1) % 600, (i * 31 + 2) % 600])
+            .collect();
+        let surf = SurfaceRef {
+            positions: &[],
+            normals: &[],
+            faces: &faces,
+        };
+        for perspective in [false, true] {
+            for fresh in [false, true] {
+                let draw = |lean: bool| {
+                    let mut db = DepthBuffer::new(97, 61);
+                    db.set_keep_faces(true);
+                    db.depth.fill(0.7);
+                    let mut scratch = RasterScratch::default();
+                    db.rasterize_lists(&surf, &screen, perspective, &mut scratch, fresh, lean);
+                    (db.depth, db.slope, db.face)
+                };
+                let (a, b) = (draw(false), draw(true));
+                assert!(a.0.iter().filter(|d| d.is_finite() && **d != 0.7).count() > 1000);
+                assert_eq!(
+                    a.0.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+                    b.0.iter().map(|x| x.to_bits()).collect::<Vec<_>>()
+                );
+                assert_eq!(
+                    a.1.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+                    b.1.iter().map(|x| x.to_bits()).collect::<Vec<_>>()
+                );
+                assert_eq!(a.2, b.2);
+            }
+        }
+    }
+
+    #[test]
+    fn row_ranges_are_the_rows_setup_gives_and_reject_only_what_setup_rejects() {
+        // Corners scattered over and around a 40x30 image, some behind the near depth, some
+        // non-finite, one index out of range.
+        let mut s = 12345u64;
+        let mut r = || {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1);
+            (s >> 40) as f32 / (1u64 << 24) as f32
+        };
+        let mut screen: Vec<Vec3> = (0..300)
+            .map(|_| Vec3::new(r() * 60.0 - 10.0, r() * 50.0 - 10.0, r() * 4.0 - 0.5))
+            .collect();
+        screen[7].x = f32::NAN;
+        screen[8].y = f32::INFINITY;
+        let faces: Vec<[u32; 3]> = (0..2000)
+            .map(|i| [(i * 7) % 300, (i * 13 + 1) % 300, (i * 31 + 2) % 301])
+            .collect();
+        let (mut set_up, mut ranged) = (0, 0);
+        for (f, face) in faces.iter().enumerate() {
+            for perspective in [false, true] {
+                let tri = setup(f as u32, face, &screen, perspective, 40, 30);
+                let rows = row_range(face, &screen, 30);
+                if let Some(t) = tri {
+                    assert_eq!(rows, Some((t.y0, t.y1)), "face {f}");
+                    set_up += 1;
+                }
+                ranged += rows.is_some() as usize;
+            }
+        }
+        assert!(set_up > 200 && ranged > set_up, "{set_up} {ranged}");
+    }
 
     #[test]
     fn shared_edge_pixels_are_counted_once() {
