@@ -41,7 +41,7 @@ pub fn prepare_bytes(vertices: usize, faces: usize) -> u64 {
     // Normals, point areas, curvatures and directions, derivatives.
     let fields = (12.0 + 4.0 + 32.0 + 16.0) * v;
     // The stages' largest temporaries: the per-face fits with the corner areas (curvature),
-    // or the view inputs with the corner areas (last stage).
+    // or the edges and view inputs at the end (counted with the topology above).
     let temporaries = f64::max(40.0 * f + 12.0 * f, 72.0 * v + 12.0 * f);
     with_overhead(mesh + topology + fields + temporaries)
 }

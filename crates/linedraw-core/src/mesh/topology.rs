@@ -38,28 +38,44 @@ impl Topology {
     /// Builds the connectivity of `faces` over `vertex_count` vertices. Every index must be
     /// below `vertex_count` (the loaders guarantee it).
     pub fn build(vertex_count: usize, faces: &[[u32; 3]]) -> Topology {
+        let mut t = Topology::corners_only(vertex_count, faces);
+        t.add_edges(faces);
+        t
+    }
+
+    /// The vertex → corner lists alone, with the count of unreferenced vertices: what the
+    /// per-vertex passes of the preparation read. The edge fields and the component count stay
+    /// empty until [`Self::add_edges`] (the preparation adds them after its curvature passes,
+    /// so that the edge arrays and those passes' temporaries are not held at once).
+    pub fn corners_only(vertex_count: usize, faces: &[[u32; 3]]) -> Topology {
         let (corner_offsets, vertex_corners) = vertex_corner_csr(vertex_count, faces);
         let unreferenced_vertices = corner_offsets.windows(2).filter(|w| w[0] == w[1]).count();
-
-        // Components (a sequential union-find) run beside the edge construction.
-        let (components, (edges, edge_faces, face_edges, boundary_sides)) = rayon::join(
-            || count_components(vertex_count, faces, &corner_offsets),
-            || build_edges(vertex_count, faces, &corner_offsets, &vertex_corners),
-        );
-        let boundary_edges = edge_faces.iter().filter(|&&n| n == 1).count();
-        let nonmanifold_edges = edge_faces.iter().filter(|&&n| n > 2).count();
         Topology {
             corner_offsets,
             vertex_corners,
-            edges,
-            edge_faces,
-            face_edges,
-            boundary_sides,
             unreferenced_vertices,
-            boundary_edges,
-            nonmanifold_edges,
-            components,
+            ..Topology::default()
         }
+    }
+
+    /// Adds the edges (`edges`, `edge_faces`, `face_edges`, `boundary_sides` and their
+    /// counts) and the component count to a [`Self::corners_only`] topology of the same
+    /// `faces`.
+    pub fn add_edges(&mut self, faces: &[[u32; 3]]) {
+        let vertex_count = self.corner_offsets.len().saturating_sub(1);
+        let (offsets, corners) = (&self.corner_offsets, &self.vertex_corners);
+        // Components (a sequential union-find) run beside the edge construction.
+        let (components, (edges, edge_faces, face_edges, boundary_sides)) = rayon::join(
+            || count_components(vertex_count, faces, offsets),
+            || build_edges(vertex_count, faces, offsets, corners),
+        );
+        self.boundary_edges = edge_faces.iter().filter(|&&n| n == 1).count();
+        self.nonmanifold_edges = edge_faces.iter().filter(|&&n| n > 2).count();
+        self.components = components;
+        self.edges = edges;
+        self.edge_faces = edge_faces;
+        self.face_edges = face_edges;
+        self.boundary_sides = boundary_sides;
     }
 
     /// The corners of vertex `v` (see the module docs).
@@ -299,6 +315,31 @@ mod tests {
         assert_eq!(t.edge_faces, counts);
         assert_eq!(t.face_edges, face_edges);
         assert_eq!(t.boundary_sides, bits);
+    }
+
+    #[test]
+    fn corners_then_edges_is_the_whole_build() {
+        let blob = crate::mesh::shapes::builtin("blob").unwrap();
+        let whole = Topology::build(blob.positions.len() + 3, &blob.faces);
+        let mut t = Topology::corners_only(blob.positions.len() + 3, &blob.faces);
+        assert_eq!(t.corner_offsets, whole.corner_offsets);
+        assert_eq!(t.vertex_corners, whole.vertex_corners);
+        assert_eq!(t.unreferenced_vertices, 3);
+        assert!(t.edges.is_empty() && t.face_edges.is_empty() && t.components == 0);
+        t.add_edges(&blob.faces);
+        assert_eq!(t.edges, whole.edges);
+        assert_eq!(t.edge_faces, whole.edge_faces);
+        assert_eq!(t.face_edges, whole.face_edges);
+        assert_eq!(t.boundary_sides, whole.boundary_sides);
+        assert_eq!(
+            (t.boundary_edges, t.nonmanifold_edges, t.components),
+            (
+                whole.boundary_edges,
+                whole.nonmanifold_edges,
+                whole.components
+            )
+        );
+        assert_eq!(t.components, 1);
     }
 
     #[test]

@@ -74,7 +74,8 @@ pub struct Surface {
 /// How long each preparation stage took.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct PrepareTimings {
-    /// Topology (adjacency, edges, components).
+    /// Topology (adjacency, edges, components): the vertex → corner lists at the start and the
+    /// edges near the end, added up.
     pub topology: Duration,
     /// Normals and Voronoi areas.
     pub normals: Duration,
@@ -92,7 +93,7 @@ pub struct PrepareTimings {
 /// [`Surface::prepare_with_progress`] (a progress bar's steps).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum PrepareStage {
-    /// Connectivity (adjacency, edges, components), beside the bounding sphere.
+    /// Connectivity (the vertex → corner lists), beside the bounding sphere.
     Topology,
     /// Vertex normals and Voronoi point areas.
     Normals,
@@ -100,7 +101,7 @@ pub enum PrepareStage {
     Curvature,
     /// Derivative of curvature.
     Dcurv,
-    /// Feature size and the per-view kernel's inputs.
+    /// The edges and components, then the feature size and the per-view kernel's inputs.
     ViewInputs,
 }
 
@@ -121,7 +122,7 @@ impl PrepareStage {
             PrepareStage::Normals => "normals and point areas",
             PrepareStage::Curvature => "curvatures",
             PrepareStage::Dcurv => "curvature derivatives",
-            PrepareStage::ViewInputs => "feature size and view inputs",
+            PrepareStage::ViewInputs => "edges and view inputs",
         }
     }
 
@@ -152,9 +153,10 @@ impl Surface {
         let t0 = Instant::now();
         progress(PrepareStage::Topology);
         // Stages with sequential parts run beside each other: the bounding sphere beside the
-        // topology.
-        let (topology, (bsphere, bsphere_time)) = rayon::join(
-            || Topology::build(nv, &faces),
+        // vertex → corner lists. The edges come after the curvature passes have freed their
+        // temporaries, and before the view inputs: a lower peak of memory.
+        let (mut topology, (bsphere, bsphere_time)) = rayon::join(
+            || Topology::corners_only(nv, &faces),
             || {
                 let t = Instant::now();
                 (smallest_enclosing_sphere(&positions), t.elapsed())
@@ -190,8 +192,11 @@ impl Surface {
             &positions, &faces, &curvature, &ca, &pa, &topology, &mut fits,
         );
         drop(fits);
+        drop(ca);
         let t4 = Instant::now();
         progress(PrepareStage::ViewInputs);
+        topology.add_edges(&faces);
+        let edge_time = t4.elapsed();
         let feature_size = feature_size(&curvature.curv1, &curvature.curv2, bsphere.radius);
         let view_inputs = ViewInputs::new(&positions, &normals, &curvature, &dcurv);
         let t5 = Instant::now();
@@ -208,7 +213,7 @@ impl Surface {
             bsphere,
             feature_size,
             timings: PrepareTimings {
-                topology: t1 - t0,
+                topology: t1 - t0 + edge_time,
                 normals: t2 - t1,
                 curvature: t3 - t2,
                 dcurv: t4 - t3,
