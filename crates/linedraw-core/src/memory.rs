@@ -40,8 +40,9 @@ pub fn prepare_bytes(vertices: usize, faces: usize) -> u64 {
     let topology = 4.0 * v + 12.0 * f + 12.0 * edges + 12.0 * f + f;
     // Normals, point areas, curvatures and directions, derivatives.
     let fields = (12.0 + 4.0 + 32.0 + 16.0) * v;
-    // The stages' largest temporaries: the per-face fits with the corner areas (curvature),
-    // or the edges and view inputs at the end (counted with the topology above).
+    // The stages' largest temporaries: the per-face fits with the corner areas (curvature
+    // passes), or the view inputs with the edges' working memory (last stage). The measured
+    // peaks stay below the total (`info` prints both).
     let temporaries = f64::max(40.0 * f + 12.0 * f, 72.0 * v + 12.0 * f);
     with_overhead(mesh + topology + fields + temporaries)
 }
