@@ -805,11 +805,9 @@ fn gpu_backend_prints_the_cpu_curvature_lines() {
     assert_eq!(String::from_utf8(gpu.stdout).unwrap(), cpu);
 }
 
-#[test]
-fn big_meshes_show_their_stages_on_a_terminal_only() {
-    // 1.3M faces: the level-6 icosphere subdivided twice.
-    let d = tmpdir("progress");
-    let big = d.join("big.ply");
+/// `big.ply` in `dir`: the level-6 icosphere subdivided twice, 1,310,720 faces.
+fn big_sphere(dir: &Path) -> std::path::PathBuf {
+    let big = dir.join("big.ply");
     stdout(&linedraw(&[
         "subdivide",
         "builtin:sphere",
@@ -818,6 +816,13 @@ fn big_meshes_show_their_stages_on_a_terminal_only() {
         "-o",
         big.to_str().unwrap(),
     ]));
+    big
+}
+
+#[test]
+fn big_meshes_show_their_stages_on_a_terminal_only() {
+    let d = tmpdir("progress");
+    let big = big_sphere(&d);
     let bin = env!("CARGO_BIN_EXE_linedraw");
     // Not a terminal: the report alone, nothing on standard error.
     let out = linedraw(&["info", big.to_str().unwrap()]);
@@ -858,16 +863,8 @@ fn big_meshes_show_their_stages_on_a_terminal_only() {
 #[test]
 fn a_mesh_that_will_not_fit_is_refused_before_the_work_starts() {
     let d = tmpdir("memory");
-    let big = d.join("big.ply");
+    let big = big_sphere(&d);
     let big_s = big.to_str().unwrap();
-    stdout(&linedraw(&[
-        "subdivide",
-        "builtin:sphere",
-        "--levels",
-        "2",
-        "-o",
-        big_s,
-    ]));
     // The estimate the check uses covers the peak `info` measures (where Linux reports it),
     // without doubling it.
     let doc: serde_json::Value =

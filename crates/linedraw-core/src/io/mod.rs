@@ -146,8 +146,7 @@ pub fn load_spec_with_report(spec: &str) -> Result<(String, Mesh, LoadReport), L
             name: name.to_string(),
             expected: shapes::BUILTIN_NAMES.join(", "),
         })?;
-        let needed = memory::prepare_bytes(mesh.vertex_count(), mesh.face_count());
-        memory::check(Path::new(spec), mesh.face_count(), needed)?;
+        check_fits(Path::new(spec), &mesh)?;
         return Ok((name.to_string(), mesh, LoadReport::default()));
     }
     let path = Path::new(spec);
@@ -158,15 +157,18 @@ pub fn load_spec_with_report(spec: &str) -> Result<(String, Mesh, LoadReport), L
         memory::check(path, f, needed)?;
     }
     let (mesh, report) = load_with_report(path)?;
-    memory::check(
-        path,
-        mesh.face_count(),
-        memory::prepare_bytes(mesh.vertex_count(), mesh.face_count()),
-    )?;
+    check_fits(path, &mesh)?;
     let name = path
         .file_stem()
         .map_or_else(|| "model".into(), |s| s.to_string_lossy().into_owned());
     Ok((name, mesh, report))
+}
+
+/// Refuses (as [`LoadError::TooBig`]) a loaded mesh whose preparation would not fit in the
+/// memory available.
+fn check_fits(path: &Path, mesh: &Mesh) -> Result<(), LoadError> {
+    let needed = memory::prepare_bytes(mesh.vertex_count(), mesh.face_count());
+    memory::check(path, mesh.face_count(), needed)
 }
 
 /// The vertex and face counts a file's header declares, with the file's size: PLY (`element
@@ -181,10 +183,6 @@ pub fn header_counts(path: &Path) -> Option<(usize, usize, u64)> {
     let mut head = Vec::with_capacity(64 << 10);
     file.by_ref().take(64 << 10).read_to_end(&mut head).ok()?;
     let text = String::from_utf8_lossy(&head);
-    let mut tokens = text
-        .lines()
-        .map(|l| l.split('#').next().unwrap_or(""))
-        .flat_map(str::split_whitespace);
     let format = Format::from_path(path).or_else(|| Format::detect(&head))?;
     let (v, f) = match format {
         Format::Ply => {
@@ -203,6 +201,11 @@ pub fn header_counts(path: &Path) -> Option<(usize, usize, u64)> {
             )
         }
         Format::Off => {
+            // The first words outside comments: the keyword, then the counts.
+            let mut tokens = text
+                .lines()
+                .map(|l| l.split('#').next().unwrap_or(""))
+                .flat_map(str::split_whitespace);
             let keyword = tokens.next()?;
             if !keyword.ends_with("OFF") {
                 return None;

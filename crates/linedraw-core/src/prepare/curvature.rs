@@ -336,19 +336,52 @@ fn curvature_fits(
 ) {
     fits.clear();
     fits.resize(faces.len(), FaceFit::default());
-    let avx2 = has_avx2();
+    face_chunks(
+        fits,
+        faces,
+        |out, fs| curvature_fit_chunk(out, fs, positions, normals),
+        // SAFETY: `face_chunks` calls this only where `has_avx2` saw the CPU run AVX2.
+        |out, fs| unsafe { curvature_fit_chunk_avx2(out, fs, positions, normals) },
+    );
+}
+
+/// Runs a per-face kernel on each chunk of up to eight faces and their fits, in parallel:
+/// `avx2` (the kernel compiled for AVX2) where the CPU has it, else `plain`.
+fn face_chunks(
+    fits: &mut [FaceFit],
+    faces: &[[u32; 3]],
+    plain: impl Fn(&mut [FaceFit], &[[u32; 3]]) + Sync,
+    avx2: impl Fn(&mut [FaceFit], &[[u32; 3]]) + Sync,
+) {
+    let use_avx2 = has_avx2();
     fits.par_chunks_mut(LANES)
         .zip(faces.par_chunks(LANES))
         .with_min_len(64)
         .for_each(|(out, fs)| {
-            #[cfg(target_arch = "x86_64")]
-            if avx2 {
-                // SAFETY: `has_avx2` saw the CPU run AVX2.
-                return unsafe { curvature_fit_chunk_avx2(out, fs, positions, normals) };
+            if use_avx2 {
+                avx2(out, fs)
+            } else {
+                plain(out, fs)
             }
-            let _ = avx2;
-            curvature_fit_chunk(out, fs, positions, normals)
         });
+}
+
+/// Declares `$avx2`, the function `$plain` compiled for AVX2 (an unsafe function: call it
+/// only where the CPU has AVX2). On other targets it is `$plain` itself, never called.
+macro_rules! avx2_twin {
+    ($avx2:ident = $plain:ident($($arg:ident: $ty:ty),*)) => {
+        #[doc = concat!("[`", stringify!($plain), "`] compiled for AVX2.")]
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = "avx2")]
+        fn $avx2($($arg: $ty),*) {
+            $plain($($arg),*)
+        }
+        #[doc = concat!("[`", stringify!($plain), "`] (AVX2 is x86-64's).")]
+        #[cfg(not(target_arch = "x86_64"))]
+        unsafe fn $avx2($($arg: $ty),*) {
+            $plain($($arg),*)
+        }
+    };
 }
 
 /// Whether this CPU runs AVX2 (the lane passes then use 256-bit registers; the results are
@@ -370,17 +403,12 @@ fn curvature_fit_chunk(out: &mut [FaceFit], fs: &[[u32; 3]], positions: &[Vec3],
     }
 }
 
-/// [`curvature_fit_chunk`] compiled for AVX2.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn curvature_fit_chunk_avx2(
+avx2_twin!(curvature_fit_chunk_avx2 = curvature_fit_chunk(
     out: &mut [FaceFit],
     fs: &[[u32; 3]],
     positions: &[Vec3],
-    normals: &[Vec3],
-) {
-    curvature_fit_chunk(out, fs, positions, normals)
-}
+    normals: &[Vec3]
+));
 
 /// Derivative of curvature per vertex, (C111, C112, C122, C222) in the (pdir1, pdir2) frame
 /// (1 / object units squared). `fits` holds the curvature fits of [`curvatures`] on entry
@@ -408,19 +436,13 @@ fn dcurv_fits(positions: &[Vec3], faces: &[[u32; 3]], curv: &Curvature, fits: &m
         fits.clear();
         fits.resize(faces.len(), FaceFit::default());
     }
-    let avx2 = has_avx2();
-    fits.par_chunks_mut(LANES)
-        .zip(faces.par_chunks(LANES))
-        .with_min_len(64)
-        .for_each(|(out, fs)| {
-            #[cfg(target_arch = "x86_64")]
-            if avx2 {
-                // SAFETY: `has_avx2` saw the CPU run AVX2.
-                return unsafe { dcurv_fit_chunk_avx2(out, fs, positions, curv) };
-            }
-            let _ = avx2;
-            dcurv_fit_chunk(out, fs, positions, curv)
-        });
+    face_chunks(
+        fits,
+        faces,
+        |out, fs| dcurv_fit_chunk(out, fs, positions, curv),
+        // SAFETY: `face_chunks` calls this only where `has_avx2` saw the CPU run AVX2.
+        |out, fs| unsafe { dcurv_fit_chunk_avx2(out, fs, positions, curv) },
+    );
 }
 
 /// The derivative fits of a chunk of up to eight faces, in place of their curvature fits.
@@ -467,17 +489,12 @@ fn dcurv_fit_chunk(out: &mut [FaceFit], fs: &[[u32; 3]], positions: &[Vec3], cur
     }
 }
 
-/// [`dcurv_fit_chunk`] compiled for AVX2.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn dcurv_fit_chunk_avx2(
+avx2_twin!(dcurv_fit_chunk_avx2 = dcurv_fit_chunk(
     out: &mut [FaceFit],
     fs: &[[u32; 3]],
     positions: &[Vec3],
-    curv: &Curvature,
-) {
-    dcurv_fit_chunk(out, fs, positions, curv)
-}
+    curv: &Curvature
+));
 
 /// Each vertex's curvature: its faces' fits rotated into its frame, weighted by the corner's
 /// share of its Voronoi area, summed in corner order, and diagonalised.
@@ -577,14 +594,16 @@ mod tests {
         let pa = point_areas(&ca, &topo, p.len());
         let (mut fits_l, mut fits_s) = (Vec::new(), Vec::new());
         let cl = curvatures(p, f, &n, &ca, &pa, &topo, &mut fits_l);
-        let cs = scalar::curvatures(p, f, &n, &ca, &pa, &topo, &mut fits_s);
+        scalar::curvature_fits(p, f, &n, &mut fits_s);
+        let cs = accumulate_curvature(p, f, &n, &ca, &pa, &topo, &fits_s);
         let fb = |c: &[f32]| c.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         assert_eq!(fb(&cl.curv1), fb(&cs.curv1));
         assert_eq!(fb(&cl.curv2), fb(&cs.curv2));
         assert_eq!(bits(&cl.pdir1), bits(&cs.pdir1));
         assert_eq!(bits(&cl.pdir2), bits(&cs.pdir2));
         let dl = dcurv(p, f, &cl, &ca, &pa, &topo, &mut fits_l);
-        let ds = scalar::dcurv(p, f, &cs, &ca, &pa, &topo, &mut fits_s);
+        scalar::dcurv_fits(p, f, &cs, &mut fits_s);
+        let ds = accumulate_dcurv(p.len(), &cs, &ca, &pa, &topo, &fits_s);
         let db = |d: &[[f32; 4]]| d.iter().map(|x| x.map(f32::to_bits)).collect::<Vec<_>>();
         assert_eq!(db(&dl), db(&ds));
         // Fresh scratch (no curvature fits to reuse) gives the same derivatives too.

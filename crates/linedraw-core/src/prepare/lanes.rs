@@ -81,11 +81,6 @@ impl F {
     pub fn sqrt(self) -> F {
         F(self.0.map(f32::sqrt))
     }
-    /// |x| of each lane.
-    #[inline(always)]
-    pub fn abs(self) -> F {
-        F(self.0.map(f32::abs))
-    }
     /// Each lane widened to f64 (exact).
     #[inline(always)]
     pub fn to_f64(self) -> D {
@@ -98,11 +93,6 @@ impl F {
             |i| if mask.0[i] { a.0[i] } else { b.0[i] },
         ))
     }
-    /// `self < rhs`, lane by lane.
-    #[inline(always)]
-    pub fn lt(self, rhs: F) -> M {
-        M(std::array::from_fn(|i| self.0[i] < rhs.0[i]))
-    }
     /// `self > rhs`, lane by lane.
     #[inline(always)]
     pub fn gt(self, rhs: F) -> M {
@@ -112,16 +102,6 @@ impl F {
     #[inline(always)]
     pub fn le(self, rhs: F) -> M {
         M(std::array::from_fn(|i| self.0[i] <= rhs.0[i]))
-    }
-    /// `self >= rhs`, lane by lane.
-    #[inline(always)]
-    pub fn ge(self, rhs: F) -> M {
-        M(std::array::from_fn(|i| self.0[i] >= rhs.0[i]))
-    }
-    /// `self != rhs`, lane by lane.
-    #[inline(always)]
-    pub fn ne(self, rhs: F) -> M {
-        M(std::array::from_fn(|i| self.0[i] != rhs.0[i]))
     }
     /// Whether each lane is finite.
     #[inline(always)]
@@ -135,11 +115,6 @@ impl D {
     #[inline(always)]
     pub fn splat(x: f64) -> D {
         D([x; LANES])
-    }
-    /// Each lane rounded to f32 (as `x as f32`).
-    #[inline(always)]
-    pub fn to_f32(self) -> F {
-        F(self.0.map(|x| x as f32))
     }
     /// Whether each lane is positive and finite (`x > 0.0 && x.is_finite()`).
     #[inline(always)]

@@ -566,18 +566,37 @@ impl DepthBuffer {
 /// its columns or area.
 #[inline]
 fn row_range(face: &[u32; 3], screen: &[Vec3], height: u32) -> Option<(u32, u32)> {
-    let mut y = [0.0f32; 3];
+    let v = corners(face, screen)?;
+    let (y0, y1) = pixel_span([v[0].y, v[1].y, v[2].y], height);
+    (y0 <= y1).then_some((y0 as u32, y1 as u32))
+}
+
+/// The projected corners of a face, or `None` for a bad index, a non-finite corner or one at
+/// or behind the near depth.
+#[inline]
+fn corners(face: &[u32; 3], screen: &[Vec3]) -> Option<[Vec3; 3]> {
+    let mut v = [Vec3::ZERO; 3];
     for (k, &i) in face.iter().enumerate() {
         let p = *screen.get(i as usize)?;
         if !p.is_finite() || p.z <= NEAR_DEPTH {
             return None;
         }
-        y[k] = p.y;
+        v[k] = p;
     }
-    let (ymin, ymax) = (y[0].min(y[1]).min(y[2]), y[0].max(y[1]).max(y[2]));
-    let y0 = ceil_f32(ymin - 0.5).max(0.0);
-    let y1 = floor_f32(ymax - 0.5).min(height as f32 - 1.0);
-    (y0 <= y1).then_some((y0 as u32, y1 as u32))
+    Some(v)
+}
+
+/// The first and last pixel centres (as floats, clamped to `0..size`) between the least and
+/// the greatest of three coordinates: centres i + 0.5 inside [min, max] are i in
+/// [ceil(min - 0.5), floor(max - 0.5)] (a zero's sign does not matter: both ends become
+/// integers). Empty where first > last.
+#[inline]
+fn pixel_span(c: [f32; 3], size: u32) -> (f32, f32) {
+    let (min, max) = (c[0].min(c[1]).min(c[2]), c[0].max(c[1]).max(c[2]));
+    (
+        ceil_f32(min - 0.5).max(0.0),
+        floor_f32(max - 0.5).min(size as f32 - 1.0),
+    )
 }
 
 /// Sets up face `f` for rasterisation, or `None` if it is degenerate, off-screen, has a bad
@@ -590,29 +609,10 @@ fn setup(
     width: u32,
     height: u32,
 ) -> Option<Tri> {
-    let mut v = [Vec3::ZERO; 3];
-    for (k, &i) in face.iter().enumerate() {
-        let p = *screen.get(i as usize)?;
-        if !p.is_finite() || p.z <= NEAR_DEPTH {
-            return None;
-        }
-        v[k] = p;
-    }
+    let v = corners(face, screen)?;
     let s = [v[0].truncate(), v[1].truncate(), v[2].truncate()];
-    let (xmin, xmax) = (
-        s[0].x.min(s[1].x).min(s[2].x),
-        s[0].x.max(s[1].x).max(s[2].x),
-    );
-    let (ymin, ymax) = (
-        s[0].y.min(s[1].y).min(s[2].y),
-        s[0].y.max(s[1].y).max(s[2].y),
-    );
-    // Pixel centres i + 0.5 inside [min, max]: i in [ceil(min - 0.5), floor(max - 0.5)].
-    // (A zero's sign does not matter: both ends become integers.)
-    let x0 = ceil_f32(xmin - 0.5).max(0.0);
-    let x1 = floor_f32(xmax - 0.5).min(width as f32 - 1.0);
-    let y0 = ceil_f32(ymin - 0.5).max(0.0);
-    let y1 = floor_f32(ymax - 0.5).min(height as f32 - 1.0);
+    let (x0, x1) = pixel_span([s[0].x, s[1].x, s[2].x], width);
+    let (y0, y1) = pixel_span([s[0].y, s[1].y, s[2].y], height);
     if x0 > x1 || y0 > y1 {
         return None;
     }
@@ -656,15 +656,20 @@ fn setup(
 mod tests {
     use super::*;
 
+    /// A deterministic stream of floats in [0, 1).
+    fn uniform(seed: u64) -> impl FnMut() -> f32 {
+        let mut s = seed;
+        move || {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1);
+            (s >> 40) as f32 / (1u64 << 24) as f32
+        }
+    }
+
     #[test]
     fn lean_lists_draw_the_same_depths_slopes_and_faces() {
         // Overlapping triangles at many depths, larger than a band, partly off the image, on
         // a 97x61 image (bands that end early), drawn both ways, over a dirty buffer too.
-        let mut s = 99u64;
-        let mut r = || {
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1);
-            (s >> 40) as f32 / (1u64 << 24) as f32
-        };
+        let mut r = uniform(99);
         let screen: Vec<Vec3> = (0..600)
             .map(|_| Vec3::new(r() * 120.0 - 10.0, r() * 80.0 - 10.0, r() * 3.0 + 0.1))
             .collect();
@@ -705,11 +710,7 @@ mod tests {
     fn row_ranges_are_the_rows_setup_gives_and_reject_only_what_setup_rejects() {
         // Corners scattered over and around a 40x30 image, some behind the near depth, some
         // non-finite, one index out of range.
-        let mut s = 12345u64;
-        let mut r = || {
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1);
-            (s >> 40) as f32 / (1u64 << 24) as f32
-        };
+        let mut r = uniform(12345);
         let mut screen: Vec<Vec3> = (0..300)
             .map(|_| Vec3::new(r() * 60.0 - 10.0, r() * 50.0 - 10.0, r() * 4.0 - 0.5))
             .collect();

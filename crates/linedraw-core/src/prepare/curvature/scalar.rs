@@ -1,9 +1,7 @@
-//! The preparation's curvature passes written one face and one vertex at a time, as trimesh2
-//! writes them: the oracle that the eight-lane passes of the parent module must match bit for
-//! bit (tests only).
+//! The preparation's per-face fits written one face at a time, as trimesh2 writes them: the
+//! oracle that the eight-lane fits of the parent module must match bit for bit (tests only).
 
-use super::{Curvature, FaceFit, accumulate_curvature, accumulate_dcurv, next, prev, proj_curv};
-use crate::mesh::topology::Topology;
+use super::{Curvature, FaceFit, next, prev, proj_curv};
 use crate::prepare::linalg::solve_spd;
 use crate::prepare::normals::normalize_or_x;
 use glam::Vec3;
@@ -31,18 +29,13 @@ fn face_edges(positions: &[Vec3], f: &[u32; 3]) -> [Vec3; 3] {
     [v[2] - v[1], v[0] - v[2], v[1] - v[0]]
 }
 
-/// The scalar twin of [`super::curvatures`]: the same per-vertex sums over per-face fits
-/// computed one face at a time.
-#[allow(clippy::too_many_arguments)]
-pub fn curvatures(
+/// The scalar twin of [`super::curvature_fits`].
+pub fn curvature_fits(
     positions: &[Vec3],
     faces: &[[u32; 3]],
     normals: &[Vec3],
-    corner_areas: &[[f32; 3]],
-    point_areas: &[f32],
-    topo: &Topology,
     fits: &mut Vec<FaceFit>,
-) -> Curvature {
+) {
     faces
         .par_iter()
         .map(|f| {
@@ -72,28 +65,15 @@ pub fn curvatures(
             }
         })
         .collect_into_vec(fits);
-    accumulate_curvature(
-        positions,
-        faces,
-        normals,
-        corner_areas,
-        point_areas,
-        topo,
-        fits,
-    )
 }
 
-/// The scalar twin of [`super::dcurv`].
-#[allow(clippy::too_many_arguments)]
-pub fn dcurv(
+/// The scalar twin of [`super::dcurv_fits`].
+pub fn dcurv_fits(
     positions: &[Vec3],
     faces: &[[u32; 3]],
     curv: &Curvature,
-    corner_areas: &[[f32; 3]],
-    point_areas: &[f32],
-    topo: &Topology,
     fits: &mut Vec<FaceFit>,
-) -> Vec<[f32; 4]> {
+) {
     if fits.len() != faces.len() {
         fits.clear();
         fits.resize(faces.len(), FaceFit::default());
@@ -142,5 +122,4 @@ pub fn dcurv(
                 None => FaceFit::default(),
             };
         });
-    accumulate_dcurv(positions.len(), curv, corner_areas, point_areas, topo, fits)
 }
