@@ -134,6 +134,20 @@ pub(crate) fn rows_array<'py, T: Element + Copy, const K: usize>(
         .expect("n * K values reshape to (n, K)")
 }
 
+/// An `(n, K)` float32 array from `K` columns of equal length `n`.
+pub(crate) fn columns_array<'py, const K: usize>(
+    py: Python<'py>,
+    columns: &[Vec<f32>; K],
+) -> Bound<'py, PyArray2<f32>> {
+    let n = columns[0].len();
+    let flat: Vec<f32> = (0..n)
+        .flat_map(|i| columns.iter().map(move |c| c[i]))
+        .collect();
+    numpy::PyArray1::from_vec(py, flat)
+        .reshape([n, K])
+        .expect("n * K values reshape to (n, K)")
+}
+
 /// An `(n, 3)` float32 array from points.
 pub(crate) fn vec3_array<'py>(py: Python<'py>, v: &[Vec3]) -> Bound<'py, PyArray2<f32>> {
     let rows: Vec<[f32; 3]> = v.iter().map(|p| p.to_array()).collect();

@@ -1,6 +1,6 @@
 //! `linedraw.Surface`: a prepared surface; its lines, drawings and curvature.
 
-use crate::arrays::{rows_array, vec3_array};
+use crate::arrays::{columns_array, rows_array, vec3_array};
 use crate::cameras::{lines_camera, render_camera, vec3_arg};
 use crate::errors::param_error;
 use crate::options::{Settings, option_pairs, settings_from};
@@ -64,15 +64,15 @@ impl PySurface {
     /// curvature`` prints them.
     fn curvature<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let s = &self.surf;
-        let c = s.curvature();
+        let c = s.view_inputs();
         let d = PyDict::new(py);
         d.set_item("positions", vec3_array(py, s.positions()))?;
-        d.set_item("normals", vec3_array(py, s.normals()))?;
-        d.set_item("curv1", PyArray1::from_slice(py, &c.curv1))?;
-        d.set_item("curv2", PyArray1::from_slice(py, &c.curv2))?;
-        d.set_item("pdir1", vec3_array(py, &c.pdir1))?;
-        d.set_item("pdir2", vec3_array(py, &c.pdir2))?;
-        d.set_item("dcurv", rows_array(py, s.dcurv()))?;
+        d.set_item("normals", columns_array(py, &c.n))?;
+        d.set_item("curv1", PyArray1::from_slice(py, c.curv1()))?;
+        d.set_item("curv2", PyArray1::from_slice(py, c.curv2()))?;
+        d.set_item("pdir1", columns_array(py, &c.d1))?;
+        d.set_item("pdir2", columns_array(py, &c.d2))?;
+        d.set_item("dcurv", columns_array(py, &c.c))?;
         Ok(d)
     }
 

@@ -116,7 +116,7 @@ fn run_once(spec: &str) -> Result<Vec<(f64, f64)>, Err> {
     let fs = feature_size(&curv.curv1, &curv.curv2, bs.radius);
     out.push(ms(t));
     let t = now();
-    let vi = ViewInputs::new(p, &n, &curv, &dc);
+    let vi = ViewInputs::new(p, n, curv, dc);
     out.push(ms(t));
     std::hint::black_box((fs, vi, topo, pa));
 

@@ -20,29 +20,29 @@ fn sphere_curvature_is_one_over_radius() {
     let r = 1.5f32;
     let s = Surface::prepare(icosphere(r, 6));
     assert_eq!(s.face_count(), 81920);
-    let c = &s.curvature();
+    let c = s.view_inputs();
     for i in 0..s.vertex_count() {
         assert!(
-            (c.curv1[i] - 1.0 / r).abs() < 1e-3,
+            (c.curv1()[i] - 1.0 / r).abs() < 1e-3,
             "curv1[{i}] = {}",
-            c.curv1[i]
+            c.curv1()[i]
         );
         assert!(
-            (c.curv2[i] - 1.0 / r).abs() < 1e-3,
+            (c.curv2()[i] - 1.0 / r).abs() < 1e-3,
             "curv2[{i}] = {}",
-            c.curv2[i]
+            c.curv2()[i]
         );
         // The principal frame is orthonormal and tangent.
-        let (n, d1, d2) = (s.normals()[i], c.pdir1[i], c.pdir2[i]);
+        let (n, d1, d2) = (s.normal(i), c.pdir1(i), c.pdir2(i));
         assert!(
             n.dot(d1).abs() < 1e-4 && d1.dot(d2).abs() < 1e-4 && (d1.length() - 1.0).abs() < 1e-4
         );
         assert!((n - s.positions()[i] / r).length() < 1e-4);
         // Constant curvature: its derivative vanishes.
         assert!(
-            s.dcurv()[i].iter().all(|d| d.abs() < 2e-2),
+            s.dcurv(i).iter().all(|d| d.abs() < 2e-2),
             "dcurv[{i}] = {:?}",
-            s.dcurv()[i]
+            s.dcurv(i)
         );
     }
     assert!((s.bsphere().radius - r).abs() < 1e-5 && s.bsphere().center.length() < 1e-5);
@@ -88,7 +88,7 @@ fn sphere_contour_is_the_exact_circle_and_there_are_no_suggestive_contours() {
 fn torus_principal_curvatures() {
     let (big, small) = (2.0f32, 0.5f32);
     let s = Surface::prepare(torus(big, small, 256, 64));
-    let c = &s.curvature();
+    let c = s.view_inputs();
     let mut worst = 0.0f32;
     for (i, p) in s.positions().iter().enumerate() {
         // Around the tube: 1/r; along the ring: cos v / (R + r cos v), cos v = (ρ - R) / r.
@@ -96,14 +96,14 @@ fn torus_principal_curvatures() {
         let cos_v = (rho - big) / small;
         let k_ring = cos_v / (big + small * cos_v);
         worst = worst
-            .max((c.curv1[i] - 1.0 / small).abs())
-            .max((c.curv2[i] - k_ring).abs());
+            .max((c.curv1()[i] - 1.0 / small).abs())
+            .max((c.curv2()[i] - k_ring).abs());
         // pdir1 runs around the tube: perpendicular to the ring direction (-y, x, 0).
         let ring = Vec3::new(-p.y, p.x, 0.0).normalize();
         assert!(
-            c.pdir1[i].dot(ring).abs() < 0.02,
+            c.pdir1(i).dot(ring).abs() < 0.02,
             "vertex {i}: pdir1 {}",
-            c.pdir1[i]
+            c.pdir1(i)
         );
     }
     assert!(worst < 0.02, "largest curvature error {worst}");

@@ -651,25 +651,25 @@ fn reference_highlights(
     thresh: f32,
     first_corner: bool,
 ) -> std::collections::BTreeMap<u32, ([Vec3; 2], [f32; 2])> {
-    let c = &s.curvature();
+    let c = s.view_inputs();
     let mut out = std::collections::BTreeMap::new();
     for (f, t) in s.faces().iter().enumerate() {
         let v = t.map(|i| i as usize);
         let p = v.map(|i| s.positions()[i]);
         let view = p.map(|p| (eye - p).normalize());
-        if (0..3).all(|j| view[j].dot(s.normals()[v[j]]) <= 0.0) {
+        if (0..3).all(|j| view[j].dot(s.normal(v[j])) <= 0.0) {
             continue;
         }
-        let k = v.map(|i| c.curv1[i]);
+        let k = v.map(|i| c.curv1()[i]);
         if (ridge && k.iter().any(|&k| k < 0.0)) || (!ridge && k.iter().any(|&k| k > 0.0)) {
             continue;
         }
         // pdir1 oriented like that of the corner of largest |curv1| (the first on ties); give
         // up where the directions turn by more than 45°.
         let jref = (1..3).fold(0, |m, j| if k[j].abs() > k[m].abs() { j } else { m });
-        let dref = c.pdir1[v[jref]];
+        let dref = c.pdir1(v[jref]);
         let d = v.map(|i| {
-            let d = c.pdir1[i];
+            let d = c.pdir1(i);
             if d.dot(dref) < 0.0 { -d } else { d }
         });
         if d.iter()
@@ -681,7 +681,7 @@ fn reference_highlights(
         let strength: [f32; 3] = std::array::from_fn(|j| {
             let i = v[j];
             let w = if first_corner { view[0] } else { view[j] };
-            (c.curv1[i] * c.curv1[i] - c.curv2[i] * c.curv2[i]) * w.dot(s.normals()[i])
+            (c.curv1()[i] * c.curv1()[i] - c.curv2()[i] * c.curv2()[i]) * w.dot(s.normal(i))
         });
         // The sides (j, j + 1) where v·pdir1 changes sign: a segment joins exactly two.
         let sides: Vec<usize> = (0..3).filter(|&j| e[j] * e[(j + 1) % 3] <= 0.0).collect();

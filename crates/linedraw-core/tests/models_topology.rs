@@ -42,8 +42,8 @@ fn shared_models_have_their_readme_topology_and_draw() {
         for v in 0..s.vertex_count() {
             if !t.corners(v).is_empty() {
                 assert!(
-                    s.curvature().curv1[v].is_finite()
-                        && s.dcurv()[v].iter().all(|d| d.is_finite()),
+                    s.view_inputs().curv1()[v].is_finite()
+                        && s.dcurv(v).iter().all(|d| d.is_finite()),
                     "{}: vertex {v}",
                     info.file
                 );

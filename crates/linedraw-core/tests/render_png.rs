@@ -16,7 +16,7 @@ const H: u32 = 240;
 fn empty_surf() -> SurfaceRef<'static> {
     SurfaceRef {
         positions: &[],
-        normals: &[],
+        normals: [&[]; 3],
         faces: &[],
     }
 }

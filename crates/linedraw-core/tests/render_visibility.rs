@@ -206,11 +206,7 @@ fn slope_bias_is_not_too_lenient_on_a_steep_plane() {
     let rot = glam::Quat::from_rotation_x(80f32.to_radians());
     let positions: Vec<Vec3> = s.positions.iter().map(|&p| rot * p).collect();
     let normal = rot * Vec3::Z;
-    let shape = Shape {
-        positions,
-        normals: vec![normal; 4],
-        faces: s.faces.clone(),
-    };
+    let shape = Shape::new(positions, vec![normal; 4], s.faces.clone());
     let cam = Camera {
         projection: Projection::Orthographic { height: 3.0 },
         ..camera(W, H)
@@ -284,7 +280,7 @@ fn odd_inputs_do_not_panic() {
     db2.rasterize(
         &linedraw_core::raster::SurfaceRef {
             positions: &s.positions[..2],
-            normals: &[],
+            normals: [&[]; 3],
             faces: &faces,
         },
         &cam.projector(),

@@ -36,11 +36,9 @@ fn run(threads: usize) -> (Surface, Vec<Segment>) {
 fn same_surface_and_segments_with_one_and_two_threads() {
     let (a, sa) = run(1);
     let (b, sb) = run(2);
-    assert_eq!(a.normals(), b.normals());
-    assert_eq!(a.curvature().curv1, b.curvature().curv1);
-    assert_eq!(a.curvature().curv2, b.curvature().curv2);
-    assert_eq!(a.curvature().pdir1, b.curvature().pdir1);
-    assert_eq!(a.dcurv(), b.dcurv());
+    // Normals, curvatures, directions and derivatives, every array.
+    assert_eq!(a.view_inputs(), b.view_inputs());
+    assert_eq!(a.view_inputs().len(), a.vertex_count());
     assert_eq!(a.feature_size(), b.feature_size());
     assert!(sa.len() > 100);
     assert_eq!(sa, sb);

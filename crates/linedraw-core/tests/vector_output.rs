@@ -496,7 +496,7 @@ fn add_annulus(db: &mut DepthBuffer, c: Vec2, r_in: f32, r_out: f32) {
     }
     let surf = SurfaceRef {
         positions: &positions,
-        normals: &[],
+        normals: [&[]; 3],
         faces: &faces,
     };
     db.rasterize(&surf, &cam.projector());

@@ -207,7 +207,7 @@ impl GpuSurface {
         } else {
             face_ranges(surf.faces(), &esides, nv, max_segs, max_elems)
         };
-        let c = &surf.curvature();
+        let c = surf.view_inputs();
         let v4 = |a: Vec3, w: f32| [a.x, a.y, a.z, w];
         let dev = &ctx.device;
         let storage = wgpu::BufferUsages::STORAGE;
@@ -257,11 +257,11 @@ impl GpuSurface {
                     Some(ids) => ids.iter().map(|&v| f(v as usize)).collect(),
                 }
             };
-            let pos_k1 = gather(&|i| v4(surf.positions()[i], c.curv1[i]));
-            let nrm_k2 = gather(&|i| v4(surf.normals()[i], c.curv2[i]));
-            let pdir1 = gather(&|i| v4(c.pdir1[i], 0.0));
-            let pdir2 = gather(&|i| v4(c.pdir2[i], 0.0));
-            let dcurv = gather(&|i| surf.dcurv()[i]);
+            let pos_k1 = gather(&|i| v4(surf.positions()[i], c.curv1()[i]));
+            let nrm_k2 = gather(&|i| v4(surf.normal(i), c.curv2()[i]));
+            let pdir1 = gather(&|i| v4(c.pdir1(i), 0.0));
+            let pdir2 = gather(&|i| v4(c.pdir2(i), 0.0));
+            let dcurv = gather(&|i| surf.dcurv(i));
             let face_edges: Vec<[u32; 4]> = topo.face_edges[f0..f1]
                 .iter()
                 .map(|e| [e[0], e[1], e[2], 0])

@@ -24,7 +24,7 @@ use crate::lines::Segment;
 use crate::mesh::Mesh;
 use crate::mesh::topology::Topology;
 use crate::prepare::bsphere::{Sphere, smallest_enclosing_sphere};
-use crate::prepare::curvature::{Curvature, curvatures, dcurv};
+use crate::prepare::curvature::{curvatures, dcurv};
 use crate::prepare::edges::EdgeLines;
 use crate::prepare::feature_size::feature_size;
 use crate::prepare::normals::{normalize_or_x, vertex_normals_and_point_areas};
@@ -46,20 +46,13 @@ pub struct Surface {
     topology: Topology,
     /// Per-face group ids from the file ([`Mesh::groups`]), if it had them.
     groups: Option<Vec<u32>>,
-    /// Unit vertex normals (from the file if it had them, else trimesh2's weighting).
-    normals: Vec<Vec3>,
-    /// Voronoi area of each vertex (object units squared).
-    point_areas: Vec<f32>,
-    /// Principal curvatures and directions.
-    curvature: Curvature,
-    /// Derivative of curvature (C111, C112, C122, C222) in the (pdir1, pdir2) frame.
-    dcurv: Vec<[f32; 4]>,
     /// Smallest enclosing sphere of all vertices.
     bsphere: Sphere,
     /// rtsc's feature size (object units): thresholds are given in multiples of it.
     feature_size: f32,
-    /// The per-vertex inputs of the per-view kernel, as separate arrays (derived from the
-    /// fields above by `prepare`).
+    /// The per-vertex quantities (normals from the file if it had them, else trimesh2's
+    /// weighting; principal curvatures and directions; the derivative of curvature), one
+    /// array per scalar: the per-view kernel's inputs and the only copy the surface keeps.
     view_inputs: ViewInputs,
     /// Wall-clock time of each preparation stage.
     timings: PrepareTimings,
@@ -165,7 +158,7 @@ impl Surface {
         let t1 = Instant::now();
         progress(PrepareStage::Normals);
         let groups = groups.filter(|g| g.len() == faces.len());
-        let (normals, ca, pa) = match file_normals {
+        let (normals, ca, point_areas) = match file_normals {
             Some(n) if n.len() == nv => {
                 let (normals, ca) = rayon::join(
                     || n.into_iter().map(normalize_or_x).collect(),
@@ -185,20 +178,35 @@ impl Surface {
         let t2 = Instant::now();
         progress(PrepareStage::Curvature);
         let mut fits = Vec::new();
-        let curvature = curvatures(&positions, &faces, &normals, &ca, &pa, &topology, &mut fits);
+        let curvature = curvatures(
+            &positions,
+            &faces,
+            &normals,
+            &ca,
+            &point_areas,
+            &topology,
+            &mut fits,
+        );
         let t3 = Instant::now();
         progress(PrepareStage::Dcurv);
         let dcurv = dcurv(
-            &positions, &faces, &curvature, &ca, &pa, &topology, &mut fits,
+            &positions,
+            &faces,
+            &curvature,
+            &ca,
+            &point_areas,
+            &topology,
+            &mut fits,
         );
         drop(fits);
         drop(ca);
+        drop(point_areas);
         let t4 = Instant::now();
         progress(PrepareStage::ViewInputs);
         topology.add_edges(&faces);
         let edge_time = t4.elapsed();
         let feature_size = feature_size(&curvature.curv1, &curvature.curv2, bsphere.radius);
-        let view_inputs = ViewInputs::new(&positions, &normals, &curvature, &dcurv);
+        let view_inputs = ViewInputs::new(&positions, normals, curvature, dcurv);
         let t5 = Instant::now();
         Surface {
             view_inputs,
@@ -206,10 +214,6 @@ impl Surface {
             faces,
             topology,
             groups,
-            normals,
-            point_areas: pa,
-            curvature,
-            dcurv,
             bsphere,
             feature_size,
             timings: PrepareTimings {
@@ -274,25 +278,41 @@ impl Surface {
         self.groups.as_deref()
     }
 
-    /// Unit vertex normals, object space.
-    pub fn normals(&self) -> &[Vec3] {
-        &self.normals
+    /// Unit normal of vertex `v`, object space.
+    #[inline]
+    pub fn normal(&self, v: usize) -> Vec3 {
+        self.view_inputs.normal(v)
     }
 
-    /// Voronoi area of each vertex (object units squared).
-    pub fn point_areas(&self) -> &[f32] {
-        &self.point_areas
+    /// Principal curvature of larger magnitude at each vertex (1 / object units).
+    #[inline]
+    pub fn curv1(&self) -> &[f32] {
+        self.view_inputs.curv1()
     }
 
-    /// Principal curvatures (1 / object units) and directions (unit, object space).
-    pub fn curvature(&self) -> &Curvature {
-        &self.curvature
+    /// The other principal curvature at each vertex (1 / object units).
+    #[inline]
+    pub fn curv2(&self) -> &[f32] {
+        self.view_inputs.curv2()
     }
 
-    /// Derivative of curvature (C111, C112, C122, C222) in the (pdir1, pdir2) frame
-    /// (1 / object units²).
-    pub fn dcurv(&self) -> &[[f32; 4]] {
-        &self.dcurv
+    /// Unit direction of curv1 at vertex `v`, tangent to the surface, object space.
+    #[inline]
+    pub fn pdir1(&self, v: usize) -> Vec3 {
+        self.view_inputs.pdir1(v)
+    }
+
+    /// Unit direction of curv2 at vertex `v` (normal × pdir1), object space.
+    #[inline]
+    pub fn pdir2(&self, v: usize) -> Vec3 {
+        self.view_inputs.pdir2(v)
+    }
+
+    /// Derivative of curvature at vertex `v`: (C111, C112, C122, C222) in the (pdir1, pdir2)
+    /// frame (1 / object units²).
+    #[inline]
+    pub fn dcurv(&self, v: usize) -> [f32; 4] {
+        self.view_inputs.dcurv(v)
     }
 
     /// Smallest enclosing sphere of all vertices, object space.
@@ -306,7 +326,8 @@ impl Surface {
         self.feature_size
     }
 
-    /// The per-vertex inputs of the per-view kernel, structure of arrays.
+    /// The per-vertex quantities, one array per scalar (the per-view kernel's inputs; the
+    /// methods above read them one vertex at a time).
     pub fn view_inputs(&self) -> &ViewInputs {
         &self.view_inputs
     }
@@ -341,9 +362,8 @@ mod tests {
             assert_eq!(s.index(), i);
         }
         let b = Surface::prepare(mesh);
-        assert_eq!(a.normals, b.normals);
-        assert_eq!(a.curvature.curv1, b.curvature.curv1);
-        assert_eq!(a.dcurv, b.dcurv);
+        assert_eq!(a.view_inputs, b.view_inputs);
+        assert!(!a.view_inputs.is_empty());
         assert_eq!(a.feature_size, b.feature_size);
     }
 }

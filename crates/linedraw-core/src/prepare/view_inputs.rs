@@ -1,16 +1,20 @@
-//! The per-vertex inputs of the per-view kernel ([`crate::view::ViewFields::compute`]) in
-//! structure-of-arrays form, split from the prepared quantities once per surface.
+//! The per-vertex quantities of a prepared surface in structure-of-arrays form: the inputs of
+//! the per-view kernel ([`crate::view::ViewFields::compute`]) and the one place the surface
+//! keeps its normals, curvatures and their derivatives. The preparation computes them as
+//! arrays of vectors (each vertex's values together, as its per-face passes read them), then
+//! moves them here once, freeing each array of vectors as soon as it is split.
 
 use crate::prepare::curvature::Curvature;
 use glam::Vec3;
 use rayon::prelude::*;
 
-/// The per-vertex inputs of the per-view kernel in structure-of-arrays form (one array per
-/// scalar), so that the loop over vertices runs in SIMD lanes. Built once by
-/// [`Surface::prepare`](crate::prepare::Surface::prepare); object space.
-#[derive(Clone, Debug, Default)]
+/// The per-vertex quantities of a prepared surface, one array per scalar, so that the loop
+/// over vertices runs in SIMD lanes. Built once by
+/// [`Surface::prepare`](crate::prepare::Surface::prepare); object space. The methods read one
+/// vertex's values as vectors.
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct ViewInputs {
-    /// Position x, y, z.
+    /// Position x, y, z (a copy of the surface's positions, which stay an array of vectors).
     pub p: [Vec<f32>; 3],
     /// Unit normal x, y, z.
     pub n: [Vec<f32>; 3],
@@ -18,35 +22,63 @@ pub struct ViewInputs {
     pub d1: [Vec<f32>; 3],
     /// pdir2 x, y, z.
     pub d2: [Vec<f32>; 3],
-    /// curv1, curv2.
+    /// curv1, curv2 (1 / object units).
     pub k: [Vec<f32>; 2],
-    /// C111, C112, C122, C222.
+    /// C111, C112, C122, C222 (1 / object units²).
     pub c: [Vec<f32>; 4],
 }
 
+/// Splits an array of vectors into one array per component (the components in parallel);
+/// `get(value, i)` reads component `i`.
+fn split<T: Sync, const N: usize>(
+    values: &[T],
+    get: impl Fn(&T, usize) -> f32 + Sync,
+) -> [Vec<f32>; N] {
+    let parts: Vec<Vec<f32>> = (0..N)
+        .into_par_iter()
+        .map(|i| values.iter().map(|v| get(v, i)).collect())
+        .collect();
+    let mut parts = parts.into_iter();
+    std::array::from_fn(|_| parts.next().unwrap_or_default())
+}
+
+/// [`split`] for vectors.
+fn split3(values: &[Vec3]) -> [Vec<f32>; 3] {
+    split(values, |v, i| v[i])
+}
+
 impl ViewInputs {
-    /// Splits the surface's per-vertex quantities into arrays (the 18 arrays in parallel).
-    pub fn new(positions: &[Vec3], normals: &[Vec3], curv: &Curvature, dcurv: &[[f32; 4]]) -> Self {
-        let vecs = [positions, normals, &curv.pdir1, &curv.pdir2];
-        let arrays: Vec<Vec<f32>> = (0..18)
-            .into_par_iter()
-            .map(|i| match i {
-                0..12 => vecs[i / 3].iter().map(|p| p[i % 3]).collect(),
-                12 => curv.curv1.clone(),
-                13 => curv.curv2.clone(),
-                _ => dcurv.iter().map(|d| d[i - 14]).collect(),
-            })
-            .collect();
-        // In the order of the fields.
-        let mut arrays = arrays.into_iter();
-        let mut next = |_| arrays.next().unwrap_or_default();
+    /// Takes the surface's per-vertex quantities (copying the positions, moving the rest):
+    /// each array of vectors is freed once split, so that at most one is held twice.
+    pub fn new(
+        positions: &[Vec3],
+        normals: Vec<Vec3>,
+        curv: Curvature,
+        dcurv: Vec<[f32; 4]>,
+    ) -> Self {
+        let Curvature {
+            curv1,
+            curv2,
+            pdir1,
+            pdir2,
+        } = curv;
+        // Each array of vectors is dropped as soon as it is split.
+        let p = split3(positions);
+        let n = split3(&normals);
+        drop(normals);
+        let d1 = split3(&pdir1);
+        drop(pdir1);
+        let d2 = split3(&pdir2);
+        drop(pdir2);
+        let c = split(&dcurv, |d, i| d[i]);
+        drop(dcurv);
         ViewInputs {
-            p: std::array::from_fn(&mut next),
-            n: std::array::from_fn(&mut next),
-            d1: std::array::from_fn(&mut next),
-            d2: std::array::from_fn(&mut next),
-            k: std::array::from_fn(&mut next),
-            c: std::array::from_fn(&mut next),
+            p,
+            n,
+            d1,
+            d2,
+            k: [curv1, curv2],
+            c,
         }
     }
 
@@ -59,6 +91,54 @@ impl ViewInputs {
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
+
+    /// Position of vertex `v`, object space.
+    #[inline]
+    pub fn position(&self, v: usize) -> Vec3 {
+        vec3(&self.p, v)
+    }
+
+    /// Unit normal of vertex `v`, object space.
+    #[inline]
+    pub fn normal(&self, v: usize) -> Vec3 {
+        vec3(&self.n, v)
+    }
+
+    /// Unit direction of curv1 at vertex `v`, tangent to the surface, object space.
+    #[inline]
+    pub fn pdir1(&self, v: usize) -> Vec3 {
+        vec3(&self.d1, v)
+    }
+
+    /// Unit direction of curv2 at vertex `v` (normal × pdir1), object space.
+    #[inline]
+    pub fn pdir2(&self, v: usize) -> Vec3 {
+        vec3(&self.d2, v)
+    }
+
+    /// Principal curvature of larger magnitude at each vertex (1 / object units).
+    #[inline]
+    pub fn curv1(&self) -> &[f32] {
+        &self.k[0]
+    }
+
+    /// The other principal curvature at each vertex (1 / object units).
+    #[inline]
+    pub fn curv2(&self) -> &[f32] {
+        &self.k[1]
+    }
+
+    /// Derivative of curvature at vertex `v`: (C111, C112, C122, C222) in the (pdir1, pdir2)
+    /// frame (1 / object units²).
+    #[inline]
+    pub fn dcurv(&self, v: usize) -> [f32; 4] {
+        self.c.each_ref().map(|c| c[v])
+    }
+}
+
+#[inline]
+fn vec3(a: &[Vec<f32>; 3], v: usize) -> Vec3 {
+    Vec3::new(a[0][v], a[1][v], a[2][v])
 }
 
 #[cfg(test)]
@@ -66,13 +146,13 @@ mod tests {
     use super::*;
 
     #[test]
-    fn every_array_holds_its_component() {
-        let v = |k: f32| {
+    fn every_array_holds_its_component_and_the_accessors_read_them_back() {
+        let v = |k: f32| -> Vec<Vec3> {
             (0..5)
                 .map(|i| Vec3::new(k + i as f32, k + 0.25, k + 0.5))
                 .collect()
         };
-        let (p, n): (Vec<Vec3>, Vec<Vec3>) = (v(1.0), v(2.0));
+        let (p, n) = (v(1.0), v(2.0));
         let curv = Curvature {
             curv1: (0..5).map(|i| 10.0 + i as f32).collect(),
             curv2: (0..5).map(|i| 20.0 + i as f32).collect(),
@@ -82,7 +162,7 @@ mod tests {
         let dc: Vec<[f32; 4]> = (0..5)
             .map(|i| [i as f32, 1.0, 2.0, 3.0 + i as f32])
             .collect();
-        let vi = ViewInputs::new(&p, &n, &curv, &dc);
+        let vi = ViewInputs::new(&p, n.clone(), curv.clone(), dc.clone());
         assert_eq!(vi.len(), 5);
         for (arr, src) in [
             (&vi.p, &p),
@@ -100,5 +180,14 @@ mod tests {
             let want: Vec<f32> = dc.iter().map(|d| d[c]).collect();
             assert_eq!(a, &want);
         }
+        for i in 0..5 {
+            assert_eq!(vi.position(i), p[i]);
+            assert_eq!(vi.normal(i), n[i]);
+            assert_eq!(vi.pdir1(i), curv.pdir1[i]);
+            assert_eq!(vi.pdir2(i), curv.pdir2[i]);
+            assert_eq!(vi.dcurv(i), dc[i]);
+        }
+        assert_eq!(vi.curv1(), curv.curv1);
+        assert_eq!(vi.curv2(), curv.curv2);
     }
 }

@@ -678,7 +678,7 @@ mod tests {
             .collect();
         let surf = SurfaceRef {
             positions: &[],
-            normals: &[],
+            normals: [&[]; 3],
             faces: &faces,
         };
         for perspective in [false, true] {
@@ -746,7 +746,7 @@ mod tests {
         let faces = [[0u32, 1, 2], [0, 2, 3]];
         let surf = SurfaceRef {
             positions: &[],
-            normals: &[],
+            normals: [&[]; 3],
             faces: &faces,
         };
         let tris: Vec<Tri> = faces
@@ -805,7 +805,7 @@ mod tests {
         let faces: Vec<[u32; 3]> = (0..12).map(|i| [12, i, (i + 5) % 12]).collect();
         let surf = SurfaceRef {
             positions: &[],
-            normals: &[],
+            normals: [&[]; 3],
             faces: &faces,
         };
         let mut with = DepthBuffer::new(40, 34);
@@ -836,7 +836,7 @@ mod tests {
         let faces = [[0u32, 1, 2]];
         let surf = SurfaceRef {
             positions: &[],
-            normals: &[],
+            normals: [&[]; 3],
             faces: &faces,
         };
         let mut db = DepthBuffer::new(20, 20);

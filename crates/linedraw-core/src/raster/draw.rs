@@ -401,11 +401,11 @@ impl Shader<'_> {
             let pos = surf.positions;
             let p = pos[idx[0]] * l[0] + pos[idx[1]] * l[1] + pos[idx[2]] * l[2];
             let n = match (
-                surf.normals.get(idx[0]),
-                surf.normals.get(idx[1]),
-                surf.normals.get(idx[2]),
+                surf.normal(idx[0]),
+                surf.normal(idx[1]),
+                surf.normal(idx[2]),
             ) {
-                (Some(&n0), Some(&n1), Some(&n2)) => n0 * l[0] + n1 * l[1] + n2 * l[2],
+                (Some(n0), Some(n1), Some(n2)) => n0 * l[0] + n1 * l[1] + n2 * l[2],
                 _ => (pos[idx[1]] - pos[idx[0]]).cross(pos[idx[2]] - pos[idx[0]]),
             }
             .normalize_or_zero();

@@ -194,18 +194,26 @@ impl DrawOptions {
 pub struct SurfaceRef<'a> {
     /// Vertex positions, object space.
     pub positions: &'a [Vec3],
-    /// Unit vertex normals, object space.
-    pub normals: &'a [Vec3],
+    /// Unit vertex normals, object space: x, y and z, one array each (as
+    /// [`ViewInputs::n`](crate::prepare::view_inputs::ViewInputs::n)).
+    pub normals: [&'a [f32]; 3],
     /// Triangles as indices into `positions`.
     pub faces: &'a [[u32; 3]],
 }
 
 impl<'a> SurfaceRef<'a> {
+    /// The unit normal of vertex `v`, if every normal array reaches it.
+    #[inline]
+    pub fn normal(&self, v: usize) -> Option<Vec3> {
+        let [x, y, z] = self.normals;
+        Some(Vec3::new(*x.get(v)?, *y.get(v)?, *z.get(v)?))
+    }
+
     /// The positions, normals and faces of a prepared surface.
     pub fn of(surf: &'a crate::Surface) -> Self {
         SurfaceRef {
             positions: surf.positions(),
-            normals: surf.normals(),
+            normals: surf.view_inputs().n.each_ref().map(Vec::as_slice),
             faces: surf.faces(),
         }
     }

@@ -10,13 +10,25 @@ pub struct Shape {
     pub positions: Vec<Vec3>,
     pub normals: Vec<Vec3>,
     pub faces: Vec<[u32; 3]>,
+    /// `normals` split into x, y and z, as [`SurfaceRef`] takes them.
+    normal_xyz: [Vec<f32>; 3],
 }
 
 impl Shape {
+    pub fn new(positions: Vec<Vec3>, normals: Vec<Vec3>, faces: Vec<[u32; 3]>) -> Shape {
+        let normal_xyz = std::array::from_fn(|i| normals.iter().map(|n| n[i]).collect());
+        Shape {
+            positions,
+            normals,
+            faces,
+            normal_xyz,
+        }
+    }
+
     pub fn surf(&self) -> SurfaceRef<'_> {
         SurfaceRef {
             positions: &self.positions,
-            normals: &self.normals,
+            normals: self.normal_xyz.each_ref().map(Vec::as_slice),
             faces: &self.faces,
         }
     }
@@ -65,25 +77,21 @@ pub fn uv_sphere(stacks: u32, slices: u32) -> Shape {
         }
     }
     let normals = positions.iter().map(|p| p.normalize()).collect();
-    Shape {
-        positions,
-        normals,
-        faces,
-    }
+    Shape::new(positions, normals, faces)
 }
 
 /// Square plane z = 0, [-1, 1]^2, two triangles, normal +z.
 pub fn square() -> Shape {
-    Shape {
-        positions: vec![
+    Shape::new(
+        vec![
             Vec3::new(-1.0, -1.0, 0.0),
             Vec3::new(1.0, -1.0, 0.0),
             Vec3::new(1.0, 1.0, 0.0),
             Vec3::new(-1.0, 1.0, 0.0),
         ],
-        normals: vec![Vec3::Z; 4],
-        faces: vec![[0, 1, 2], [0, 2, 3]],
-    }
+        vec![Vec3::Z; 4],
+        vec![[0, 1, 2], [0, 2, 3]],
+    )
 }
 
 pub const FOV_Y_DEG: f32 = 30.0;

@@ -9,7 +9,7 @@ use std::fmt::Write as _;
 pub(crate) fn curvature(a: CurvatureArgs) -> Result<()> {
     let m = load_model(&a.model)?;
     let s = &m.surf;
-    let c = &s.curvature();
+    let c = s.view_inputs();
     let mut out = String::with_capacity(200 * s.vertex_count() + 128);
     out.push_str(
         "index\tx\ty\tz\tnx\tny\tnz\tcurv1\tcurv2\tp1x\tp1y\tp1z\tp2x\tp2y\tp2z\td0\td1\td2\td3\n",
@@ -17,10 +17,10 @@ pub(crate) fn curvature(a: CurvatureArgs) -> Result<()> {
     for i in 0..s.vertex_count() {
         let (p, n, d1, d2, d) = (
             s.positions()[i],
-            s.normals()[i],
-            c.pdir1[i],
-            c.pdir2[i],
-            s.dcurv()[i],
+            s.normal(i),
+            c.pdir1(i),
+            c.pdir2(i),
+            s.dcurv(i),
         );
         let _ = writeln!(
             out,
@@ -31,8 +31,8 @@ pub(crate) fn curvature(a: CurvatureArgs) -> Result<()> {
             n.x,
             n.y,
             n.z,
-            c.curv1[i],
-            c.curv2[i],
+            c.curv1()[i],
+            c.curv2()[i],
             d1.x,
             d1.y,
             d1.z,

@@ -61,7 +61,7 @@ pub(crate) fn compute(ff: &mut FeatureFields, surf: &Surface, fields: &ViewField
     ff.q1.resize(nv, 0.0);
     ff.t1.resize(nv, Vec3::ZERO);
     ff.dt1q1.resize(nv, 0.0);
-    let curv = &surf.curvature();
+    let curv = surf.view_inputs();
     let vals = &fields.values;
     ff.q1
         .par_chunks_mut(CHUNK)
@@ -71,13 +71,13 @@ pub(crate) fn compute(ff: &mut FeatureFields, surf: &Surface, fields: &ViewField
             for j in 0..q1.len() {
                 let i = k * CHUNK + j;
                 let v = view_vector(vp, surf.positions()[i]);
-                let (d1, d2) = (curv.pdir1[i], curv.pdir2[i]);
+                let (d1, d2) = (curv.pdir1(i), curv.pdir2(i));
                 let (u, w) = (v.dot(d1), v.dot(d2));
                 let (u2, w2) = (u * u, w * w);
                 let csc2 = 1.0 / (u2 + w2);
                 let (q, t) = viewdep_curv(
-                    curv.curv1[i],
-                    curv.curv2[i],
+                    curv.curv1()[i],
+                    curv.curv2()[i],
                     vals[i][0],
                     u2 * csc2,
                     u * w * csc2,
@@ -107,7 +107,7 @@ fn dt1q1(surf: &Surface, i: usize, ndotv: f32, q1: &[f32], t1: &[Vec3]) -> f32 {
     let p0 = surf.positions()[i];
     let here = q1[i];
     let t1w = t1[i];
-    let t2w = surf.normals()[i].cross(t1w);
+    let t2w = surf.normal(i).cross(t1w);
     let p0_t2 = p0.dot(t2w);
     let mut sum = 0.0f32;
     let mut n = 0;

@@ -19,17 +19,17 @@ use crate::view::vertex_view;
 /// sinθ·DwKr computed by the suggestive contours' own formula ([`vertex_view`]).
 #[inline]
 pub(crate) fn shtest(surf: &Surface, i: usize, vp: Viewpoint, shthresh: f32) -> f32 {
-    let c = &surf.curvature();
+    let c = surf.view_inputs();
     let v = view_vector(vp, surf.positions()[i]);
     // With scthresh = 0, sctest_num is sinθ·DwKr itself.
     let f = vertex_view(
         v,
-        surf.normals()[i],
-        c.pdir1[i],
-        c.pdir2[i],
-        c.curv1[i],
-        c.curv2[i],
-        surf.dcurv()[i],
+        surf.normal(i),
+        c.pdir1(i),
+        c.pdir2(i),
+        c.curv1()[i],
+        c.curv2()[i],
+        surf.dcurv(i),
         0.0,
         0.0,
     );
@@ -44,8 +44,8 @@ pub(crate) fn principal_face(cx: &FeatureContext, f: usize, ridge: bool, out: &m
         return;
     }
     let s = cx.surf;
-    let c = &s.curvature();
-    let k = v.map(|i| c.curv1[i]);
+    let c = s.view_inputs();
+    let k = v.map(|i| c.curv1()[i]);
     // rtsc's `test_ph`, on by default.
     if ridge && k[0].min(k[1]).min(k[2]) < 0.0 {
         return;
@@ -54,7 +54,7 @@ pub(crate) fn principal_face(cx: &FeatureContext, f: usize, ridge: bool, out: &m
         return;
     }
     // Orient pdir1 like that of the corner of largest |curv1| (the first, on ties).
-    let mut d = v.map(|i| c.pdir1[i]);
+    let mut d = v.map(|i| c.pdir1(i));
     let mut kmax = k[0].abs();
     let mut dref = d[0];
     for j in 1..3 {
@@ -85,7 +85,7 @@ pub(crate) fn principal_face(cx: &FeatureContext, f: usize, ridge: bool, out: &m
     // computes it.
     let strength = [0, 1, 2].map(|j| {
         let i = v[j];
-        (view[j] * (c.curv1[i] * c.curv1[i] - c.curv2[i] * c.curv2[i])).dot(s.normals()[i])
+        (view[j] * (c.curv1()[i] * c.curv1()[i] - c.curv2()[i] * c.curv2()[i])).dot(s.normal(i))
     });
     RidgeSegments {
         surf: s,

@@ -33,13 +33,13 @@ pub(crate) fn misc_face(cx: &FeatureContext, f: usize, out: &mut Vec<Segment>) {
     if back_facing(cx.ndotv(v)) {
         return;
     }
-    let c = &cx.surf.curvature();
+    let c = cx.surf.view_inputs();
     if cx.lines.contains(LineType::K0) {
-        let k = v.map(|i| c.curv1[i] * c.curv2[i]);
+        let k = v.map(|i| c.curv1()[i] * c.curv2()[i]);
         isoline(cx.surf, f, LineType::K0, k, None, 0.0, out);
     }
     if cx.lines.contains(LineType::H0) {
-        let h = v.map(|i| 0.5 * (c.curv1[i] + c.curv2[i]));
+        let h = v.map(|i| 0.5 * (c.curv1()[i] + c.curv2()[i]));
         isoline(cx.surf, f, LineType::H0, h, None, 0.0, out);
     }
     if cx.lines.contains(LineType::Dwkr) {

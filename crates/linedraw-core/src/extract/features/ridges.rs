@@ -15,8 +15,8 @@ pub(crate) fn face(cx: &FeatureContext, f: usize, ridge: bool, out: &mut Vec<Seg
     if back_facing(cx.ndotv(v)) {
         return;
     }
-    let curv = &cx.surf.curvature();
-    let k = v.map(|i| curv.curv1[i]);
+    let curv = cx.surf.view_inputs();
+    let k = v.map(|i| curv.curv1()[i]);
     if ridge {
         if k.iter().any(|&k| k <= 0.0) {
             return;
@@ -25,9 +25,9 @@ pub(crate) fn face(cx: &FeatureContext, f: usize, ridge: bool, out: &mut Vec<Seg
         return;
     }
     let sign = if ridge { 1.0f32 } else { -1.0 };
-    let e = v.map(|i| cx.surf.dcurv()[i][0]);
+    let e = v.map(|i| cx.surf.dcurv(i)[0]);
     // pdir1 turned towards increasing curvature (decreasing, for valleys).
-    let tmax = [0, 1, 2].map(|j| (sign * e[j]) * curv.pdir1[v[j]]);
+    let tmax = [0, 1, 2].map(|j| (sign * e[j]) * curv.pdir1(v[j]));
     let mut z = [
         tmax[0].dot(tmax[1]) <= 0.0,
         tmax[1].dot(tmax[2]) <= 0.0,
