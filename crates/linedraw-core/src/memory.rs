@@ -2,9 +2,10 @@
 //! that will not fit is refused with a clear error before the work starts
 //! ([`LoadError::TooBig`]), not aborted half way by the allocator.
 //!
-//! [`prepare_bytes`] adds up the arrays a prepared [`Surface`](crate::Surface) holds and the
-//! largest set of temporary ones its stages hold at once (the per-face fits and corner areas
-//! of the curvature passes); [`load_bytes`] the file, read whole, and the mesh parsed from it.
+//! [`prepare_bytes`] adds up the arrays held at each of the three moments when the most is
+//! held (the derivative-of-curvature pass with its per-face fits, the building of the edges,
+//! and a drawing of the prepared [`Surface`](crate::Surface)) and takes the largest;
+//! [`load_bytes`] the file, read whole, and the mesh parsed from it.
 //! Both add a fifth for the allocator and [`BASE_BYTES`] for the program itself and a drawing.
 //! `linedraw info` prints the estimate beside the measured peak.
 //!
@@ -30,21 +31,26 @@ fn with_overhead(bytes: f64) -> u64 {
 }
 
 /// Estimated peak bytes of preparing (and then drawing) a mesh of `vertices` and `faces`, the
-/// mesh itself included.
+/// mesh itself included: the largest of the three moments when most is held.
 pub fn prepare_bytes(vertices: usize, faces: usize) -> u64 {
     let (v, f) = (vertices as f64, faces as f64);
     let edges = EDGES_PER_FACE * f;
-    // Positions and faces.
-    let mesh = 12.0 * v + 12.0 * f;
-    // Vertex → corner lists, edges with their face counts, each face's edges and boundary sides.
-    let topology = 4.0 * v + 12.0 * f + 12.0 * edges + 12.0 * f + f;
-    // Normals, point areas, curvatures and directions, derivatives.
+    // Positions and faces, and the vertex → corner lists: held throughout.
+    let held = 12.0 * v + 12.0 * f + 4.0 * v + 12.0 * f;
+    // Normals, point areas, curvatures and directions, derivatives, as the passes make them
+    // (arrays of vectors).
     let fields = (12.0 + 4.0 + 32.0 + 16.0) * v;
-    // The stages' largest temporaries: the per-face fits with the corner areas (curvature
-    // passes), or the view inputs with the edges' working memory (last stage). The measured
-    // peaks stay below the total (`info` prints both).
-    let temporaries = f64::max(40.0 * f + 12.0 * f, 72.0 * v + 12.0 * f);
-    with_overhead(mesh + topology + fields + temporaries)
+    // The edges with their face counts, each face's edges and boundary sides.
+    let edge_arrays = 12.0 * edges + 12.0 * f + f;
+    // 1. The derivative pass: the per-face fits (40 bytes) and corner areas (12).
+    let fits = held + fields + 52.0 * f;
+    // 2. The edges being built (each side's edge id, each block's edge list) beside the
+    //    fields, before they are split into the view inputs.
+    let building = held + fields + edge_arrays + 12.0 * f + 12.0 * edges;
+    // 3. The prepared surface (its per-vertex arrays split: 72 bytes a vertex) and one
+    //    drawing: the view fields (17 bytes a vertex) and the depth pass's face lists.
+    let drawing = held + edge_arrays + 72.0 * v + 17.0 * v + 4.0 * f;
+    with_overhead(fits.max(building).max(drawing))
 }
 
 /// Estimated peak bytes of loading a mesh file of `file_bytes` (read whole) holding
