@@ -56,6 +56,7 @@ pub mod lines;
 pub mod memory;
 pub mod output;
 pub mod params;
+pub(crate) mod prefetch;
 pub mod spatial;
 
 pub mod io;

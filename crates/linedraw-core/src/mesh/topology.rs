@@ -4,6 +4,7 @@
 //! A *corner* is a (face, slot) pair numbered `3 * face + slot`; corner `c` is vertex
 //! `faces[c / 3][c % 3]`. Edge `j` of a face joins its corners `j` and `(j + 1) % 3`.
 
+use crate::prefetch;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicU32, Ordering};
 
@@ -84,6 +85,17 @@ impl Topology {
         &self.vertex_corners[self.corner_offsets[v] as usize..self.corner_offsets[v + 1] as usize]
     }
 
+    /// The corners of vertex `v`, or none where `v` is not a vertex (as for a pass that looks
+    /// ahead of its vertex).
+    #[inline]
+    pub fn corners_or_none(&self, v: usize) -> &[u32] {
+        if v + 1 < self.corner_offsets.len() {
+            self.corners(v)
+        } else {
+            &[]
+        }
+    }
+
     /// True if edge `e` has exactly one face.
     #[inline]
     pub fn is_boundary(&self, e: u32) -> bool {
@@ -130,6 +142,7 @@ fn build_edges(
 ) -> Edges {
     let corners =
         |v: usize| &vertex_corners[corner_offsets[v] as usize..corner_offsets[v + 1] as usize];
+    let corners_ahead = |v: usize| if v < vertex_count { corners(v) } else { &[] };
     let blocks = vertex_count.div_ceil(BLOCK);
     let block_range = |b: usize| b * BLOCK..((b + 1) * BLOCK).min(vertex_count);
     // The block-local edge id of each face side, written once, by the block of the side's
@@ -145,6 +158,9 @@ fn build_edges(
                 Vec::with_capacity(sides as usize / 2 + 16),
             );
             for v in range {
+                for &c in corners_ahead(v + prefetch::AHEAD) {
+                    prefetch::hint(faces.get(c as usize / 3));
+                }
                 upper_neighbours(v, faces, corners(v), nb);
                 for (i, &x) in nb.iter().enumerate() {
                     let w = (x >> 32) as u32;

@@ -16,6 +16,7 @@
 //! vertex's corner terms in corner order, as trimesh2's serial loop over faces does.
 
 use crate::mesh::topology::Topology;
+use crate::prefetch;
 use crate::prepare::lanes::{self, D, F, LANES, M, V3};
 use crate::prepare::normals::normalize_or_x;
 use glam::Vec3;
@@ -277,28 +278,13 @@ fn store_fit(out: &mut FaceFit, l: usize, t: &V3, b: &V3, k: &[D], ok: M) {
     };
 }
 
-/// How many vertices ahead the per-vertex passes prefetch the fits of their faces.
-const PREFETCH_AHEAD: usize = 8;
-
-/// Asks the cache for the fits of the faces around vertex `v` (nothing past the last vertex):
-/// the per-vertex passes read them in vertex order, scattered over the faces.
+/// Asks the cache for the fits and corner areas of the faces around vertex `v` (see
+/// [`prefetch`]).
 #[inline(always)]
-fn prefetch_fits(v: usize, topo: &Topology, fits: &[FaceFit]) {
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = (v, topo, fits);
-    #[cfg(target_arch = "x86_64")]
-    if v + 1 < topo.corner_offsets.len() {
-        for &c in topo.corners(v) {
-            if let Some(fit) = fits.get(c as usize / 3) {
-                // SAFETY: SSE is part of x86-64's baseline, and a prefetch only hints the
-                // cache (it reads nothing, and `fit` is a valid reference anyway).
-                unsafe {
-                    std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(
-                        (fit as *const FaceFit).cast(),
-                    )
-                };
-            }
-        }
+fn prefetch_fits(v: usize, topo: &Topology, fits: &[FaceFit], corner_areas: &[[f32; 3]]) {
+    for f in topo.corners_or_none(v).iter().map(|&c| c as usize / 3) {
+        prefetch::hint(fits.get(f));
+        prefetch::hint(corner_areas.get(f));
     }
 }
 
@@ -339,6 +325,10 @@ fn curvature_fits(
     face_chunks(
         fits,
         faces,
+        |v| {
+            prefetch::hint(positions.get(v));
+            prefetch::hint(normals.get(v));
+        },
         |out, fs| curvature_fit_chunk(out, fs, positions, normals),
         // SAFETY: `face_chunks` calls this only where `has_avx2` saw the CPU run AVX2.
         |out, fs| unsafe { curvature_fit_chunk_avx2(out, fs, positions, normals) },
@@ -346,18 +336,31 @@ fn curvature_fits(
 }
 
 /// Runs a per-face kernel on each chunk of up to eight faces and their fits, in parallel:
-/// `avx2` (the kernel compiled for AVX2) where the CPU has it, else `plain`.
+/// `avx2` (the kernel compiled for AVX2) where the CPU has it, else `plain`. Before each
+/// chunk, `ahead` is called with each vertex of the chunk [`CHUNKS_AHEAD`] later, to ask the
+/// cache for what the kernel will gather there ([`prefetch`]).
 fn face_chunks(
     fits: &mut [FaceFit],
     faces: &[[u32; 3]],
+    ahead: impl Fn(usize) + Sync,
     plain: impl Fn(&mut [FaceFit], &[[u32; 3]]) + Sync,
     avx2: impl Fn(&mut [FaceFit], &[[u32; 3]]) + Sync,
 ) {
     let use_avx2 = has_avx2();
     fits.par_chunks_mut(LANES)
         .zip(faces.par_chunks(LANES))
+        .enumerate()
         .with_min_len(64)
-        .for_each(|(out, fs)| {
+        .for_each(|(i, (out, fs))| {
+            let later = (i + CHUNKS_AHEAD) * LANES;
+            for f in faces
+                .get(later..(later + LANES).min(faces.len()))
+                .unwrap_or(&[])
+            {
+                for &v in f {
+                    ahead(v as usize);
+                }
+            }
             if use_avx2 {
                 avx2(out, fs)
             } else {
@@ -365,6 +368,9 @@ fn face_chunks(
             }
         });
 }
+
+/// How many chunks of faces ahead the per-face passes ask for their vertices' data.
+const CHUNKS_AHEAD: usize = 2;
 
 /// Declares `$avx2`, the function `$plain` compiled for AVX2 (an unsafe function: call it
 /// only where the CPU has AVX2). On other targets it is `$plain` itself, never called.
@@ -439,6 +445,13 @@ fn dcurv_fits(positions: &[Vec3], faces: &[[u32; 3]], curv: &Curvature, fits: &m
     face_chunks(
         fits,
         faces,
+        |v| {
+            prefetch::hint(positions.get(v));
+            prefetch::hint(curv.pdir1.get(v));
+            prefetch::hint(curv.pdir2.get(v));
+            prefetch::hint(curv.curv1.get(v));
+            prefetch::hint(curv.curv2.get(v));
+        },
         |out, fs| dcurv_fit_chunk(out, fs, positions, curv),
         // SAFETY: `face_chunks` calls this only where `has_avx2` saw the CPU run AVX2.
         |out, fs| unsafe { dcurv_fit_chunk_avx2(out, fs, positions, curv) },
@@ -525,7 +538,11 @@ fn accumulate_curvature(
         .enumerate()
         .with_min_len(512)
         .for_each(|(v, (k1, k2, d1, d2))| {
-            prefetch_fits(v + PREFETCH_AHEAD, topo, fits);
+            let ahead = v + prefetch::AHEAD;
+            prefetch_fits(ahead, topo, fits, corner_areas);
+            // The face whose side gives the initial frame (the last).
+            let last = topo.corners_or_none(ahead).last();
+            prefetch::hint(last.and_then(|&c| faces.get(c as usize / 3)));
             let (u0, v0) = initial_frame(v, positions, faces, normals[v], topo);
             let mut k = [0.0f32; 3];
             for &c in topo.corners(v) {
@@ -557,7 +574,7 @@ fn accumulate_dcurv(
         .into_par_iter()
         .with_min_len(512)
         .map(|v| {
-            prefetch_fits(v + PREFETCH_AHEAD, topo, fits);
+            prefetch_fits(v + prefetch::AHEAD, topo, fits, corner_areas);
             let mut acc = [0.0f32; 4];
             for &c in topo.corners(v) {
                 let (f, j) = (c as usize / 3, c as usize % 3);

@@ -3,6 +3,7 @@
 //! two edges meeting at the vertex, then normalised.
 
 use crate::mesh::topology::Topology;
+use crate::prefetch;
 use crate::prepare::pointareas::point_area;
 use glam::Vec3;
 use rayon::prelude::*;
@@ -14,7 +15,10 @@ pub fn vertex_normals(positions: &[Vec3], faces: &[[u32; 3]], topo: &Topology) -
     (0..positions.len())
         .into_par_iter()
         .with_min_len(1024)
-        .map(|v| vertex_normal(positions, faces, topo.corners(v)))
+        .map(|v| {
+            prefetch_inputs(v, positions, faces, topo, &[]);
+            vertex_normal(positions, faces, topo.corners(v))
+        })
         .collect()
 }
 
@@ -30,6 +34,7 @@ pub(crate) fn vertex_normals_and_point_areas(
         .into_par_iter()
         .with_min_len(1024)
         .map(|v| {
+            prefetch_inputs(v, positions, faces, topo, corner_areas);
             let corners = topo.corners(v);
             (
                 vertex_normal(positions, faces, corners),
@@ -37,6 +42,35 @@ pub(crate) fn vertex_normals_and_point_areas(
             )
         })
         .unzip()
+}
+
+/// Asks the cache for the faces and corner areas of the vertex [`prefetch::AHEAD`] after `v`,
+/// and for the positions of the one half as far ahead (whose faces are in the cache by now).
+#[inline(always)]
+fn prefetch_inputs(
+    v: usize,
+    positions: &[Vec3],
+    faces: &[[u32; 3]],
+    topo: &Topology,
+    corner_areas: &[[f32; 3]],
+) {
+    for f in topo
+        .corners_or_none(v + prefetch::AHEAD)
+        .iter()
+        .map(|&c| c as usize / 3)
+    {
+        prefetch::hint(faces.get(f));
+        prefetch::hint(corner_areas.get(f));
+    }
+    for f in topo
+        .corners_or_none(v + prefetch::AHEAD / 2)
+        .iter()
+        .map(|&c| c as usize / 3)
+    {
+        for &i in &faces[f] {
+            prefetch::hint(positions.get(i as usize));
+        }
+    }
 }
 
 /// The unit normal of the vertex whose corners are `corners` (see [`vertex_normals`]).

@@ -4,6 +4,7 @@
 //! the obtuse corner gets the rest.
 
 use crate::mesh::topology::Topology;
+use crate::prefetch;
 use glam::Vec3;
 use rayon::prelude::*;
 
@@ -12,7 +13,11 @@ use rayon::prelude::*;
 pub fn corner_areas(positions: &[Vec3], faces: &[[u32; 3]]) -> Vec<[f32; 3]> {
     faces
         .par_iter()
-        .map(|f| {
+        .enumerate()
+        .map(|(i, f)| {
+            for &k in faces.get(i + prefetch::AHEAD).into_iter().flatten() {
+                prefetch::hint(positions.get(k as usize));
+            }
             let v = [
                 positions[f[0] as usize],
                 positions[f[1] as usize],
@@ -63,7 +68,12 @@ pub fn point_areas(corner_areas: &[[f32; 3]], topo: &Topology, vertex_count: usi
     (0..vertex_count)
         .into_par_iter()
         .with_min_len(1024)
-        .map(|v| point_area(corner_areas, topo.corners(v)))
+        .map(|v| {
+            for &c in topo.corners_or_none(v + prefetch::AHEAD) {
+                prefetch::hint(corner_areas.get(c as usize / 3));
+            }
+            point_area(corner_areas, topo.corners(v))
+        })
         .collect()
 }
 
