@@ -1,5 +1,6 @@
 //! What loading and preparing a model costs, stage by stage: the file load, then each step of
-//! [`Surface::prepare`] run on its own (topology, bounding sphere, corner areas, normals, point
+//! [`Surface::prepare`] run on its own (topology: the vertex → corner lists, then the edges;
+//! bounding sphere, corner areas, normals, point
 //! areas, curvature, dcurv, feature size, view inputs), then the whole `Surface::prepare` (whose
 //! stages overlap). Prints the best of N runs of each, in milliseconds: wall clock, and the
 //! CPU time of the whole process (Linux; all threads together, which leaves out the time
@@ -36,7 +37,8 @@ const MODELS: &[&str] = &["igea.ply", "stanford-dragon.ply"];
 /// The stages timed, in the order printed.
 const STAGES: &[&str] = &[
     "load",
-    "topology",
+    "corner_lists",
+    "edges",
     "bsphere",
     "corner_areas",
     "normals",
@@ -91,7 +93,10 @@ fn run_once(spec: &str) -> Result<Vec<(f64, f64)>, Err> {
     let nv = p.len();
 
     let t = now();
-    let topo = Topology::build(nv, f);
+    let mut topo = Topology::corners_only(nv, f);
+    out.push(ms(t));
+    let t = now();
+    topo.add_edges(f);
     out.push(ms(t));
     let t = now();
     let bs = smallest_enclosing_sphere(p);

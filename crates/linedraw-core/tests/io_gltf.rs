@@ -356,7 +356,7 @@ fn a_cube_split_at_every_corner_welds_to_a_closed_surface() {
     assert_eq!(t.boundary_edges, 0);
     assert_eq!(t.nonmanifold_edges, 0);
     assert_eq!(t.edges.len(), 18);
-    assert_eq!(t.components, 1);
+    assert_eq!(t.components(), 1);
     assert!((signed_volume6(&mesh) - 6.0).abs() < 1e-6);
 }
 
@@ -473,7 +473,9 @@ fn flight_helmet_matches_its_published_figures() {
     let t = surf.topology();
     eprintln!(
         "FlightHelmet: {} vertices after welding (55,392 before), {} boundary edges, {} components",
-        s.vertices_after_weld, t.boundary_edges, t.components
+        s.vertices_after_weld,
+        t.boundary_edges,
+        t.components()
     );
     assert!(s.vertices_after_weld < 55_392);
     assert!(t.boundary_edges < 15_826);

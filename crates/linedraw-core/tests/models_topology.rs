@@ -22,7 +22,7 @@ fn shared_models_have_their_readme_topology_and_draw() {
             t.unreferenced_vertices,
             t.boundary_edges,
             t.nonmanifold_edges,
-            t.components,
+            t.components(),
         );
         let want = (
             info.vertices,

@@ -211,7 +211,7 @@ mod tests {
             assert_eq!((m.positions.len(), m.faces.len()), (v, f));
             let t = Topology::build(m.positions.len(), &m.faces);
             assert_eq!(
-                (t.boundary_edges, t.nonmanifold_edges, t.components),
+                (t.boundary_edges, t.nonmanifold_edges, t.components()),
                 (0, 0, 1)
             );
             // Euler characteristic: 2 for spheres, 0 for the torus.

@@ -118,7 +118,7 @@ mod tests {
         assert_eq!(s.faces.len(), 4 * m.faces.len());
         let ts = Topology::build(s.positions.len(), &s.faces);
         assert_eq!(
-            (ts.boundary_edges, ts.nonmanifold_edges, ts.components),
+            (ts.boundary_edges, ts.nonmanifold_edges, ts.components()),
             (0, 0, 1)
         );
         // Euler characteristic kept: sphere 2, torus 0.

@@ -6,6 +6,7 @@
 
 use crate::prefetch;
 use rayon::prelude::*;
+use std::sync::OnceLock;
 use std::sync::atomic::{AtomicU32, Ordering};
 
 /// Connectivity of a triangle mesh, computed once.
@@ -31,8 +32,8 @@ pub struct Topology {
     pub boundary_edges: usize,
     /// Edges with more than two faces.
     pub nonmanifold_edges: usize,
-    /// Connected components (faces linked through shared vertices).
-    pub components: usize,
+    /// Connected components, counted on the first call of [`Self::components`].
+    components: OnceLock<usize>,
 }
 
 impl Topology {
@@ -45,8 +46,8 @@ impl Topology {
     }
 
     /// The vertex → corner lists alone, with the count of unreferenced vertices: what the
-    /// per-vertex passes of the preparation read. The edge fields and the component count stay
-    /// empty until [`Self::add_edges`] (the preparation adds them after its curvature passes,
+    /// per-vertex passes of the preparation read. The edge fields stay empty until
+    /// [`Self::add_edges`] (the preparation adds them after its curvature passes,
     /// so that the edge arrays and those passes' temporaries are not held at once).
     pub fn corners_only(vertex_count: usize, faces: &[[u32; 3]]) -> Topology {
         let (corner_offsets, vertex_corners) = vertex_corner_csr(vertex_count, faces);
@@ -60,19 +61,16 @@ impl Topology {
     }
 
     /// Adds the edges (`edges`, `edge_faces`, `face_edges`, `boundary_sides` and their
-    /// counts) and the component count to a [`Self::corners_only`] topology of the same
-    /// `faces`.
+    /// counts) to a [`Self::corners_only`] topology of the same `faces`.
     pub fn add_edges(&mut self, faces: &[[u32; 3]]) {
         let vertex_count = self.corner_offsets.len().saturating_sub(1);
         let (offsets, corners) = (&self.corner_offsets, &self.vertex_corners);
         // Components (a sequential union-find) run beside the edge construction.
-        let (components, (edges, edge_faces, face_edges, boundary_sides)) = rayon::join(
-            || count_components(vertex_count, faces, offsets),
-            || build_edges(vertex_count, faces, offsets, corners),
-        );
+        let (edges, edge_faces, face_edges, boundary_sides) =
+            build_edges(vertex_count, faces, offsets, corners);
         self.boundary_edges = edge_faces.iter().filter(|&&n| n == 1).count();
         self.nonmanifold_edges = edge_faces.iter().filter(|&&n| n > 2).count();
-        self.components = components;
+        self.components = OnceLock::new();
         self.edges = edges;
         self.edge_faces = edge_faces;
         self.face_edges = face_edges;
@@ -94,6 +92,23 @@ impl Topology {
         } else {
             &[]
         }
+    }
+
+    /// The number of connected components (faces linked through shared vertices; vertices of
+    /// no face count for none), counted over the edges on the first call (a union-find, one
+    /// thread) and kept: only `info` and the tests ask, so the preparation does not pay. Zero
+    /// before [`Self::add_edges`].
+    pub fn components(&self) -> usize {
+        if self.edges.is_empty() {
+            return 0;
+        }
+        *self.components.get_or_init(|| {
+            count_components(
+                self.corner_offsets.len().saturating_sub(1),
+                &self.edges,
+                &self.corner_offsets,
+            )
+        })
     }
 
     /// True if edge `e` has exactly one face.
@@ -230,9 +245,10 @@ fn vertex_corner_csr(vertex_count: usize, faces: &[[u32; 3]]) -> (Vec<u32>, Vec<
     (offsets, corners)
 }
 
-/// Connected components of the faces (union-find over vertices joined by faces), counting
-/// only referenced vertices.
-fn count_components(vertex_count: usize, faces: &[[u32; 3]], offsets: &[u32]) -> usize {
+/// Connected components of the vertices joined by `edges` (a union-find), counting only
+/// referenced vertices (those with corners in `offsets`): the components of the faces, since
+/// every face's vertices are joined by its edges.
+fn count_components(vertex_count: usize, edges: &[[u32; 2]], offsets: &[u32]) -> usize {
     let mut parent: Vec<u32> = (0..vertex_count as u32).collect();
     fn find(parent: &mut [u32], mut x: u32) -> u32 {
         while parent[x as usize] != x {
@@ -242,13 +258,10 @@ fn count_components(vertex_count: usize, faces: &[[u32; 3]], offsets: &[u32]) ->
         }
         x
     }
-    for t in faces {
-        for &v in &t[1..] {
-            let a = find(&mut parent, t[0]);
-            let b = find(&mut parent, v);
-            if a != b {
-                parent[a.max(b) as usize] = a.min(b);
-            }
+    for &[a, b] in edges {
+        let (a, b) = (find(&mut parent, a), find(&mut parent, b));
+        if a != b {
+            parent[a.max(b) as usize] = a.min(b);
         }
     }
     (0..vertex_count)
@@ -268,7 +281,7 @@ mod tests {
         assert_eq!(t.edges.len(), 5 + 3);
         assert_eq!(t.boundary_edges, 4 + 3);
         assert_eq!(t.nonmanifold_edges, 0);
-        assert_eq!(t.components, 2);
+        assert_eq!(t.components(), 2);
         assert_eq!(t.unreferenced_vertices, 1);
         // The diagonal 0-2 is shared by both faces.
         let d = t.face_edges[0][2];
@@ -341,21 +354,21 @@ mod tests {
         assert_eq!(t.corner_offsets, whole.corner_offsets);
         assert_eq!(t.vertex_corners, whole.vertex_corners);
         assert_eq!(t.unreferenced_vertices, 3);
-        assert!(t.edges.is_empty() && t.face_edges.is_empty() && t.components == 0);
+        assert!(t.edges.is_empty() && t.face_edges.is_empty() && t.components() == 0);
         t.add_edges(&blob.faces);
         assert_eq!(t.edges, whole.edges);
         assert_eq!(t.edge_faces, whole.edge_faces);
         assert_eq!(t.face_edges, whole.face_edges);
         assert_eq!(t.boundary_sides, whole.boundary_sides);
         assert_eq!(
-            (t.boundary_edges, t.nonmanifold_edges, t.components),
+            (t.boundary_edges, t.nonmanifold_edges, t.components()),
             (
                 whole.boundary_edges,
                 whole.nonmanifold_edges,
-                whole.components
+                whole.components()
             )
         );
-        assert_eq!(t.components, 1);
+        assert_eq!(t.components(), 1);
     }
 
     #[test]
@@ -364,6 +377,6 @@ mod tests {
         let t = Topology::build(5, &faces);
         assert_eq!(t.nonmanifold_edges, 1);
         assert_eq!(t.boundary_edges, 6);
-        assert_eq!(t.components, 1);
+        assert_eq!(t.components(), 1);
     }
 }
