@@ -818,3 +818,66 @@ fn gltf_without_triangles_is_a_no_faces_error() {
         other => panic!("expected NoFaces, got {other:?}"),
     }
 }
+
+/// A strip of `n` triangles over `n + 2` vertices (binary PLY, 13-byte face records): enough
+/// faces for the parallel decoding of the binary reader.
+fn strip(n: usize) -> Mesh {
+    let positions = (0..n + 2)
+        .map(|i| Vec3::new((i / 2) as f32, (i % 2) as f32, 0.0))
+        .collect();
+    let faces = (0..n as u32)
+        .map(|i| {
+            if i % 2 == 0 {
+                [i, i + 1, i + 2]
+            } else {
+                [i + 1, i, i + 2]
+            }
+        })
+        .collect();
+    Mesh {
+        positions,
+        faces,
+        normals: None,
+        groups: None,
+    }
+}
+
+#[test]
+fn big_binary_ply_errors_name_the_face_as_the_serial_reader_does() {
+    let n = 100_000;
+    let mesh = strip(n);
+    let full = write_ply(&mesh);
+    // Read whole and in parallel: the same mesh back.
+    assert_eq!(load_file("strip.ply", &full).unwrap(), mesh);
+    let faces_at = full.len() - 13 * n;
+    // A bad index far into the faces, a truncated last face, a quad in the middle (which
+    // shifts every record after it).
+    let mut bad = full.clone();
+    let f = 77_777;
+    bad[faces_at + 13 * f + 5..faces_at + 13 * f + 9]
+        .copy_from_slice(&(n as u32 + 9).to_le_bytes());
+    let t = parse_error("strip-bad-index.ply", &bad, &format!("face {f}"));
+    assert_contains(&t, "out of range");
+    parse_error(
+        "strip-truncated.ply",
+        &full[..full.len() - 3],
+        &format!("face {}", n - 1),
+    );
+    let mut quad = full[..faces_at + 13 * 50_000].to_vec();
+    quad.extend_from_slice(&[4]);
+    for v in [0u32, 1, 3, 2] {
+        quad.extend_from_slice(&v.to_le_bytes());
+    }
+    quad.extend_from_slice(&full[faces_at + 13 * 50_001..]);
+    // The quad makes two triangles, and the parallel lane gives way to the serial loop.
+    let m = load_file("strip-quad.ply", &quad).unwrap();
+    assert_eq!(m.faces.len(), n + 1);
+    assert_eq!(m.faces[50_000..50_002], [[0, 1, 3], [0, 3, 2]]);
+    assert_eq!(m.faces[50_002..], mesh.faces[50_001..]);
+    parse_error(
+        "strip-quad-truncated.ply",
+        &quad[..quad.len() - 3],
+        &format!("face {}", n - 1),
+    );
+    assert_eq!(m.faces[..50_000], mesh.faces[..50_000]);
+}

@@ -17,6 +17,7 @@ use super::{
 use crate::error::LoadError;
 use crate::mesh::Mesh;
 use glam::Vec3;
+use rayon::prelude::*;
 
 /// Face properties read as the face's group id, in order of preference (Blender and assimp
 /// write `material_index`; segmentation data sets `segment` or `label`).
@@ -584,11 +585,15 @@ fn read_vertices_fixed(
         // The common layout: decode straight into the positions, check finiteness after.
         let [ox, oy, oz] = pos_at.map(|(o, _)| o);
         let f = |rec: &[u8], o: usize| f32::from_le_bytes(arr::<4>(&rec[o..]));
-        out.positions.extend(
-            records
-                .clone()
-                .map(|rec| Vec3::new(f(rec, ox), f(rec, oy), f(rec, oz))),
-        );
+        let n = body.len() / stride.max(1);
+        out.positions.resize(start + n, Vec3::ZERO);
+        body.par_chunks(stride.max(1) * FACE_BLOCK)
+            .zip(out.positions[start..].par_chunks_mut(FACE_BLOCK))
+            .for_each(|(recs, ps)| {
+                for (rec, p) in recs.chunks_exact(stride.max(1)).zip(ps) {
+                    *p = Vec3::new(f(rec, ox), f(rec, oy), f(rec, oz));
+                }
+            });
     } else {
         out.positions.extend(records.clone().map(|rec| {
             let [x, y, z] = pos_at.map(|(o, t)| decode_float(&rec[o..], t, be) as f32);
@@ -601,7 +606,10 @@ fn read_vertices_fixed(
             Vec3::new(x, y, z)
         }));
     }
-    if let Some(k) = out.positions[start..].iter().position(|p| !p.is_finite()) {
+    if let Some(k) = out.positions[start..]
+        .par_iter()
+        .position_first(|p| !p.is_finite())
+    {
         let p = out.positions[start + k];
         return Err(out.ctx.err(
             format!("vertex {}", start + k),
@@ -707,15 +715,49 @@ fn read_faces_fast(
     }
 }
 
+/// Faces from which the binary reader decodes triangles in parallel (below, one thread).
+const PARALLEL_FACES: usize = 1 << 16;
+
+/// Faces (or vertices) per block of the parallel binary decoding.
+const FACE_BLOCK: usize = 1 << 14;
+
 fn faces_loop(
     bin: &mut Binary,
     el: &Element,
     out: &mut Out,
-    idx: impl Fn([u8; 4]) -> i64,
+    idx: impl Fn([u8; 4]) -> i64 + Sync,
 ) -> Result<(), LoadError> {
     let bytes = bin.bytes;
     let mut pos = bin.pos;
     let nv = out.vertex_count;
+    // Parallel lane: a file of valid triangles only, 13-byte records, is decoded in parallel
+    // blocks; at the first record that is anything else, all of it is left to the serial
+    // loop below (which gives the errors their face numbers).
+    let whole = usize::try_from(el.count)
+        .ok()
+        .and_then(|n| Some((n, n.checked_mul(13)?)))
+        .and_then(|(n, len)| Some((n, bytes.get(pos..pos.checked_add(len)?)?)));
+    if let Some((n, body)) = whole
+        && n >= PARALLEL_FACES
+    {
+        let start = out.faces.len();
+        out.faces.resize(start + n, [0; 3]);
+        let ok = body
+            .par_chunks(13 * FACE_BLOCK)
+            .zip(out.faces[start..].par_chunks_mut(FACE_BLOCK))
+            .all(|(recs, faces)| {
+                recs.chunks_exact(13).zip(faces).all(|(rec, f)| {
+                    let t = [1, 5, 9].map(|o| idx(arr::<4>(&rec[o..])));
+                    *f = t.map(|v| v as u32);
+                    rec[0] == 3 && t.iter().all(|&v| (v as u64) < nv)
+                })
+            });
+        if ok {
+            bin.pos = pos + body.len();
+            return Ok(());
+        }
+        out.faces.truncate(start);
+    }
     let mut i = 0u64;
     while i < el.count {
         // Fast lane: a triangle with valid indices (a negative index is huge as u64).
