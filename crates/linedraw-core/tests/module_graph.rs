@@ -25,6 +25,7 @@ const STAGES: &[(&str, u32)] = &[
     ("memory", 0),
     ("output", 0),
     ("params", 0),
+    ("prefetch", 0),
     ("spatial", 0),
     ("mesh", 1),
     ("io", 1),
