@@ -33,16 +33,16 @@ fn sphere_curvature_is_one_over_radius() {
             c.curv2()[i]
         );
         // The principal frame is orthonormal and tangent.
-        let (n, d1, d2) = (s.normal(i), c.pdir1(i), c.pdir2(i));
+        let (n, d1, d2) = (c.normal(i), c.pdir1(i), c.pdir2(i));
         assert!(
             n.dot(d1).abs() < 1e-4 && d1.dot(d2).abs() < 1e-4 && (d1.length() - 1.0).abs() < 1e-4
         );
         assert!((n - s.positions()[i] / r).length() < 1e-4);
         // Constant curvature: its derivative vanishes.
         assert!(
-            s.dcurv(i).iter().all(|d| d.abs() < 2e-2),
+            c.dcurv(i).iter().all(|d| d.abs() < 2e-2),
             "dcurv[{i}] = {:?}",
-            s.dcurv(i)
+            c.dcurv(i)
         );
     }
     assert!((s.bsphere().radius - r).abs() < 1e-5 && s.bsphere().center.length() < 1e-5);

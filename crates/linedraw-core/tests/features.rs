@@ -657,7 +657,7 @@ fn reference_highlights(
         let v = t.map(|i| i as usize);
         let p = v.map(|i| s.positions()[i]);
         let view = p.map(|p| (eye - p).normalize());
-        if (0..3).all(|j| view[j].dot(s.normal(v[j])) <= 0.0) {
+        if (0..3).all(|j| view[j].dot(c.normal(v[j])) <= 0.0) {
             continue;
         }
         let k = v.map(|i| c.curv1()[i]);
@@ -681,7 +681,7 @@ fn reference_highlights(
         let strength: [f32; 3] = std::array::from_fn(|j| {
             let i = v[j];
             let w = if first_corner { view[0] } else { view[j] };
-            (c.curv1()[i] * c.curv1()[i] - c.curv2()[i] * c.curv2()[i]) * w.dot(s.normal(i))
+            (c.curv1()[i] * c.curv1()[i] - c.curv2()[i] * c.curv2()[i]) * w.dot(c.normal(i))
         });
         // The sides (j, j + 1) where v·pdir1 changes sign: a segment joins exactly two.
         let sides: Vec<usize> = (0..3).filter(|&j| e[j] * e[(j + 1) % 3] <= 0.0).collect();

@@ -43,7 +43,7 @@ fn shared_models_have_their_readme_topology_and_draw() {
             if !t.corners(v).is_empty() {
                 assert!(
                     s.view_inputs().curv1()[v].is_finite()
-                        && s.dcurv(v).iter().all(|d| d.is_finite()),
+                        && s.view_inputs().dcurv(v).iter().all(|d| d.is_finite()),
                     "{}: vertex {v}",
                     info.file
                 );

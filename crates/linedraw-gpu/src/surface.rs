@@ -258,10 +258,10 @@ impl GpuSurface {
                 }
             };
             let pos_k1 = gather(&|i| v4(surf.positions()[i], c.curv1()[i]));
-            let nrm_k2 = gather(&|i| v4(surf.normal(i), c.curv2()[i]));
+            let nrm_k2 = gather(&|i| v4(c.normal(i), c.curv2()[i]));
             let pdir1 = gather(&|i| v4(c.pdir1(i), 0.0));
             let pdir2 = gather(&|i| v4(c.pdir2(i), 0.0));
-            let dcurv = gather(&|i| surf.dcurv(i));
+            let dcurv = gather(&|i| c.dcurv(i));
             let face_edges: Vec<[u32; 4]> = topo.face_edges[f0..f1]
                 .iter()
                 .map(|e| [e[0], e[1], e[2], 0])

@@ -272,7 +272,7 @@ impl Tester<'_> {
         ];
         let t = self.surf.faces()[f as usize];
         let n: Vec3 = (0..3)
-            .map(|k| bary[k] * self.surf.normal(t[k] as usize))
+            .map(|k| bary[k] * self.surf.view_inputs().normal(t[k] as usize))
             .sum();
         let perp = |n: Vec3| (n - n.dot(v) * v).try_normalize();
         perp(n).or_else(|| perp(fn_))

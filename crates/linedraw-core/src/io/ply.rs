@@ -585,12 +585,13 @@ fn read_vertices_fixed(
         // The common layout: decode straight into the positions, check finiteness after.
         let [ox, oy, oz] = pos_at.map(|(o, _)| o);
         let f = |rec: &[u8], o: usize| f32::from_le_bytes(arr::<4>(&rec[o..]));
-        let n = body.len() / stride.max(1);
-        out.positions.resize(start + n, Vec3::ZERO);
-        body.par_chunks(stride.max(1) * FACE_BLOCK)
+        let stride = stride.max(1);
+        out.positions
+            .resize(start + body.len() / stride, Vec3::ZERO);
+        body.par_chunks(stride * FACE_BLOCK)
             .zip(out.positions[start..].par_chunks_mut(FACE_BLOCK))
             .for_each(|(recs, ps)| {
-                for (rec, p) in recs.chunks_exact(stride.max(1)).zip(ps) {
+                for (rec, p) in recs.chunks_exact(stride).zip(ps) {
                     *p = Vec3::new(f(rec, ox), f(rec, oy), f(rec, oz));
                 }
             });

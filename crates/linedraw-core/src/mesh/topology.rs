@@ -63,11 +63,7 @@ impl Topology {
     /// Adds the edges (`edges`, `edge_faces`, `face_edges`, `boundary_sides` and their
     /// counts) to a [`Self::corners_only`] topology of the same `faces`.
     pub fn add_edges(&mut self, faces: &[[u32; 3]]) {
-        let vertex_count = self.corner_offsets.len().saturating_sub(1);
-        let (offsets, corners) = (&self.corner_offsets, &self.vertex_corners);
-        // Components (a sequential union-find) run beside the edge construction.
-        let (edges, edge_faces, face_edges, boundary_sides) =
-            build_edges(vertex_count, faces, offsets, corners);
+        let (edges, edge_faces, face_edges, boundary_sides) = build_edges(self, faces);
         self.boundary_edges = edge_faces.iter().filter(|&&n| n == 1).count();
         self.nonmanifold_edges = edge_faces.iter().filter(|&&n| n > 2).count();
         self.components = OnceLock::new();
@@ -83,15 +79,16 @@ impl Topology {
         &self.vertex_corners[self.corner_offsets[v] as usize..self.corner_offsets[v + 1] as usize]
     }
 
-    /// The corners of vertex `v`, or none where `v` is not a vertex (as for a pass that looks
-    /// ahead of its vertex).
+    /// The faces of vertex `v`'s corners, in corner order, or none where `v` is not a vertex
+    /// (as for a pass that looks ahead of its vertex).
     #[inline]
-    pub fn corners_or_none(&self, v: usize) -> &[u32] {
-        if v + 1 < self.corner_offsets.len() {
+    pub fn faces_of(&self, v: usize) -> impl DoubleEndedIterator<Item = usize> + '_ {
+        let corners = if v + 1 < self.corner_offsets.len() {
             self.corners(v)
         } else {
             &[]
-        }
+        };
+        corners.iter().map(|&c| c as usize / 3)
     }
 
     /// The number of connected components (faces linked through shared vertices; vertices of
@@ -148,16 +145,11 @@ fn upper_neighbours(v: usize, faces: &[[u32; 3]], corners: &[u32], out: &mut Vec
 /// Edges sorted by (smaller, larger) vertex, each edge's face count, each face's edge ids and
 /// boundary-side bits. One parallel pass over blocks of vertices lists each block's edges (in
 /// order) and gives every face side the block-local id of its edge; the blocks' lists are
-/// concatenated, and a pass over faces adds each block's first edge id.
-fn build_edges(
-    vertex_count: usize,
-    faces: &[[u32; 3]],
-    corner_offsets: &[u32],
-    vertex_corners: &[u32],
-) -> Edges {
-    let corners =
-        |v: usize| &vertex_corners[corner_offsets[v] as usize..corner_offsets[v + 1] as usize];
-    let corners_ahead = |v: usize| if v < vertex_count { corners(v) } else { &[] };
+/// concatenated, and a pass over faces adds each block's first edge id. `topo` holds the
+/// vertex → corner lists of `faces`.
+fn build_edges(topo: &Topology, faces: &[[u32; 3]]) -> Edges {
+    let vertex_count = topo.corner_offsets.len().saturating_sub(1);
+    let corner_offsets = &topo.corner_offsets;
     let blocks = vertex_count.div_ceil(BLOCK);
     let block_range = |b: usize| b * BLOCK..((b + 1) * BLOCK).min(vertex_count);
     // The block-local edge id of each face side, written once, by the block of the side's
@@ -173,10 +165,10 @@ fn build_edges(
                 Vec::with_capacity(sides as usize / 2 + 16),
             );
             for v in range {
-                for &c in corners_ahead(v + prefetch::AHEAD) {
-                    prefetch::hint(faces.get(c as usize / 3));
+                for f in topo.faces_of(v + prefetch::AHEAD) {
+                    prefetch::hint(faces.get(f));
                 }
-                upper_neighbours(v, faces, corners(v), nb);
+                upper_neighbours(v, faces, topo.corners(v), nb);
                 for (i, &x) in nb.iter().enumerate() {
                     let w = (x >> 32) as u32;
                     if i == 0 || (nb[i - 1] >> 32) as u32 != w {

@@ -282,7 +282,7 @@ fn store_fit(out: &mut FaceFit, l: usize, t: &V3, b: &V3, k: &[D], ok: M) {
 /// [`prefetch`]).
 #[inline(always)]
 fn prefetch_fits(v: usize, topo: &Topology, fits: &[FaceFit], corner_areas: &[[f32; 3]]) {
-    for f in topo.corners_or_none(v).iter().map(|&c| c as usize / 3) {
+    for f in topo.faces_of(v) {
         prefetch::hint(fits.get(f));
         prefetch::hint(corner_areas.get(f));
     }
@@ -541,8 +541,7 @@ fn accumulate_curvature(
             let ahead = v + prefetch::AHEAD;
             prefetch_fits(ahead, topo, fits, corner_areas);
             // The face whose side gives the initial frame (the last).
-            let last = topo.corners_or_none(ahead).last();
-            prefetch::hint(last.and_then(|&c| faces.get(c as usize / 3)));
+            prefetch::hint(topo.faces_of(ahead).next_back().and_then(|f| faces.get(f)));
             let (u0, v0) = initial_frame(v, positions, faces, normals[v], topo);
             let mut k = [0.0f32; 3];
             for &c in topo.corners(v) {

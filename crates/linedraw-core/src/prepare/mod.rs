@@ -67,8 +67,8 @@ pub struct Surface {
 /// How long each preparation stage took.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct PrepareTimings {
-    /// Topology (adjacency, edges, components): the vertex → corner lists at the start and the
-    /// edges near the end, added up.
+    /// Topology: the vertex → corner lists at the start and the edges near the end, added up
+    /// (the component count is left to [`Topology::components`]).
     pub topology: Duration,
     /// Normals and Voronoi areas.
     pub normals: Duration,
@@ -94,7 +94,7 @@ pub enum PrepareStage {
     Curvature,
     /// Derivative of curvature.
     Dcurv,
-    /// The edges and components, then the feature size and the per-view kernel's inputs.
+    /// The edges, then the feature size and the per-view kernel's inputs.
     ViewInputs,
 }
 
@@ -278,43 +278,6 @@ impl Surface {
         self.groups.as_deref()
     }
 
-    /// Unit normal of vertex `v`, object space.
-    #[inline]
-    pub fn normal(&self, v: usize) -> Vec3 {
-        self.view_inputs.normal(v)
-    }
-
-    /// Principal curvature of larger magnitude at each vertex (1 / object units).
-    #[inline]
-    pub fn curv1(&self) -> &[f32] {
-        self.view_inputs.curv1()
-    }
-
-    /// The other principal curvature at each vertex (1 / object units).
-    #[inline]
-    pub fn curv2(&self) -> &[f32] {
-        self.view_inputs.curv2()
-    }
-
-    /// Unit direction of curv1 at vertex `v`, tangent to the surface, object space.
-    #[inline]
-    pub fn pdir1(&self, v: usize) -> Vec3 {
-        self.view_inputs.pdir1(v)
-    }
-
-    /// Unit direction of curv2 at vertex `v` (normal × pdir1), object space.
-    #[inline]
-    pub fn pdir2(&self, v: usize) -> Vec3 {
-        self.view_inputs.pdir2(v)
-    }
-
-    /// Derivative of curvature at vertex `v`: (C111, C112, C122, C222) in the (pdir1, pdir2)
-    /// frame (1 / object units²).
-    #[inline]
-    pub fn dcurv(&self, v: usize) -> [f32; 4] {
-        self.view_inputs.dcurv(v)
-    }
-
     /// Smallest enclosing sphere of all vertices, object space.
     pub fn bsphere(&self) -> &Sphere {
         &self.bsphere
@@ -326,8 +289,9 @@ impl Surface {
         self.feature_size
     }
 
-    /// The per-vertex quantities, one array per scalar (the per-view kernel's inputs; the
-    /// methods above read them one vertex at a time).
+    /// The per-vertex quantities: unit normals, principal curvatures and directions, and the
+    /// derivative of curvature, one array per scalar (the per-view kernel's inputs; its
+    /// methods read one vertex's values, `view_inputs().normal(v)`).
     pub fn view_inputs(&self) -> &ViewInputs {
         &self.view_inputs
     }

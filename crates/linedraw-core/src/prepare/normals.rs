@@ -54,19 +54,11 @@ fn prefetch_inputs(
     topo: &Topology,
     corner_areas: &[[f32; 3]],
 ) {
-    for f in topo
-        .corners_or_none(v + prefetch::AHEAD)
-        .iter()
-        .map(|&c| c as usize / 3)
-    {
+    for f in topo.faces_of(v + prefetch::AHEAD) {
         prefetch::hint(faces.get(f));
         prefetch::hint(corner_areas.get(f));
     }
-    for f in topo
-        .corners_or_none(v + prefetch::AHEAD / 2)
-        .iter()
-        .map(|&c| c as usize / 3)
-    {
+    for f in topo.faces_of(v + prefetch::AHEAD / 2) {
         for &i in &faces[f] {
             prefetch::hint(positions.get(i as usize));
         }

@@ -69,8 +69,8 @@ pub fn point_areas(corner_areas: &[[f32; 3]], topo: &Topology, vertex_count: usi
         .into_par_iter()
         .with_min_len(1024)
         .map(|v| {
-            for &c in topo.corners_or_none(v + prefetch::AHEAD) {
-                prefetch::hint(corner_areas.get(c as usize / 3));
+            for f in topo.faces_of(v + prefetch::AHEAD) {
+                prefetch::hint(corner_areas.get(f));
             }
             point_area(corner_areas, topo.corners(v))
         })

@@ -17,10 +17,10 @@ pub(crate) fn curvature(a: CurvatureArgs) -> Result<()> {
     for i in 0..s.vertex_count() {
         let (p, n, d1, d2, d) = (
             s.positions()[i],
-            s.normal(i),
+            c.normal(i),
             c.pdir1(i),
             c.pdir2(i),
-            s.dcurv(i),
+            c.dcurv(i),
         );
         let _ = writeln!(
             out,

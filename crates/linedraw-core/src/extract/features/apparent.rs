@@ -107,7 +107,7 @@ fn dt1q1(surf: &Surface, i: usize, ndotv: f32, q1: &[f32], t1: &[Vec3]) -> f32 {
     let p0 = surf.positions()[i];
     let here = q1[i];
     let t1w = t1[i];
-    let t2w = surf.normal(i).cross(t1w);
+    let t2w = surf.view_inputs().normal(i).cross(t1w);
     let p0_t2 = p0.dot(t2w);
     let mut sum = 0.0f32;
     let mut n = 0;

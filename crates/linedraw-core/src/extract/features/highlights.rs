@@ -24,12 +24,12 @@ pub(crate) fn shtest(surf: &Surface, i: usize, vp: Viewpoint, shthresh: f32) -> 
     // With scthresh = 0, sctest_num is sinθ·DwKr itself.
     let f = vertex_view(
         v,
-        surf.normal(i),
+        c.normal(i),
         c.pdir1(i),
         c.pdir2(i),
         c.curv1()[i],
         c.curv2()[i],
-        surf.dcurv(i),
+        c.dcurv(i),
         0.0,
         0.0,
     );
@@ -85,7 +85,7 @@ pub(crate) fn principal_face(cx: &FeatureContext, f: usize, ridge: bool, out: &m
     // computes it.
     let strength = [0, 1, 2].map(|j| {
         let i = v[j];
-        (view[j] * (c.curv1()[i] * c.curv1()[i] - c.curv2()[i] * c.curv2()[i])).dot(s.normal(i))
+        (view[j] * (c.curv1()[i] * c.curv1()[i] - c.curv2()[i] * c.curv2()[i])).dot(c.normal(i))
     });
     RidgeSegments {
         surf: s,

@@ -143,7 +143,7 @@ impl FeatureFields {
         }
         if lines.contains(LineType::Isophote) {
             let l = view.light;
-            fill(&mut self.ndotl, nv, |i| surf.normal(i).dot(l));
+            fill(&mut self.ndotl, nv, |i| surf.view_inputs().normal(i).dot(l));
         }
         if lines.contains(LineType::Topo) {
             let axis = view.axis;

@@ -25,7 +25,7 @@ pub(crate) fn face(cx: &FeatureContext, f: usize, ridge: bool, out: &mut Vec<Seg
         return;
     }
     let sign = if ridge { 1.0f32 } else { -1.0 };
-    let e = v.map(|i| cx.surf.dcurv(i)[0]);
+    let e = v.map(|i| curv.dcurv(i)[0]);
     // pdir1 turned towards increasing curvature (decreasing, for valleys).
     let tmax = [0, 1, 2].map(|j| (sign * e[j]) * curv.pdir1(v[j]));
     let mut z = [
