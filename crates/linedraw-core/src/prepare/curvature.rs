@@ -152,7 +152,8 @@ pub struct FaceFit {
 }
 
 impl FaceFit {
-    /// The fit, or None where its system was singular.
+    /// The fit, or None where its system was singular (the scalar oracle's test).
+    #[cfg(test)]
     #[inline]
     fn get(&self) -> Option<(Vec3, Vec3, [f32; 4])> {
         (self.t != Vec3::ZERO).then_some((self.t, self.b, self.k))
@@ -186,7 +187,11 @@ fn initial_frame(
 /// opposite corner j.
 #[inline(always)]
 fn face_frame_l(positions: &[Vec3], f: &[[u32; 3]; LANES]) -> ([V3; 3], V3, V3) {
-    let v = [0, 1, 2].map(|k| gather(positions, f, k));
+    let v = [
+        gather(positions, f, 0),
+        gather(positions, f, 1),
+        gather(positions, f, 2),
+    ];
     let e = [v[2] - v[1], v[0] - v[2], v[1] - v[0]];
     let t = e[0].normalize_or_x();
     let n = e[0].cross(e[1]);
@@ -232,7 +237,12 @@ fn lane_items(n: usize) -> [usize; LANES] {
 /// The positions of corner `k` of eight faces.
 #[inline(always)]
 fn gather(points: &[Vec3], f: &[[u32; 3]; LANES], k: usize) -> V3 {
-    V3::from_fn(|l| points[f[l][k] as usize])
+    let mut out = V3::splat(Vec3::ZERO);
+    for l in 0..LANES {
+        let p = points[f[l][k] as usize];
+        (out.x.0[l], out.y.0[l], out.z.0[l]) = (p.x, p.y, p.z);
+    }
+    out
 }
 
 /// The second-fundamental-form fits of eight faces (see [`curvatures`]).
@@ -243,7 +253,11 @@ fn curvature_fit_l(
     f: &[[u32; 3]; LANES],
 ) -> (V3, V3, [D; 3], M) {
     let (e, t, b) = face_frame_l(positions, f);
-    let n = [0, 1, 2].map(|k| gather(normals, f, k));
+    let n = [
+        gather(normals, f, 0),
+        gather(normals, f, 1),
+        gather(normals, f, 2),
+    ];
     let zero = D::splat(0.0);
     let mut m = [zero; 3];
     let mut w = [[zero; 3]; 3];
@@ -467,22 +481,31 @@ fn dcurv_fit_chunk(out: &mut [FaceFit], fs: &[[u32; 3]], positions: &[Vec3], cur
     let reuse = M(items.map(|l| out[l].t != Vec3::ZERO));
     let t = V3::select(reuse, V3::from_fn(|l| out[items[l]].t), t_new);
     let b = V3::select(reuse, V3::from_fn(|l| out[items[l]].b), b_new);
-    let fcurv: [[F; 3]; 3] = std::array::from_fn(|j| {
-        let g = |a: &[f32]| F::from_fn(|l| a[f[l][j] as usize]);
-        proj_curv_l(
+    // Loops, not closures: a closure is compiled apart, without AVX2, and not always inlined.
+    let mut fcurv = [[F::splat(0.0); 3]; 3];
+    for j in 0..3 {
+        let (mut k1, mut k2) = ([0.0f32; LANES], [0.0f32; LANES]);
+        for l in 0..LANES {
+            let v = f[l][j] as usize;
+            (k1[l], k2[l]) = (curv.curv1[v], curv.curv2[v]);
+        }
+        fcurv[j] = proj_curv_l(
             gather(&curv.pdir1, &f, j),
             gather(&curv.pdir2, &f, j),
-            [g(&curv.curv1), F::splat(0.0), g(&curv.curv2)],
+            [F(k1), F::splat(0.0), F(k2)],
             t,
             b,
-        )
-    });
+        );
+    }
     let zero = D::splat(0.0);
     let two = D::splat(2.0);
     let mut m = [zero; 4];
     let mut w = [[zero; 4]; 4];
     for j in 0..3 {
-        let d: [D; 3] = std::array::from_fn(|i| (fcurv[prev(j)][i] - fcurv[next(j)][i]).to_f64());
+        let mut d = [zero; 3];
+        for i in 0..3 {
+            d[i] = (fcurv[prev(j)][i] - fcurv[next(j)][i]).to_f64();
+        }
         let (u, v) = (e[j].dot(t).to_f64(), e[j].dot(b).to_f64());
         w[0][0] = w[0][0] + u * u;
         w[0][1] = w[0][1] + u * v;
@@ -509,8 +532,153 @@ avx2_twin!(dcurv_fit_chunk_avx2 = dcurv_fit_chunk(
     curv: &Curvature
 ));
 
+/// [`proj_dcurv`] on eight lanes.
+#[inline(always)]
+fn proj_dcurv_l(old_u: V3, old_v: V3, d: [F; 4], new_u: V3, new_v: V3) -> [F; 4] {
+    let (ru, rv) = rot_coord_sys_l(new_u, new_v, old_u.cross(old_v));
+    let (u1, v1) = (ru.dot(old_u), ru.dot(old_v));
+    let (u2, v2) = (rv.dot(old_u), rv.dot(old_v));
+    let (two, three) = (F::splat(2.0), F::splat(3.0));
+    [
+        d[0] * u1 * u1 * u1
+            + d[1] * three * u1 * u1 * v1
+            + d[2] * three * u1 * v1 * v1
+            + d[3] * v1 * v1 * v1,
+        d[0] * u1 * u1 * u2
+            + d[1] * (u1 * u1 * v2 + two * u2 * u1 * v1)
+            + d[2] * (u2 * v1 * v1 + two * u1 * v1 * v2)
+            + d[3] * v1 * v1 * v2,
+        d[0] * u1 * u2 * u2
+            + d[1] * (u2 * u2 * v1 + two * u1 * u2 * v2)
+            + d[2] * (u1 * v2 * v2 + two * u2 * v2 * v1)
+            + d[3] * v1 * v2 * v2,
+        d[0] * u2 * u2 * u2
+            + d[1] * three * u2 * u2 * v2
+            + d[2] * three * u2 * v2 * v2
+            + d[3] * v2 * v2 * v2,
+    ]
+}
+
+/// The `i`-th corner term of eight vertices: the fit (t, b, k) of the corner's face and the
+/// corner's area, with `on` false in the lanes whose vertex has fewer corners or whose fit
+/// was singular (those lanes hold an arbitrary frame and add nothing).
+struct CornerTerms {
+    on: M,
+    t: V3,
+    b: V3,
+    k: [F; 4],
+    area: F,
+}
+
+/// Gathers the [`CornerTerms`] of corner `i` of each lane's corner list.
+#[inline(always)]
+fn corner_terms(
+    corners: &[&[u32]; LANES],
+    i: usize,
+    fits: &[FaceFit],
+    corner_areas: &[[f32; 3]],
+) -> CornerTerms {
+    // Filled one float at a time: copies of whole vectors through the stack stall the
+    // loads that read them back lane by lane (store forwarding).
+    let mut on = [false; LANES];
+    let mut t = [[1.0f32; LANES], [0.0; LANES], [0.0; LANES]];
+    let mut b = [[0.0f32; LANES], [1.0; LANES], [0.0; LANES]];
+    let mut k = [[0.0f32; LANES]; 4];
+    let mut area = [0.0f32; LANES];
+    for l in 0..LANES {
+        let Some(&c) = corners[l].get(i) else {
+            continue;
+        };
+        let (f, j) = (c as usize / 3, c as usize % 3);
+        let fit = &fits[f];
+        if fit.t == Vec3::ZERO {
+            continue;
+        }
+        on[l] = true;
+        for q in 0..3 {
+            t[q][l] = fit.t[q];
+            b[q][l] = fit.b[q];
+        }
+        for (kq, &fk) in k.iter_mut().zip(&fit.k) {
+            kq[l] = fk;
+        }
+        area[l] = corner_areas[f][j];
+    }
+    let v3 = |a: [[f32; LANES]; 3]| V3 {
+        x: F(a[0]),
+        y: F(a[1]),
+        z: F(a[2]),
+    };
+    CornerTerms {
+        on: M(on),
+        t: v3(t),
+        b: v3(b),
+        k: k.map(F),
+        area: F(area),
+    }
+}
+
+/// The corner lists of the `n` (≤ eight) vertices from `v0` on, empty in the lanes past them.
+#[inline(always)]
+fn lane_corners(topo: &Topology, v0: usize, n: usize) -> [&[u32]; LANES] {
+    std::array::from_fn(|l| if l < n { topo.corners(v0 + l) } else { &[] })
+}
+
+/// A corner term rotated into each lane's vertex frame: the curvature fit into the initial
+/// frame, or the derivative fit into (pdir1, pdir2). (A trait, not a closure, so that it is
+/// inlined and compiled for AVX2 with its caller.)
+trait Project<const N: usize> {
+    /// The `N` components of the term in each lane's frame.
+    fn project(&self, c: &CornerTerms) -> [F; N];
+}
+
+/// The curvature fit ([`proj_curv`]) in the frame (u, v) of each lane.
+struct CurvInFrame(V3, V3);
+
+impl Project<3> for CurvInFrame {
+    #[inline(always)]
+    fn project(&self, c: &CornerTerms) -> [F; 3] {
+        proj_curv_l(c.t, c.b, [c.k[0], c.k[1], c.k[2]], self.0, self.1)
+    }
+}
+
+/// The derivative fit ([`proj_dcurv`]) in the frame (pdir1, pdir2) of each lane.
+struct DcurvInFrame(V3, V3);
+
+impl Project<4> for DcurvInFrame {
+    #[inline(always)]
+    fn project(&self, c: &CornerTerms) -> [F; 4] {
+        proj_dcurv_l(c.t, c.b, c.k, self.0, self.1)
+    }
+}
+
+/// Sums the `N` components of each lane's corner terms, each rotated into the lane's frame
+/// (`frame`) and weighted by the corner's share of the lane's point area `pa`, corner by
+/// corner in corner order: per lane, the serial sum `acc += wt * term`.
+#[inline(always)]
+fn sum_corner_terms<const N: usize>(
+    corners: &[&[u32]; LANES],
+    fits: &[FaceFit],
+    corner_areas: &[[f32; 3]],
+    pa: F,
+    frame: &impl Project<N>,
+) -> [F; N] {
+    let mut acc = [F::splat(0.0); N];
+    let deg = corners.iter().map(|c| c.len()).max().unwrap_or(0);
+    for i in 0..deg {
+        let c = corner_terms(corners, i, fits, corner_areas);
+        let wt = c.area / pa;
+        let term = frame.project(&c);
+        for q in 0..N {
+            acc[q] = F::select(c.on, acc[q] + wt * term[q], acc[q]);
+        }
+    }
+    acc
+}
+
 /// Each vertex's curvature: its faces' fits rotated into its frame, weighted by the corner's
-/// share of its Voronoi area, summed in corner order, and diagonalised.
+/// share of its Voronoi area, summed in corner order, and diagonalised; eight vertices at a
+/// time (each lane's sum is the serial one, bit for bit).
 #[allow(clippy::too_many_arguments)]
 fn accumulate_curvature(
     positions: &[Vec3],
@@ -528,39 +696,91 @@ fn accumulate_curvature(
         pdir1: vec![Vec3::ZERO; nv],
         pdir2: vec![Vec3::ZERO; nv],
     };
+    let use_avx2 = has_avx2();
     (
-        out.curv1.par_iter_mut(),
-        out.curv2.par_iter_mut(),
-        out.pdir1.par_iter_mut(),
-        out.pdir2.par_iter_mut(),
+        out.curv1.par_chunks_mut(LANES),
+        out.curv2.par_chunks_mut(LANES),
+        out.pdir1.par_chunks_mut(LANES),
+        out.pdir2.par_chunks_mut(LANES),
     )
         .into_par_iter()
         .enumerate()
-        .with_min_len(512)
-        .for_each(|(v, (k1, k2, d1, d2))| {
-            let ahead = v + prefetch::AHEAD;
-            prefetch_fits(ahead, topo, fits, corner_areas);
-            // The face whose side gives the initial frame (the last).
-            prefetch::hint(topo.faces_of(ahead).next_back().and_then(|f| faces.get(f)));
-            let (u0, v0) = initial_frame(v, positions, faces, normals[v], topo);
-            let mut k = [0.0f32; 3];
-            for &c in topo.corners(v) {
-                let (f, j) = (c as usize / 3, c as usize % 3);
-                if let Some((t, b, fk)) = fits[f].get() {
-                    let wt = corner_areas[f][j] / point_areas[v];
-                    let pk = proj_curv(t, b, [fk[0], fk[1], fk[2]], u0, v0);
-                    for i in 0..3 {
-                        k[i] += wt * pk[i];
-                    }
-                }
+        .with_min_len(64)
+        .for_each(|(i, (k1, k2, d1, d2))| {
+            let v0 = i * LANES;
+            for v in v0 + LANES..v0 + 2 * LANES {
+                prefetch_fits(v, topo, fits, corner_areas);
+                // The face whose side gives the initial frame (the last).
+                prefetch::hint(topo.faces_of(v).next_back().and_then(|f| faces.get(f)));
             }
-            (*d1, *d2, *k1, *k2) = diagonalize_curv(u0, v0, k, normals[v]);
+            let args = CurvatureSums {
+                positions,
+                faces,
+                normals,
+                corner_areas,
+                point_areas,
+                topo,
+                fits,
+            };
+            if use_avx2 {
+                // SAFETY: `has_avx2` saw the CPU run AVX2.
+                unsafe { curvature_sums_avx2(&args, v0, k1, k2, d1, d2) }
+            } else {
+                curvature_sums(&args, v0, k1, k2, d1, d2)
+            }
         });
     out
 }
 
+/// The inputs of the per-vertex curvature sums.
+struct CurvatureSums<'a> {
+    positions: &'a [Vec3],
+    faces: &'a [[u32; 3]],
+    normals: &'a [Vec3],
+    corner_areas: &'a [[f32; 3]],
+    point_areas: &'a [f32],
+    topo: &'a Topology,
+    fits: &'a [FaceFit],
+}
+
+/// The curvatures of the (up to eight) vertices from `v0` on, into `k1`, `k2`, `d1`, `d2`.
+#[inline(always)]
+fn curvature_sums(
+    a: &CurvatureSums,
+    v0: usize,
+    k1: &mut [f32],
+    k2: &mut [f32],
+    d1: &mut [Vec3],
+    d2: &mut [Vec3],
+) {
+    let n = k1.len();
+    let corners = lane_corners(a.topo, v0, n);
+    let frames: [(Vec3, Vec3); LANES] = std::array::from_fn(|l| {
+        let v = v0 + l.min(n - 1);
+        initial_frame(v, a.positions, a.faces, a.normals[v], a.topo)
+    });
+    let (u0, w0) = (V3::from_fn(|l| frames[l].0), V3::from_fn(|l| frames[l].1));
+    let pa = F::from_fn(|l| a.point_areas[v0 + l.min(n - 1)]);
+    let k = sum_corner_terms(&corners, a.fits, a.corner_areas, pa, &CurvInFrame(u0, w0));
+    for l in 0..n {
+        let (u, w) = frames[l];
+        (d1[l], d2[l], k1[l], k2[l]) =
+            diagonalize_curv(u, w, [k[0].0[l], k[1].0[l], k[2].0[l]], a.normals[v0 + l]);
+    }
+}
+
+avx2_twin!(curvature_sums_avx2 = curvature_sums(
+    a: &CurvatureSums,
+    v0: usize,
+    k1: &mut [f32],
+    k2: &mut [f32],
+    d1: &mut [Vec3],
+    d2: &mut [Vec3]
+));
+
 /// Each vertex's derivative of curvature: its faces' fits rotated into its (pdir1, pdir2)
-/// frame, weighted by the corner's share of its Voronoi area, summed in corner order.
+/// frame, weighted by the corner's share of its Voronoi area, summed in corner order; eight
+/// vertices at a time (each lane's sum is the serial one, bit for bit).
 fn accumulate_dcurv(
     vertex_count: usize,
     curv: &Curvature,
@@ -569,26 +789,58 @@ fn accumulate_dcurv(
     topo: &Topology,
     fits: &[FaceFit],
 ) -> Vec<[f32; 4]> {
-    (0..vertex_count)
-        .into_par_iter()
-        .with_min_len(512)
-        .map(|v| {
-            prefetch_fits(v + prefetch::AHEAD, topo, fits, corner_areas);
-            let mut acc = [0.0f32; 4];
-            for &c in topo.corners(v) {
-                let (f, j) = (c as usize / 3, c as usize % 3);
-                if let Some((t, b, fd)) = fits[f].get() {
-                    let wt = corner_areas[f][j] / point_areas[v];
-                    let pd = proj_dcurv(t, b, fd, curv.pdir1[v], curv.pdir2[v]);
-                    for i in 0..4 {
-                        acc[i] += wt * pd[i];
-                    }
-                }
+    let mut out = vec![[0.0f32; 4]; vertex_count];
+    let use_avx2 = has_avx2();
+    out.par_chunks_mut(LANES)
+        .enumerate()
+        .with_min_len(64)
+        .for_each(|(i, acc)| {
+            let v0 = i * LANES;
+            for v in v0 + LANES..v0 + 2 * LANES {
+                prefetch_fits(v, topo, fits, corner_areas);
             }
-            acc
-        })
-        .collect()
+            let args = DcurvSums {
+                curv,
+                corner_areas,
+                point_areas,
+                topo,
+                fits,
+            };
+            if use_avx2 {
+                // SAFETY: `has_avx2` saw the CPU run AVX2.
+                unsafe { dcurv_sums_avx2(&args, v0, acc) }
+            } else {
+                dcurv_sums(&args, v0, acc)
+            }
+        });
+    out
 }
+
+/// The inputs of the per-vertex derivative sums.
+struct DcurvSums<'a> {
+    curv: &'a Curvature,
+    corner_areas: &'a [[f32; 3]],
+    point_areas: &'a [f32],
+    topo: &'a Topology,
+    fits: &'a [FaceFit],
+}
+
+/// The derivatives of curvature of the (up to eight) vertices from `v0` on, into `out`.
+#[inline(always)]
+fn dcurv_sums(a: &DcurvSums, v0: usize, out: &mut [[f32; 4]]) {
+    let n = out.len();
+    let corners = lane_corners(a.topo, v0, n);
+    let lane_v = |l: usize| v0 + l.min(n - 1);
+    let p1 = V3::from_fn(|l| a.curv.pdir1[lane_v(l)]);
+    let p2 = V3::from_fn(|l| a.curv.pdir2[lane_v(l)]);
+    let pa = F::from_fn(|l| a.point_areas[lane_v(l)]);
+    let d = sum_corner_terms(&corners, a.fits, a.corner_areas, pa, &DcurvInFrame(p1, p2));
+    for (l, o) in out.iter_mut().enumerate() {
+        *o = d.map(|x| x.0[l]);
+    }
+}
+
+avx2_twin!(dcurv_sums_avx2 = dcurv_sums(a: &DcurvSums, v0: usize, out: &mut [[f32; 4]]));
 
 #[cfg(test)]
 mod tests {
@@ -611,7 +863,7 @@ mod tests {
         let (mut fits_l, mut fits_s) = (Vec::new(), Vec::new());
         let cl = curvatures(p, f, &n, &ca, &pa, &topo, &mut fits_l);
         scalar::curvature_fits(p, f, &n, &mut fits_s);
-        let cs = accumulate_curvature(p, f, &n, &ca, &pa, &topo, &fits_s);
+        let cs = scalar::accumulate_curvature(p, f, &n, &ca, &pa, &topo, &fits_s);
         let fb = |c: &[f32]| c.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         assert_eq!(fb(&cl.curv1), fb(&cs.curv1));
         assert_eq!(fb(&cl.curv2), fb(&cs.curv2));
@@ -619,7 +871,7 @@ mod tests {
         assert_eq!(bits(&cl.pdir2), bits(&cs.pdir2));
         let dl = dcurv(p, f, &cl, &ca, &pa, &topo, &mut fits_l);
         scalar::dcurv_fits(p, f, &cs, &mut fits_s);
-        let ds = accumulate_dcurv(p.len(), &cs, &ca, &pa, &topo, &fits_s);
+        let ds = scalar::accumulate_dcurv(p.len(), &cs, &ca, &pa, &topo, &fits_s);
         let db = |d: &[[f32; 4]]| d.iter().map(|x| x.map(f32::to_bits)).collect::<Vec<_>>();
         assert_eq!(db(&dl), db(&ds));
         // Fresh scratch (no curvature fits to reuse) gives the same derivatives too.

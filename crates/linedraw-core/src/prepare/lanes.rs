@@ -8,6 +8,10 @@
 //! code become [`M`] masks and [`F::select`]; a lane that the scalar code would have left early
 //! computes on (garbage that is thrown away, never an exception: floats do not trap).
 
+// Loops over lane indices, not iterators and closures (`array::from_fn`, `map`): a closure
+// is compiled apart, not always inlined, and then not for AVX2 with its caller.
+#![allow(clippy::needless_range_loop)]
+
 use glam::Vec3;
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
@@ -43,7 +47,12 @@ macro_rules! lanewise {
             type Output = $t;
             #[inline(always)]
             fn $f(self, rhs: $t) -> $t {
-                $t(std::array::from_fn(|i| self.0[i] $sym rhs.0[i]))
+                let (a, b) = (self.0, rhs.0);
+                let mut out = a;
+                for i in 0..LANES {
+                    out[i] = a[i] $sym b[i];
+                }
+                $t(out)
             }
         }
     };
@@ -61,7 +70,11 @@ impl Neg for F {
     type Output = F;
     #[inline(always)]
     fn neg(self) -> F {
-        F(self.0.map(|x| -x))
+        let mut out = self.0;
+        for x in &mut out {
+            *x = -*x;
+        }
+        F(out)
     }
 }
 
@@ -73,40 +86,66 @@ impl F {
     }
     /// Lane `i` is `f(i)`.
     #[inline(always)]
-    pub fn from_fn(f: impl FnMut(usize) -> f32) -> F {
-        F(std::array::from_fn(f))
+    pub fn from_fn(mut f: impl FnMut(usize) -> f32) -> F {
+        let mut out = [0.0; LANES];
+        for (i, x) in out.iter_mut().enumerate() {
+            *x = f(i);
+        }
+        F(out)
     }
     /// Square root of each lane.
     #[inline(always)]
     pub fn sqrt(self) -> F {
-        F(self.0.map(f32::sqrt))
+        let mut out = self.0;
+        for x in &mut out {
+            *x = x.sqrt();
+        }
+        F(out)
     }
     /// Each lane widened to f64 (exact).
     #[inline(always)]
     pub fn to_f64(self) -> D {
-        D(self.0.map(f64::from))
+        let mut out = [0.0; LANES];
+        for i in 0..LANES {
+            out[i] = f64::from(self.0[i]);
+        }
+        D(out)
     }
     /// `mask ? a : b`, lane by lane.
     #[inline(always)]
     pub fn select(mask: M, a: F, b: F) -> F {
-        F(std::array::from_fn(
-            |i| if mask.0[i] { a.0[i] } else { b.0[i] },
-        ))
+        let mut out = [0.0; LANES];
+        for i in 0..LANES {
+            out[i] = if mask.0[i] { a.0[i] } else { b.0[i] };
+        }
+        F(out)
     }
     /// `self > rhs`, lane by lane.
     #[inline(always)]
     pub fn gt(self, rhs: F) -> M {
-        M(std::array::from_fn(|i| self.0[i] > rhs.0[i]))
+        let mut out = [false; LANES];
+        for i in 0..LANES {
+            out[i] = self.0[i] > rhs.0[i];
+        }
+        M(out)
     }
     /// `self <= rhs`, lane by lane.
     #[inline(always)]
     pub fn le(self, rhs: F) -> M {
-        M(std::array::from_fn(|i| self.0[i] <= rhs.0[i]))
+        let mut out = [false; LANES];
+        for i in 0..LANES {
+            out[i] = self.0[i] <= rhs.0[i];
+        }
+        M(out)
     }
     /// Whether each lane is finite.
     #[inline(always)]
     pub fn is_finite(self) -> M {
-        M(self.0.map(f32::is_finite))
+        let mut out = [false; LANES];
+        for i in 0..LANES {
+            out[i] = self.0[i].is_finite();
+        }
+        M(out)
     }
 }
 
@@ -119,7 +158,11 @@ impl D {
     /// Whether each lane is positive and finite (`x > 0.0 && x.is_finite()`).
     #[inline(always)]
     pub fn positive_finite(self) -> M {
-        M(self.0.map(|x| x > 0.0 && x.is_finite()))
+        let mut out = [false; LANES];
+        for i in 0..LANES {
+            out[i] = self.0[i] > 0.0 && self.0[i].is_finite();
+        }
+        M(out)
     }
 }
 
@@ -127,7 +170,11 @@ impl M {
     /// Lane-wise and.
     #[inline(always)]
     pub fn and(self, rhs: M) -> M {
-        M(std::array::from_fn(|i| self.0[i] & rhs.0[i]))
+        let mut out = self.0;
+        for i in 0..LANES {
+            out[i] &= rhs.0[i];
+        }
+        M(out)
     }
 }
 
@@ -144,12 +191,12 @@ impl V3 {
     /// Lane `i` is `f(i)`.
     #[inline(always)]
     pub fn from_fn(mut f: impl FnMut(usize) -> Vec3) -> V3 {
-        let v: [Vec3; LANES] = std::array::from_fn(&mut f);
-        V3 {
-            x: F::from_fn(|i| v[i].x),
-            y: F::from_fn(|i| v[i].y),
-            z: F::from_fn(|i| v[i].z),
+        let mut out = V3::splat(Vec3::ZERO);
+        for i in 0..LANES {
+            let v = f(i);
+            (out.x.0[i], out.y.0[i], out.z.0[i]) = (v.x, v.y, v.z);
         }
+        out
     }
     /// Lane `i` as a `Vec3`.
     #[inline(always)]

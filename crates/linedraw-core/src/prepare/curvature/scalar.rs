@@ -1,7 +1,11 @@
-//! The preparation's per-face fits written one face at a time, as trimesh2 writes them: the
-//! oracle that the eight-lane fits of the parent module must match bit for bit (tests only).
+//! The preparation's per-face fits and per-vertex sums written one face or vertex at a time,
+//! as trimesh2 writes them: the oracle that the eight-lane passes of the parent module must
+//! match bit for bit (tests only).
 
-use super::{Curvature, FaceFit, next, prev, proj_curv};
+use super::{
+    Curvature, FaceFit, diagonalize_curv, initial_frame, next, prev, proj_curv, proj_dcurv,
+};
+use crate::mesh::topology::Topology;
 use crate::prepare::linalg::solve_spd;
 use crate::prepare::normals::normalize_or_x;
 use glam::Vec3;
@@ -122,4 +126,78 @@ pub fn dcurv_fits(
                 None => FaceFit::default(),
             };
         });
+}
+
+/// The scalar twin of [`super::accumulate_curvature`], one vertex at a time.
+#[allow(clippy::too_many_arguments)]
+pub fn accumulate_curvature(
+    positions: &[Vec3],
+    faces: &[[u32; 3]],
+    normals: &[Vec3],
+    corner_areas: &[[f32; 3]],
+    point_areas: &[f32],
+    topo: &Topology,
+    fits: &[FaceFit],
+) -> Curvature {
+    let nv = positions.len();
+    let mut out = Curvature {
+        curv1: vec![0.0; nv],
+        curv2: vec![0.0; nv],
+        pdir1: vec![Vec3::ZERO; nv],
+        pdir2: vec![Vec3::ZERO; nv],
+    };
+    (
+        out.curv1.par_iter_mut(),
+        out.curv2.par_iter_mut(),
+        out.pdir1.par_iter_mut(),
+        out.pdir2.par_iter_mut(),
+    )
+        .into_par_iter()
+        .enumerate()
+        .with_min_len(512)
+        .for_each(|(v, (k1, k2, d1, d2))| {
+            let (u0, v0) = initial_frame(v, positions, faces, normals[v], topo);
+            let mut k = [0.0f32; 3];
+            for &c in topo.corners(v) {
+                let (f, j) = (c as usize / 3, c as usize % 3);
+                if let Some((t, b, fk)) = fits[f].get() {
+                    let wt = corner_areas[f][j] / point_areas[v];
+                    let pk = proj_curv(t, b, [fk[0], fk[1], fk[2]], u0, v0);
+                    for i in 0..3 {
+                        k[i] += wt * pk[i];
+                    }
+                }
+            }
+            (*d1, *d2, *k1, *k2) = diagonalize_curv(u0, v0, k, normals[v]);
+        });
+    out
+}
+
+/// The scalar twin of [`super::accumulate_dcurv`], one vertex at a time.
+pub fn accumulate_dcurv(
+    vertex_count: usize,
+    curv: &Curvature,
+    corner_areas: &[[f32; 3]],
+    point_areas: &[f32],
+    topo: &Topology,
+    fits: &[FaceFit],
+) -> Vec<[f32; 4]> {
+    (0..vertex_count)
+        .into_par_iter()
+        .with_min_len(512)
+        .map(|v| {
+            let mut acc = [0.0f32; 4];
+            for &c in topo.corners(v) {
+                let (f, j) = (c as usize / 3, c as usize % 3);
+                if let Some((t, b, fd)) = fits[f].get() {
+                    let wt = corner_areas[f][j] / point_areas[v];
+                    let pd = proj_dcurv(t, b, fd, curv.pdir1[v], curv.pdir2[v]);
+                    for i in 0..4 {
+                        acc[i] += wt * pd[i];
+                    }
+                }
+            }
+            acc
+        })
+        .collect()
 }
