@@ -3,6 +3,7 @@
 //! frame the default view and to scale the feature size.
 
 use glam::{DVec3, Vec3};
+use rayon::prelude::*;
 
 /// A sphere, object space.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -82,9 +83,21 @@ impl Ball {
     }
 }
 
+/// Inputs of up to this many points go to Welzl's algorithm whole; larger ones through a
+/// working set ([`smallest_enclosing_sphere`]).
+const WHOLE: usize = 1 << 15;
+
+/// Points of a large input taken, evenly spaced, as the first working set.
+const SAMPLE: usize = 1024;
+
 /// The smallest sphere enclosing all `points` (empty input gives radius 0 at the origin).
 ///
-/// Points are visited in a fixed pseudo-random order, so the result is deterministic.
+/// Points are visited in a fixed pseudo-random order, so the result is deterministic. Above
+/// [`WHOLE`] points, Welzl's algorithm runs on a working set: an evenly spaced sample first,
+/// then, as long as some point lies outside the working set's sphere, those points (found by a
+/// parallel scan) are added and the sphere computed again. The sphere of the final set holds
+/// every point and no smaller sphere holds that set, so it is the smallest of all the points,
+/// found with a few parallel scans instead of a serial pass over a shuffled copy of them all.
 pub fn smallest_enclosing_sphere(points: &[Vec3]) -> Sphere {
     if points.is_empty() {
         return Sphere {
@@ -92,7 +105,45 @@ pub fn smallest_enclosing_sphere(points: &[Vec3]) -> Sphere {
             radius: 0.0,
         };
     }
-    let mut p: Vec<DVec3> = points.iter().map(|v| v.as_dvec3()).collect();
+    let ball = if points.len() <= WHOLE {
+        welzl(points.iter().map(|v| v.as_dvec3()).collect())
+    } else {
+        let stride = points.len() / SAMPLE;
+        let mut set: Vec<DVec3> = points
+            .iter()
+            .step_by(stride)
+            .map(|v| v.as_dvec3())
+            .collect();
+        loop {
+            let ball = welzl(set.clone());
+            let outside: Vec<DVec3> = points
+                .par_iter()
+                .map(|v| v.as_dvec3())
+                .filter(|&p| !ball.contains(p))
+                .collect();
+            if outside.is_empty() {
+                break ball;
+            }
+            set.extend(outside);
+        }
+    };
+    // Round the radius up so every f32 point is inside.
+    let center = ball.c.as_vec3();
+    let c = center.as_dvec3();
+    let r2 = points
+        .par_iter()
+        .with_min_len(1 << 14)
+        .map(|v| v.as_dvec3().distance_squared(c))
+        .reduce(|| ball.r2, f64::max);
+    Sphere {
+        center,
+        radius: r2.sqrt() as f32,
+    }
+}
+
+/// Welzl's smallest enclosing ball of `p` (not empty), visiting the points in a fixed
+/// pseudo-random order.
+fn welzl(mut p: Vec<DVec3>) -> Ball {
     // Deterministic shuffle (expected linear time needs a random order).
     let mut q: u64 = 0x9E37_79B9_7F4A_7C15;
     for i in (1..p.len()).rev() {
@@ -125,16 +176,7 @@ pub fn smallest_enclosing_sphere(points: &[Vec3]) -> Sphere {
             }
         }
     }
-    // Round the radius up so every f32 point is inside.
-    let center = ball.c.as_vec3();
-    let mut r2 = ball.r2;
-    for v in points {
-        r2 = r2.max(v.as_dvec3().distance_squared(center.as_dvec3()));
-    }
-    Sphere {
-        center,
-        radius: r2.sqrt() as f32,
-    }
+    ball
 }
 
 #[cfg(test)]
@@ -156,6 +198,33 @@ mod tests {
         let s = smallest_enclosing_sphere(&pts);
         assert!((s.center - Vec3::splat(2.0)).length() < 1e-5, "{:?}", s);
         assert!((s.radius - 3f32.sqrt()).abs() < 1e-5);
+    }
+
+    /// A large cloud (the working-set path) gives the sphere of Welzl's algorithm on all the
+    /// points, and holds every point.
+    #[test]
+    fn working_set_equals_welzl_on_all_points() {
+        let mut q: u64 = 12345;
+        let mut rnd = || {
+            q ^= q << 13;
+            q ^= q >> 7;
+            q ^= q << 17;
+            (q >> 40) as f32 / (1u64 << 24) as f32 - 0.5
+        };
+        // An ellipsoidal shell and its inside, clustered so that the sample misses the extremes.
+        let pts: Vec<Vec3> = (0..200_000)
+            .map(|i| {
+                let p = Vec3::new(rnd(), rnd(), rnd()).normalize_or_zero();
+                let r = if i % 7 == 0 { 1.0 } else { 0.5 + 0.4 * rnd() };
+                p * r * Vec3::new(3.0, 1.0, 0.5) + Vec3::new(10.0, -2.0, 0.25)
+            })
+            .collect();
+        assert!(pts.len() > WHOLE);
+        let s = smallest_enclosing_sphere(&pts);
+        let all = welzl(pts.iter().map(|v| v.as_dvec3()).collect());
+        assert!((s.center.as_dvec3() - all.c).length() < 1e-5, "{s:?}");
+        assert!((f64::from(s.radius) - all.r2.sqrt()).abs() < 1e-5, "{s:?}");
+        assert!(pts.iter().all(|p| p.distance(s.center) <= s.radius));
     }
 
     #[test]
