@@ -214,8 +214,104 @@ fn build_edges(topo: &Topology, faces: &[[u32; 3]]) -> Edges {
     (edges, edge_faces, face_edges, boundary_sides)
 }
 
-/// Vertex→corner adjacency in CSR form, corners in increasing order (a counting sort).
+/// Faces from which the vertex → corner lists are built in parallel.
+const PARALLEL_CSR: usize = 1 << 16;
+
+/// Vertex→corner adjacency in CSR form, corners in increasing order (a counting sort). From
+/// [`PARALLEL_CSR`] faces, on more than one thread, the faces are cut into one run per thread
+/// (at most [`CSR_RUNS`]): each run counts its vertices' corners, every vertex's slots are
+/// shared out run by run (run 0's first), and each run fills its slots in face order, so that
+/// each vertex's list comes out in increasing order as from the serial sort.
 fn vertex_corner_csr(vertex_count: usize, faces: &[[u32; 3]]) -> (Vec<u32>, Vec<u32>) {
+    let runs = rayon::current_num_threads().min(CSR_RUNS);
+    if faces.len() < PARALLEL_CSR || runs < 2 {
+        return vertex_corner_csr_serial(vertex_count, faces);
+    }
+    let run_len = faces.len().div_ceil(runs);
+    // Per run: its corner count of each vertex, turned below into its next slot for each.
+    let mut next: Vec<Vec<u32>> = faces
+        .par_chunks(run_len)
+        .map(|run| {
+            let mut count = vec![0u32; vertex_count];
+            for t in run {
+                for &v in t {
+                    count[v as usize] += 1;
+                }
+            }
+            count
+        })
+        .collect();
+    let mut offsets = vec![0u32; vertex_count + 1];
+    {
+        // The total count of each vertex (in offsets[v + 1]), then the running sum.
+        let mut columns: Vec<&mut [u32]> = next.iter_mut().map(|c| c.as_mut_slice()).collect();
+        offsets[1..]
+            .par_chunks_mut(BLOCK)
+            .enumerate()
+            .for_each(|(b, out)| {
+                let start = b * BLOCK;
+                for (i, o) in out.iter_mut().enumerate() {
+                    *o = columns.iter().map(|c| c[start + i]).sum();
+                }
+            });
+        for i in 0..vertex_count {
+            offsets[i + 1] += offsets[i];
+        }
+        // Each run's first slot for each vertex: the vertex's offset plus the earlier runs'
+        // counts.
+        let mut blocks: Vec<Vec<&mut [u32]>> = Vec::new();
+        for c in &mut columns {
+            for (b, chunk) in c.chunks_mut(BLOCK).enumerate() {
+                if blocks.len() <= b {
+                    blocks.push(Vec::with_capacity(runs));
+                }
+                blocks[b].push(chunk);
+            }
+        }
+        blocks
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(b, mut cols)| {
+                for i in 0..cols[0].len() {
+                    let mut slot = offsets[b * BLOCK + i];
+                    for c in cols.iter_mut() {
+                        let n = c[i];
+                        c[i] = slot;
+                        slot += n;
+                    }
+                }
+            });
+    }
+    let slots: Vec<AtomicU32> = (0..3 * faces.len())
+        .into_par_iter()
+        .map(|_| AtomicU32::new(0))
+        .collect();
+    faces
+        .par_chunks(run_len)
+        .zip(next.par_iter_mut())
+        .enumerate()
+        .for_each(|(r, (run, next))| {
+            let first = r * run_len;
+            for (k, t) in run.iter().enumerate() {
+                for (j, &v) in t.iter().enumerate() {
+                    let slot = &mut next[v as usize];
+                    // Each slot is written by one run only: a plain store.
+                    slots[*slot as usize].store((3 * (first + k) + j) as u32, Ordering::Relaxed);
+                    *slot += 1;
+                }
+            }
+        });
+    drop(next);
+    let corners = slots.into_iter().map(AtomicU32::into_inner).collect();
+    (offsets, corners)
+}
+
+/// The most runs the parallel vertex → corner sort cuts the faces into (each holds a count
+/// per vertex: 4 bytes a vertex a run).
+const CSR_RUNS: usize = 8;
+
+/// [`vertex_corner_csr`] on one thread.
+fn vertex_corner_csr_serial(vertex_count: usize, faces: &[[u32; 3]]) -> (Vec<u32>, Vec<u32>) {
     let mut offsets = vec![0u32; vertex_count + 1];
     for t in faces {
         for &v in t {
@@ -336,6 +432,33 @@ mod tests {
         assert_eq!(t.edge_faces, counts);
         assert_eq!(t.face_edges, face_edges);
         assert_eq!(t.boundary_sides, bits);
+    }
+
+    /// The parallel vertex → corner sort gives the serial one's lists, for any thread count,
+    /// on faces numbered in no spatial order (unreferenced vertices, repeated corners too).
+    #[test]
+    fn parallel_corner_lists_equal_the_serial_sort() {
+        let nv = 40_000usize;
+        let mut q: u64 = 7;
+        let mut next = || {
+            q ^= q << 13;
+            q ^= q >> 7;
+            q ^= q << 17;
+            (q % nv as u64) as u32
+        };
+        let mut faces: Vec<[u32; 3]> = (0..PARALLEL_CSR + 1234)
+            .map(|_| [next(), next(), next()])
+            .collect();
+        faces[17] = [5, 5, 5];
+        let serial = vertex_corner_csr_serial(nv + 2, &faces);
+        for threads in [2, 3, 8, 11] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let parallel = pool.install(|| vertex_corner_csr(nv + 2, &faces));
+            assert!(parallel == serial, "{threads} threads");
+        }
     }
 
     #[test]
