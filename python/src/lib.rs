@@ -19,6 +19,11 @@ mod surface;
 
 use pyo3::prelude::*;
 
+/// Large blocks on transparent huge pages: fewer page faults and TLB misses in the
+/// preparation of big meshes (see `linedraw_core::alloc`).
+#[global_allocator]
+static ALLOC: linedraw_core::alloc::HugePages = linedraw_core::alloc::HugePages;
+
 /// The extension module.
 #[pymodule]
 fn _linedraw(m: &Bound<'_, PyModule>) -> PyResult<()> {

@@ -30,6 +30,11 @@ use linedraw_core::{Surface, io};
 use std::path::PathBuf;
 use std::time::Instant;
 
+/// Large blocks on transparent huge pages: fewer page faults and TLB misses in the
+/// preparation of big meshes (see `linedraw_core::alloc`).
+#[global_allocator]
+static ALLOC: linedraw_core::alloc::HugePages = linedraw_core::alloc::HugePages;
+
 type Err = Box<dyn std::error::Error + Send + Sync>;
 
 const MODELS: &[&str] = &["igea.ply", "stanford-dragon.ply"];

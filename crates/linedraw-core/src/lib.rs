@@ -51,6 +51,7 @@
 
 #![warn(missing_docs)]
 
+pub mod alloc;
 pub mod error;
 pub mod lines;
 pub mod memory;

@@ -26,6 +26,7 @@ const STAGES: &[(&str, u32)] = &[
     ("output", 0),
     ("params", 0),
     ("prefetch", 0),
+    ("alloc", 0),
     ("spatial", 0),
     ("mesh", 1),
     ("io", 1),

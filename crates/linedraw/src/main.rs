@@ -16,6 +16,11 @@ mod settings;
 use clap::Parser;
 use std::process::ExitCode;
 
+/// Large blocks on transparent huge pages: fewer page faults and TLB misses in the
+/// preparation of big meshes (see `linedraw_core::alloc`).
+#[global_allocator]
+static ALLOC: linedraw_core::alloc::HugePages = linedraw_core::alloc::HugePages;
+
 fn main() -> ExitCode {
     let cli = args::Cli::parse();
     if let args::Command::View(a) = cli.command {
