@@ -93,7 +93,7 @@ const SAMPLE: usize = 1024;
 /// The smallest sphere enclosing all `points` (empty input gives radius 0 at the origin).
 ///
 /// Points are visited in a fixed pseudo-random order, so the result is deterministic. Above
-/// [`WHOLE`] points, Welzl's algorithm runs on a working set: an evenly spaced sample first,
+/// 32,768 points, Welzl's algorithm runs on a working set: an evenly spaced sample first,
 /// then, as long as some point lies outside the working set's sphere, those points (found by a
 /// parallel scan) are added and the sphere computed again. The sphere of the final set holds
 /// every point and no smaller sphere holds that set, so it is the smallest of all the points,
