@@ -9,15 +9,17 @@
 //! of the per-vertex second fundamental forms along edges, in the (pdir1, pdir2) frame.
 //!
 //! The scalar functions here ([`rot_coord_sys`], [`proj_curv`], [`proj_dcurv`],
-//! [`diagonalize_curv`]) are the formulas. The per-face fits, where most of the arithmetic is,
-//! run eight faces at a time on [`lanes`] (in 256-bit registers where the CPU has AVX2), with
-//! the same operations in the same order, so that every fit is bit for bit what the scalar
-//! loop of the module `scalar` (kept for the tests) gives. The per-vertex sums add each
-//! vertex's corner terms in corner order, as trimesh2's serial loop over faces does.
+//! [`diagonalize_curv`]) are the formulas. The per-face fits run eight faces at a time on
+//! [`lanes`] (in 256-bit registers where the CPU has AVX2), with the same operations in the
+//! same order; the per-vertex sums run eight vertices at a time, each lane adding its vertex's
+//! corner terms in corner order, as trimesh2's serial loop over faces does. Where a lane pass
+//! rotates a tensor, it loops over the lanes of the scalar formula itself (which the compiler
+//! vectorises better than the same operations written lane-wise). Every fit and sum is bit for
+//! bit what the one-face or one-vertex loops of the module `scalar` (kept for the tests) give.
 
 use crate::mesh::topology::Topology;
 use crate::prefetch;
-use crate::prepare::lanes::{self, D, F, LANES, M, V3};
+use crate::prepare::lanes::{self, D, F, LANES, M, V3, avx2_twin, has_avx2};
 use crate::prepare::normals::normalize_or_x;
 use glam::Vec3;
 use rayon::prelude::*;
@@ -199,32 +201,43 @@ fn face_frame_l(positions: &[Vec3], f: &[[u32; 3]; LANES]) -> ([V3; 3], V3, V3) 
     (e, t, b)
 }
 
-/// [`rot_coord_sys`] on eight lanes.
+/// [`proj_curv`] on eight lanes: a loop over the lanes of the scalar formula, which the
+/// compiler vectorises (better than it does the same operations written lane-wise).
 #[inline(always)]
-fn rot_coord_sys_l(old_u: V3, old_v: V3, new_norm: V3) -> (V3, V3) {
-    let old_norm = old_u.cross(old_v);
-    let ndot = old_norm.dot(new_norm);
-    let flip = ndot.le(F::splat(-1.0));
-    let perp_old = new_norm - old_norm.scale(ndot);
-    let dperp = (old_norm + new_norm).scale(F::splat(1.0) / (F::splat(1.0) + ndot));
-    (
-        V3::select(flip, -old_u, old_u - dperp.scale(old_u.dot(perp_old))),
-        V3::select(flip, -old_v, old_v - dperp.scale(old_v.dot(perp_old))),
-    )
+fn proj_curv_lanes(old_u: V3, old_v: V3, k: [F; 3], new_u: V3, new_v: V3) -> [F; 3] {
+    let mut out = [F::splat(0.0); 3];
+    for l in 0..LANES {
+        let kl = proj_curv(
+            old_u.lane(l),
+            old_v.lane(l),
+            [k[0].0[l], k[1].0[l], k[2].0[l]],
+            new_u.lane(l),
+            new_v.lane(l),
+        );
+        for q in 0..3 {
+            out[q].0[l] = kl[q];
+        }
+    }
+    out
 }
 
-/// [`proj_curv`] on eight lanes.
+/// [`proj_dcurv`] on eight lanes, as [`proj_curv_lanes`].
 #[inline(always)]
-fn proj_curv_l(old_u: V3, old_v: V3, k: [F; 3], new_u: V3, new_v: V3) -> [F; 3] {
-    let (ru, rv) = rot_coord_sys_l(new_u, new_v, old_u.cross(old_v));
-    let (u1, v1) = (ru.dot(old_u), ru.dot(old_v));
-    let (u2, v2) = (rv.dot(old_u), rv.dot(old_v));
-    let two = F::splat(2.0);
-    [
-        k[0] * u1 * u1 + k[1] * (two * u1 * v1) + k[2] * v1 * v1,
-        k[0] * u1 * u2 + k[1] * (u1 * v2 + u2 * v1) + k[2] * v1 * v2,
-        k[0] * u2 * u2 + k[1] * (two * u2 * v2) + k[2] * v2 * v2,
-    ]
+fn proj_dcurv_lanes(old_u: V3, old_v: V3, d: [F; 4], new_u: V3, new_v: V3) -> [F; 4] {
+    let mut out = [F::splat(0.0); 4];
+    for l in 0..LANES {
+        let dl = proj_dcurv(
+            old_u.lane(l),
+            old_v.lane(l),
+            [d[0].0[l], d[1].0[l], d[2].0[l], d[3].0[l]],
+            new_u.lane(l),
+            new_v.lane(l),
+        );
+        for q in 0..4 {
+            out[q].0[l] = dl[q];
+        }
+    }
+    out
 }
 
 /// Lane `l` of a chunk of `n` items: the item itself, or the chunk's last one for the lanes
@@ -386,33 +399,6 @@ fn face_chunks(
 /// How many chunks of faces ahead the per-face passes ask for their vertices' data.
 const CHUNKS_AHEAD: usize = 2;
 
-/// Declares `$avx2`, the function `$plain` compiled for AVX2 (an unsafe function: call it
-/// only where the CPU has AVX2). On other targets it is `$plain` itself, never called.
-macro_rules! avx2_twin {
-    ($avx2:ident = $plain:ident($($arg:ident: $ty:ty),*)) => {
-        #[doc = concat!("[`", stringify!($plain), "`] compiled for AVX2.")]
-        #[cfg(target_arch = "x86_64")]
-        #[target_feature(enable = "avx2")]
-        fn $avx2($($arg: $ty),*) {
-            $plain($($arg),*)
-        }
-        #[doc = concat!("[`", stringify!($plain), "`] (AVX2 is x86-64's).")]
-        #[cfg(not(target_arch = "x86_64"))]
-        unsafe fn $avx2($($arg: $ty),*) {
-            $plain($($arg),*)
-        }
-    };
-}
-
-/// Whether this CPU runs AVX2 (the lane passes then use 256-bit registers; the results are
-/// the same either way, only the instructions differ).
-fn has_avx2() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    return std::arch::is_x86_feature_detected!("avx2");
-    #[cfg(not(target_arch = "x86_64"))]
-    false
-}
-
 /// The curvature fits of a chunk of up to eight faces into `out`.
 #[inline(always)]
 fn curvature_fit_chunk(out: &mut [FaceFit], fs: &[[u32; 3]], positions: &[Vec3], normals: &[Vec3]) {
@@ -489,13 +475,8 @@ fn dcurv_fit_chunk(out: &mut [FaceFit], fs: &[[u32; 3]], positions: &[Vec3], cur
             let v = f[l][j] as usize;
             (k1[l], k2[l]) = (curv.curv1[v], curv.curv2[v]);
         }
-        fcurv[j] = proj_curv_l(
-            gather(&curv.pdir1, &f, j),
-            gather(&curv.pdir2, &f, j),
-            [F(k1), F::splat(0.0), F(k2)],
-            t,
-            b,
-        );
+        let (p1, p2) = (gather(&curv.pdir1, &f, j), gather(&curv.pdir2, &f, j));
+        fcurv[j] = proj_curv_lanes(p1, p2, [F(k1), F::splat(0.0), F(k2)], t, b);
     }
     let zero = D::splat(0.0);
     let two = D::splat(2.0);
@@ -531,33 +512,6 @@ avx2_twin!(dcurv_fit_chunk_avx2 = dcurv_fit_chunk(
     positions: &[Vec3],
     curv: &Curvature
 ));
-
-/// [`proj_dcurv`] on eight lanes.
-#[inline(always)]
-fn proj_dcurv_l(old_u: V3, old_v: V3, d: [F; 4], new_u: V3, new_v: V3) -> [F; 4] {
-    let (ru, rv) = rot_coord_sys_l(new_u, new_v, old_u.cross(old_v));
-    let (u1, v1) = (ru.dot(old_u), ru.dot(old_v));
-    let (u2, v2) = (rv.dot(old_u), rv.dot(old_v));
-    let (two, three) = (F::splat(2.0), F::splat(3.0));
-    [
-        d[0] * u1 * u1 * u1
-            + d[1] * three * u1 * u1 * v1
-            + d[2] * three * u1 * v1 * v1
-            + d[3] * v1 * v1 * v1,
-        d[0] * u1 * u1 * u2
-            + d[1] * (u1 * u1 * v2 + two * u2 * u1 * v1)
-            + d[2] * (u2 * v1 * v1 + two * u1 * v1 * v2)
-            + d[3] * v1 * v1 * v2,
-        d[0] * u1 * u2 * u2
-            + d[1] * (u2 * u2 * v1 + two * u1 * u2 * v2)
-            + d[2] * (u1 * v2 * v2 + two * u2 * v2 * v1)
-            + d[3] * v1 * v2 * v2,
-        d[0] * u2 * u2 * u2
-            + d[1] * three * u2 * u2 * v2
-            + d[2] * three * u2 * v2 * v2
-            + d[3] * v2 * v2 * v2,
-    ]
-}
 
 /// The `i`-th corner term of eight vertices: the fit (t, b, k) of the corner's face and the
 /// corner's area, with `on` false in the lanes whose vertex has fewer corners or whose fit
@@ -638,7 +592,7 @@ struct CurvInFrame(V3, V3);
 impl Project<3> for CurvInFrame {
     #[inline(always)]
     fn project(&self, c: &CornerTerms) -> [F; 3] {
-        proj_curv_l(c.t, c.b, [c.k[0], c.k[1], c.k[2]], self.0, self.1)
+        proj_curv_lanes(c.t, c.b, [c.k[0], c.k[1], c.k[2]], self.0, self.1)
     }
 }
 
@@ -648,7 +602,7 @@ struct DcurvInFrame(V3, V3);
 impl Project<4> for DcurvInFrame {
     #[inline(always)]
     fn project(&self, c: &CornerTerms) -> [F; 4] {
-        proj_dcurv_l(c.t, c.b, c.k, self.0, self.1)
+        proj_dcurv_lanes(c.t, c.b, c.k, self.0, self.1)
     }
 }
 

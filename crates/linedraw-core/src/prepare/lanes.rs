@@ -18,6 +18,35 @@ use std::ops::{Add, Div, Mul, Neg, Sub};
 /// Lanes per operation: eight f32 fill a 256-bit register (AVX), two 128-bit ones (SSE2).
 pub const LANES: usize = 8;
 
+/// Declares `$avx2`, the function `$plain` compiled for AVX2 (an unsafe function: call it
+/// only where the CPU has AVX2). On other targets it is `$plain` itself, never called.
+macro_rules! avx2_twin {
+    ($avx2:ident = $plain:ident($($arg:ident: $ty:ty),*)) => {
+        #[doc = concat!("[`", stringify!($plain), "`] compiled for AVX2.")]
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = "avx2")]
+        fn $avx2($($arg: $ty),*) {
+            $plain($($arg),*)
+        }
+        #[doc = concat!("[`", stringify!($plain), "`] (AVX2 is x86-64's).")]
+        #[cfg(not(target_arch = "x86_64"))]
+        unsafe fn $avx2($($arg: $ty),*) {
+            $plain($($arg),*)
+        }
+    };
+}
+
+/// Whether this CPU runs AVX2 (the lane passes then use 256-bit registers; the results are
+/// the same either way, only the instructions differ).
+pub fn has_avx2() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    return std::arch::is_x86_feature_detected!("avx2");
+    #[cfg(not(target_arch = "x86_64"))]
+    false
+}
+
+pub(crate) use avx2_twin;
+
 /// Eight f32 lanes.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct F(pub [f32; LANES]);
