@@ -241,47 +241,31 @@ fn vertex_corner_csr(vertex_count: usize, faces: &[[u32; 3]]) -> (Vec<u32>, Vec<
             count
         })
         .collect();
+    // Each vertex's total count (in offsets[v + 1]), then the running sum.
     let mut offsets = vec![0u32; vertex_count + 1];
-    {
-        // The total count of each vertex (in offsets[v + 1]), then the running sum.
-        let mut columns: Vec<&mut [u32]> = next.iter_mut().map(|c| c.as_mut_slice()).collect();
+    for count in &next {
         offsets[1..]
-            .par_chunks_mut(BLOCK)
-            .enumerate()
-            .for_each(|(b, out)| {
-                let start = b * BLOCK;
-                for (i, o) in out.iter_mut().enumerate() {
-                    *o = columns.iter().map(|c| c[start + i]).sum();
-                }
-            });
-        for i in 0..vertex_count {
-            offsets[i + 1] += offsets[i];
-        }
-        // Each run's first slot for each vertex: the vertex's offset plus the earlier runs'
-        // counts.
-        let mut blocks: Vec<Vec<&mut [u32]>> = Vec::new();
-        for c in &mut columns {
-            for (b, chunk) in c.chunks_mut(BLOCK).enumerate() {
-                if blocks.len() <= b {
-                    blocks.push(Vec::with_capacity(runs));
-                }
-                blocks[b].push(chunk);
-            }
-        }
-        blocks
-            .into_par_iter()
-            .enumerate()
-            .for_each(|(b, mut cols)| {
-                for i in 0..cols[0].len() {
-                    let mut slot = offsets[b * BLOCK + i];
-                    for c in cols.iter_mut() {
-                        let n = c[i];
-                        c[i] = slot;
-                        slot += n;
-                    }
-                }
+            .par_iter_mut()
+            .zip(count.par_iter())
+            .for_each(|(o, &n)| *o += n);
+    }
+    for i in 0..vertex_count {
+        offsets[i + 1] += offsets[i];
+    }
+    // Each run's first slot for each vertex: the vertex's offset plus the earlier runs'
+    // counts.
+    let mut first = offsets[..vertex_count].to_vec();
+    for count in &mut next {
+        count
+            .par_iter_mut()
+            .zip(first.par_iter_mut())
+            .for_each(|(c, f)| {
+                let n = *c;
+                *c = *f;
+                *f += n;
             });
     }
+    drop(first);
     let slots: Vec<AtomicU32> = (0..3 * faces.len())
         .into_par_iter()
         .map(|_| AtomicU32::new(0))

@@ -40,6 +40,18 @@ pub struct Curvature {
     pub pdir2: Vec<Vec3>,
 }
 
+impl Curvature {
+    /// `n` vertices of zeros (to be filled).
+    pub(crate) fn zeros(n: usize) -> Curvature {
+        Curvature {
+            curv1: vec![0.0; n],
+            curv2: vec![0.0; n],
+            pdir1: vec![Vec3::ZERO; n],
+            pdir2: vec![Vec3::ZERO; n],
+        }
+    }
+}
+
 #[inline]
 const fn next(j: usize) -> usize {
     (j + 1) % 3
@@ -328,7 +340,7 @@ pub fn curvatures(
     fits: &mut Vec<FaceFit>,
 ) -> Curvature {
     curvature_fits(positions, faces, normals, fits);
-    accumulate_curvature(
+    accumulate_curvature(&CurvatureSums {
         positions,
         faces,
         normals,
@@ -336,7 +348,7 @@ pub fn curvatures(
         point_areas,
         topo,
         fits,
-    )
+    })
 }
 
 /// Second fundamental form per face, by least squares on the change of normals, eight faces
@@ -431,7 +443,13 @@ pub fn dcurv(
     fits: &mut Vec<FaceFit>,
 ) -> Vec<[f32; 4]> {
     dcurv_fits(positions, faces, curv, fits);
-    accumulate_dcurv(positions.len(), curv, corner_areas, point_areas, topo, fits)
+    accumulate_dcurv(&DcurvSums {
+        curv,
+        corner_areas,
+        point_areas,
+        topo,
+        fits,
+    })
 }
 
 /// The derivative-of-curvature fit of each face, eight faces at a time; `fits` holds the
@@ -633,23 +651,8 @@ fn sum_corner_terms<const N: usize>(
 /// Each vertex's curvature: its faces' fits rotated into its frame, weighted by the corner's
 /// share of its Voronoi area, summed in corner order, and diagonalised; eight vertices at a
 /// time (each lane's sum is the serial one, bit for bit).
-#[allow(clippy::too_many_arguments)]
-fn accumulate_curvature(
-    positions: &[Vec3],
-    faces: &[[u32; 3]],
-    normals: &[Vec3],
-    corner_areas: &[[f32; 3]],
-    point_areas: &[f32],
-    topo: &Topology,
-    fits: &[FaceFit],
-) -> Curvature {
-    let nv = positions.len();
-    let mut out = Curvature {
-        curv1: vec![0.0; nv],
-        curv2: vec![0.0; nv],
-        pdir1: vec![Vec3::ZERO; nv],
-        pdir2: vec![Vec3::ZERO; nv],
-    };
+fn accumulate_curvature(a: &CurvatureSums) -> Curvature {
+    let mut out = Curvature::zeros(a.positions.len());
     let use_avx2 = has_avx2();
     (
         out.curv1.par_chunks_mut(LANES),
@@ -663,24 +666,15 @@ fn accumulate_curvature(
         .for_each(|(i, (k1, k2, d1, d2))| {
             let v0 = i * LANES;
             for v in v0 + LANES..v0 + 2 * LANES {
-                prefetch_fits(v, topo, fits, corner_areas);
+                prefetch_fits(v, a.topo, a.fits, a.corner_areas);
                 // The face whose side gives the initial frame (the last).
-                prefetch::hint(topo.faces_of(v).next_back().and_then(|f| faces.get(f)));
+                prefetch::hint(a.topo.faces_of(v).next_back().and_then(|f| a.faces.get(f)));
             }
-            let args = CurvatureSums {
-                positions,
-                faces,
-                normals,
-                corner_areas,
-                point_areas,
-                topo,
-                fits,
-            };
             if use_avx2 {
                 // SAFETY: `has_avx2` saw the CPU run AVX2.
-                unsafe { curvature_sums_avx2(&args, v0, k1, k2, d1, d2) }
+                unsafe { curvature_sums_avx2(a, v0, k1, k2, d1, d2) }
             } else {
-                curvature_sums(&args, v0, k1, k2, d1, d2)
+                curvature_sums(a, v0, k1, k2, d1, d2)
             }
         });
     out
@@ -735,15 +729,8 @@ avx2_twin!(curvature_sums_avx2 = curvature_sums(
 /// Each vertex's derivative of curvature: its faces' fits rotated into its (pdir1, pdir2)
 /// frame, weighted by the corner's share of its Voronoi area, summed in corner order; eight
 /// vertices at a time (each lane's sum is the serial one, bit for bit).
-fn accumulate_dcurv(
-    vertex_count: usize,
-    curv: &Curvature,
-    corner_areas: &[[f32; 3]],
-    point_areas: &[f32],
-    topo: &Topology,
-    fits: &[FaceFit],
-) -> Vec<[f32; 4]> {
-    let mut out = vec![[0.0f32; 4]; vertex_count];
+fn accumulate_dcurv(a: &DcurvSums) -> Vec<[f32; 4]> {
+    let mut out = vec![[0.0f32; 4]; a.curv.curv1.len()];
     let use_avx2 = has_avx2();
     out.par_chunks_mut(LANES)
         .enumerate()
@@ -751,20 +738,13 @@ fn accumulate_dcurv(
         .for_each(|(i, acc)| {
             let v0 = i * LANES;
             for v in v0 + LANES..v0 + 2 * LANES {
-                prefetch_fits(v, topo, fits, corner_areas);
+                prefetch_fits(v, a.topo, a.fits, a.corner_areas);
             }
-            let args = DcurvSums {
-                curv,
-                corner_areas,
-                point_areas,
-                topo,
-                fits,
-            };
             if use_avx2 {
                 // SAFETY: `has_avx2` saw the CPU run AVX2.
-                unsafe { dcurv_sums_avx2(&args, v0, acc) }
+                unsafe { dcurv_sums_avx2(a, v0, acc) }
             } else {
-                dcurv_sums(&args, v0, acc)
+                dcurv_sums(a, v0, acc)
             }
         });
     out

@@ -13,7 +13,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use glam::Vec3;
-use std::ops::{Add, Div, Mul, Neg, Sub};
+use std::ops::{Add, Div, Mul, Sub};
 
 /// Lanes per operation: eight f32 fill a 256-bit register (AVX), two 128-bit ones (SSE2).
 pub const LANES: usize = 8;
@@ -95,18 +95,6 @@ lanewise!(D, Sub, sub, -);
 lanewise!(D, Mul, mul, *);
 lanewise!(D, Div, div, /);
 
-impl Neg for F {
-    type Output = F;
-    #[inline(always)]
-    fn neg(self) -> F {
-        let mut out = self.0;
-        for x in &mut out {
-            *x = -*x;
-        }
-        F(out)
-    }
-}
-
 impl F {
     /// Every lane `x`.
     #[inline(always)]
@@ -155,15 +143,6 @@ impl F {
         let mut out = [false; LANES];
         for i in 0..LANES {
             out[i] = self.0[i] > rhs.0[i];
-        }
-        M(out)
-    }
-    /// `self <= rhs`, lane by lane.
-    #[inline(always)]
-    pub fn le(self, rhs: F) -> M {
-        let mut out = [false; LANES];
-        for i in 0..LANES {
-            out[i] = self.0[i] <= rhs.0[i];
         }
         M(out)
     }
@@ -308,18 +287,6 @@ impl Sub for V3 {
             x: self.x - r.x,
             y: self.y - r.y,
             z: self.z - r.z,
-        }
-    }
-}
-
-impl Neg for V3 {
-    type Output = V3;
-    #[inline(always)]
-    fn neg(self) -> V3 {
-        V3 {
-            x: -self.x,
-            y: -self.y,
-            z: -self.z,
         }
     }
 }

@@ -139,13 +139,7 @@ pub fn accumulate_curvature(
     topo: &Topology,
     fits: &[FaceFit],
 ) -> Curvature {
-    let nv = positions.len();
-    let mut out = Curvature {
-        curv1: vec![0.0; nv],
-        curv2: vec![0.0; nv],
-        pdir1: vec![Vec3::ZERO; nv],
-        pdir2: vec![Vec3::ZERO; nv],
-    };
+    let mut out = Curvature::zeros(positions.len());
     (
         out.curv1.par_iter_mut(),
         out.curv2.par_iter_mut(),
