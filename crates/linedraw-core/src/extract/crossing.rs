@@ -10,48 +10,75 @@
 use crate::lines::{LineType, NO_EDGE, Segment};
 use crate::prepare::Surface;
 use glam::Vec3;
+use std::cmp::Ordering;
 
 /// Which corner of a face is the lone one of f's sign pattern (rtsc's three cases, tried in
 /// corner order: f < 0 there and ≥ 0 at the others, or f > 0 there and ≤ 0 at the others), if
-/// f is strictly positive somewhere and strictly negative somewhere. A table indexed by the
-/// masks of positive and negative corners; a NaN anywhere gives none.
+/// f is strictly positive somewhere and strictly negative somewhere; a NaN anywhere gives
+/// none.
 #[inline(always)]
 pub(crate) fn lone_corner(f: [f32; 3]) -> Option<usize> {
-    let pos = (f[0] > 0.0) as usize | ((f[1] > 0.0) as usize) << 1 | ((f[2] > 0.0) as usize) << 2;
-    let neg = (f[0] < 0.0) as usize | ((f[1] < 0.0) as usize) << 1 | ((f[2] < 0.0) as usize) << 2;
-    let nan = f[0].is_nan() | f[1].is_nan() | f[2].is_nan();
-    let r = LONE_CORNER[pos | neg << 3];
-    (!nan && r < 3).then_some(r as usize)
+    let r = lone_corner_or_3(f);
+    (r < 3).then_some(r)
+}
+
+/// [`lone_corner`] without a branch: the corner, or 3 for none. (A NaN fails every
+/// comparison of each case, each of which reads all three corners.)
+#[inline(always)]
+pub(crate) fn lone_corner_or_3(f: [f32; 3]) -> usize {
+    let [a, b, c] = f;
+    let both = ((a > 0.0) | (b > 0.0) | (c > 0.0)) & ((a < 0.0) | (b < 0.0) | (c < 0.0));
+    let lone = |x: f32, y: f32, z: f32| {
+        ((x < 0.0) & (y >= 0.0) & (z >= 0.0)) | ((x > 0.0) & (y <= 0.0) & (z <= 0.0))
+    };
+    let r = if lone(a, b, c) {
+        0
+    } else if lone(b, c, a) {
+        1
+    } else if lone(c, a, b) {
+        2
+    } else {
+        3
+    };
+    if both { r } else { 3 }
 }
 
 /// The corners of a face starting from corner r: (r, r + 1, r + 2) mod 3.
 pub(crate) const ROTATE: [[usize; 3]; 3] = [[0, 1, 2], [1, 2, 0], [2, 0, 1]];
 
-/// [`lone_corner`]'s table: entry `pos | neg << 3` is the lone corner, or 3 for none.
-const LONE_CORNER: [u8; 64] = {
-    let mut t = [3u8; 64];
-    let mut pos = 1;
-    while pos < 8 {
-        let mut neg = 1;
-        while neg < 8 {
-            if pos & neg == 0 {
-                let mut r = 0;
-                while r < 3 {
-                    let (me, others) = (1 << r, 7 & !(1 << r));
-                    if (neg & me != 0 && neg & others == 0) || (pos & me != 0 && pos & others == 0)
-                    {
-                        t[pos | neg << 3] = r as u8;
-                        break;
-                    }
-                    r += 1;
-                }
-            }
-            neg += 1;
+/// `x` seen from corner `r` (0..3): (x[r], x[r + 1], x[r + 2]), indices mod 3, chosen without
+/// a branch.
+#[inline(always)]
+pub(crate) fn rotate<T: Copy>(r: usize, x: [T; 3]) -> [T; 3] {
+    let pick = |a: T, b: T, c: T| {
+        if r == 0 {
+            a
+        } else if r == 1 {
+            b
+        } else {
+            c
         }
-        pos += 1;
-    }
-    t
-};
+    };
+    [
+        pick(x[0], x[1], x[2]),
+        pick(x[1], x[2], x[0]),
+        pick(x[2], x[0], x[1]),
+    ]
+}
+
+/// The zero of a linear field on an edge whose ends hold `a` and `b`: t = a / (a - b) from
+/// the first end.
+#[inline(always)]
+pub(crate) fn zero_at(a: f32, b: f32) -> f32 {
+    a / (a - b)
+}
+
+/// The point a fraction `s` of the way from `a` to `b`, (1 - s) a + s b, in this order of
+/// operations everywhere a value is carried along an edge or a segment.
+#[inline(always)]
+pub(crate) fn lerp(s: f32, a: f32, b: f32) -> f32 {
+    (1.0 - s) * a + s * b
+}
 
 /// A zero of the main field on two edges of a face (the edges from the lone corner `r`), with
 /// the edge weights and the tests interpolated there.
@@ -81,113 +108,187 @@ impl Crossing {
     /// A corner field interpolated to the two ends.
     #[inline]
     pub(crate) fn interp(&self, x: [f32; 3]) -> [f32; 2] {
-        let [i0, i1, i2] = ROTATE[self.r];
-        [
-            (1.0 - self.w[0]) * x[i0] + self.w[0] * x[i1],
-            (1.0 - self.w[1]) * x[i0] + self.w[1] * x[i2],
-        ]
+        let [a, b, c] = rotate(self.r, x);
+        [lerp(self.w[0], a, b), lerp(self.w[1], a, c)]
     }
 }
 
-/// Emits the valid pieces of the crossing's segment: where num and den have the same sign
-/// (rtsc's `draw_face_isoline2`, including its ordering of the two zero crossings), then
-/// clipped to where each further test (linear along the segment) is ≥ 0.
-pub(crate) fn emit(kind: LineType, x: &Crossing, fade: f32, out: &mut Vec<Segment>) {
-    let extra = &x.extra[..x.n_extra];
-    let ([n1, n2], [d1, d2]) = (x.num, x.den);
+/// The valid pieces of a crossing's segment, as parameter intervals from its first end:
+/// where num and den have the same sign (rtsc's `draw_face_isoline2`, including its ordering
+/// of the two zero crossings), then clipped to where each further test (linear along the
+/// segment) is ≥ 0. At most two; `keep[i]` says whether piece i is one. Computed without
+/// branches on the values (each division is made whether or not its result is used), so that
+/// the scattered candidates of a view cost no mispredicted jumps.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Pieces {
+    /// [lo, hi] of each piece.
+    pub(crate) lohi: [[f32; 2]; 2],
+    /// Whether each piece is drawn.
+    pub(crate) keep: [bool; 2],
+}
+
+/// See [`Pieces`].
+#[inline(always)]
+pub(crate) fn pieces(x: &Crossing) -> Pieces {
+    pieces_of(x.num, x.den, x.extra, x.n_extra)
+}
+
+/// [`pieces`] of a segment whose test's numerator and denominator are `num` and `den` at its
+/// ends, with the first `n_extra` further tests of `extra`.
+#[inline(always)]
+pub(crate) fn pieces_of(
+    num: [f32; 2],
+    den: [f32; 2],
+    extra: [[f32; 2]; 2],
+    n_extra: usize,
+) -> Pieces {
+    let ([n1, n2], [d1, d2]) = (num, den);
     let valid1 = (n1 >= 0.0) == (d1 >= 0.0);
-    let mut z1 = if (n1 >= 0.0) != (n2 >= 0.0) {
-        n1 / (n1 - n2)
-    } else {
-        0.0
-    };
-    let mut z2 = if (d1 >= 0.0) != (d2 >= 0.0) {
-        d1 / (d1 - d2)
-    } else {
-        0.0
-    };
-    if z1 == 0.0 {
-        (z1, z2) = (z2, 0.0);
+    let (zn, zd) = (zero_at(n1, n2), zero_at(d1, d2));
+    let z1 = if (n1 >= 0.0) != (n2 >= 0.0) { zn } else { 0.0 };
+    let z2 = if (d1 >= 0.0) != (d2 >= 0.0) { zd } else { 0.0 };
+    // The crossings in rtsc's order: a missing first one is replaced by the second.
+    let (z1, z2) = if z1 == 0.0 {
+        (z2, 0.0)
     } else if z2 < z1 {
-        std::mem::swap(&mut z1, &mut z2);
-    }
-    if !valid1 && z1 == 0.0 && z2 == 0.0 {
-        return;
-    }
-    // rtsc's point list: the start if valid, each crossing, and the end unless exactly two
-    // points were listed; consecutive pairs are the valid pieces.
-    let mut pts = [0.0f32, z1, z2, 1.0];
-    let mut n = valid1 as usize;
-    pts[n] = z1;
-    n += (z1 != 0.0) as usize;
-    pts[n] = z2;
-    n += (z2 != 0.0) as usize;
-    pts[n] = 1.0;
-    n += (n != 2) as usize;
-    for piece in pts[..n & !1].chunks_exact(2) {
-        let (mut lo, mut hi) = (piece[0], piece[1]);
-        for g in extra {
+        (z2, z1)
+    } else {
+        (z1, z2)
+    };
+    // rtsc's point list: the start if valid, each crossing (where not 0), and the end unless
+    // exactly two points were listed; consecutive pairs are the valid pieces. Written out
+    // by the number of points listed before the end: 0 gives no piece; 1 the piece from that
+    // point to the end; 2 those two points; 3 (all) [0, z1] and [z2, 1].
+    let (b1, b2) = (z1 != 0.0, z2 != 0.0);
+    let listed = valid1 as u8 + b1 as u8 + b2 as u8;
+    let first = if valid1 {
+        0.0
+    } else if b1 {
+        z1
+    } else {
+        z2
+    };
+    let second = if valid1 & b1 { z1 } else { z2 };
+    let mut out = Pieces {
+        lohi: [[first, if listed == 1 { 1.0 } else { second }], [z2, 1.0]],
+        keep: [listed >= 1, listed == 3],
+    };
+    for (lohi, keep) in out.lohi.iter_mut().zip(&mut out.keep) {
+        let [mut lo, mut hi] = *lohi;
+        for g in &extra[..n_extra] {
             let (g1, g2) = (g[0], g[1]);
-            let ok1 = g1 >= 0.0;
-            if ok1 != (g2 >= 0.0) {
-                let s = g1 / (g1 - g2);
-                if ok1 { hi = hi.min(s) } else { lo = lo.max(s) }
-            } else if !ok1 {
-                hi = lo - 1.0;
-            }
+            let (ok1, ok2) = (g1 >= 0.0, g2 >= 0.0);
+            let s = zero_at(g1, g2);
+            hi = if ok1 & !ok2 { hi.min(s) } else { hi };
+            lo = if !ok1 & ok2 { lo.max(s) } else { lo };
+            hi = if !ok1 & !ok2 { lo - 1.0 } else { hi };
         }
-        if !extra.is_empty() && hi <= lo {
-            continue;
-        }
-        push_piece(kind, x, lo, hi, fade, out);
+        // rtsc drops a piece where hi <= lo (so a NaN end keeps it).
+        let empty = matches!(hi.partial_cmp(&lo), Some(Ordering::Less | Ordering::Equal));
+        *keep &= n_extra == 0 || !empty;
+        *lohi = [lo, hi];
+    }
+    out
+}
+
+/// Appends the valid pieces of the crossing's segment ([`pieces`]), faded by `fade`
+/// ([`piece`]).
+#[inline(always)]
+pub(crate) fn emit(kind: LineType, x: &Crossing, fade: f32, out: &mut Vec<Segment>) {
+    let p = pieces(x);
+    for (&[lo, hi], _) in p.lohi.iter().zip(p.keep).filter(|(_, k)| *k) {
+        out.push(piece(kind, x, lo, hi, fade));
     }
 }
 
-/// Appends the piece [lo, hi] of the crossing's segment (parameters from its first end),
-/// with rtsc's fade alpha = num / (den · fade + num) at each end, or 1 without fade.
-#[inline]
-pub(crate) fn push_piece(
-    kind: LineType,
-    x: &Crossing,
-    lo: f32,
-    hi: f32,
-    fade: f32,
-    out: &mut Vec<Segment>,
-) {
-    let ([n1, n2], [d1, d2]) = (x.num, x.den);
+/// The piece [lo, hi] of the crossing's segment (parameters from its first end), with
+/// rtsc's fade alpha = num / (den · fade + num) at each end, or 1 without fade.
+#[inline(always)]
+pub(crate) fn piece(kind: LineType, x: &Crossing, lo: f32, hi: f32, fade: f32) -> Segment {
     let end = |s: f32| -> (Vec3, u32, f32) {
-        let p = (1.0 - s) * x.p[0] + s * x.p[1];
-        let edge = if s == 0.0 {
-            x.edge[0]
-        } else if s == 1.0 {
-            x.edge[1]
-        } else {
-            NO_EDGE
-        };
-        let alpha = if fade > 0.0 {
-            let num = (1.0 - s) * n1 + s * n2;
-            let den = (1.0 - s) * d1 + s * d2;
-            let a = num / (den * fade + num);
-            // + 0.0 turns a -0 into 0, as the GPU's clamp gives it.
-            if a.is_nan() {
-                0.0
-            } else {
-                a.clamp(0.0, 1.0) + 0.0
-            }
-        } else {
-            1.0
-        };
-        (p, edge, alpha)
+        let [p, q] = x.p;
+        (
+            Vec3::new(lerp(s, p.x, q.x), lerp(s, p.y, q.y), lerp(s, p.z, q.z)),
+            end_edge(s, x.edge),
+            end_alpha(s, x.num, x.den, fade),
+        )
     };
     let (a, b) = (end(lo), end(hi));
-    out.push(Segment {
+    Segment {
         kind,
         face: x.face,
         p: [a.0, b.0],
         edge: [a.1, b.1],
         alpha: [a.2, b.2],
-    });
+    }
 }
+
+/// The mesh edge of a segment's point at parameter `s`: its first end's edge at 0, its
+/// second's at 1, else none (an end made by cutting).
+#[inline(always)]
+pub(crate) fn end_edge(s: f32, edge: [u32; 2]) -> u32 {
+    let e = if s == 0.0 { edge[0] } else { NO_EDGE };
+    if s == 1.0 { edge[1] } else { e }
+}
+
+/// rtsc's fade at parameter `s` of a segment whose test is `num` / `den` at its ends:
+/// alpha = num / (den · fade + num) clamped to [0, 1] (0 where undefined), or 1 without fade.
+#[inline(always)]
+pub(crate) fn end_alpha(s: f32, num: [f32; 2], den: [f32; 2], fade: f32) -> f32 {
+    if fade > 0.0 {
+        let n = lerp(s, num[0], num[1]);
+        let d = lerp(s, den[0], den[1]);
+        let a = n / (d * fade + n);
+        // + 0.0 turns a -0 into 0, as the GPU's clamp gives it.
+        if a.is_nan() {
+            0.0
+        } else {
+            a.clamp(0.0, 1.0) + 0.0
+        }
+    } else {
+        1.0
+    }
+}
+
+/// Segments of one line type written without a branch per candidate: each candidate's
+/// segment is stored at the end and only a kept one advances the count. The buffer keeps its
+/// length between frames (no allocation once it has grown to the view's needs).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct SegmentBuf {
+    buf: Vec<Segment>,
+    len: usize,
+}
+
+impl SegmentBuf {
+    /// Empties the buffer and makes room for `n` segments.
+    pub(crate) fn reset(&mut self, n: usize) {
+        self.len = 0;
+        if self.buf.len() < n {
+            self.buf.resize(n, PLACEHOLDER);
+        }
+    }
+
+    /// Stores `s`, kept if `keep`. At most the `n` of [`Self::reset`] calls in all.
+    #[inline(always)]
+    pub(crate) fn push_if(&mut self, s: Segment, keep: bool) {
+        self.buf[self.len] = s;
+        self.len += keep as usize;
+    }
+
+    /// The kept segments.
+    pub(crate) fn as_slice(&self) -> &[Segment] {
+        &self.buf[..self.len]
+    }
+}
+
+/// What [`SegmentBuf`] fills its room with.
+const PLACEHOLDER: Segment = Segment {
+    kind: LineType::Contour,
+    face: 0,
+    p: [Vec3::ZERO; 2],
+    edge: [NO_EDGE; 2],
+    alpha: [0.0; 2],
+};
 
 /// The zero crossing of `val` (the corner values of face `f`, lone corner `r`) on the two
 /// edges from that corner, with the test fields `num` and `den` (den = 1 when `None`)
@@ -202,23 +303,22 @@ pub(crate) fn crossing(
     den: Option<[f32; 3]>,
 ) -> Crossing {
     let t = surf.faces()[f];
-    let [i0, i1, i2] = ROTATE[r];
-    // Zero crossing t = f(a) / (f(a) - f(b)) along the edges r→r+1 and r→r+2.
-    let w = [val[i0] / (val[i0] - val[i1]), val[i0] / (val[i0] - val[i2])];
+    let [v0, v1, v2] = rotate(r, val);
+    // Zero crossings along the edges r→r+1 and r→r+2.
+    let w = [zero_at(v0, v1), zero_at(v0, v2)];
     let pos = &surf.positions();
-    let (p0, p1, p2) = (
-        pos[t[i0] as usize],
-        pos[t[i1] as usize],
-        pos[t[i2] as usize],
-    );
-    let fe = surf.topology().face_edges[f];
+    let [p0, p1, p2] = rotate(r, t).map(|v| pos[v as usize]);
+    let [e0, _, e2] = rotate(r, surf.topology().face_edges[f]);
+    let along = |w: f32, a: Vec3, b: Vec3| {
+        Vec3::new(lerp(w, a.x, b.x), lerp(w, a.y, b.y), lerp(w, a.z, b.z))
+    };
     let mut x = Crossing {
         face: f as u32,
         r,
         w,
-        p: [(1.0 - w[0]) * p0 + w[0] * p1, (1.0 - w[1]) * p0 + w[1] * p2],
+        p: [along(w[0], p0, p1), along(w[1], p0, p2)],
         // Face edge j joins corners j and j + 1: edge r→r+1 is r, edge r→r+2 is r+2.
-        edge: [fe[i0], fe[i2]],
+        edge: [e0, e2],
         num: [0.0; 2],
         den: [1.0, 1.0],
         extra: [[0.0; 2]; 2],
@@ -249,7 +349,7 @@ mod tests {
     }
 
     #[test]
-    fn lone_corner_table_matches_rtsc_case_analysis() {
+    fn lone_corner_matches_rtsc_case_analysis() {
         let vals = [-1.0f32, -0.0, 0.0, 2.0, f32::NAN];
         for a in vals {
             for b in vals {

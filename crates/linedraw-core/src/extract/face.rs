@@ -7,8 +7,9 @@
 //! segment the test fields are interpolated as rtsc's `draw_face_isoline2` does, so that a
 //! segment can be cut partway where the test changes sign.
 
-use crate::extract::crossing::{Crossing, crossing, emit, lone_corner, push_piece};
+use crate::extract::crossing::SegmentBuf;
 use crate::extract::features::{FeatureContext as Features, FeatureFields, any_feature};
+use crate::extract::lanes;
 use crate::lines::{LineType, Segment};
 pub use crate::params::ExtractParams;
 use crate::params::ExtractThresholds;
@@ -83,6 +84,7 @@ impl Extractor {
                 .then(|| params.crease_threshold()),
             material: params.lines.contains(LineType::Material)
                 && !surf.edge_lines().material_sides.is_empty(),
+            avx2: lanes::avx2(),
         };
         self.chunks
             .par_iter_mut()
@@ -117,7 +119,10 @@ impl Extractor {
 
     /// Number of segments of the last extraction.
     pub fn len(&self) -> usize {
-        self.chunks.iter().map(|c| c.segs.len()).sum()
+        self.chunks
+            .iter()
+            .map(|c| c.parts().iter().map(|p| p.len()).sum::<usize>())
+            .sum()
     }
 
     /// True if the last extraction found nothing.
@@ -127,14 +132,18 @@ impl Extractor {
 
     /// The segments of the last extraction, in face order.
     pub fn segments(&self) -> impl Iterator<Item = &Segment> + '_ {
-        self.chunks.iter().flat_map(|c| &c.segs)
+        self.chunks
+            .iter()
+            .flat_map(|c| c.parts().into_iter().flatten())
     }
 
     /// Appends the segments of the last extraction to `out`.
     pub fn collect_into(&self, out: &mut Vec<Segment>) {
         out.reserve(self.len());
         for c in &self.chunks {
-            out.extend_from_slice(&c.segs);
+            for p in c.parts() {
+                out.extend_from_slice(p);
+            }
         }
     }
 }
@@ -142,22 +151,34 @@ impl Extractor {
 /// The reusable buffers of one chunk of faces.
 #[derive(Clone, Debug, Default)]
 struct Chunk {
-    /// The chunk's segments: edge lines (per face: boundaries, creases, material boundaries),
-    /// contours, suggestive contours, then the curvature-based lines, each in face order.
-    segs: Vec<Segment>,
-    /// Contour crossings of the chunk's faces, before trimming.
-    contour: Vec<Crossing>,
-    /// Suggestive-contour crossings of the chunk's faces, before the tests cut them.
-    suggestive: Vec<Crossing>,
-    /// Per face of the chunk: the OR of its corners' sign bits, then its candidate flags.
+    /// The chunk's edge lines (per face: boundaries, creases, material boundaries).
+    edge: Vec<Segment>,
+    /// Its contours.
+    contour: SegmentBuf,
+    /// Its suggestive contours.
+    suggestive: SegmentBuf,
+    /// Its curvature-based lines.
+    features: Vec<Segment>,
+    /// Per face of the chunk: the OR of its corners' sign bits.
     bits: Vec<u8>,
+    /// The faces that may carry a contour (offsets in the chunk).
+    cands_c: Vec<u32>,
+    /// The faces that may carry a suggestive contour.
+    cands_sc: Vec<u32>,
 }
 
-/// Candidate flags: may carry a contour, a suggestive contour, has edge-line sides
-/// (boundaries, creases, material boundaries).
-const MAY_C: u8 = 1;
-const MAY_SC: u8 = 2;
-const HAS_BDY: u8 = 4;
+impl Chunk {
+    /// The chunk's segments in output order: edge lines, contours, suggestive contours, then
+    /// the curvature-based lines, each in face order.
+    fn parts(&self) -> [&[Segment]; 4] {
+        [
+            &self.edge,
+            self.contour.as_slice(),
+            self.suggestive.as_slice(),
+            &self.features,
+        ]
+    }
+}
 
 /// The line types along mesh edges a face emits, in emission order, with the bit shift of
 /// their sides in [`FaceContext::edge_sides`].
@@ -196,16 +217,19 @@ pub(crate) struct FaceContext<'a> {
     crease: Option<f32>,
     /// Whether material boundaries are on (and the mesh has groups).
     material: bool,
+    /// Whether the candidates' kernel may use AVX2 ([`lanes::avx2`]).
+    avx2: bool,
 }
 
 impl FaceContext<'_> {
-    /// Extracts the faces `range` into `chunk`: a branch-free scan of the sign bits picks the
-    /// candidate faces, then only those are examined.
+    /// Extracts the faces `range` into `chunk`: a scan of the sign bits lists the candidate
+    /// faces of each type, then only those are examined, eight at a time.
     fn chunk(&self, range: std::ops::Range<usize>, chunk: &mut Chunk) {
         let p = &self.params;
         let faces = &self.surf.faces()[range.clone()];
         let bdy = &self.surf.topology().boundary_sides[range.clone()];
-        chunk.segs.clear();
+        chunk.edge.clear();
+        chunk.features.clear();
         // Pass 1: the OR of the corners' sign bits, one byte per face (independent loads, no
         // branches).
         let signs: &[u8] = self.signs;
@@ -215,97 +239,103 @@ impl FaceContext<'_> {
                 .iter()
                 .map(|t| signs[t[0] as usize] | signs[t[1] as usize] | signs[t[2] as usize]),
         );
-        // Pass 2: quick rejection from those bits alone: a contour needs n·v of both signs and
-        // some κr > 0; a suggestive contour κr of both signs, some n·v > 0 and, as rtsc's quick
-        // reject, some corner where the test's num > 0 or den < 0. Byte-wise, so it vectorises.
+        // Then rtsc's quick rejections from those bits alone: a contour needs n·v of both
+        // signs and some κr > 0; a suggestive contour κr of both signs, some n·v > 0 and some
+        // corner where the test's num > 0 or den < 0. One bit a face, 32 faces a word
+        // (vectorised), then the faces of each set bit listed.
         const C_BITS: u8 = NDOTV_POS | NDOTV_NEG | KR_POS;
         const SC_BITS: u8 = KR_POS | KR_NEG | NDOTV_POS;
-        let c_on = if p.lines.contains(LineType::Contour) {
-            MAY_C
-        } else {
-            0
-        };
-        let sc_on = if p.lines.contains(LineType::Suggestive) {
-            MAY_SC
-        } else {
-            0
-        };
-        let b_on = if p.lines.contains(LineType::Boundary) {
-            HAS_BDY
-        } else {
-            0
-        };
-        for (bits, &b) in chunk.bits.iter_mut().zip(bdy) {
-            let x = *bits;
-            let c = ((x & C_BITS == C_BITS) as u8).wrapping_neg() & c_on;
-            let sc = ((x & SC_BITS == SC_BITS) as u8 & (x & (SCTEST_POS | NDOTV_NEG) != 0) as u8)
-                .wrapping_neg()
-                & sc_on;
-            let bd = ((b != 0) as u8).wrapping_neg() & b_on;
-            *bits = c | sc | bd;
-        }
-        // Creases and material boundaries: faces owning such a side are candidates too.
-        if self.crease.is_some() || self.material {
-            for (k, bits) in chunk.bits.iter_mut().enumerate() {
-                let e = self.edge_sides(range.start + k, bdy[k]);
-                *bits |= ((e != 0) as u8).wrapping_neg() & HAS_BDY;
+        let c_on = p.lines.contains(LineType::Contour);
+        let sc_on = p.lines.contains(LineType::Suggestive);
+        let (cands_c, cands_sc) = (&mut chunk.cands_c, &mut chunk.cands_sc);
+        cands_c.clear();
+        cands_sc.clear();
+        for (w, word) in chunk.bits.chunks(32).enumerate() {
+            let (mut mc, mut msc) = (0u32, 0u32);
+            for (i, &x) in word.iter().enumerate() {
+                mc |= ((x & C_BITS == C_BITS) as u32) << i;
+                msc |=
+                    (((x & SC_BITS == SC_BITS) & (x & (SCTEST_POS | NDOTV_NEG) != 0)) as u32) << i;
+            }
+            let list = |mut m: u32, out: &mut Vec<u32>| {
+                while m != 0 {
+                    out.push(32 * w as u32 + m.trailing_zeros());
+                    m &= m - 1;
+                }
+            };
+            if c_on {
+                list(mc, cands_c);
+            }
+            if sc_on {
+                list(msc, cands_sc);
             }
         }
-        // Pass 3: the zero crossings of the candidates, skipping eight rejected faces at a
-        // time. Gathered first and cut afterwards, so that the iterations are independent and
-        // their memory and division latencies overlap.
-        let Chunk {
-            segs,
-            bits,
-            contour,
-            suggestive,
-        } = chunk;
-        contour.clear();
-        suggestive.clear();
-        for (w, word) in bits.chunks(8).enumerate() {
-            let mut packed = word
-                .iter()
-                .rev()
-                .fold(0u64, |acc, &b| (acc << 8) | b as u64);
-            while packed != 0 {
-                let k = packed.trailing_zeros() as usize / 8;
-                let flags = (packed >> (8 * k)) as u8;
-                packed &= !(0xffu64 << (8 * k));
-                let f = range.start + 8 * w + k;
-                if flags & (MAY_C | MAY_SC) != 0 {
-                    self.crossings(f, flags, contour, suggestive);
+        // Pass 2: the contours and suggestive contours of the candidates, eight at a time.
+        let mesh = lanes::Mesh {
+            faces: self.surf.faces(),
+            positions: self.surf.positions(),
+            face_edges: &self.surf.topology().face_edges,
+            vals: self.vals,
+        };
+        chunk.contour.reset(2 * cands_c.len());
+        lanes::extract(
+            mesh,
+            lanes::Line::Contour,
+            range.start,
+            cands_c,
+            &mut chunk.contour,
+            self.avx2,
+        );
+        chunk.suggestive.reset(2 * cands_sc.len());
+        let sc = lanes::Line::Suggestive {
+            fade: self.fade,
+            theta_c: self.theta_c,
+            td: self.td,
+        };
+        lanes::extract(
+            mesh,
+            sc,
+            range.start,
+            cands_sc,
+            &mut chunk.suggestive,
+            self.avx2,
+        );
+        // Pass 3: the edge lines (boundaries, creases, material boundaries) of the faces
+        // owning such a side.
+        let b_on = p.lines.contains(LineType::Boundary);
+        if b_on || self.crease.is_some() || self.material {
+            let (t_all, topo, pos) = (
+                self.surf.faces(),
+                self.surf.topology(),
+                self.surf.positions(),
+            );
+            for (k, &b) in bdy.iter().enumerate() {
+                if (!b_on || b == 0) && self.crease.is_none() && !self.material {
+                    continue;
                 }
-                if flags & HAS_BDY != 0 {
-                    let (t, topo) = (self.surf.faces()[f], &self.surf.topology());
-                    let sides = self.edge_sides(f, bdy[f - range.start]);
-                    for (kind, shift) in EDGE_KINDS {
-                        for j in (0..3usize).filter(|j| sides & (1 << (j + shift)) != 0) {
-                            segs.push(Segment {
-                                kind,
-                                face: f as u32,
-                                p: [
-                                    self.surf.positions()[t[j] as usize],
-                                    self.surf.positions()[t[(j + 1) % 3] as usize],
-                                ],
-                                edge: [topo.face_edges[f][j]; 2],
-                                alpha: [1.0, 1.0],
-                            });
-                        }
+                let f = range.start + k;
+                let sides = self.edge_sides(f, b);
+                if sides == 0 {
+                    continue;
+                }
+                let t = t_all[f];
+                for (kind, shift) in EDGE_KINDS {
+                    for j in (0..3usize).filter(|j| sides & (1 << (j + shift)) != 0) {
+                        chunk.edge.push(Segment {
+                            kind,
+                            face: f as u32,
+                            p: [pos[t[j] as usize], pos[t[(j + 1) % 3] as usize]],
+                            edge: [topo.face_edges[f][j]; 2],
+                            alpha: [1.0, 1.0],
+                        });
                     }
                 }
             }
         }
-        // Pass 4: cut each crossing to where its test holds.
-        for x in contour.iter() {
-            Self::emit_contour(x, segs);
-        }
-        for x in suggestive.iter() {
-            emit(LineType::Suggestive, x, self.fade, segs);
-        }
         // The curvature-based lines, face by face.
         if let Some(fc) = &self.features {
             for f in range {
-                fc.face(f, segs);
+                fc.face(f, &mut chunk.features);
             }
         }
     }
@@ -329,83 +359,5 @@ impl FaceContext<'_> {
             0
         };
         b | c << 3 | m << 6
-    }
-
-    /// The contour and suggestive-contour crossings of a face that passed the quick rejection.
-    #[inline(always)]
-    fn crossings(
-        &self,
-        f: usize,
-        flags: u8,
-        contour: &mut Vec<Crossing>,
-        suggestive: &mut Vec<Crossing>,
-    ) {
-        let t = self.surf.faces()[f];
-        let v = [
-            self.vals[t[0] as usize],
-            self.vals[t[1] as usize],
-            self.vals[t[2] as usize],
-        ];
-        let ndotv = [v[0][0], v[1][0], v[2][0]];
-        let kr = [v[0][1], v[1][1], v[2][1]];
-        if flags & MAY_C != 0 {
-            // Occluding contours: zeros of n·v, trimmed to κr ≥ 0 (rtsc's quick reject,
-            // κr ≤ 0 at every corner, is in the sign bits).
-            if let Some(r) = lone_corner(ndotv) {
-                contour.push(self.crossing(f, r, ndotv, kr, None));
-            }
-        }
-        if flags & MAY_SC != 0 {
-            let num = [v[0][2], v[1][2], v[2][2]];
-            // rtsc's second quick reject (the first is in the sign bits): num ≥ 0 and den ≤ 0
-            // at every corner.
-            if !(0..3).all(|i| num[i] >= 0.0 && ndotv[i] <= 0.0)
-                && let Some(r) = lone_corner(kr)
-            {
-                let mut x = self.crossing(f, r, kr, num, Some(ndotv));
-                if let Some(ct) = self.theta_c {
-                    // θ > θc ⇔ n·v < cos θc.
-                    x.extra[x.n_extra] = x.interp([ct - ndotv[0], ct - ndotv[1], ct - ndotv[2]]);
-                    x.n_extra += 1;
-                }
-                if self.td {
-                    x.extra[x.n_extra] = x.interp([v[0][3], v[1][3], v[2][3]]);
-                    x.n_extra += 1;
-                }
-                suggestive.push(x);
-            }
-        }
-    }
-
-    #[inline(always)]
-    fn crossing(
-        &self,
-        f: usize,
-        r: usize,
-        val: [f32; 3],
-        num: [f32; 3],
-        den: Option<[f32; 3]>,
-    ) -> Crossing {
-        crossing(self.surf, f, r, val, num, den)
-    }
-
-    /// The contour case of [`emit`]: the test is κr ≥ 0 alone (den = 1, no fade, no
-    /// further tests), so at most one piece, ending where κr changes sign.
-    #[inline]
-    fn emit_contour(x: &Crossing, out: &mut Vec<Segment>) {
-        let [n1, n2] = x.num;
-        // rtsc's crossing parameter, where 0 stands for "none".
-        let z = if (n1 >= 0.0) != (n2 >= 0.0) {
-            n1 / (n1 - n2)
-        } else {
-            0.0
-        };
-        let (lo, hi) = match (n1 >= 0.0, z != 0.0) {
-            (true, false) => (0.0, 1.0),
-            (true, true) => (0.0, z),
-            (false, true) => (z, 1.0),
-            (false, false) => return,
-        };
-        push_piece(LineType::Contour, x, lo, hi, 0.0, out);
     }
 }

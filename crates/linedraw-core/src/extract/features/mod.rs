@@ -19,7 +19,7 @@ pub mod highlights;
 pub mod isolines;
 pub mod ridges;
 
-use crate::extract::crossing::{ROTATE, crossing, emit, lone_corner, push_piece};
+use crate::extract::crossing::{ROTATE, crossing, emit, lone_corner, piece};
 use crate::lines::{LineSet, LineType, NO_EDGE, Segment};
 use crate::params::ExtractThresholds;
 pub use crate::params::FeatureParams;
@@ -274,7 +274,7 @@ pub(crate) fn isoline(
         None => {
             if let Some(r) = lone_corner(val) {
                 let x = crossing(surf, f, r, val, [1.0; 3], None);
-                push_piece(kind, &x, 0.0, 1.0, 0.0, out);
+                out.push(piece(kind, &x, 0.0, 1.0, 0.0));
             }
         }
         Some((num, den)) => {
