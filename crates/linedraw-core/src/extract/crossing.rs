@@ -22,49 +22,45 @@ pub(crate) fn lone_corner(f: [f32; 3]) -> Option<usize> {
     (r < 3).then_some(r)
 }
 
-/// [`lone_corner`] without a branch: the corner, or 3 for none. (A NaN fails every
-/// comparison of each case, each of which reads all three corners.)
+/// [`lone_corner`] without a branch: the corner, or 3 for none. A table indexed by the masks
+/// of positive and negative corners.
 #[inline(always)]
 pub(crate) fn lone_corner_or_3(f: [f32; 3]) -> usize {
-    let [a, b, c] = f;
-    let both = ((a > 0.0) | (b > 0.0) | (c > 0.0)) & ((a < 0.0) | (b < 0.0) | (c < 0.0));
-    let lone = |x: f32, y: f32, z: f32| {
-        ((x < 0.0) & (y >= 0.0) & (z >= 0.0)) | ((x > 0.0) & (y <= 0.0) & (z <= 0.0))
-    };
-    let r = if lone(a, b, c) {
-        0
-    } else if lone(b, c, a) {
-        1
-    } else if lone(c, a, b) {
-        2
-    } else {
-        3
-    };
-    if both { r } else { 3 }
+    let pos = (f[0] > 0.0) as usize | ((f[1] > 0.0) as usize) << 1 | ((f[2] > 0.0) as usize) << 2;
+    let neg = (f[0] < 0.0) as usize | ((f[1] < 0.0) as usize) << 1 | ((f[2] < 0.0) as usize) << 2;
+    let nan = f[0].is_nan() | f[1].is_nan() | f[2].is_nan();
+    let r = LONE_CORNER[pos | neg << 3] as usize;
+    if nan { 3 } else { r }
 }
+
+/// [`lone_corner`]'s table: entry `pos | neg << 3` is the lone corner, or 3 for none.
+const LONE_CORNER: [u8; 64] = {
+    let mut t = [3u8; 64];
+    let mut pos = 1;
+    while pos < 8 {
+        let mut neg = 1;
+        while neg < 8 {
+            if pos & neg == 0 {
+                let mut r = 0;
+                while r < 3 {
+                    let (me, others) = (1 << r, 7 & !(1 << r));
+                    if (neg & me != 0 && neg & others == 0) || (pos & me != 0 && pos & others == 0)
+                    {
+                        t[pos | neg << 3] = r as u8;
+                        break;
+                    }
+                    r += 1;
+                }
+            }
+            neg += 1;
+        }
+        pos += 1;
+    }
+    t
+};
 
 /// The corners of a face starting from corner r: (r, r + 1, r + 2) mod 3.
 pub(crate) const ROTATE: [[usize; 3]; 3] = [[0, 1, 2], [1, 2, 0], [2, 0, 1]];
-
-/// `x` seen from corner `r` (0..3): (x[r], x[r + 1], x[r + 2]), indices mod 3, chosen without
-/// a branch.
-#[inline(always)]
-pub(crate) fn rotate<T: Copy>(r: usize, x: [T; 3]) -> [T; 3] {
-    let pick = |a: T, b: T, c: T| {
-        if r == 0 {
-            a
-        } else if r == 1 {
-            b
-        } else {
-            c
-        }
-    };
-    [
-        pick(x[0], x[1], x[2]),
-        pick(x[1], x[2], x[0]),
-        pick(x[2], x[0], x[1]),
-    ]
-}
 
 /// The zero of a linear field on an edge whose ends hold `a` and `b`: t = a / (a - b) from
 /// the first end.
@@ -108,8 +104,8 @@ impl Crossing {
     /// A corner field interpolated to the two ends.
     #[inline]
     pub(crate) fn interp(&self, x: [f32; 3]) -> [f32; 2] {
-        let [a, b, c] = rotate(self.r, x);
-        [lerp(self.w[0], a, b), lerp(self.w[1], a, c)]
+        let [i0, i1, i2] = ROTATE[self.r];
+        [lerp(self.w[0], x[i0], x[i1]), lerp(self.w[1], x[i0], x[i2])]
     }
 }
 
@@ -128,7 +124,7 @@ pub(crate) struct Pieces {
 }
 
 /// See [`Pieces`].
-#[inline(always)]
+#[inline]
 pub(crate) fn pieces(x: &Crossing) -> Pieces {
     pieces_of(x.num, x.den, x.extra, x.n_extra)
 }
@@ -193,7 +189,7 @@ pub(crate) fn pieces_of(
 
 /// Appends the valid pieces of the crossing's segment ([`pieces`]), faded by `fade`
 /// ([`piece`]).
-#[inline(always)]
+#[inline]
 pub(crate) fn emit(kind: LineType, x: &Crossing, fade: f32, out: &mut Vec<Segment>) {
     let p = pieces(x);
     for (&[lo, hi], _) in p.lohi.iter().zip(p.keep).filter(|(_, k)| *k) {
@@ -203,7 +199,7 @@ pub(crate) fn emit(kind: LineType, x: &Crossing, fade: f32, out: &mut Vec<Segmen
 
 /// The piece [lo, hi] of the crossing's segment (parameters from its first end), with
 /// rtsc's fade alpha = num / (den · fade + num) at each end, or 1 without fade.
-#[inline(always)]
+#[inline]
 pub(crate) fn piece(kind: LineType, x: &Crossing, lo: f32, hi: f32, fade: f32) -> Segment {
     let end = |s: f32| -> (Vec3, u32, f32) {
         let [p, q] = x.p;
@@ -303,22 +299,24 @@ pub(crate) fn crossing(
     den: Option<[f32; 3]>,
 ) -> Crossing {
     let t = surf.faces()[f];
-    let [v0, v1, v2] = rotate(r, val);
+    let [i0, i1, i2] = ROTATE[r];
     // Zero crossings along the edges r→r+1 and r→r+2.
-    let w = [zero_at(v0, v1), zero_at(v0, v2)];
+    let w = [zero_at(val[i0], val[i1]), zero_at(val[i0], val[i2])];
     let pos = &surf.positions();
-    let [p0, p1, p2] = rotate(r, t).map(|v| pos[v as usize]);
-    let [e0, _, e2] = rotate(r, surf.topology().face_edges[f]);
-    let along = |w: f32, a: Vec3, b: Vec3| {
-        Vec3::new(lerp(w, a.x, b.x), lerp(w, a.y, b.y), lerp(w, a.z, b.z))
-    };
+    let (p0, p1, p2) = (
+        pos[t[i0] as usize],
+        pos[t[i1] as usize],
+        pos[t[i2] as usize],
+    );
+    let fe = surf.topology().face_edges[f];
     let mut x = Crossing {
         face: f as u32,
         r,
         w,
-        p: [along(w[0], p0, p1), along(w[1], p0, p2)],
+        // [`lerp`] on each coordinate.
+        p: [(1.0 - w[0]) * p0 + w[0] * p1, (1.0 - w[1]) * p0 + w[1] * p2],
         // Face edge j joins corners j and j + 1: edge r→r+1 is r, edge r→r+2 is r+2.
-        edge: [e0, e2],
+        edge: [fe[i0], fe[i2]],
         num: [0.0; 2],
         den: [1.0, 1.0],
         extra: [[0.0; 2]; 2],

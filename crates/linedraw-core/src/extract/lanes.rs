@@ -116,6 +116,7 @@ fn lanes<const SC: bool>(
     // and the edges r→r+1 and r→r+2 (face edge j joins corners j and j + 1: those are edges
     // r and r + 2).
     let mut v = [[[0.0f32; LANES]; 3]; 4];
+    let nq = if SC { 3 + td as usize } else { 2 };
     let mut p = [[[0.0f32; LANES]; 3]; 3];
     let mut edge = [[0u32; LANES]; 2];
     for l in 0..LANES {
@@ -124,7 +125,9 @@ fn lanes<const SC: bool>(
         let (t, e) = (mesh.faces[f], mesh.face_edges[f]);
         for (j, &c) in rot.iter().enumerate() {
             let x = mesh.vals[t[c] as usize];
-            for (q, vq) in v.iter_mut().enumerate() {
+            // Only the fields the line reads: n·v and κr, and for the suggestive contour
+            // sctest_num and (with its test on) td_test.
+            for (q, vq) in v.iter_mut().enumerate().take(nq) {
                 vq[j][l] = x[q];
             }
             let y = mesh.positions[t[c] as usize];
