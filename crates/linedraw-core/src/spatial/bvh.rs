@@ -7,9 +7,16 @@
 //! order. Nodes are flattened into one array (left child right after its parent) and the
 //! triangles' corners are copied in leaf order, so that traversal touches memory in order.
 //!
+//! Rays walk a 4-wide copy of the tree (every other level folded in, `Node4`), testing the
+//! four children's boxes of a node at once in SIMD lanes. A leaf is reached exactly when the
+//! binary tree's walk would reach it (the box test is monotonic: a box that passes has
+//! ancestors that pass), so the same triangles are tested, in another order; every query is
+//! independent of that order. The binary nodes serve the box queries
+//! ([`Bvh::for_each_overlap`]) and the bounds.
+//!
 //! Everything is in object space, the frame of the positions the hierarchy was built from.
 
-use glam::{Vec3, Vec3A};
+use glam::{BVec4A, Vec3, Vec3A, Vec4};
 use rayon::prelude::*;
 
 /// Bins of the SAH build (along the longest axis of the centroid bounds).
@@ -61,7 +68,67 @@ pub struct Hit {
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Bvh {
     nodes: Vec<Node>,
+    /// The same tree 4-wide, for rays; its root is node 0.
+    nodes4: Vec<Node4>,
     tris: Vec<Tri>,
+}
+
+/// [`Node4::count`] of a child that is a node of the 4-wide tree.
+const INTERIOR4: u32 = u32::MAX;
+
+/// A node of the 4-wide tree: up to four children of the binary tree's nodes, their boxes one
+/// per lane (`min[axis]`, `max[axis]`), each either a 4-wide node (`start`, with `count` ==
+/// [`INTERIOR4`]) or a run of `count` triangles at `start` (an unused slot is an empty run).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Node4 {
+    min: [Vec4; 3],
+    max: [Vec4; 3],
+    start: [u32; 4],
+    count: [u32; 4],
+}
+
+/// Folds the binary subtree at `i` (an interior node) into 4-wide nodes appended to `out`;
+/// returns the index of its top one. Each node takes the two children of `i`, then opens the
+/// interior child of largest surface area until it has four.
+fn fold4(nodes: &[Node], i: usize, out: &mut Vec<Node4>) -> u32 {
+    let me = out.len();
+    out.push(Node4 {
+        min: [Vec4::INFINITY; 3],
+        max: [Vec4::NEG_INFINITY; 3],
+        start: [0; 4],
+        count: [0; 4],
+    });
+    let interior = |j: usize| nodes[j].b & INTERIOR != 0;
+    let half_area = |j: usize| {
+        let d = nodes[j].max - nodes[j].min;
+        d.x * d.y + d.y * d.z + d.z * d.x
+    };
+    let mut kids = vec![i + 1, i + nodes[i].a as usize];
+    while kids.len() < 4 {
+        let Some(k) = (0..kids.len())
+            .filter(|&k| interior(kids[k]))
+            .max_by(|&x, &y| half_area(kids[x]).total_cmp(&half_area(kids[y])))
+        else {
+            break;
+        };
+        let j = kids[k];
+        kids.splice(k..=k, [j + 1, j + nodes[j].a as usize]);
+    }
+    let mut n = out[me];
+    for (k, &j) in kids.iter().enumerate() {
+        for axis in 0..3 {
+            n.min[axis][k] = nodes[j].min[axis];
+            n.max[axis][k] = nodes[j].max[axis];
+        }
+        if interior(j) {
+            n.start[k] = fold4(nodes, j, out);
+            n.count[k] = INTERIOR4;
+        } else {
+            (n.start[k], n.count[k]) = (nodes[j].a, nodes[j].b);
+        }
+    }
+    out[me] = n;
+    me as u32
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -398,6 +465,25 @@ impl Ray {
         tmin <= tmax * (1.0 + 4.0 * f32::EPSILON) + 1e-7
     }
 
+    /// [`Self::hits_box`] of the four boxes of `n`, one per lane: the same operations on each
+    /// lane, so the same answers.
+    #[inline]
+    fn hits_boxes(&self, n: &Node4) -> BVec4A {
+        let mut lo = [Vec4::ZERO; 3];
+        let mut hi = [Vec4::ZERO; 3];
+        for axis in 0..3 {
+            let (o, inv) = (Vec4::splat(self.org[axis]), Vec4::splat(self.inv[axis]));
+            let t0 = (n.min[axis] - o) * inv;
+            let t1 = (n.max[axis] - o) * inv;
+            let t0 = Vec4::select(t0.is_nan_mask(), Vec4::NEG_INFINITY, t0);
+            let t1 = Vec4::select(t1.is_nan_mask(), Vec4::INFINITY, t1);
+            (lo[axis], hi[axis]) = (t0.min(t1), t0.max(t1));
+        }
+        let tmin = lo[0].max(lo[1]).max(lo[2]).max(Vec4::ZERO);
+        let tmax = hi[0].min(hi[1]).min(hi[2]).min(Vec4::ONE);
+        tmin.cmple(tmax * (1.0 + 4.0 * f32::EPSILON) + Vec4::splat(1e-7))
+    }
+
     /// Parameter t in (tol, 1 - tol) where the segment crosses the triangle, if it does. Points
     /// exactly on an edge belong to one of the two triangles sharing it (a top-left style
     /// rule on the sheared 2D edge functions, which are exactly antisymmetric between them).
@@ -498,7 +584,15 @@ impl Bvh {
             nodes.extend_from_slice(&r);
         }
         let tris = prims.par_iter().map(|p| tris[p.tri as usize]).collect();
-        Bvh { nodes, tris }
+        let mut nodes4 = Vec::with_capacity(nodes.len() / 3 + 1);
+        if nodes[0].b & INTERIOR != 0 {
+            fold4(&nodes, 0, &mut nodes4);
+        }
+        Bvh {
+            nodes,
+            nodes4,
+            tris,
+        }
     }
 
     /// Number of triangles in the hierarchy.
@@ -528,26 +622,34 @@ impl Bvh {
         if self.nodes.is_empty() || !ray.org.is_finite() || !ray.dir.is_finite() {
             return;
         }
-        let mut stack = [0u32; STACK];
+        let root = &self.nodes[0];
+        if !ray.hits_box(root) {
+            return;
+        }
+        if root.b & INTERIOR == 0 {
+            for t in &self.tris[root.a as usize..(root.a + root.b) as usize] {
+                if !visit(t) {
+                    return;
+                }
+            }
+            return;
+        }
+        // Each node pops one entry and pushes at most four, and the 4-wide tree is no deeper
+        // than the binary one (at most `STACK` levels): three more entries a level at most.
+        let mut stack = [0u32; 3 * STACK + 1];
         let mut sp = 0usize;
         let mut i = 0u32;
         loop {
-            let n = &self.nodes[i as usize];
-            if ray.hits_box(n) {
-                if n.b & INTERIOR != 0 {
-                    // Visit the child on the side the segment starts from first.
-                    let axis = (n.b & 3) as usize;
-                    let (near, far) = if ray.dir[axis] >= 0.0 {
-                        (i + 1, i + n.a)
-                    } else {
-                        (i + n.a, i + 1)
-                    };
-                    stack[sp] = far;
+            let n = &self.nodes4[i as usize];
+            let hit = ray.hits_boxes(n).bitmask();
+            for k in (0..4).filter(|k| hit & (1 << k) != 0) {
+                let (start, count) = (n.start[k], n.count[k]);
+                if count == INTERIOR4 {
+                    stack[sp] = start;
                     sp += 1;
-                    i = near;
                     continue;
                 }
-                for t in &self.tris[n.a as usize..(n.a + n.b) as usize] {
+                for t in &self.tris[start as usize..(start + count) as usize] {
                     if !visit(t) {
                         return;
                     }
@@ -682,5 +784,83 @@ impl Bvh {
             }
         }
         count
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::shapes;
+
+    impl Bvh {
+        /// The binary tree's own walk: every leaf whose box and ancestors' boxes the segment
+        /// may touch, in depth-first order.
+        fn traverse_binary(&self, ray: &Ray, mut visit: impl FnMut(&Tri)) {
+            let mut stack = vec![0u32];
+            while let Some(i) = stack.pop() {
+                let n = &self.nodes[i as usize];
+                if !ray.hits_box(n) {
+                    continue;
+                }
+                if n.b & INTERIOR != 0 {
+                    stack.push(i + n.a);
+                    stack.push(i + 1);
+                } else {
+                    self.tris[n.a as usize..(n.a + n.b) as usize]
+                        .iter()
+                        .for_each(&mut visit);
+                }
+            }
+        }
+    }
+
+    /// The faces each walk reaches along a segment, sorted.
+    fn walks(bvh: &Bvh, from: Vec3, to: Vec3) -> (Vec<u32>, Vec<u32>) {
+        let ray = Ray::new(from, to);
+        let (mut four, mut two) = (vec![], vec![]);
+        bvh.traverse(&ray, |t| {
+            four.push(t.face);
+            true
+        });
+        bvh.traverse_binary(&ray, |t| two.push(t.face));
+        four.sort_unstable();
+        two.sort_unstable();
+        (four, two)
+    }
+
+    #[test]
+    fn four_wide_walk_reaches_the_binary_walks_leaves() {
+        let torus = shapes::torus(1.0, 0.4, 90, 36);
+        // Many copies of one triangle: a tree as deep as the build allows.
+        let pile: Vec<[u32; 3]> = (0..3000).map(|_| [0, 1, 2]).collect();
+        let tri = [Vec3::ZERO, Vec3::X, Vec3::Y];
+        let mut s = 7u64;
+        let mut rnd = move || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 40) as f32 / (1u64 << 24) as f32 * 4.0 - 2.0
+        };
+        let mut reached = 0;
+        for (positions, faces) in [
+            (&torus.positions[..], &torus.faces[..]),
+            (&tri[..], &pile[..]),
+        ] {
+            let bvh = Bvh::new(positions, faces);
+            assert!(!bvh.nodes4.is_empty());
+            for k in 0..400 {
+                let a = Vec3::new(rnd(), rnd(), rnd());
+                // Some along an axis (a zero direction component: NaN slab terms).
+                let b = if k % 4 == 0 {
+                    a + Vec3::new(0.0, 0.0, 3.0)
+                } else {
+                    Vec3::new(rnd(), rnd(), rnd())
+                };
+                let (four, two) = walks(&bvh, a, b);
+                assert_eq!(four, two, "segment {k}: {a} -> {b}");
+                reached += four.len();
+            }
+        }
+        assert!(reached > 1000, "the segments reach leaves: {reached}");
     }
 }
