@@ -490,9 +490,11 @@ impl Ray {
     #[inline]
     fn cross(&self, v: &[Vec3; 3]) -> Option<f32> {
         let (kx, ky, kz) = (self.kx, self.ky, self.kz);
-        let a = v[0] - self.org;
-        let b = v[1] - self.org;
-        let c = v[2] - self.org;
+        // As arrays: a component picked by a run-time index is then one load, where `Vec3`'s
+        // index is a three-way branch.
+        let a = (v[0] - self.org).to_array();
+        let b = (v[1] - self.org).to_array();
+        let c = (v[2] - self.org).to_array();
         let ax = a[kx] - self.sx * a[kz];
         let ay = a[ky] - self.sy * a[kz];
         let bx = b[kx] - self.sx * b[kz];
