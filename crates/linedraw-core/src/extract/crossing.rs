@@ -123,14 +123,8 @@ pub(crate) struct Pieces {
     pub(crate) keep: [bool; 2],
 }
 
-/// See [`Pieces`].
-#[inline]
-pub(crate) fn pieces(x: &Crossing) -> Pieces {
-    pieces_of(x.num, x.den, x.extra, x.n_extra)
-}
-
-/// [`pieces`] of a segment whose test's numerator and denominator are `num` and `den` at its
-/// ends, with the first `n_extra` further tests of `extra`.
+/// The [`Pieces`] of a segment whose test's numerator and denominator are `num` and `den` at
+/// its ends, with the first `n_extra` further tests of `extra`.
 #[inline(always)]
 pub(crate) fn pieces_of(
     num: [f32; 2],
@@ -187,11 +181,11 @@ pub(crate) fn pieces_of(
     out
 }
 
-/// Appends the valid pieces of the crossing's segment ([`pieces`]), faded by `fade`
+/// Appends the valid pieces of the crossing's segment ([`pieces_of`]), faded by `fade`
 /// ([`piece`]).
 #[inline]
 pub(crate) fn emit(kind: LineType, x: &Crossing, fade: f32, out: &mut Vec<Segment>) {
-    let p = pieces(x);
+    let p = pieces_of(x.num, x.den, x.extra, x.n_extra);
     for (&[lo, hi], _) in p.lohi.iter().zip(p.keep).filter(|(_, k)| *k) {
         out.push(piece(kind, x, lo, hi, fade));
     }

@@ -14,6 +14,7 @@ use crate::lines::{LineType, Segment};
 pub use crate::params::ExtractParams;
 use crate::params::ExtractThresholds;
 use crate::prepare::Surface;
+use crate::prepare::lanes::has_avx2;
 use crate::view::ViewFields;
 use crate::view::sign::{KR_NEG, KR_POS, NDOTV_NEG, NDOTV_POS, SCTEST_POS};
 use rayon::prelude::*;
@@ -84,7 +85,7 @@ impl Extractor {
                 .then(|| params.crease_threshold()),
             material: params.lines.contains(LineType::Material)
                 && !surf.edge_lines().material_sides.is_empty(),
-            avx2: lanes::avx2(),
+            avx2: has_avx2(),
         };
         self.chunks
             .par_iter_mut()
@@ -217,7 +218,7 @@ pub(crate) struct FaceContext<'a> {
     crease: Option<f32>,
     /// Whether material boundaries are on (and the mesh has groups).
     material: bool,
-    /// Whether the candidates' kernel may use AVX2 ([`lanes::avx2`]).
+    /// Whether the candidates' kernel may use AVX2 ([`has_avx2`]).
     avx2: bool,
 }
 
@@ -310,9 +311,6 @@ impl FaceContext<'_> {
                 self.surf.positions(),
             );
             for (k, &b) in bdy.iter().enumerate() {
-                if (!b_on || b == 0) && self.crease.is_none() && !self.material {
-                    continue;
-                }
                 let f = range.start + k;
                 let sides = self.edge_sides(f, b);
                 if sides == 0 {

@@ -15,7 +15,7 @@ use crate::extract::crossing::{
     ROTATE, SegmentBuf, end_alpha, end_edge, lerp, lone_corner_or_3, pieces_of, zero_at,
 };
 use crate::lines::{LineType, Segment};
-use crate::prepare::lanes::{LANES, avx2_twin, has_avx2};
+use crate::prepare::lanes::{LANES, avx2_twin};
 use glam::Vec3;
 
 /// Which line the candidates carry, with the suggestive contour's tests.
@@ -53,16 +53,12 @@ pub(crate) fn extract(
     avx2: bool,
 ) {
     if avx2 {
-        // SAFETY: the caller checked that this CPU runs AVX2 ([`has_avx2`]).
+        // SAFETY: the caller checked that this CPU runs AVX2
+        // ([`crate::prepare::lanes::has_avx2`]).
         unsafe { extract_avx2(mesh, line, base, cands, out) }
     } else {
         extract_plain(mesh, line, base, cands, out)
     }
-}
-
-/// Whether [`extract`] may use AVX2 here.
-pub(crate) fn avx2() -> bool {
-    has_avx2()
 }
 
 avx2_twin!(extract_avx2 = extract_plain(mesh: Mesh, line: Line, base: usize, cands: &[u32], out: &mut SegmentBuf));
@@ -397,7 +393,7 @@ mod tests {
         for vals in [&fields.values, &odd] {
             for line in lines {
                 let want = scalar(&surf, vals, line);
-                for avx2 in [false, avx2()] {
+                for avx2 in [false, crate::prepare::lanes::has_avx2()] {
                     let mut buf = SegmentBuf::default();
                     buf.reset(2 * all.len());
                     extract(mesh(vals), line, 0, &all, &mut buf, avx2);

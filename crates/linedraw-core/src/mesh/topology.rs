@@ -217,6 +217,10 @@ fn build_edges(topo: &Topology, faces: &[[u32; 3]]) -> Edges {
 /// Faces from which the vertex → corner lists are built in parallel.
 const PARALLEL_CSR: usize = 1 << 16;
 
+/// The most runs the parallel vertex → corner sort cuts the faces into (each holds a count
+/// per vertex: 4 bytes a vertex a run).
+const CSR_RUNS: usize = 8;
+
 /// Vertex→corner adjacency in CSR form, corners in increasing order (a counting sort). From
 /// [`PARALLEL_CSR`] faces, on more than one thread, the faces are cut into one run per thread
 /// (at most [`CSR_RUNS`]): each run counts its vertices' corners, every vertex's slots are
@@ -289,10 +293,6 @@ fn vertex_corner_csr(vertex_count: usize, faces: &[[u32; 3]]) -> (Vec<u32>, Vec<
     let corners = slots.into_iter().map(AtomicU32::into_inner).collect();
     (offsets, corners)
 }
-
-/// The most runs the parallel vertex → corner sort cuts the faces into (each holds a count
-/// per vertex: 4 bytes a vertex a run).
-const CSR_RUNS: usize = 8;
 
 /// [`vertex_corner_csr`] on one thread.
 fn vertex_corner_csr_serial(vertex_count: usize, faces: &[[u32; 3]]) -> (Vec<u32>, Vec<u32>) {

@@ -797,7 +797,15 @@ mod tests {
         let (mut fits_l, mut fits_s) = (Vec::new(), Vec::new());
         let cl = curvatures(p, f, &n, &ca, &pa, &topo, &mut fits_l);
         scalar::curvature_fits(p, f, &n, &mut fits_s);
-        let cs = scalar::accumulate_curvature(p, f, &n, &ca, &pa, &topo, &fits_s);
+        let cs = scalar::accumulate_curvature(&CurvatureSums {
+            positions: p,
+            faces: f,
+            normals: &n,
+            corner_areas: &ca,
+            point_areas: &pa,
+            topo: &topo,
+            fits: &fits_s,
+        });
         let fb = |c: &[f32]| c.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         assert_eq!(fb(&cl.curv1), fb(&cs.curv1));
         assert_eq!(fb(&cl.curv2), fb(&cs.curv2));
@@ -805,7 +813,13 @@ mod tests {
         assert_eq!(bits(&cl.pdir2), bits(&cs.pdir2));
         let dl = dcurv(p, f, &cl, &ca, &pa, &topo, &mut fits_l);
         scalar::dcurv_fits(p, f, &cs, &mut fits_s);
-        let ds = scalar::accumulate_dcurv(p.len(), &cs, &ca, &pa, &topo, &fits_s);
+        let ds = scalar::accumulate_dcurv(&DcurvSums {
+            curv: &cs,
+            corner_areas: &ca,
+            point_areas: &pa,
+            topo: &topo,
+            fits: &fits_s,
+        });
         let db = |d: &[[f32; 4]]| d.iter().map(|x| x.map(f32::to_bits)).collect::<Vec<_>>();
         assert_eq!(db(&dl), db(&ds));
         // Fresh scratch (no curvature fits to reuse) gives the same derivatives too.

@@ -3,9 +3,9 @@
 //! match bit for bit (tests only).
 
 use super::{
-    Curvature, FaceFit, diagonalize_curv, initial_frame, next, prev, proj_curv, proj_dcurv,
+    Curvature, CurvatureSums, DcurvSums, FaceFit, diagonalize_curv, initial_frame, next, prev,
+    proj_curv, proj_dcurv,
 };
-use crate::mesh::topology::Topology;
 use crate::prepare::linalg::solve_spd;
 use crate::prepare::normals::normalize_or_x;
 use glam::Vec3;
@@ -129,17 +129,8 @@ pub fn dcurv_fits(
 }
 
 /// The scalar twin of [`super::accumulate_curvature`], one vertex at a time.
-#[allow(clippy::too_many_arguments)]
-pub fn accumulate_curvature(
-    positions: &[Vec3],
-    faces: &[[u32; 3]],
-    normals: &[Vec3],
-    corner_areas: &[[f32; 3]],
-    point_areas: &[f32],
-    topo: &Topology,
-    fits: &[FaceFit],
-) -> Curvature {
-    let mut out = Curvature::zeros(positions.len());
+pub(super) fn accumulate_curvature(a: &CurvatureSums) -> Curvature {
+    let mut out = Curvature::zeros(a.positions.len());
     (
         out.curv1.par_iter_mut(),
         out.curv2.par_iter_mut(),
@@ -150,42 +141,35 @@ pub fn accumulate_curvature(
         .enumerate()
         .with_min_len(512)
         .for_each(|(v, (k1, k2, d1, d2))| {
-            let (u0, v0) = initial_frame(v, positions, faces, normals[v], topo);
+            let (u0, v0) = initial_frame(v, a.positions, a.faces, a.normals[v], a.topo);
             let mut k = [0.0f32; 3];
-            for &c in topo.corners(v) {
+            for &c in a.topo.corners(v) {
                 let (f, j) = (c as usize / 3, c as usize % 3);
-                if let Some((t, b, fk)) = fits[f].get() {
-                    let wt = corner_areas[f][j] / point_areas[v];
+                if let Some((t, b, fk)) = a.fits[f].get() {
+                    let wt = a.corner_areas[f][j] / a.point_areas[v];
                     let pk = proj_curv(t, b, [fk[0], fk[1], fk[2]], u0, v0);
                     for i in 0..3 {
                         k[i] += wt * pk[i];
                     }
                 }
             }
-            (*d1, *d2, *k1, *k2) = diagonalize_curv(u0, v0, k, normals[v]);
+            (*d1, *d2, *k1, *k2) = diagonalize_curv(u0, v0, k, a.normals[v]);
         });
     out
 }
 
 /// The scalar twin of [`super::accumulate_dcurv`], one vertex at a time.
-pub fn accumulate_dcurv(
-    vertex_count: usize,
-    curv: &Curvature,
-    corner_areas: &[[f32; 3]],
-    point_areas: &[f32],
-    topo: &Topology,
-    fits: &[FaceFit],
-) -> Vec<[f32; 4]> {
-    (0..vertex_count)
+pub(super) fn accumulate_dcurv(a: &DcurvSums) -> Vec<[f32; 4]> {
+    (0..a.curv.curv1.len())
         .into_par_iter()
         .with_min_len(512)
         .map(|v| {
             let mut acc = [0.0f32; 4];
-            for &c in topo.corners(v) {
+            for &c in a.topo.corners(v) {
                 let (f, j) = (c as usize / 3, c as usize % 3);
-                if let Some((t, b, fd)) = fits[f].get() {
-                    let wt = corner_areas[f][j] / point_areas[v];
-                    let pd = proj_dcurv(t, b, fd, curv.pdir1[v], curv.pdir2[v]);
+                if let Some((t, b, fd)) = a.fits[f].get() {
+                    let wt = a.corner_areas[f][j] / a.point_areas[v];
+                    let pd = proj_dcurv(t, b, fd, a.curv.pdir1[v], a.curv.pdir2[v]);
                     for i in 0..4 {
                         acc[i] += wt * pd[i];
                     }
