@@ -292,7 +292,9 @@ fn screenshots_show_the_drawing_and_keys_change_it() {
         .expect("start the viewer");
     let found = run({
         let mut c = Command::new("xdotool");
-        c.args(["search", "--sync", "--name", "^linedraw"])
+        // Only a mapped (viewable) window can take the focus: a window found before it is
+        // mapped fails `windowfocus` with BadMatch.
+        c.args(["search", "--sync", "--onlyvisible", "--name", "^linedraw"])
             .env("DISPLAY", &x.display);
         c
     });
