@@ -277,7 +277,7 @@ impl<'a> Band<'a> {
         for bands in lists {
             for item in &bands[b] {
                 if let Some(tri) = item.tri(faces) {
-                    self.draw::<FACES>(&tri, faces.perspective);
+                    self.draw::<FACES, true>(&tri, faces.perspective);
                 }
             }
         }
@@ -287,45 +287,192 @@ impl<'a> Band<'a> {
     /// interpolated depth where nearer than the buffer's (and than [`NEAR_DEPTH`]). The edge
     /// functions are `Edge::eval`'s operations, the row's term computed once a row.
     /// With `FACES`, the face index is kept per pixel too; without, `face` is empty.
+    /// With `WIDE`, on x86-64, four pixels of a row are tested at once ([`span4`]), with the
+    /// same operations lane by lane: the same depths, slopes and faces as one pixel at a time
+    /// ([`pixel`], all of the row without `WIDE`).
     #[inline]
-    fn draw<const FACES: bool>(&mut self, tri: &Tri, perspective: bool) {
+    fn draw<const FACES: bool, const WIDE: bool>(&mut self, tri: &Tri, perspective: bool) {
         let (ya, yb) = (tri.y0.max(self.j0), tri.y1.min(self.j1));
-        let [g0, g1, g2] = tri.edges();
+        let g = tri.edges();
         let (x0, x1) = (tri.x0 as usize, tri.x1 as usize);
         for j in ya..yb + 1 {
             let py = j as f32 + 0.5;
-            let (r0, r1, r2) = (
-                g0.d.x * (py - g0.a.y),
-                g1.d.x * (py - g1.a.y),
-                g2.d.x * (py - g2.a.y),
-            );
+            let row = RowTest {
+                g,
+                r: [
+                    g[0].d.x * (py - g[0].a.y),
+                    g[1].d.x * (py - g[1].a.y),
+                    g[2].d.x * (py - g[2].a.y),
+                ],
+            };
             let base = (j - self.j0) as usize * self.row;
-            let depth = &mut self.depth[base + x0..base + x1 + 1];
-            let slope = &mut self.slope[base + x0..base + x1 + 1];
-            for (n, (dk, sk)) in depth.iter_mut().zip(slope.iter_mut()).enumerate() {
-                let px = (x0 + n) as f32 + 0.5;
-                let e0 = g0.sign * (r0 - g0.d.y * (px - g0.a.x));
-                let e1 = g1.sign * (r1 - g1.d.y * (px - g1.a.x));
-                let e2 = g2.sign * (r2 - g2.d.y * (px - g2.a.x));
-                if !(g0.inside(e0) & g1.inside(e1) & g2.inside(e2)) {
-                    continue;
-                }
-                let wv = (e0 * tri.w[0] + e1 * tri.w[1] + e2 * tri.w[2]) / tri.area2;
-                let (d, s) = if perspective {
-                    let d = 1.0 / wv;
-                    (d, tri.grad_len * d * d)
+            #[cfg(target_arch = "x86_64")]
+            let mut x = if WIDE {
+                span4::<FACES>(self, base, x0, x1, &row, tri, perspective)
+            } else {
+                x0
+            };
+            #[cfg(not(target_arch = "x86_64"))]
+            let mut x = x0;
+            while x <= x1 {
+                pixel::<FACES>(self, base + x, x, &row, tri, perspective);
+                x += 1;
+            }
+        }
+    }
+}
+
+/// A triangle's three edge functions on one row of pixel centres: the edges and each one's
+/// row term `d.x * (py - a.y)`.
+struct RowTest {
+    g: [Edge; 3],
+    r: [f32; 3],
+}
+
+/// Tests pixel `x` of the row at `k` in the band's buffers and keeps the triangle's depth
+/// there if it is inside and nearest (see [`Band::draw`]).
+#[inline(always)]
+fn pixel<const FACES: bool>(
+    band: &mut Band,
+    k: usize,
+    x: usize,
+    row: &RowTest,
+    tri: &Tri,
+    perspective: bool,
+) {
+    let (g, r) = (&row.g, &row.r);
+    let px = x as f32 + 0.5;
+    let e0 = g[0].sign * (r[0] - g[0].d.y * (px - g[0].a.x));
+    let e1 = g[1].sign * (r[1] - g[1].d.y * (px - g[1].a.x));
+    let e2 = g[2].sign * (r[2] - g[2].d.y * (px - g[2].a.x));
+    if !(g[0].inside(e0) & g[1].inside(e1) & g[2].inside(e2)) {
+        return;
+    }
+    let wv = (e0 * tri.w[0] + e1 * tri.w[1] + e2 * tri.w[2]) / tri.area2;
+    let (d, s) = if perspective {
+        let d = 1.0 / wv;
+        (d, tri.grad_len * d * d)
+    } else {
+        (wv, tri.grad_len)
+    };
+    if d > NEAR_DEPTH && d < band.depth[k] {
+        band.depth[k] = d;
+        band.slope[k] = s;
+        if FACES {
+            band.face[k] = tri.face;
+        }
+    }
+}
+
+/// [`pixel`] four pixels at a time (SSE2, which every x86-64 CPU has), from `x0` on along
+/// the row at `base`, while four pixels from there lie in the band's buffers; returns the
+/// first pixel left for [`pixel`] (`x1 + 1` when all are done). Lanes past `x1` and lanes
+/// outside the triangle or behind the buffer's depth write back the values they read. Each
+/// lane computes [`pixel`]'s operations in its order, so every pixel gets the same bits.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn span4<const FACES: bool>(
+    band: &mut Band,
+    base: usize,
+    x0: usize,
+    x1: usize,
+    row: &RowTest,
+    tri: &Tri,
+    perspective: bool,
+) -> usize {
+    use std::arch::x86_64::*;
+    // SAFETY: SSE2 is part of x86-64 (the intrinsics need no check), and every load and store
+    // is of four lanes from k = base + x with k + 4 <= len = band.depth.len() =
+    // band.slope.len() (= band.face.len() when FACES), checked by the loop condition.
+    unsafe {
+        let (g, r) = (&row.g, &row.r);
+        let len = band.depth.len();
+        let mut x = x0;
+        let zero = _mm_setzero_ps();
+        let lanes = _mm_setr_epi32(0, 1, 2, 3);
+        let end = _mm_set1_epi32(x1 as i32 + 1);
+        let edge = |k: usize| {
+            (
+                _mm_set1_ps(g[k].sign),
+                _mm_set1_ps(r[k]),
+                _mm_set1_ps(g[k].d.y),
+                _mm_set1_ps(g[k].a.x),
+                // Where the sign is +1, an edge value of exactly zero is inside.
+                if g[k].sign > 0.0 {
+                    _mm_castsi128_ps(_mm_set1_epi32(-1))
                 } else {
-                    (wv, tri.grad_len)
+                    zero
+                },
+            )
+        };
+        let (e0c, e1c, e2c) = (edge(0), edge(1), edge(2));
+        let (w0, w1, w2) = (
+            _mm_set1_ps(tri.w[0]),
+            _mm_set1_ps(tri.w[1]),
+            _mm_set1_ps(tri.w[2]),
+        );
+        let (area2, grad_len) = (_mm_set1_ps(tri.area2), _mm_set1_ps(tri.grad_len));
+        let (one, half, near) = (_mm_set1_ps(1.0), _mm_set1_ps(0.5), _mm_set1_ps(NEAR_DEPTH));
+        let face = _mm_set1_epi32(tri.face as i32);
+        while x <= x1 && base + x + 4 <= len {
+            let xi = _mm_add_epi32(_mm_set1_epi32(x as i32), lanes);
+            let valid = _mm_castsi128_ps(_mm_cmplt_epi32(xi, end));
+            let px = _mm_add_ps(_mm_cvtepi32_ps(xi), half);
+            let value = |(sign, r, dy, ax, zero_in): (__m128, __m128, __m128, __m128, __m128)| {
+                let e = _mm_mul_ps(sign, _mm_sub_ps(r, _mm_mul_ps(dy, _mm_sub_ps(px, ax))));
+                let inside = _mm_or_ps(
+                    _mm_cmpgt_ps(e, zero),
+                    _mm_and_ps(_mm_cmpeq_ps(e, zero), zero_in),
+                );
+                (e, inside)
+            };
+            let ((e0, i0), (e1, i1), (e2, i2)) = (value(e0c), value(e1c), value(e2c));
+            let inside = _mm_and_ps(_mm_and_ps(valid, i0), _mm_and_ps(i1, i2));
+            if _mm_movemask_ps(inside) != 0 {
+                let wv = _mm_div_ps(
+                    _mm_add_ps(
+                        _mm_add_ps(_mm_mul_ps(e0, w0), _mm_mul_ps(e1, w1)),
+                        _mm_mul_ps(e2, w2),
+                    ),
+                    area2,
+                );
+                let (d, s) = if perspective {
+                    let d = _mm_div_ps(one, wv);
+                    (d, _mm_mul_ps(_mm_mul_ps(grad_len, d), d))
+                } else {
+                    (wv, grad_len)
                 };
-                if d > NEAR_DEPTH && d < *dk {
-                    *dk = d;
-                    *sk = s;
-                    if FACES {
-                        self.face[base + x0 + n] = tri.face;
+                let k = base + x;
+                {
+                    let dp = band.depth.as_mut_ptr().add(k);
+                    let sp = band.slope.as_mut_ptr().add(k);
+                    let old = _mm_loadu_ps(dp);
+                    let keep = _mm_and_ps(
+                        inside,
+                        _mm_and_ps(_mm_cmpgt_ps(d, near), _mm_cmplt_ps(d, old)),
+                    );
+                    if _mm_movemask_ps(keep) != 0 {
+                        let blend = |new: __m128, old: __m128| {
+                            _mm_or_ps(_mm_and_ps(keep, new), _mm_andnot_ps(keep, old))
+                        };
+                        _mm_storeu_ps(dp, blend(d, old));
+                        _mm_storeu_ps(sp, blend(s, _mm_loadu_ps(sp)));
+                        if FACES {
+                            let fp = band.face.as_mut_ptr().add(k) as *mut __m128i;
+                            let keep = _mm_castps_si128(keep);
+                            let old = _mm_loadu_si128(fp);
+                            let new = _mm_or_si128(
+                                _mm_and_si128(keep, face),
+                                _mm_andnot_si128(keep, old),
+                            );
+                            _mm_storeu_si128(fp, new);
+                        }
                     }
                 }
             }
+            x += 4;
         }
+        x.min(x1 + 1)
     }
 }
 
@@ -662,6 +809,75 @@ mod tests {
         move || {
             s = s.wrapping_mul(6364136223846793005).wrapping_add(1);
             (s >> 40) as f32 / (1u64 << 24) as f32
+        }
+    }
+
+    #[test]
+    fn four_pixels_at_a_time_equal_one_at_a_time() {
+        // Triangles of every size over a 37x21 image (rows not a multiple of four, bands that
+        // end early), corners on pixel centres and edges through them (edge values of exactly
+        // zero), some slivers, drawn over one another: both ways, bit for bit.
+        let mut r = uniform(2024);
+        let screen: Vec<Vec3> = (0..900)
+            .map(|i| {
+                let (x, y) = (r() * 50.0 - 6.0, r() * 32.0 - 5.0);
+                let z = r() * 3.0 + 0.05;
+                match i % 3 {
+                    // On a pixel centre.
+                    0 => Vec3::new(x.floor() + 0.5, y.floor() + 0.5, z),
+                    // Near the one before: small triangles.
+                    1 => Vec3::new(x * 0.1 + 10.0, y * 0.1 + 8.0, z),
+                    _ => Vec3::new(x, y, z),
+                }
+            })
+            .collect();
+        let faces: Vec<[u32; 3]> = (0..3000u32)
+            .map(|i| [(i * 7) % 900, (i * 13 + 1) % 900, (i * 31 + 2) % 900])
+            .collect();
+        for perspective in [false, true] {
+            let tris: Vec<Tri> = faces
+                .iter()
+                .enumerate()
+                .filter_map(|(f, face)| setup(f as u32, face, &screen, perspective, 37, 21))
+                .collect();
+            assert!(tris.len() > 1500, "{}", tris.len());
+            let draw = |wide: bool, faces: bool| {
+                let mut db = DepthBuffer::new(37, 21);
+                db.set_keep_faces(faces);
+                let row = db.width as usize;
+                let chunk = row * BAND_ROWS;
+                let f = if faces { chunk } else { 0 };
+                for (b, ((depth, slope), face)) in db
+                    .depth
+                    .chunks_mut(chunk)
+                    .zip(db.slope.chunks_mut(chunk))
+                    .zip(
+                        db.face
+                            .chunks_mut(f.max(1))
+                            .chain(std::iter::repeat_with(|| &mut [][..])),
+                    )
+                    .enumerate()
+                {
+                    let mut band = Band::new(b, row, depth, slope, face, true);
+                    for t in &tris {
+                        match (faces, wide) {
+                            (true, true) => band.draw::<true, true>(t, perspective),
+                            (true, false) => band.draw::<true, false>(t, perspective),
+                            (false, true) => band.draw::<false, true>(t, perspective),
+                            (false, false) => band.draw::<false, false>(t, perspective),
+                        }
+                    }
+                }
+                db
+            };
+            for faces in [false, true] {
+                let (a, b) = (draw(true, faces), draw(false, faces));
+                let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert!(a.depth.iter().filter(|d| d.is_finite()).count() > 500);
+                assert_eq!(bits(&a.depth), bits(&b.depth));
+                assert_eq!(bits(&a.slope), bits(&b.slope));
+                assert_eq!(a.face, b.face);
+            }
         }
     }
 
