@@ -48,7 +48,7 @@ struct Node {
 }
 
 /// A triangle in leaf order: its corners (object space) and its face index in the mesh.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 struct Tri {
     v: [Vec3; 3],
     face: u32,
@@ -61,6 +61,22 @@ pub struct Hit {
     pub face: u32,
     /// Where along the segment: `from + t (to - from)`.
     pub t: f32,
+}
+
+/// Triangles kept by [`RecentHits`].
+const RECENT: usize = 8;
+
+/// The last triangles (up to eight) that counted as hits in [`Bvh::hits_any`], tried first by
+/// the next query: along a chain of samples the occluder of one sample usually hides the next.
+/// Start each chain (or any run of nearby queries) with [`RecentHits::default`]; a stale entry
+/// costs one triangle test and never changes an answer.
+#[derive(Clone, Debug, Default)]
+pub struct RecentHits {
+    tris: [Tri; RECENT],
+    /// Entries filled (at most [`RECENT`]).
+    len: usize,
+    /// Where the next entry goes (the oldest once full).
+    next: usize,
 }
 
 /// Bounding-volume hierarchy over a mesh's triangles, object space. Faces with an index out of
@@ -738,6 +754,52 @@ impl Bvh {
         count
     }
 
+    /// Whether [`count_hits`](Self::count_hits) with `max` 1 would count a crossing: the same
+    /// answer (a count up to one does not depend on the order the triangles are met in), found
+    /// sooner along a chain of nearby segments by trying first the triangles that counted for
+    /// the segments before (`recent`, which this updates). `accept` must answer the same for
+    /// the same hit each time it is asked.
+    pub fn hits_any(
+        &self,
+        from: Vec3,
+        to: Vec3,
+        mut accept: impl FnMut(Hit) -> bool,
+        recent: &mut RecentHits,
+    ) -> bool {
+        let ray = Ray::new(from, to);
+        if !ray.org.is_finite() || !ray.dir.is_finite() {
+            // What `traverse` returns for such a ray: nothing.
+            return false;
+        }
+        let n = recent.len;
+        for k in 0..n {
+            // Newest first.
+            let tri = &recent.tris[(recent.next + RECENT - 1 - k) % RECENT];
+            if let Some(t) = ray.cross(&tri.v)
+                && accept(Hit { face: tri.face, t })
+            {
+                return true;
+            }
+        }
+        let mut found = None;
+        self.traverse(&ray, |tri| {
+            if let Some(t) = ray.cross(&tri.v)
+                && accept(Hit { face: tri.face, t })
+            {
+                found = Some(*tri);
+                return false;
+            }
+            true
+        });
+        let Some(tri) = found else {
+            return false;
+        };
+        recent.tris[recent.next] = tri;
+        recent.next = (recent.next + 1) % RECENT;
+        recent.len = (recent.len + 1).min(RECENT);
+        true
+    }
+
     /// The crossing nearest to `from` on the open segment `from` → `to` (object space),
     /// ignoring faces for which `skip(face)` is true and crossings within [`END_TOLERANCE`] of
     /// either end. Ties go to the lower face index.
@@ -864,5 +926,42 @@ mod tests {
             }
         }
         assert!(reached > 1000, "the segments reach leaves: {reached}");
+    }
+
+    #[test]
+    fn recent_hits_give_count_hits_answers() {
+        // Coherent segments, as along a chain: from points on a small circle inside a torus
+        // tube and on its surface, towards an eye, in order, some through the hole, with an
+        // `accept` that refuses every third face (so a recent triangle can be crossed and
+        // refused) and one that refuses a face near each segment's start.
+        let torus = shapes::torus(1.0, 0.4, 90, 36);
+        let bvh = Bvh::new(&torus.positions, &torus.faces);
+        let eye = Vec3::new(0.3, 0.2, 5.0);
+        let mut recent = RecentHits::default();
+        let (mut hits, mut from_recent) = (0, 0);
+        for k in 0..3000 {
+            let a = k as f32 * 0.002;
+            let r = if k % 1000 < 500 { 1.0 } else { 1.38 };
+            let from = Vec3::new(r * a.cos(), r * a.sin(), -0.2 + 0.0001 * k as f32);
+            let to = if k % 7 == 0 { eye * -1.0 } else { eye };
+            let near = (k as u32 * 13) % torus.faces.len() as u32;
+            let accept = |h: Hit| !h.face.is_multiple_of(3) && h.face != near;
+            let want = bvh.count_hits(from, to, accept, 1) == 1;
+            let before = (recent.len, recent.next);
+            assert_eq!(
+                bvh.hits_any(from, to, accept, &mut recent),
+                want,
+                "segment {k}"
+            );
+            hits += want as usize;
+            from_recent += (want && (recent.len, recent.next) == before) as usize;
+        }
+        assert!(
+            hits > 1000 && from_recent > 500,
+            "{hits} hits, {from_recent} from recent"
+        );
+        // Non-finite segments cross nothing, as in count_hits.
+        let nan = Vec3::new(f32::NAN, 0.0, 0.0);
+        assert!(!bvh.hits_any(nan, eye, |_| true, &mut recent));
     }
 }

@@ -41,10 +41,11 @@
 use super::{Chain, Stroke};
 use crate::lines::Segment;
 use crate::raster::{NEAR_DEPTH, SurfaceRef};
-use crate::spatial::bvh::{Bvh, Hit};
+use crate::spatial::bvh::{Bvh, Hit, RecentHits};
 use crate::view::camera::{Camera, Projection, Projector};
 use glam::Vec3;
 use rayon::prelude::*;
+use std::cell::RefCell;
 
 /// Default [`VisibilityOptions::epsilon`], pixels.
 pub const DEFAULT_EPSILON_PX: f32 = 0.5;
@@ -172,8 +173,9 @@ impl Caster<'_> {
         }
     }
 
-    /// State of object-space point `p` on face `face` (whose longest edge is `h`).
-    fn state(&self, p: Vec3, face: u32, h: f32) -> State {
+    /// State of object-space point `p` on face `face` (whose longest edge is `h`); `recent`
+    /// holds the occluders of the samples before on the same chain.
+    fn state(&self, p: Vec3, face: u32, h: f32, recent: &RefCell<RecentHits>) -> State {
         let depth = self.proj.to_eye(p).z;
         if !(p.is_finite() && depth.is_finite()) || (self.eye.is_some() && depth < NEAR_DEPTH) {
             return State::Dropped;
@@ -186,11 +188,12 @@ impl Caster<'_> {
             .max(self.opts.edge_factor * h)
             .max(0.0);
         let own = self.surf.faces.get(face as usize).copied();
-        let mut layers = self.cast(p, own, face, px, off, depth);
+        let mut layers = self.cast(p, own, face, px, off, depth, recent);
         let lateral = self.opts.lateral * px;
         if layers > 0 && lateral > 0.0 {
             for d in [self.right, -self.right, self.up, -self.up] {
-                layers = layers.min(self.cast(p + d * lateral, own, face, px, off, depth));
+                let moved = p + d * lateral;
+                layers = layers.min(self.cast(moved, own, face, px, off, depth, recent));
                 if layers == 0 {
                     break;
                 }
@@ -199,7 +202,8 @@ impl Caster<'_> {
         State::Layers(layers)
     }
 
-    /// Occluders between `p` and the eye (see [`Caster::state`]).
+    /// Occluders between `p` and the eye (see [`Caster::state`]), counted up to `self.max`.
+    #[allow(clippy::too_many_arguments)]
     fn cast(
         &self,
         p: Vec3,
@@ -208,6 +212,7 @@ impl Caster<'_> {
         px: f32,
         off: f32,
         depth: f32,
+        recent: &RefCell<RecentHits>,
     ) -> u32 {
         let (from, to) = match self.eye {
             Some(eye) => {
@@ -262,6 +267,12 @@ impl Caster<'_> {
             let dist = off + h.t * ray_len;
             dist > bias * px * slope + units
         };
+        if self.max == 1 {
+            // Whether any crossing counts: the chain's recent occluders are tried first.
+            return self
+                .bvh
+                .hits_any(from, to, counts, &mut recent.borrow_mut()) as u32;
+        }
         self.bvh.count_hits(from, to, counts, self.max)
     }
 }
@@ -352,9 +363,10 @@ fn chain_strokes(c: &Chain, k: &Caster) -> Vec<Stroke> {
         vec![0.0; nseg]
     };
     let proj = &k.proj;
+    let recent = RefCell::new(RecentHits::default());
     let st = |i: usize, t: f32| {
         let (a, b) = (c.points[i], c.points[(i + 1) % m]);
-        k.state(a.lerp(b, t), face(i), heights[i])
+        k.state(a.lerp(b, t), face(i), heights[i], &recent)
     };
     let state0 = st(0, 0.0);
     let mut runs: Vec<Run> = Vec::new();
