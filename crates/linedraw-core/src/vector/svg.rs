@@ -444,8 +444,43 @@ fn stroke_paths(s: &Stroke, layer: &Layer, opts: &VectorOptions) -> Vec<DrawPath
     out
 }
 
-/// Number with at most two decimals, no trailing zeros (SVG and PDF coordinates).
+/// Number with at most two decimals, no trailing zeros (SVG and PDF coordinates): `x`
+/// rounded to hundredths, ties to even, as `format!("{x:.2}")` rounds it, and `0` for a
+/// value that rounds to zero, whatever its sign.
 pub(super) fn num(x: f32) -> String {
+    let mut s = String::new();
+    push_num(&mut s, x);
+    s
+}
+
+/// Appends [`num`]`(x)` to `out`, without a temporary string.
+pub(super) fn push_num(out: &mut String, x: f32) {
+    // x · 100 is exact in f64 (24 + 7 significant bits), so rounding it to an integer, ties
+    // to even, rounds x's exact value to hundredths as the formatter does.
+    let v = x as f64 * 100.0;
+    if !v.is_finite() || v.abs() >= 1e15 {
+        // Huge or not finite: the formatter itself.
+        out.push_str(&num_by_format(x));
+        return;
+    }
+    let n = v.round_ties_even() as i64;
+    if n < 0 {
+        out.push('-');
+    }
+    let (whole, cents) = (n.unsigned_abs() / 100, n.unsigned_abs() % 100);
+    let _ = write!(out, "{whole}");
+    if cents != 0 {
+        out.push('.');
+        out.push(char::from(b'0' + (cents / 10) as u8));
+        if cents % 10 != 0 {
+            out.push(char::from(b'0' + (cents % 10) as u8));
+        }
+    }
+}
+
+/// [`num`] by `format!("{x:.2}")` with the trailing zeros trimmed (the definition; the path
+/// for values [`push_num`] does not round itself).
+fn num_by_format(x: f32) -> String {
     let mut s = format!("{x:.2}");
     if s.contains('.') {
         while s.ends_with('0') {
@@ -470,13 +505,10 @@ fn path_data(d: &mut String, rings: &[Vec<Vec2>], closed: bool) {
             if !d.is_empty() {
                 d.push(' ');
             }
-            let _ = write!(
-                d,
-                "{}{} {}",
-                if i == 0 { 'M' } else { 'L' },
-                num(p.x),
-                num(p.y)
-            );
+            d.push(if i == 0 { 'M' } else { 'L' });
+            push_num(d, p.x);
+            d.push(' ');
+            push_num(d, p.y);
         }
         if closed && !ring.is_empty() {
             d.push_str(" Z");
@@ -609,6 +641,39 @@ mod tests {
         assert_eq!(num(1.23456), "1.23");
         assert_eq!(num(-0.001), "0");
         assert_eq!(num(-3.999), "-4");
+        assert_eq!(num(0.125), "0.12");
+        assert_eq!(num(-0.375), "-0.38");
+        assert_eq!(num(1e20), "100000002004087734272");
+        assert_eq!(num(-0.0), "0");
+        assert_eq!(num(f32::NAN), "NaN");
+    }
+
+    #[test]
+    fn numbers_round_as_the_formatter_does() {
+        // Random bit patterns over the whole finite range, and values near hundredths and
+        // their halves (ties) in pixel ranges.
+        let mut s = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            s
+        };
+        for _ in 0..200_000 {
+            let x = f32::from_bits(next() as u32);
+            assert_eq!(num(x), num_by_format(x), "{x:e}");
+        }
+        for _ in 0..200_000 {
+            let k = (next() % 400_000) as i64 - 200_000;
+            let x = k as f32 / 200.0;
+            for y in [
+                x,
+                f32::from_bits(x.to_bits() + 1),
+                f32::from_bits(x.to_bits() - 1),
+            ] {
+                assert_eq!(num(y), num_by_format(y), "{y:e}");
+            }
+        }
     }
 
     #[test]
