@@ -388,7 +388,6 @@ fn span4<const FACES: bool>(
         let (g, r) = (&row.g, &row.r);
         let len = band.depth.len();
         let mut x = x0;
-        let zero = _mm_setzero_ps();
         let lanes = _mm_setr_epi32(0, 1, 2, 3);
         let end = _mm_set1_epi32(x1 as i32 + 1);
         let edge = |k: usize| {
@@ -397,12 +396,16 @@ fn span4<const FACES: bool>(
                 _mm_set1_ps(r[k]),
                 _mm_set1_ps(g[k].d.y),
                 _mm_set1_ps(g[k].a.x),
-                // Where the sign is +1, an edge value of exactly zero is inside.
-                if g[k].sign > 0.0 {
-                    _mm_castsi128_ps(_mm_set1_epi32(-1))
+                // `Edge::inside` as one comparison, value >= least: where the sign is +1 an edge
+                // value of exactly zero (either sign) is inside, so the least is 0; where it is
+                // -1 only values above zero are, the least of which is the smallest subnormal
+                // (subnormals are not flushed: Rust leaves the MXCSR at its default). NaN is
+                // outside either way.
+                _mm_set1_ps(if g[k].sign > 0.0 {
+                    0.0
                 } else {
-                    zero
-                },
+                    f32::from_bits(1)
+                }),
             )
         };
         let (e0c, e1c, e2c) = (edge(0), edge(1), edge(2));
@@ -418,13 +421,9 @@ fn span4<const FACES: bool>(
             let xi = _mm_add_epi32(_mm_set1_epi32(x as i32), lanes);
             let valid = _mm_castsi128_ps(_mm_cmplt_epi32(xi, end));
             let px = _mm_add_ps(_mm_cvtepi32_ps(xi), half);
-            let value = |(sign, r, dy, ax, zero_in): (__m128, __m128, __m128, __m128, __m128)| {
+            let value = |(sign, r, dy, ax, least): (__m128, __m128, __m128, __m128, __m128)| {
                 let e = _mm_mul_ps(sign, _mm_sub_ps(r, _mm_mul_ps(dy, _mm_sub_ps(px, ax))));
-                let inside = _mm_or_ps(
-                    _mm_cmpgt_ps(e, zero),
-                    _mm_and_ps(_mm_cmpeq_ps(e, zero), zero_in),
-                );
-                (e, inside)
+                (e, _mm_cmpge_ps(e, least))
             };
             let ((e0, i0), (e1, i1), (e2, i2)) = (value(e0c), value(e1c), value(e2c));
             let inside = _mm_and_ps(_mm_and_ps(valid, i0), _mm_and_ps(i1, i2));
