@@ -290,28 +290,117 @@ fn draw_stroke(
     for j in ymin as usize..=ymax as usize {
         let cy = j as f32 + 0.5;
         let row = &mut cov[(j - j0) * w..(j - j0 + 1) * w];
-        for (i, c) in row.iter_mut().enumerate().take(i1 + 1).skip(i0) {
-            let p = Vec2::new(i as f32 + 0.5, cy) - st.a;
-            let tu = p.dot(st.d) * st.inv_len2;
-            let t = clamp01(tu);
-            let dist = (p - st.d * t).length();
-            let mut v = r + 0.5 - dist;
-            if v <= 0.0 {
-                continue;
-            }
-            v = v.min(1.0) * thin;
-            v *= st.opacity * (st.alpha[0] + (st.alpha[1] - st.alpha[0]) * t);
-            if let Some((phase, rate)) = st.dash {
-                // Unclamped, so that the caps beyond the ends follow the pattern of the line
-                // going on into the next piece.
-                v *= dash_mask(phase + rate * tu);
-            }
-            if v > *c {
-                *c = v;
-            }
-        }
+        cover_row::<true>(row, i0, i1, cy, st, r, thin);
     }
     Some((i0, i1))
+}
+
+/// Raises pixels `i0..=i1` of a row of coverage (centres at height `cy`) to the stroke's
+/// [`coverage`] where that is higher. With `WIDE`, on x86-64, undashed strokes go four pixels
+/// at a time ([`cover4`]): the same values either way.
+#[inline(always)]
+fn cover_row<const WIDE: bool>(
+    row: &mut [f32],
+    i0: usize,
+    i1: usize,
+    cy: f32,
+    st: &Stroke,
+    r: f32,
+    thin: f32,
+) {
+    #[cfg(target_arch = "x86_64")]
+    let i = if WIDE && st.dash.is_none() {
+        cover4(row, i0, i1, cy, st, r, thin)
+    } else {
+        i0
+    };
+    #[cfg(not(target_arch = "x86_64"))]
+    let i = i0;
+    for (i, c) in row.iter_mut().enumerate().take(i1 + 1).skip(i) {
+        let v = coverage(st, r, thin, i, cy);
+        if v > *c {
+            *c = v;
+        }
+    }
+}
+
+/// The stroke's coverage of pixel (i, row centre `cy`): full within `r` of the segment, a
+/// one-pixel ramp outside, scaled by `thin`, the opacity, the alpha along the stroke and the
+/// dash pattern; zero or below where it does not reach the pixel centre.
+#[inline(always)]
+fn coverage(st: &Stroke, r: f32, thin: f32, i: usize, cy: f32) -> f32 {
+    let p = Vec2::new(i as f32 + 0.5, cy) - st.a;
+    let tu = p.dot(st.d) * st.inv_len2;
+    let t = clamp01(tu);
+    let dist = (p - st.d * t).length();
+    let mut v = r + 0.5 - dist;
+    if v <= 0.0 {
+        return v;
+    }
+    v = v.min(1.0) * thin;
+    v *= st.opacity * (st.alpha[0] + (st.alpha[1] - st.alpha[0]) * t);
+    if let Some((phase, rate)) = st.dash {
+        // Unclamped, so that the caps beyond the ends follow the pattern of the line
+        // going on into the next piece.
+        v *= dash_mask(phase + rate * tu);
+    }
+    v
+}
+
+/// [`coverage`] of an undashed stroke, kept where above the row's, four pixels at a time
+/// (SSE2, which every x86-64 CPU has) from `i0` while four pixels from there lie in the row;
+/// returns the first pixel left (`i1 + 1` when all are done). Each lane computes
+/// [`coverage`]'s operations in its order (glam's `Vec2` is plain `f32` arithmetic; `min`
+/// returns its other operand for NaN, as `f32::min` does), so every pixel gets the same bits.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn cover4(row: &mut [f32], i0: usize, i1: usize, cy: f32, st: &Stroke, r: f32, thin: f32) -> usize {
+    use std::arch::x86_64::*;
+    // SAFETY: SSE2 is part of x86-64 (the intrinsics need no check); every load and store is
+    // of four lanes from i with i + 4 <= row.len(), checked by the loop condition.
+    unsafe {
+        let (zero, one, half) = (_mm_setzero_ps(), _mm_set1_ps(1.0), _mm_set1_ps(0.5));
+        let (ax, ay) = (_mm_set1_ps(st.a.x), _mm_set1_ps(st.a.y));
+        let (dx, dy) = (_mm_set1_ps(st.d.x), _mm_set1_ps(st.d.y));
+        let inv_len2 = _mm_set1_ps(st.inv_len2);
+        let py = _mm_sub_ps(_mm_set1_ps(cy), ay);
+        let reach = _mm_set1_ps(r + 0.5);
+        let thin = _mm_set1_ps(thin);
+        let opacity = _mm_set1_ps(st.opacity);
+        let (a0, da) = (
+            _mm_set1_ps(st.alpha[0]),
+            _mm_set1_ps(st.alpha[1] - st.alpha[0]),
+        );
+        let lanes = _mm_setr_epi32(0, 1, 2, 3);
+        let end = _mm_set1_epi32(i1 as i32 + 1);
+        let mut i = i0;
+        while i <= i1 && i + 4 <= row.len() {
+            let ii = _mm_add_epi32(_mm_set1_epi32(i as i32), lanes);
+            let valid = _mm_castsi128_ps(_mm_cmplt_epi32(ii, end));
+            let px = _mm_sub_ps(_mm_add_ps(_mm_cvtepi32_ps(ii), half), ax);
+            let tu = _mm_mul_ps(_mm_add_ps(_mm_mul_ps(px, dx), _mm_mul_ps(py, dy)), inv_len2);
+            // clamp01: min(tu, 1) where tu > 0, else 0.
+            let t = _mm_and_ps(_mm_cmpgt_ps(tu, zero), _mm_min_ps(tu, one));
+            let (qx, qy) = (
+                _mm_sub_ps(px, _mm_mul_ps(dx, t)),
+                _mm_sub_ps(py, _mm_mul_ps(dy, t)),
+            );
+            let dist = _mm_sqrt_ps(_mm_add_ps(_mm_mul_ps(qx, qx), _mm_mul_ps(qy, qy)));
+            let v = _mm_sub_ps(reach, dist);
+            // Not `v <= 0` (NaN goes on, as in `coverage`).
+            let reaches = _mm_andnot_ps(_mm_cmple_ps(v, zero), valid);
+            if _mm_movemask_ps(reaches) != 0 {
+                let v = _mm_mul_ps(_mm_min_ps(v, one), thin);
+                let v = _mm_mul_ps(v, _mm_mul_ps(opacity, _mm_add_ps(a0, _mm_mul_ps(da, t))));
+                let cp = row.as_mut_ptr().add(i);
+                let old = _mm_loadu_ps(cp);
+                let keep = _mm_and_ps(reaches, _mm_cmpgt_ps(v, old));
+                _mm_storeu_ps(cp, _mm_or_ps(_mm_and_ps(keep, v), _mm_andnot_ps(keep, old)));
+            }
+            i += 4;
+        }
+        i.min(i1 + 1)
+    }
 }
 
 /// Dash pattern at arc length `s`: 1 on dashes, 0 in gaps, a one-pixel ramp between.
@@ -455,6 +544,52 @@ pub fn encode_png(rgb: &[u8], width: u32, height: u32) -> Vec<u8> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn four_pixels_at_a_time_cover_as_one_at_a_time() {
+        // Strokes of every length (zero included) and direction, radius and alpha, over rows
+        // of 37 pixels (not a multiple of four), each drawn over the last.
+        let mut s = 0x9e37_79b9_7f4a_7c15u64;
+        let mut rnd = move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 40) as f32 / (1u64 << 24) as f32
+        };
+        let w = 37;
+        let (mut wide, mut one) = (vec![0.0f32; w], vec![0.0f32; w]);
+        let mut covered = 0;
+        for k in 0..20_000 {
+            let a = Vec2::new(rnd() * 45.0 - 4.0, rnd() * 3.0);
+            let d = if k % 10 == 0 {
+                Vec2::ZERO
+            } else {
+                Vec2::new(rnd() * 20.0 - 10.0, rnd() * 4.0 - 2.0)
+            };
+            let l2 = d.length_squared();
+            let st = Stroke {
+                a,
+                d,
+                inv_len2: if l2 > 1e-12 { 1.0 / l2 } else { 0.0 },
+                alpha: [rnd(), rnd()],
+                opacity: rnd(),
+                dash: None,
+            };
+            let (r, thin, cy) = (rnd() * 3.0, rnd(), 1.5);
+            let i0 = (rnd() * 20.0) as usize;
+            let i1 = (i0 + (rnd() * 30.0) as usize).min(w - 1);
+            cover_row::<true>(&mut wide, i0, i1, cy, &st, r, thin);
+            cover_row::<false>(&mut one, i0, i1, cy, &st, r, thin);
+            let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&wide), bits(&one), "stroke {k}");
+            covered += one.iter().filter(|&&c| c > 0.0).count();
+            if k % 50 == 0 {
+                wide.fill(0.0);
+                one.fill(0.0);
+            }
+        }
+        assert!(covered > 100_000, "{covered}");
+    }
 
     #[test]
     fn dash_mask_alternates_every_four_pixels() {
