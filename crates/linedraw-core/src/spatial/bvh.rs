@@ -68,8 +68,9 @@ const RECENT: usize = 8;
 
 /// The last triangles (up to eight) that counted as hits in [`Bvh::hits_any`], tried first by
 /// the next query: along a chain of samples the occluder of one sample usually hides the next.
-/// Start each chain (or any run of nearby queries) with [`RecentHits::default`]; a stale entry
-/// costs one triangle test and never changes an answer.
+/// Start each chain (or any run of nearby queries) with [`RecentHits::default`] and use it
+/// with one hierarchy only (its entries are that hierarchy's triangles); a stale entry costs
+/// one triangle test and never changes an answer.
 #[derive(Clone, Debug, Default)]
 pub struct RecentHits {
     tris: [Tri; RECENT],
