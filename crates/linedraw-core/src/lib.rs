@@ -74,6 +74,9 @@ pub mod vector;
 
 pub mod export;
 
+#[cfg(test)]
+mod test_rng;
+
 pub use error::{LoadError, WriteError};
 pub use extract::{ExtractParams, Extractor};
 pub use lines::{LineSet, LineType, NO_EDGE, Segment};

@@ -1,5 +1,7 @@
 //! Pass 1: the depth buffer.
 
+#[cfg(target_arch = "x86_64")]
+use super::sse;
 use super::{DEFAULT_DEPTH_BIAS, SurfaceRef, ceil_f32, floor_f32};
 use crate::view::camera::Projector;
 use glam::{Vec2, Vec3};
@@ -382,13 +384,12 @@ fn span4<const FACES: bool>(
 ) -> usize {
     use std::arch::x86_64::*;
     // SAFETY: SSE2 is part of x86-64 (the intrinsics need no check), and every load and store
-    // is of four lanes from k = base + x with k + 4 <= len = band.depth.len() =
+    // is of four lanes from base + x with base + x + 4 <= len = band.depth.len() =
     // band.slope.len() (= band.face.len() when FACES), checked by the loop condition.
     unsafe {
         let (g, r) = (&row.g, &row.r);
         let len = band.depth.len();
         let mut x = x0;
-        let lanes = _mm_setr_epi32(0, 1, 2, 3);
         let end = _mm_set1_epi32(x1 as i32 + 1);
         let edge = |k: usize| {
             (
@@ -415,12 +416,10 @@ fn span4<const FACES: bool>(
             _mm_set1_ps(tri.w[2]),
         );
         let (area2, grad_len) = (_mm_set1_ps(tri.area2), _mm_set1_ps(tri.grad_len));
-        let (one, half, near) = (_mm_set1_ps(1.0), _mm_set1_ps(0.5), _mm_set1_ps(NEAR_DEPTH));
-        let face = _mm_set1_epi32(tri.face as i32);
+        let (one, near) = (_mm_set1_ps(1.0), _mm_set1_ps(NEAR_DEPTH));
+        let face = _mm_castsi128_ps(_mm_set1_epi32(tri.face as i32));
         while x <= x1 && base + x + 4 <= len {
-            let xi = _mm_add_epi32(_mm_set1_epi32(x as i32), lanes);
-            let valid = _mm_castsi128_ps(_mm_cmplt_epi32(xi, end));
-            let px = _mm_add_ps(_mm_cvtepi32_ps(xi), half);
+            let (valid, px) = sse::centres(x, end);
             let value = |(sign, r, dy, ax, least): (__m128, __m128, __m128, __m128, __m128)| {
                 let e = _mm_mul_ps(sign, _mm_sub_ps(r, _mm_mul_ps(dy, _mm_sub_ps(px, ax))));
                 (e, _mm_cmpge_ps(e, least))
@@ -441,31 +440,20 @@ fn span4<const FACES: bool>(
                 } else {
                     (wv, grad_len)
                 };
-                let k = base + x;
-                {
-                    let dp = band.depth.as_mut_ptr().add(k);
-                    let sp = band.slope.as_mut_ptr().add(k);
-                    let old = _mm_loadu_ps(dp);
-                    let keep = _mm_and_ps(
-                        inside,
-                        _mm_and_ps(_mm_cmpgt_ps(d, near), _mm_cmplt_ps(d, old)),
-                    );
-                    if _mm_movemask_ps(keep) != 0 {
-                        let blend = |new: __m128, old: __m128| {
-                            _mm_or_ps(_mm_and_ps(keep, new), _mm_andnot_ps(keep, old))
-                        };
-                        _mm_storeu_ps(dp, blend(d, old));
-                        _mm_storeu_ps(sp, blend(s, _mm_loadu_ps(sp)));
-                        if FACES {
-                            let fp = band.face.as_mut_ptr().add(k) as *mut __m128i;
-                            let keep = _mm_castps_si128(keep);
-                            let old = _mm_loadu_si128(fp);
-                            let new = _mm_or_si128(
-                                _mm_and_si128(keep, face),
-                                _mm_andnot_si128(keep, old),
-                            );
-                            _mm_storeu_si128(fp, new);
-                        }
+                let dp = band.depth.as_mut_ptr().add(base + x);
+                let sp = band.slope.as_mut_ptr().add(base + x);
+                let old = _mm_loadu_ps(dp);
+                let keep = _mm_and_ps(
+                    inside,
+                    _mm_and_ps(_mm_cmpgt_ps(d, near), _mm_cmplt_ps(d, old)),
+                );
+                if _mm_movemask_ps(keep) != 0 {
+                    _mm_storeu_ps(dp, sse::select(keep, d, old));
+                    _mm_storeu_ps(sp, sse::select(keep, s, _mm_loadu_ps(sp)));
+                    if FACES {
+                        // Face ids as float bits: the selection moves bits only.
+                        let fp = band.face.as_mut_ptr().add(base + x) as *mut f32;
+                        _mm_storeu_ps(fp, sse::select(keep, face, _mm_loadu_ps(fp)));
                     }
                 }
             }
@@ -845,18 +833,17 @@ mod tests {
                 db.set_keep_faces(faces);
                 let row = db.width as usize;
                 let chunk = row * BAND_ROWS;
-                let f = if faces { chunk } else { 0 };
-                for (b, ((depth, slope), face)) in db
+                // The face ids not yet handed to a band (none without faces).
+                let mut face_rest = &mut db.face[..];
+                for (b, (depth, slope)) in db
                     .depth
                     .chunks_mut(chunk)
                     .zip(db.slope.chunks_mut(chunk))
-                    .zip(
-                        db.face
-                            .chunks_mut(f.max(1))
-                            .chain(std::iter::repeat_with(|| &mut [][..])),
-                    )
                     .enumerate()
                 {
+                    let take = if faces { depth.len() } else { 0 };
+                    let (face, rest) = std::mem::take(&mut face_rest).split_at_mut(take);
+                    face_rest = rest;
                     let mut band = Band::new(b, row, depth, slope, face, true);
                     for t in &tris {
                         match (faces, wide) {

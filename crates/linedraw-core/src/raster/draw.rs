@@ -2,6 +2,8 @@
 
 use super::dash::chain_pieces;
 use super::depth::NO_FACE;
+#[cfg(target_arch = "x86_64")]
+use super::sse;
 use super::{
     DepthBuffer, DrawOptions, HiddenLines, Piece, Shading, SurfaceRef, ceil_f32, floor_f32,
 };
@@ -359,7 +361,7 @@ fn cover4(row: &mut [f32], i0: usize, i1: usize, cy: f32, st: &Stroke, r: f32, t
     // SAFETY: SSE2 is part of x86-64 (the intrinsics need no check); every load and store is
     // of four lanes from i with i + 4 <= row.len(), checked by the loop condition.
     unsafe {
-        let (zero, one, half) = (_mm_setzero_ps(), _mm_set1_ps(1.0), _mm_set1_ps(0.5));
+        let (zero, one) = (_mm_setzero_ps(), _mm_set1_ps(1.0));
         let (ax, ay) = (_mm_set1_ps(st.a.x), _mm_set1_ps(st.a.y));
         let (dx, dy) = (_mm_set1_ps(st.d.x), _mm_set1_ps(st.d.y));
         let inv_len2 = _mm_set1_ps(st.inv_len2);
@@ -371,13 +373,11 @@ fn cover4(row: &mut [f32], i0: usize, i1: usize, cy: f32, st: &Stroke, r: f32, t
             _mm_set1_ps(st.alpha[0]),
             _mm_set1_ps(st.alpha[1] - st.alpha[0]),
         );
-        let lanes = _mm_setr_epi32(0, 1, 2, 3);
         let end = _mm_set1_epi32(i1 as i32 + 1);
         let mut i = i0;
         while i <= i1 && i + 4 <= row.len() {
-            let ii = _mm_add_epi32(_mm_set1_epi32(i as i32), lanes);
-            let valid = _mm_castsi128_ps(_mm_cmplt_epi32(ii, end));
-            let px = _mm_sub_ps(_mm_add_ps(_mm_cvtepi32_ps(ii), half), ax);
+            let (valid, cx) = sse::centres(i, end);
+            let px = _mm_sub_ps(cx, ax);
             let tu = _mm_mul_ps(_mm_add_ps(_mm_mul_ps(px, dx), _mm_mul_ps(py, dy)), inv_len2);
             // clamp01: min(tu, 1) where tu > 0, else 0.
             let t = _mm_and_ps(_mm_cmpgt_ps(tu, zero), _mm_min_ps(tu, one));
@@ -395,7 +395,7 @@ fn cover4(row: &mut [f32], i0: usize, i1: usize, cy: f32, st: &Stroke, r: f32, t
                 let cp = row.as_mut_ptr().add(i);
                 let old = _mm_loadu_ps(cp);
                 let keep = _mm_and_ps(reaches, _mm_cmpgt_ps(v, old));
-                _mm_storeu_ps(cp, _mm_or_ps(_mm_and_ps(keep, v), _mm_andnot_ps(keep, old)));
+                _mm_storeu_ps(cp, sse::select(keep, v, old));
             }
             i += 4;
         }
@@ -549,13 +549,8 @@ mod tests {
     fn four_pixels_at_a_time_cover_as_one_at_a_time() {
         // Strokes of every length (zero included) and direction, radius and alpha, over rows
         // of 37 pixels (not a multiple of four), each drawn over the last.
-        let mut s = 0x9e37_79b9_7f4a_7c15u64;
-        let mut rnd = move || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 40) as f32 / (1u64 << 24) as f32
-        };
+        let mut bits = crate::test_rng::xorshift(0x9e37_79b9_7f4a_7c15);
+        let mut rnd = move || (bits() >> 40) as f32 / (1u64 << 24) as f32;
         let w = 37;
         let (mut wide, mut one) = (vec![0.0f32; w], vec![0.0f32; w]);
         let mut covered = 0;

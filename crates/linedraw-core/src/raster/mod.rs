@@ -23,6 +23,8 @@ mod dash;
 mod depth;
 mod draw;
 mod split;
+#[cfg(target_arch = "x86_64")]
+mod sse;
 
 pub use depth::{DepthBuffer, NEAR_DEPTH, NO_FACE};
 pub use draw::encode_png;

@@ -501,6 +501,14 @@ impl Ray {
         tmin.cmple(tmax * (1.0 + 4.0 * f32::EPSILON) + Vec4::splat(1e-7))
     }
 
+    /// Whether the segment crosses `tri` and `accept` counts that crossing (asked only for
+    /// crossings).
+    #[inline]
+    fn counts(&self, tri: &Tri, accept: &mut impl FnMut(Hit) -> bool) -> bool {
+        self.cross(&tri.v)
+            .is_some_and(|t| accept(Hit { face: tri.face, t }))
+    }
+
     /// Parameter t in (tol, 1 - tol) where the segment crosses the triangle, if it does. Points
     /// exactly on an edge belong to one of the two triangles sharing it (a top-left style
     /// rule on the sheared 2D edge functions, which are exactly antisymmetric between them).
@@ -745,9 +753,7 @@ impl Bvh {
         let ray = Ray::new(from, to);
         let mut count = 0;
         self.traverse(&ray, |tri| {
-            if let Some(t) = ray.cross(&tri.v)
-                && accept(Hit { face: tri.face, t })
-            {
+            if ray.counts(tri, &mut accept) {
                 count += 1;
             }
             count < max
@@ -776,17 +782,13 @@ impl Bvh {
         for k in 0..n {
             // Newest first.
             let tri = &recent.tris[(recent.next + RECENT - 1 - k) % RECENT];
-            if let Some(t) = ray.cross(&tri.v)
-                && accept(Hit { face: tri.face, t })
-            {
+            if ray.counts(tri, &mut accept) {
                 return true;
             }
         }
         let mut found = None;
         self.traverse(&ray, |tri| {
-            if let Some(t) = ray.cross(&tri.v)
-                && accept(Hit { face: tri.face, t })
-            {
+            if ray.counts(tri, &mut accept) {
                 found = Some(*tri);
                 return false;
             }
