@@ -74,9 +74,6 @@ pub mod vector;
 
 pub mod export;
 
-#[cfg(test)]
-mod test_rng;
-
 pub use error::{LoadError, WriteError};
 pub use extract::{ExtractParams, Extractor};
 pub use lines::{LineSet, LineType, NO_EDGE, Segment};

@@ -549,8 +549,13 @@ mod tests {
     fn four_pixels_at_a_time_cover_as_one_at_a_time() {
         // Strokes of every length (zero included) and direction, radius and alpha, over rows
         // of 37 pixels (not a multiple of four), each drawn over the last.
-        let mut bits = crate::test_rng::xorshift(0x9e37_79b9_7f4a_7c15);
-        let mut rnd = move || (bits() >> 40) as f32 / (1u64 << 24) as f32;
+        let mut s = 0x9e37_79b9_7f4a_7c15u64;
+        let mut rnd = move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 40) as f32 / (1u64 << 24) as f32
+        };
         let w = 37;
         let (mut wide, mut one) = (vec![0.0f32; w], vec![0.0f32; w]);
         let mut covered = 0;

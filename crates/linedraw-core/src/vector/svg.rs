@@ -652,7 +652,13 @@ mod tests {
     fn numbers_round_as_the_formatter_does() {
         // Random bit patterns over the whole finite range, and values near hundredths and
         // their halves (ties) in pixel ranges.
-        let mut next = crate::test_rng::xorshift(0x2545_f491_4f6c_dd1d);
+        let mut s = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            s
+        };
         for _ in 0..200_000 {
             let x = f32::from_bits(next() as u32);
             assert_eq!(num(x), num_by_format(x), "{x:e}");
