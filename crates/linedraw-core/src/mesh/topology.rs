@@ -121,85 +121,93 @@ type Edges = (Vec<[u32; 2]>, Vec<u32>, Vec<[u32; 3]>, Vec<u8>);
 /// Vertices per parallel block of the edge construction.
 const BLOCK: usize = 1024;
 
-/// The larger-numbered neighbours of `v` across its face sides, each with the face side that
-/// reaches it, packed as `neighbour << 32 | side` (side `3 * face + j` runs corner j → j + 1)
-/// and sorted (so by neighbour), with repeats (one per face side). Each side is listed at its
-/// smaller vertex only (a side from a vertex to itself once).
-fn upper_neighbours(v: usize, faces: &[[u32; 3]], corners: &[u32], out: &mut Vec<u64>) {
+/// The larger-numbered neighbours of `v` across its face sides, sorted, with repeats (one per
+/// face side): each side is listed at its smaller vertex only (a side from a vertex to itself
+/// once).
+fn upper_neighbours(v: usize, faces: &[[u32; 3]], corners: &[u32], out: &mut Vec<u32>) {
     out.clear();
     let vv = v as u32;
     for &c in corners {
         let (f, j) = (c as usize / 3, c as usize % 3);
         let (next, prev) = (faces[f][(j + 1) % 3], faces[f][(j + 2) % 3]);
         if next >= vv {
-            out.push((next as u64) << 32 | c as u64);
+            out.push(next);
         }
         if prev > vv {
-            // The side prev → this corner is side (j + 2) % 3 of the face.
-            out.push((prev as u64) << 32 | (3 * f + (j + 2) % 3) as u64);
+            out.push(prev);
         }
     }
     out.sort_unstable();
 }
 
 /// Edges sorted by (smaller, larger) vertex, each edge's face count, each face's edge ids and
-/// boundary-side bits. One parallel pass over blocks of vertices lists each block's edges (in
-/// order) and gives every face side the block-local id of its edge; the blocks' lists are
-/// concatenated, and a pass over faces adds each block's first edge id. `topo` holds the
-/// vertex → corner lists of `faces`.
+/// boundary-side bits. One parallel pass over blocks of vertices lists each vertex's edges to
+/// larger-numbered neighbours (in order, with their face counts) and where they start in the
+/// block's list; the blocks' lists are concatenated. Then each face side finds its edge among
+/// the few of its smaller vertex (a pass over faces that reads only vertex-ordered arrays, no
+/// per-side table). `topo` holds the vertex → corner lists of `faces`.
 fn build_edges(topo: &Topology, faces: &[[u32; 3]]) -> Edges {
     let vertex_count = topo.corner_offsets.len().saturating_sub(1);
     let corner_offsets = &topo.corner_offsets;
-    let blocks = vertex_count.div_ceil(BLOCK);
-    let block_range = |b: usize| b * BLOCK..((b + 1) * BLOCK).min(vertex_count);
-    // The block-local edge id of each face side, written once, by the block of the side's
-    // smaller vertex.
-    let side_edge: Vec<AtomicU32> = (0..3 * faces.len()).map(|_| AtomicU32::new(0)).collect();
-    let parts: Vec<(Vec<[u32; 2]>, Vec<u32>)> = (0..blocks)
-        .into_par_iter()
-        .map_init(Vec::new, |nb, b| {
-            let range = block_range(b);
-            let sides = corner_offsets[range.end] - corner_offsets[range.start];
+    // first[v]: the index of vertex v's first edge (block-local until the blocks are joined);
+    // first[vertex_count]: the edge count.
+    let mut first = vec![0u32; vertex_count + 1];
+    let parts: Vec<(Vec<[u32; 2]>, Vec<u32>)> = first[..vertex_count]
+        .par_chunks_mut(BLOCK)
+        .enumerate()
+        .map_init(Vec::new, |nb, (b, first)| {
+            let start = b * BLOCK;
+            let end = start + first.len();
+            let sides = corner_offsets[end] - corner_offsets[start];
             let (mut e, mut n) = (
                 Vec::with_capacity(sides as usize / 2 + 16),
                 Vec::with_capacity(sides as usize / 2 + 16),
             );
-            for v in range {
+            for (v, fv) in (start..end).zip(first.iter_mut()) {
                 for f in topo.faces_of(v + prefetch::AHEAD) {
                     prefetch::hint(faces.get(f));
                 }
+                *fv = e.len() as u32;
                 upper_neighbours(v, faces, topo.corners(v), nb);
-                for (i, &x) in nb.iter().enumerate() {
-                    let w = (x >> 32) as u32;
-                    if i == 0 || (nb[i - 1] >> 32) as u32 != w {
+                for (i, &w) in nb.iter().enumerate() {
+                    if i == 0 || nb[i - 1] != w {
                         e.push([v as u32, w]);
                         n.push(0u32);
                     }
-                    let k = n.len() - 1;
-                    n[k] += 1;
-                    side_edge[x as u32 as usize].store(k as u32, Ordering::Relaxed);
+                    *n.last_mut().expect("an edge was pushed") += 1;
                 }
             }
             (e, n)
         })
         .collect();
-    // Each block's first edge id, and the blocks' lists end to end.
-    let mut block_first = Vec::with_capacity(blocks);
+    // The blocks' lists end to end, and their vertices' first edges made global.
     let total: usize = parts.iter().map(|p| p.0.len()).sum();
     let (mut edges, mut edge_faces) = (Vec::with_capacity(total), Vec::with_capacity(total));
+    let mut block_first = Vec::with_capacity(parts.len());
     for (e, n) in &parts {
         block_first.push(edges.len() as u32);
         edges.extend_from_slice(e);
         edge_faces.extend_from_slice(n);
     }
     drop(parts);
+    first[..vertex_count]
+        .par_chunks_mut(BLOCK)
+        .zip(&block_first)
+        .for_each(|(fv, &b0)| fv.iter_mut().for_each(|x| *x += b0));
+    first[vertex_count] = total as u32;
     let face_edges: Vec<[u32; 3]> = faces
         .par_iter()
-        .enumerate()
-        .map(|(f, t)| {
+        .map(|t| {
             std::array::from_fn(|j| {
-                let a = t[j].min(t[(j + 1) % 3]);
-                side_edge[3 * f + j].load(Ordering::Relaxed) + block_first[a as usize / BLOCK]
+                let (a, b) = (t[j], t[(j + 1) % 3]);
+                let (a, b) = (a.min(b), a.max(b));
+                let (lo, hi) = (first[a as usize] as usize, first[a as usize + 1] as usize);
+                // Every side was listed at its smaller vertex, so its edge is there.
+                let k = edges[lo..hi]
+                    .iter()
+                    .position(|e| e[1] == b)
+                    .expect("each face side has an edge");
+                (lo + k) as u32
             })
         })
         .collect();

@@ -120,19 +120,24 @@ fn fold4(nodes: &[Node], i: usize, out: &mut Vec<Node4>) -> u32 {
         let d = nodes[j].max - nodes[j].min;
         d.x * d.y + d.y * d.z + d.z * d.x
     };
-    let mut kids = vec![i + 1, i + nodes[i].a as usize];
-    while kids.len() < 4 {
-        let Some(k) = (0..kids.len())
+    // The children so far, in order (`len` of them); opening one puts its two children in
+    // its place.
+    let mut kids = [i + 1, i + nodes[i].a as usize, 0, 0];
+    let mut len = 2;
+    while len < 4 {
+        let Some(k) = (0..len)
             .filter(|&k| interior(kids[k]))
             .max_by(|&x, &y| half_area(kids[x]).total_cmp(&half_area(kids[y])))
         else {
             break;
         };
         let j = kids[k];
-        kids.splice(k..=k, [j + 1, j + nodes[j].a as usize]);
+        kids.copy_within(k + 1..len, k + 2);
+        (kids[k], kids[k + 1]) = (j + 1, j + nodes[j].a as usize);
+        len += 1;
     }
     let mut n = out[me];
-    for (k, &j) in kids.iter().enumerate() {
+    for (k, &j) in kids[..len].iter().enumerate() {
         for axis in 0..3 {
             n.min[axis][k] = nodes[j].min[axis];
             n.max[axis][k] = nodes[j].max[axis];
@@ -182,19 +187,34 @@ impl Aabb {
     }
 }
 
-/// Per triangle during the build: its bounds and its index into the triangle list. Moved
-/// around (not referenced by index) so that each subtree's triangles stay contiguous.
+/// [`Prim::tri`] of a face left out (a corner out of range or not finite).
+const LEFT_OUT: u32 = u32::MAX;
+
+/// Per triangle during the build: its bounds and its face. Moved around (not referenced by
+/// index) so that each subtree's triangles stay contiguous. The box is kept as two packed
+/// vectors (28 bytes a triangle, where an [`Aabb`] and the face took 48): the build holds one
+/// a face and moves them around.
 #[derive(Clone, Copy, Debug)]
 struct Prim {
-    bounds: Aabb,
+    min: Vec3,
+    max: Vec3,
     tri: u32,
 }
 
 impl Prim {
+    /// Its bounds.
+    #[inline]
+    fn bounds(&self) -> Aabb {
+        Aabb {
+            min: self.min.into(),
+            max: self.max.into(),
+        }
+    }
+
     /// Twice the centroid of the bounds (the factor 2 cancels in the binning).
     #[inline]
     fn centroid2(&self) -> Vec3A {
-        self.bounds.min + self.bounds.max
+        Vec3A::from(self.min) + Vec3A::from(self.max)
     }
 }
 
@@ -221,7 +241,7 @@ impl Extent {
 
     #[inline]
     fn add(&mut self, p: &Prim) {
-        self.bounds.grow(&p.bounds);
+        self.bounds.grow(&p.bounds());
         self.cbounds.grow_point(p.centroid2());
     }
 
@@ -566,38 +586,44 @@ impl Bvh {
     /// space), in parallel on the current rayon pool; the result does not depend on the number
     /// of threads.
     pub fn new(positions: &[Vec3], faces: &[[u32; 3]]) -> Bvh {
-        let tris: Vec<Tri> = faces
-            .par_iter()
-            .enumerate()
+        // The corners of face `f`, where they are in range and finite (else it is left out).
+        let corners = |f: usize| -> Option<[Vec3; 3]> {
+            let mut v = [Vec3::ZERO; 3];
+            for (k, &i) in faces[f].iter().enumerate() {
+                v[k] = *positions.get(i as usize)?;
+            }
+            v.iter().all(|p| p.is_finite()).then_some(v)
+        };
+        // Straight from the faces (one array a face, written in place): each face's bounds,
+        // and a mark on those left out, removed after (if any).
+        let mut prims: Vec<Prim> = (0..faces.len())
+            .into_par_iter()
             .with_min_len(4096)
-            .filter_map(|(f, face)| {
-                let mut v = [Vec3::ZERO; 3];
-                for (k, &i) in face.iter().enumerate() {
-                    v[k] = *positions.get(i as usize)?;
+            .map(|f| match corners(f) {
+                Some(v) => {
+                    let mut b = Aabb::EMPTY;
+                    for p in v {
+                        b.grow_point(p.into());
+                    }
+                    Prim {
+                        min: b.min.into(),
+                        max: b.max.into(),
+                        tri: f as u32,
+                    }
                 }
-                v.iter()
-                    .all(|p| p.is_finite())
-                    .then_some(Tri { v, face: f as u32 })
+                None => Prim {
+                    min: Vec3::ZERO,
+                    max: Vec3::ZERO,
+                    tri: LEFT_OUT,
+                },
             })
             .collect();
-        if tris.is_empty() {
+        if prims.par_iter().any(|p| p.tri == LEFT_OUT) {
+            prims.retain(|p| p.tri != LEFT_OUT);
+        }
+        if prims.is_empty() {
             return Bvh::default();
         }
-        let mut prims: Vec<Prim> = tris
-            .par_iter()
-            .enumerate()
-            .with_min_len(4096)
-            .map(|(i, t)| {
-                let mut b = Aabb::EMPTY;
-                for &p in &t.v {
-                    b.grow_point(p.into());
-                }
-                Prim {
-                    bounds: b,
-                    tri: i as u32,
-                }
-            })
-            .collect();
         let ext = prims.par_chunks(8192).map(Extent::of).reduce(
             || Extent::EMPTY,
             |mut a, b| {
@@ -610,7 +636,15 @@ impl Bvh {
         for r in runs {
             nodes.extend_from_slice(&r);
         }
-        let tris = prims.par_iter().map(|p| tris[p.tri as usize]).collect();
+        // The triangles in leaf order; the build's array goes before the 4-wide tree is made.
+        let tris = prims
+            .par_iter()
+            .map(|p| Tri {
+                v: corners(p.tri as usize).unwrap_or_default(),
+                face: p.tri,
+            })
+            .collect();
+        drop(prims);
         let mut nodes4 = Vec::with_capacity(nodes.len() / 3 + 1);
         if nodes[0].b & INTERIOR != 0 {
             fold4(&nodes, 0, &mut nodes4);
@@ -966,5 +1000,44 @@ mod tests {
         // Non-finite segments cross nothing, as in count_hits.
         let nan = Vec3::new(f32::NAN, 0.0, 0.0);
         assert!(!bvh.hits_any(nan, eye, |_| true, &mut recent));
+    }
+
+    #[test]
+    fn faces_out_of_range_or_not_finite_are_left_out() {
+        let m = crate::mesh::shapes::torus(1.0, 0.3, 24, 12);
+        let mut positions = m.positions.clone();
+        let nan = positions.len() as u32;
+        positions.push(Vec3::new(f32::NAN, 0.0, 0.0));
+        positions.push(Vec3::new(0.0, f32::INFINITY, 0.0));
+        let mut faces = m.faces.clone();
+        let bad = [
+            [0, 1, 1 << 30],
+            [nan, 0, 1],
+            [2, nan + 1, 3],
+            [u32::MAX, 0, 1],
+        ];
+        for (k, b) in bad.iter().enumerate() {
+            faces.insert(k * faces.len() / bad.len(), *b);
+        }
+        faces.push([0, 1, nan]);
+        let bvh = Bvh::new(&positions, &faces);
+        assert_eq!(bvh.len(), m.faces.len());
+        let mut seen = vec![0u32; faces.len()];
+        bvh.for_each_overlap(Vec3::splat(-10.0), Vec3::splat(10.0), |f, v| {
+            seen[f as usize] += 1;
+            assert_eq!(*v, faces[f as usize].map(|i| positions[i as usize]));
+        });
+        for (f, t) in faces.iter().enumerate() {
+            let ok = t
+                .iter()
+                .all(|&i| positions.get(i as usize).is_some_and(|p| p.is_finite()));
+            assert_eq!(seen[f], ok as u32, "face {f} {t:?}");
+        }
+        // The same hierarchy as over the good faces alone (face ids aside).
+        let clean = Bvh::new(&m.positions, &m.faces);
+        assert_eq!(bvh.node_count(), clean.node_count());
+        assert_eq!(bvh.bounds(), clean.bounds());
+        // Only faces made entirely of bad corners: nothing to build.
+        assert!(Bvh::new(&positions, &[[nan, nan + 1, nan]]).is_empty());
     }
 }
