@@ -71,7 +71,7 @@ impl PySurface {
         d.set_item("curv1", PyArray1::from_slice(py, c.curv1()))?;
         d.set_item("curv2", PyArray1::from_slice(py, c.curv2()))?;
         d.set_item("pdir1", columns_array(py, &c.d1))?;
-        d.set_item("pdir2", columns_array(py, &c.d2))?;
+        d.set_item("pdir2", columns_array(py, &c.pdir2_columns()))?;
         d.set_item("dcurv", columns_array(py, &c.c))?;
         Ok(d)
     }

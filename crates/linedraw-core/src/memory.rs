@@ -40,16 +40,17 @@ pub fn prepare_bytes(vertices: usize, faces: usize) -> u64 {
     // Normals, point areas, curvatures and directions, derivatives, as the passes make them
     // (arrays of vectors).
     let fields = (12.0 + 4.0 + 32.0 + 16.0) * v;
-    // The edges with their face counts, each face's edges and boundary sides.
-    let edge_arrays = 12.0 * edges + 12.0 * f + f;
-    // 1. The derivative pass: the per-face fits (40 bytes) and corner areas (12).
-    let fits = held + fields + 52.0 * f;
-    // 2. The edges being built (each side's edge id, each block's edge list) beside the
+    // The edges (8 bytes) with their face counts (1), each face's edges and boundary sides.
+    let edge_arrays = 9.0 * edges + 12.0 * f + f;
+    // 1. The derivative pass: the per-face fits (20 bytes) and corner areas (12).
+    let fits = held + fields + 32.0 * f;
+    // 2. The edges being built (each vertex's first edge, each block's edge list) beside the
     //    fields, before they are split into the view inputs.
-    let building = held + fields + edge_arrays + 12.0 * f + 12.0 * edges;
-    // 3. The prepared surface (its per-vertex arrays split: 72 bytes a vertex) and one
-    //    drawing: the view fields (17 bytes a vertex) and the depth pass's face lists.
-    let drawing = held + edge_arrays + 72.0 * v + 17.0 * v + 4.0 * f;
+    let building = held + fields + edge_arrays + 4.0 * v + 9.0 * edges;
+    // 3. The prepared surface (its per-vertex arrays split: 60 bytes a vertex, pdir2 not
+    //    kept) and one drawing: the view fields (17 bytes a vertex) and the depth pass's face
+    //    lists.
+    let drawing = held + edge_arrays + 60.0 * v + 17.0 * v + 4.0 * f;
     with_overhead(fits.max(building).max(drawing))
 }
 

@@ -20,8 +20,9 @@ pub struct Topology {
     /// Unique undirected edges as (smaller, larger) vertex index, sorted.
     pub edges: Vec<[u32; 2]>,
     /// Number of face sides on each edge: 1 = boundary, 2 = manifold interior, > 2 =
-    /// non-manifold.
-    pub edge_faces: Vec<u32>,
+    /// non-manifold; counted up to 255 (an edge of more sides reads 255: a byte an edge, as
+    /// nothing needs more than "more than two").
+    pub edge_faces: Vec<u8>,
     /// For each face, the edge index of its sides (corner j to corner j + 1).
     pub face_edges: Vec<[u32; 3]>,
     /// For each face, bit j set when its side j (corner j to corner j + 1) is a boundary edge.
@@ -116,7 +117,7 @@ impl Topology {
 }
 
 /// The edge arrays of a [`Topology`]: `edges`, `edge_faces`, `face_edges`, `boundary_sides`.
-type Edges = (Vec<[u32; 2]>, Vec<u32>, Vec<[u32; 3]>, Vec<u8>);
+type Edges = (Vec<[u32; 2]>, Vec<u8>, Vec<[u32; 3]>, Vec<u8>);
 
 /// Vertices per parallel block of the edge construction.
 const BLOCK: usize = 1024;
@@ -152,7 +153,7 @@ fn build_edges(topo: &Topology, faces: &[[u32; 3]]) -> Edges {
     // first[v]: the index of vertex v's first edge (block-local until the blocks are joined);
     // first[vertex_count]: the edge count.
     let mut first = vec![0u32; vertex_count + 1];
-    let parts: Vec<(Vec<[u32; 2]>, Vec<u32>)> = first[..vertex_count]
+    let parts: Vec<(Vec<[u32; 2]>, Vec<u8>)> = first[..vertex_count]
         .par_chunks_mut(BLOCK)
         .enumerate()
         .map_init(Vec::new, |nb, (b, first)| {
@@ -172,9 +173,10 @@ fn build_edges(topo: &Topology, faces: &[[u32; 3]]) -> Edges {
                 for (i, &w) in nb.iter().enumerate() {
                     if i == 0 || nb[i - 1] != w {
                         e.push([v as u32, w]);
-                        n.push(0u32);
+                        n.push(0u8);
                     }
-                    *n.last_mut().expect("an edge was pushed") += 1;
+                    let k = n.last_mut().expect("an edge was pushed");
+                    *k = k.saturating_add(1);
                 }
             }
             (e, n)
@@ -399,6 +401,7 @@ mod tests {
             .iter()
             .map(|fe| (0..3).fold(0u8, |m, j| m | ((counts[fe[j] as usize] == 1) as u8) << j))
             .collect();
+        let counts = counts.iter().map(|&n| n.min(255) as u8).collect();
         (edges, counts, face_edges, bits)
     }
 
@@ -417,6 +420,8 @@ mod tests {
             [n - 1, 0, n - 2],
             [0, 1, 5],
         ]);
+        // An edge of 300 faces: its count stops at 255, still non-manifold.
+        faces.extend((0..300).map(|k| [7, 8, 9 + k % 5]));
         let t = Topology::build(blob.positions.len(), &faces);
         let (edges, counts, face_edges, bits) = reference_edges(&faces);
         assert!(t.corner_offsets.len() > 3 * BLOCK);

@@ -155,22 +155,22 @@ pub fn diagonalize_curv(
 }
 
 /// A per-face least-squares fit in its face frame (t, b): the second fundamental form
-/// (ku, kuv, kv, unused) or the derivative of curvature (C111, C112, C122, C222). `t` is zero
+/// (ku, kuv, kv, unused) or the derivative of curvature (C111, C112, C122, C222). `ok` is false
 /// where the system was singular (degenerate faces), which then contribute nothing, as in
-/// trimesh2.
+/// trimesh2. The frame is not kept (20 bytes a face, not 44): the sums make it again from the
+/// face's corners ([`face_frame_l`]), by the same operations, so with the same bits.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct FaceFit {
-    t: Vec3,
-    b: Vec3,
     k: [f32; 4],
+    ok: bool,
 }
 
 impl FaceFit {
-    /// The fit, or None where its system was singular (the scalar oracle's test).
+    /// The fit, or None where its system was singular.
     #[cfg(test)]
     #[inline]
-    fn get(&self) -> Option<(Vec3, Vec3, [f32; 4])> {
-        (self.t != Vec3::ZERO).then_some((self.t, self.b, self.k))
+    fn get(&self) -> Option<[f32; 4]> {
+        self.ok.then_some(self.k)
     }
 }
 
@@ -201,11 +201,16 @@ fn initial_frame(
 /// opposite corner j.
 #[inline(always)]
 fn face_frame_l(positions: &[Vec3], f: &[[u32; 3]; LANES]) -> ([V3; 3], V3, V3) {
-    let v = [
+    frame_of_corners([
         gather(positions, f, 0),
         gather(positions, f, 1),
         gather(positions, f, 2),
-    ];
+    ])
+}
+
+/// [`face_frame_l`] from the corners' positions `v` of eight faces.
+#[inline(always)]
+fn frame_of_corners(v: [V3; 3]) -> ([V3; 3], V3, V3) {
     let e = [v[2] - v[1], v[0] - v[2], v[1] - v[0]];
     let t = e[0].normalize_or_x();
     let n = e[0].cross(e[1]);
@@ -272,11 +277,7 @@ fn gather(points: &[Vec3], f: &[[u32; 3]; LANES], k: usize) -> V3 {
 
 /// The second-fundamental-form fits of eight faces (see [`curvatures`]).
 #[inline(always)]
-fn curvature_fit_l(
-    positions: &[Vec3],
-    normals: &[Vec3],
-    f: &[[u32; 3]; LANES],
-) -> (V3, V3, [D; 3], M) {
+fn curvature_fit_l(positions: &[Vec3], normals: &[Vec3], f: &[[u32; 3]; LANES]) -> ([D; 3], M) {
     let (e, t, b) = face_frame_l(positions, f);
     let n = [
         gather(normals, f, 0),
@@ -299,31 +300,30 @@ fn curvature_fit_l(
     }
     w[1][1] = w[0][0] + w[2][2];
     w[1][2] = w[0][1];
-    let (k, ok) = lanes::solve_spd(w, m);
-    (t, b, k, ok)
+    lanes::solve_spd(w, m)
 }
 
 /// Stores lane `l` of eight fits (or the empty fit where `ok` is false).
 #[inline(always)]
-fn store_fit(out: &mut FaceFit, l: usize, t: &V3, b: &V3, k: &[D], ok: M) {
+fn store_fit(out: &mut FaceFit, l: usize, k: &[D], ok: M) {
     *out = if ok.0[l] {
         FaceFit {
-            t: t.lane(l),
-            b: b.lane(l),
             k: std::array::from_fn(|i| k.get(i).map_or(0.0, |x| x.0[l] as f32)),
+            ok: true,
         }
     } else {
         FaceFit::default()
     };
 }
 
-/// Asks the cache for the fits and corner areas of the faces around vertex `v` (see
+/// Asks the cache for the fits, corner areas and corners of the faces around vertex `v` (see
 /// [`prefetch`]).
 #[inline(always)]
-fn prefetch_fits(v: usize, topo: &Topology, fits: &[FaceFit], corner_areas: &[[f32; 3]]) {
-    for f in topo.faces_of(v) {
-        prefetch::hint(fits.get(f));
-        prefetch::hint(corner_areas.get(f));
+fn prefetch_fits(v: usize, f: &FitsOfFaces) {
+    for face in f.topo.faces_of(v) {
+        prefetch::hint(f.fits.get(face));
+        prefetch::hint(f.corner_areas.get(face));
+        prefetch::hint(f.faces.get(face));
     }
 }
 
@@ -341,13 +341,15 @@ pub fn curvatures(
 ) -> Curvature {
     curvature_fits(positions, faces, normals, fits);
     accumulate_curvature(&CurvatureSums {
-        positions,
-        faces,
         normals,
-        corner_areas,
         point_areas,
-        topo,
-        fits,
+        of_faces: FitsOfFaces {
+            positions,
+            faces,
+            corner_areas,
+            topo,
+            fits,
+        },
     })
 }
 
@@ -415,9 +417,9 @@ const CHUNKS_AHEAD: usize = 2;
 #[inline(always)]
 fn curvature_fit_chunk(out: &mut [FaceFit], fs: &[[u32; 3]], positions: &[Vec3], normals: &[Vec3]) {
     let f = lane_items(fs.len()).map(|l| fs[l]);
-    let (t, b, k, ok) = curvature_fit_l(positions, normals, &f);
+    let (k, ok) = curvature_fit_l(positions, normals, &f);
     for (l, o) in out.iter_mut().enumerate() {
-        store_fit(o, l, &t, &b, &k, ok);
+        store_fit(o, l, &k, ok);
     }
 }
 
@@ -429,9 +431,8 @@ avx2_twin!(curvature_fit_chunk_avx2 = curvature_fit_chunk(
 ));
 
 /// Derivative of curvature per vertex, (C111, C112, C122, C222) in the (pdir1, pdir2) frame
-/// (1 / object units squared). `fits` holds the curvature fits of [`curvatures`] on entry
-/// (their face frames are reused; the frame is recomputed where that fit was singular, or
-/// everywhere if `fits` does not have one entry per face) and the derivative fits on return.
+/// (1 / object units squared). `fits` is scratch space (one entry per face, as
+/// [`curvatures`] leaves it); it holds the derivative fits on return.
 #[allow(clippy::too_many_arguments)]
 pub fn dcurv(
     positions: &[Vec3],
@@ -445,21 +446,22 @@ pub fn dcurv(
     dcurv_fits(positions, faces, curv, fits);
     accumulate_dcurv(&DcurvSums {
         curv,
-        corner_areas,
         point_areas,
-        topo,
-        fits,
+        of_faces: FitsOfFaces {
+            positions,
+            faces,
+            corner_areas,
+            topo,
+            fits,
+        },
     })
 }
 
-/// The derivative-of-curvature fit of each face, eight faces at a time; `fits` holds the
-/// curvature fits on entry (see [`dcurv`]).
+/// The derivative-of-curvature fit of each face, eight faces at a time, into `fits` (see
+/// [`dcurv`]).
 fn dcurv_fits(positions: &[Vec3], faces: &[[u32; 3]], curv: &Curvature, fits: &mut Vec<FaceFit>) {
-    // Scratch of another length (not this mesh's curvature fits) holds no frames to reuse.
-    if fits.len() != faces.len() {
-        fits.clear();
-        fits.resize(faces.len(), FaceFit::default());
-    }
+    // Every entry is written; only the length matters.
+    fits.resize(faces.len(), FaceFit::default());
     face_chunks(
         fits,
         faces,
@@ -476,15 +478,11 @@ fn dcurv_fits(positions: &[Vec3], faces: &[[u32; 3]], curv: &Curvature, fits: &m
     );
 }
 
-/// The derivative fits of a chunk of up to eight faces, in place of their curvature fits.
+/// The derivative fits of a chunk of up to eight faces into `out`.
 #[inline(always)]
 fn dcurv_fit_chunk(out: &mut [FaceFit], fs: &[[u32; 3]], positions: &[Vec3], curv: &Curvature) {
-    let items = lane_items(fs.len());
-    let f = items.map(|l| fs[l]);
-    let (e, t_new, b_new) = face_frame_l(positions, &f);
-    let reuse = M(items.map(|l| out[l].t != Vec3::ZERO));
-    let t = V3::select(reuse, V3::from_fn(|l| out[items[l]].t), t_new);
-    let b = V3::select(reuse, V3::from_fn(|l| out[items[l]].b), b_new);
+    let f = lane_items(fs.len()).map(|l| fs[l]);
+    let (e, t, b) = face_frame_l(positions, &f);
     // Loops, not closures: a closure is compiled apart, without AVX2, and not always inlined.
     let mut fcurv = [[F::splat(0.0); 3]; 3];
     for j in 0..3 {
@@ -520,7 +518,7 @@ fn dcurv_fit_chunk(out: &mut [FaceFit], fs: &[[u32; 3]], positions: &[Vec3], cur
     w[2][3] = w[0][1];
     let (c, ok) = lanes::solve_spd(w, m);
     for (l, o) in out.iter_mut().enumerate() {
-        store_fit(o, l, &t, &b, &c, ok);
+        store_fit(o, l, &c, ok);
     }
 }
 
@@ -542,19 +540,23 @@ struct CornerTerms {
     area: F,
 }
 
+/// What the per-vertex sums read of each face around a vertex: its fit, its corner areas,
+/// and its corners (whose positions give the fit's frame again, [`frame_of_corners`]).
+struct FitsOfFaces<'a> {
+    positions: &'a [Vec3],
+    faces: &'a [[u32; 3]],
+    corner_areas: &'a [[f32; 3]],
+    topo: &'a Topology,
+    fits: &'a [FaceFit],
+}
+
 /// Gathers the [`CornerTerms`] of corner `i` of each lane's corner list.
 #[inline(always)]
-fn corner_terms(
-    corners: &[&[u32]; LANES],
-    i: usize,
-    fits: &[FaceFit],
-    corner_areas: &[[f32; 3]],
-) -> CornerTerms {
+fn corner_terms(corners: &[&[u32]; LANES], i: usize, of: &FitsOfFaces) -> CornerTerms {
     // Filled one float at a time: copies of whole vectors through the stack stall the
     // loads that read them back lane by lane (store forwarding).
     let mut on = [false; LANES];
-    let mut t = [[1.0f32; LANES], [0.0; LANES], [0.0; LANES]];
-    let mut b = [[0.0f32; LANES], [1.0; LANES], [0.0; LANES]];
+    let mut p = [[[0.0f32; LANES]; 3]; 3];
     let mut k = [[0.0f32; LANES]; 4];
     let mut area = [0.0f32; LANES];
     for l in 0..LANES {
@@ -562,29 +564,32 @@ fn corner_terms(
             continue;
         };
         let (f, j) = (c as usize / 3, c as usize % 3);
-        let fit = &fits[f];
-        if fit.t == Vec3::ZERO {
+        let fit = &of.fits[f];
+        if !fit.ok {
             continue;
         }
         on[l] = true;
-        for q in 0..3 {
-            t[q][l] = fit.t[q];
-            b[q][l] = fit.b[q];
+        for (corner, &v) in of.faces[f].iter().enumerate() {
+            let x = of.positions[v as usize];
+            for q in 0..3 {
+                p[corner][q][l] = x[q];
+            }
         }
         for (kq, &fk) in k.iter_mut().zip(&fit.k) {
             kq[l] = fk;
         }
-        area[l] = corner_areas[f][j];
+        area[l] = of.corner_areas[f][j];
     }
     let v3 = |a: [[f32; LANES]; 3]| V3 {
         x: F(a[0]),
         y: F(a[1]),
         z: F(a[2]),
     };
+    let (_, t, b) = frame_of_corners(p.map(v3));
     CornerTerms {
         on: M(on),
-        t: v3(t),
-        b: v3(b),
+        t,
+        b,
         k: k.map(F),
         area: F(area),
     }
@@ -630,15 +635,14 @@ impl Project<4> for DcurvInFrame {
 #[inline(always)]
 fn sum_corner_terms<const N: usize>(
     corners: &[&[u32]; LANES],
-    fits: &[FaceFit],
-    corner_areas: &[[f32; 3]],
+    of: &FitsOfFaces,
     pa: F,
     frame: &impl Project<N>,
 ) -> [F; N] {
     let mut acc = [F::splat(0.0); N];
     let deg = corners.iter().map(|c| c.len()).max().unwrap_or(0);
     for i in 0..deg {
-        let c = corner_terms(corners, i, fits, corner_areas);
+        let c = corner_terms(corners, i, of);
         let wt = c.area / pa;
         let term = frame.project(&c);
         for q in 0..N {
@@ -652,7 +656,7 @@ fn sum_corner_terms<const N: usize>(
 /// share of its Voronoi area, summed in corner order, and diagonalised; eight vertices at a
 /// time (each lane's sum is the serial one, bit for bit).
 fn accumulate_curvature(a: &CurvatureSums) -> Curvature {
-    let mut out = Curvature::zeros(a.positions.len());
+    let mut out = Curvature::zeros(a.of_faces.positions.len());
     let use_avx2 = has_avx2();
     (
         out.curv1.par_chunks_mut(LANES),
@@ -666,9 +670,7 @@ fn accumulate_curvature(a: &CurvatureSums) -> Curvature {
         .for_each(|(i, (k1, k2, d1, d2))| {
             let v0 = i * LANES;
             for v in v0 + LANES..v0 + 2 * LANES {
-                prefetch_fits(v, a.topo, a.fits, a.corner_areas);
-                // The face whose side gives the initial frame (the last).
-                prefetch::hint(a.topo.faces_of(v).next_back().and_then(|f| a.faces.get(f)));
+                prefetch_fits(v, &a.of_faces);
             }
             if use_avx2 {
                 // SAFETY: `has_avx2` saw the CPU run AVX2.
@@ -682,13 +684,9 @@ fn accumulate_curvature(a: &CurvatureSums) -> Curvature {
 
 /// The inputs of the per-vertex curvature sums.
 struct CurvatureSums<'a> {
-    positions: &'a [Vec3],
-    faces: &'a [[u32; 3]],
     normals: &'a [Vec3],
-    corner_areas: &'a [[f32; 3]],
     point_areas: &'a [f32],
-    topo: &'a Topology,
-    fits: &'a [FaceFit],
+    of_faces: FitsOfFaces<'a>,
 }
 
 /// The curvatures of the (up to eight) vertices from `v0` on, into `k1`, `k2`, `d1`, `d2`.
@@ -702,14 +700,15 @@ fn curvature_sums(
     d2: &mut [Vec3],
 ) {
     let n = k1.len();
-    let corners = lane_corners(a.topo, v0, n);
+    let of = &a.of_faces;
+    let corners = lane_corners(of.topo, v0, n);
     let frames: [(Vec3, Vec3); LANES] = std::array::from_fn(|l| {
         let v = v0 + l.min(n - 1);
-        initial_frame(v, a.positions, a.faces, a.normals[v], a.topo)
+        initial_frame(v, of.positions, of.faces, a.normals[v], of.topo)
     });
     let (u0, w0) = (V3::from_fn(|l| frames[l].0), V3::from_fn(|l| frames[l].1));
     let pa = F::from_fn(|l| a.point_areas[v0 + l.min(n - 1)]);
-    let k = sum_corner_terms(&corners, a.fits, a.corner_areas, pa, &CurvInFrame(u0, w0));
+    let k = sum_corner_terms(&corners, of, pa, &CurvInFrame(u0, w0));
     for l in 0..n {
         let (u, w) = frames[l];
         (d1[l], d2[l], k1[l], k2[l]) =
@@ -738,7 +737,7 @@ fn accumulate_dcurv(a: &DcurvSums) -> Vec<[f32; 4]> {
         .for_each(|(i, acc)| {
             let v0 = i * LANES;
             for v in v0 + LANES..v0 + 2 * LANES {
-                prefetch_fits(v, a.topo, a.fits, a.corner_areas);
+                prefetch_fits(v, &a.of_faces);
             }
             if use_avx2 {
                 // SAFETY: `has_avx2` saw the CPU run AVX2.
@@ -753,22 +752,20 @@ fn accumulate_dcurv(a: &DcurvSums) -> Vec<[f32; 4]> {
 /// The inputs of the per-vertex derivative sums.
 struct DcurvSums<'a> {
     curv: &'a Curvature,
-    corner_areas: &'a [[f32; 3]],
     point_areas: &'a [f32],
-    topo: &'a Topology,
-    fits: &'a [FaceFit],
+    of_faces: FitsOfFaces<'a>,
 }
 
 /// The derivatives of curvature of the (up to eight) vertices from `v0` on, into `out`.
 #[inline(always)]
 fn dcurv_sums(a: &DcurvSums, v0: usize, out: &mut [[f32; 4]]) {
     let n = out.len();
-    let corners = lane_corners(a.topo, v0, n);
+    let corners = lane_corners(a.of_faces.topo, v0, n);
     let lane_v = |l: usize| v0 + l.min(n - 1);
     let p1 = V3::from_fn(|l| a.curv.pdir1[lane_v(l)]);
     let p2 = V3::from_fn(|l| a.curv.pdir2[lane_v(l)]);
     let pa = F::from_fn(|l| a.point_areas[lane_v(l)]);
-    let d = sum_corner_terms(&corners, a.fits, a.corner_areas, pa, &DcurvInFrame(p1, p2));
+    let d = sum_corner_terms(&corners, &a.of_faces, pa, &DcurvInFrame(p1, p2));
     for (l, o) in out.iter_mut().enumerate() {
         *o = d.map(|x| x.0[l]);
     }
@@ -797,29 +794,42 @@ mod tests {
         let (mut fits_l, mut fits_s) = (Vec::new(), Vec::new());
         let cl = curvatures(p, f, &n, &ca, &pa, &topo, &mut fits_l);
         scalar::curvature_fits(p, f, &n, &mut fits_s);
-        let cs = scalar::accumulate_curvature(&CurvatureSums {
+        let base = scalar::Sums {
             positions: p,
             faces: f,
             normals: &n,
             corner_areas: &ca,
             point_areas: &pa,
             topo: &topo,
+            fits: &[],
+        };
+        let cs = scalar::accumulate_curvature(&scalar::Sums {
             fits: &fits_s,
+            ..base
         });
+        // The lanes' fits hold trimesh2's coefficients where its fits do.
+        for (l, s) in fits_l.iter().zip(&fits_s) {
+            let k = s.get().map(|(_, _, k)| k.map(f32::to_bits));
+            assert_eq!(l.get().map(|k| k.map(f32::to_bits)), k);
+        }
         let fb = |c: &[f32]| c.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         assert_eq!(fb(&cl.curv1), fb(&cs.curv1));
         assert_eq!(fb(&cl.curv2), fb(&cs.curv2));
         assert_eq!(bits(&cl.pdir1), bits(&cs.pdir1));
         assert_eq!(bits(&cl.pdir2), bits(&cs.pdir2));
+        // pdir2 is normal × pdir1 bit for bit: the view inputs keep pdir1 only and compute
+        // pdir2 so ([`crate::prepare::view_inputs::ViewInputs::pdir2`]).
+        let cross: Vec<Vec3> = n.iter().zip(&cl.pdir1).map(|(n, d)| n.cross(*d)).collect();
+        assert_eq!(bits(&cl.pdir2), bits(&cross));
         let dl = dcurv(p, f, &cl, &ca, &pa, &topo, &mut fits_l);
         scalar::dcurv_fits(p, f, &cs, &mut fits_s);
-        let ds = scalar::accumulate_dcurv(&DcurvSums {
-            curv: &cs,
-            corner_areas: &ca,
-            point_areas: &pa,
-            topo: &topo,
-            fits: &fits_s,
-        });
+        let ds = scalar::accumulate_dcurv(
+            &scalar::Sums {
+                fits: &fits_s,
+                ..base
+            },
+            &cs,
+        );
         let db = |d: &[[f32; 4]]| d.iter().map(|x| x.map(f32::to_bits)).collect::<Vec<_>>();
         assert_eq!(db(&dl), db(&ds));
         // Fresh scratch (no curvature fits to reuse) gives the same derivatives too.

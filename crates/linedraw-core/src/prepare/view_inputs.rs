@@ -18,10 +18,9 @@ pub struct ViewInputs {
     pub p: [Vec<f32>; 3],
     /// Unit normal x, y, z.
     pub n: [Vec<f32>; 3],
-    /// pdir1 x, y, z.
+    /// pdir1 x, y, z. (pdir2 is not stored: it is normal × pdir1, bit for bit as the
+    /// curvature pass made it, see [`ViewInputs::pdir2`].)
     pub d1: [Vec<f32>; 3],
-    /// pdir2 x, y, z.
-    pub d2: [Vec<f32>; 3],
     /// curv1, curv2 (1 / object units).
     pub k: [Vec<f32>; 2],
     /// C111, C112, C122, C222 (1 / object units²).
@@ -49,7 +48,9 @@ fn split3(values: &[Vec3]) -> [Vec<f32>; 3] {
 
 impl ViewInputs {
     /// Takes the surface's per-vertex quantities (copying the positions, moving the rest):
-    /// each array of vectors is freed once split, so that at most one is held twice.
+    /// each array of vectors is freed once split, so that at most one is held twice. `pdir2`
+    /// is dropped: the curvature pass makes it as normal × pdir1, which [`Self::pdir2`]
+    /// computes again (the same operations, so the same bits).
     pub fn new(
         positions: &[Vec3],
         normals: Vec<Vec3>,
@@ -68,7 +69,6 @@ impl ViewInputs {
         drop(normals);
         let d1 = split3(&pdir1);
         drop(pdir1);
-        let d2 = split3(&pdir2);
         drop(pdir2);
         let c = split(&dcurv, |d, i| d[i]);
         drop(dcurv);
@@ -76,7 +76,6 @@ impl ViewInputs {
             p,
             n,
             d1,
-            d2,
             k: [curv1, curv2],
             c,
         }
@@ -110,10 +109,21 @@ impl ViewInputs {
         vec3(&self.d1, v)
     }
 
-    /// Unit direction of curv2 at vertex `v` (normal × pdir1), object space.
+    /// Unit direction of curv2 at vertex `v`, normal × pdir1 (computed, not stored), object
+    /// space.
     #[inline]
     pub fn pdir2(&self, v: usize) -> Vec3 {
-        vec3(&self.d2, v)
+        self.normal(v).cross(self.pdir1(v))
+    }
+
+    /// pdir2 x, y, z of every vertex ([`Self::pdir2`]), one array per component.
+    pub fn pdir2_columns(&self) -> [Vec<f32>; 3] {
+        let d2: Vec<Vec3> = (0..self.len())
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(|v| self.pdir2(v))
+            .collect();
+        split3(&d2)
     }
 
     /// Principal curvature of larger magnitude at each vertex (1 / object units).
@@ -152,12 +162,14 @@ mod tests {
                 .map(|i| Vec3::new(k + i as f32, k + 0.25, k + 0.5))
                 .collect()
         };
-        let (p, n) = (v(1.0), v(2.0));
+        let (p, n, d1) = (v(1.0), v(2.0), v(3.0));
+        // pdir2 as the curvature pass makes it: normal × pdir1.
+        let d2 = n.iter().zip(&d1).map(|(n, d)| n.cross(*d)).collect();
         let curv = Curvature {
             curv1: (0..5).map(|i| 10.0 + i as f32).collect(),
             curv2: (0..5).map(|i| 20.0 + i as f32).collect(),
-            pdir1: v(3.0),
-            pdir2: v(4.0),
+            pdir1: d1,
+            pdir2: d2,
         };
         let dc: Vec<[f32; 4]> = (0..5)
             .map(|i| [i as f32, 1.0, 2.0, 3.0 + i as f32])
@@ -168,7 +180,7 @@ mod tests {
             (&vi.p, &p),
             (&vi.n, &n),
             (&vi.d1, &curv.pdir1),
-            (&vi.d2, &curv.pdir2),
+            (&vi.pdir2_columns(), &curv.pdir2),
         ] {
             for (c, a) in arr.iter().enumerate() {
                 let want: Vec<f32> = src.iter().map(|x| x[c]).collect();

@@ -121,7 +121,7 @@ fn fields_chunk<'a>(
     let r = base..base + n;
     let part = |a: &'a [Vec<f32>; 3]| (&a[0][r.clone()], &a[1][r.clone()], &a[2][r.clone()]);
     let ((px, py, pz), (nx, ny, nz)) = (part(&inp.p), part(&inp.n));
-    let ((ax, ay, az), (bx, by, bz)) = (part(&inp.d1), part(&inp.d2));
+    let (ax, ay, az) = part(&inp.d1);
     let (k1, k2) = (&inp.k[0][r.clone()], &inp.k[1][r.clone()]);
     let (c0, c1, c2, c3) = (
         &inp.c[0][r.clone()],
@@ -137,11 +137,16 @@ fn fields_chunk<'a>(
         // v = normalize(c - p) for perspective, the constant direction otherwise.
         let v = Vec3::new(eye.x - px[i], eye.y - py[i], eye.z - pz[i]);
         let v = v * (persp / v.length()) + dir;
-        let f = vertex_view(
-            v,
+        // pdir2 = normal × pdir1 ([`ViewInputs::pdir2`]).
+        let (nrm, d1) = (
             Vec3::new(nx[i], ny[i], nz[i]),
             Vec3::new(ax[i], ay[i], az[i]),
-            Vec3::new(bx[i], by[i], bz[i]),
+        );
+        let f = vertex_view(
+            v,
+            nrm,
+            d1,
+            nrm.cross(d1),
             k1[i],
             k2[i],
             [c0[i], c1[i], c2[i], c3[i]],

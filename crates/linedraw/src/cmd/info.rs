@@ -20,12 +20,17 @@ pub(crate) fn info(a: InfoArgs) -> Result<()> {
     let groups = s.groups().as_ref().map_or(0, |g| {
         g.iter().collect::<std::collections::BTreeSet<_>>().len()
     });
-    let material_edges: u32 = s
-        .edge_lines()
-        .material_sides
-        .iter()
-        .map(|b| b.count_ones())
-        .sum();
+    // Without face groups there are no material edges: the edge lines (dihedral angles for
+    // creases, as much again as the faces) are not built just to count none.
+    let material_edges: u32 = match s.groups() {
+        Some(_) => s
+            .edge_lines()
+            .material_sides
+            .iter()
+            .map(|b| b.count_ones())
+            .sum(),
+        None => 0,
+    };
     let gltf = m.report.gltf;
     let peak = peak_memory_bytes();
     // What the refusal check (linedraw_core::memory) expects this mesh to need.

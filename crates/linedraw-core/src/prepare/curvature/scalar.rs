@@ -2,14 +2,39 @@
 //! as trimesh2 writes them: the oracle that the eight-lane passes of the parent module must
 //! match bit for bit (tests only).
 
-use super::{
-    Curvature, CurvatureSums, DcurvSums, FaceFit, diagonalize_curv, initial_frame, next, prev,
-    proj_curv, proj_dcurv,
-};
+use super::{Curvature, diagonalize_curv, initial_frame, next, prev, proj_curv, proj_dcurv};
+use crate::mesh::topology::Topology;
 use crate::prepare::linalg::solve_spd;
 use crate::prepare::normals::normalize_or_x;
 use glam::Vec3;
 use rayon::prelude::*;
+
+/// A fit as trimesh2 keeps it: in its face frame (t, b), with t zero where the system was
+/// singular (the eight-lane passes keep the coefficients only, and make the frame again).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ScalarFit {
+    t: Vec3,
+    b: Vec3,
+    k: [f32; 4],
+}
+
+impl ScalarFit {
+    /// The fit, or None where its system was singular.
+    pub fn get(&self) -> Option<(Vec3, Vec3, [f32; 4])> {
+        (self.t != Vec3::ZERO).then_some((self.t, self.b, self.k))
+    }
+}
+
+/// The inputs of the per-vertex sums, as the passes take them.
+pub struct Sums<'a> {
+    pub positions: &'a [Vec3],
+    pub faces: &'a [[u32; 3]],
+    pub normals: &'a [Vec3],
+    pub corner_areas: &'a [[f32; 3]],
+    pub point_areas: &'a [f32],
+    pub topo: &'a Topology,
+    pub fits: &'a [ScalarFit],
+}
 
 /// The face frame of trimesh2: t along edge 0 (corner 1 → corner 2), b = n × t in the face
 /// plane, and the three edge vectors e[j] opposite corner j.
@@ -38,7 +63,7 @@ pub fn curvature_fits(
     positions: &[Vec3],
     faces: &[[u32; 3]],
     normals: &[Vec3],
-    fits: &mut Vec<FaceFit>,
+    fits: &mut Vec<ScalarFit>,
 ) {
     faces
         .par_iter()
@@ -60,12 +85,12 @@ pub fn curvature_fits(
             w[1][1] = w[0][0] + w[2][2];
             w[1][2] = w[0][1];
             match solve_spd(w, m) {
-                Some(k) => FaceFit {
+                Some(k) => ScalarFit {
                     t,
                     b,
                     k: [k[0] as f32, k[1] as f32, k[2] as f32, 0.0],
                 },
-                None => FaceFit::default(),
+                None => ScalarFit::default(),
             }
         })
         .collect_into_vec(fits);
@@ -76,11 +101,11 @@ pub fn dcurv_fits(
     positions: &[Vec3],
     faces: &[[u32; 3]],
     curv: &Curvature,
-    fits: &mut Vec<FaceFit>,
+    fits: &mut Vec<ScalarFit>,
 ) {
     if fits.len() != faces.len() {
         fits.clear();
-        fits.resize(faces.len(), FaceFit::default());
+        fits.resize(faces.len(), ScalarFit::default());
     }
     fits.par_iter_mut()
         .zip(faces.par_iter())
@@ -118,18 +143,18 @@ pub fn dcurv_fits(
             w[2][2] = w[0][0] + 2.0 * w[3][3];
             w[2][3] = w[0][1];
             *fit = match solve_spd(w, m) {
-                Some(c) => FaceFit {
+                Some(c) => ScalarFit {
                     t,
                     b,
                     k: c.map(|x| x as f32),
                 },
-                None => FaceFit::default(),
+                None => ScalarFit::default(),
             };
         });
 }
 
 /// The scalar twin of [`super::accumulate_curvature`], one vertex at a time.
-pub(super) fn accumulate_curvature(a: &CurvatureSums) -> Curvature {
+pub(super) fn accumulate_curvature(a: &Sums) -> Curvature {
     let mut out = Curvature::zeros(a.positions.len());
     (
         out.curv1.par_iter_mut(),
@@ -159,8 +184,8 @@ pub(super) fn accumulate_curvature(a: &CurvatureSums) -> Curvature {
 }
 
 /// The scalar twin of [`super::accumulate_dcurv`], one vertex at a time.
-pub(super) fn accumulate_dcurv(a: &DcurvSums) -> Vec<[f32; 4]> {
-    (0..a.curv.curv1.len())
+pub(super) fn accumulate_dcurv(a: &Sums, curv: &Curvature) -> Vec<[f32; 4]> {
+    (0..curv.curv1.len())
         .into_par_iter()
         .with_min_len(512)
         .map(|v| {
@@ -169,7 +194,7 @@ pub(super) fn accumulate_dcurv(a: &DcurvSums) -> Vec<[f32; 4]> {
                 let (f, j) = (c as usize / 3, c as usize % 3);
                 if let Some((t, b, fd)) = a.fits[f].get() {
                     let wt = a.corner_areas[f][j] / a.point_areas[v];
-                    let pd = proj_dcurv(t, b, fd, a.curv.pdir1[v], a.curv.pdir2[v]);
+                    let pd = proj_dcurv(t, b, fd, curv.pdir1[v], curv.pdir2[v]);
                     for i in 0..4 {
                         acc[i] += wt * pd[i];
                     }
