@@ -54,6 +54,23 @@ pub enum LoadError {
         /// Memory available, bytes ([`crate::memory::available_bytes`]).
         available: u64,
     },
+    /// Exact visibility (vector output) would need more memory for its ray-casting hierarchy
+    /// ([`crate::memory::visibility_bytes`]) than is available; refused before it is built.
+    #[error(
+        "{path}: exact visibility on {faces} faces needs about {} with its ray-casting hierarchy, more than the {} available (use --visibility depth or PNG output, or set LINEDRAW_MEMORY_LIMIT to change the limit)",
+        human_bytes(*needed),
+        human_bytes(*available)
+    )]
+    VisibilityTooBig {
+        /// The file.
+        path: PathBuf,
+        /// Faces in the mesh.
+        faces: usize,
+        /// Estimated need, bytes ([`crate::memory::check_visibility`]).
+        needed: u64,
+        /// Memory available, bytes ([`crate::memory::available_bytes`]).
+        available: u64,
+    },
     /// `LINEDRAW_MEMORY_LIMIT` is set to something that is not a size.
     #[error("LINEDRAW_MEMORY_LIMIT={value}: expected a size in bytes, such as 4096, 512M or 8G")]
     BadMemoryLimit {

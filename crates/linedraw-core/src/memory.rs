@@ -54,6 +54,51 @@ pub fn prepare_bytes(vertices: usize, faces: usize) -> u64 {
     with_overhead(fits.max(building).max(drawing))
 }
 
+/// Estimated bytes that exact visibility (SVG and PDF output, [`crate::spatial::bvh::Bvh`])
+/// adds to a prepared surface of `faces` faces: the larger of its build (28-byte build
+/// records, binary nodes, triangles in leaf order) and the hierarchy it keeps (binary and
+/// 4-wide nodes, triangles), with the allocator's fifth. Measured on the bunny after three and
+/// four Loop levels: 105–126 bytes a face above the same PNG drawing.
+pub fn visibility_bytes(faces: usize) -> u64 {
+    let f = faces as f64;
+    // About 1.15 binary nodes a face (32 bytes each), 40-byte triangles, ~24 bytes a face of
+    // 4-wide nodes.
+    let (nodes, tris) = (37.0 * f, 40.0 * f);
+    let build = 28.0 * f + nodes + tris;
+    let kept = nodes + tris + 24.0 * f;
+    (build.max(kept) * 1.2) as u64
+}
+
+/// Refuses exact visibility on the mesh of `path` (`vertices`, `faces`) when it would need
+/// more memory than is available ([`available_bytes`]); passes where that cannot be read.
+/// Before the surface is prepared (`prepared` false) the need is the preparation's and the
+/// hierarchy's ([`prepare_bytes`] + [`visibility_bytes`]); once it is held, the hierarchy's
+/// alone against what the system has left, or both again against `LINEDRAW_MEMORY_LIMIT`
+/// (a limit on the whole job).
+pub fn check_visibility(
+    path: &Path,
+    vertices: usize,
+    faces: usize,
+    prepared: bool,
+) -> Result<(), LoadError> {
+    let whole = !prepared || std::env::var_os(LIMIT_VAR).is_some();
+    let needed = visibility_bytes(faces)
+        + if whole {
+            prepare_bytes(vertices, faces)
+        } else {
+            0
+        };
+    match available_bytes()? {
+        Some(available) if needed > available => Err(LoadError::VisibilityTooBig {
+            path: path.to_path_buf(),
+            faces,
+            needed,
+            available,
+        }),
+        _ => Ok(()),
+    }
+}
+
 /// Estimated peak bytes of loading a mesh file of `file_bytes` (read whole) holding
 /// `vertices` and `faces`.
 pub fn load_bytes(file_bytes: u64, vertices: usize, faces: usize) -> u64 {

@@ -898,6 +898,31 @@ fn a_mesh_that_will_not_fit_is_refused_before_the_work_starts() {
     let o = run("8G", &["render", big_s, "-o", svg_s]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(svg.exists());
+    // Room for the preparation and a PNG but not for exact visibility's hierarchy: the PNG is
+    // drawn, the SVG refused before loading (nothing written), and drawn with depth visibility.
+    std::fs::remove_file(&svg).unwrap();
+    let (v, f, _) = linedraw_core::io::header_counts(&big).unwrap();
+    let limit =
+        linedraw_core::memory::prepare_bytes(v, f) + linedraw_core::memory::visibility_bytes(f) / 2;
+    let limit = limit.to_string();
+    let png = d.join("out.png");
+    let o = run(&limit, &["render", big_s, "-o", png.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = run(&limit, &["render", big_s, "-o", svg_s]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("big.ply: exact visibility on 1310720 faces needs about")
+            && err.contains("--visibility depth"),
+        "{err}"
+    );
+    assert!(!svg.exists());
+    let o = run(
+        &limit,
+        &["render", big_s, "-o", svg_s, "--visibility", "depth"],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(svg.exists());
     // An OBJ declares no counts: refused once loaded, before preparing.
     let obj = d.join("tet.obj");
     std::fs::write(
@@ -912,6 +937,28 @@ fn a_mesh_that_will_not_fit_is_refused_before_the_work_starts() {
         err.contains("tet.obj: preparing 4 faces needs about"),
         "{err}"
     );
+    // Room to prepare it but not for exact visibility besides: refused once prepared (an OBJ
+    // declares no counts), before the hierarchy is built.
+    let limit = (linedraw_core::memory::prepare_bytes(4, 4)
+        + linedraw_core::memory::visibility_bytes(4) / 2)
+        .to_string();
+    let tet_svg = d.join("tet.svg");
+    let o = run(
+        &limit,
+        &[
+            "render",
+            obj.to_str().unwrap(),
+            "-o",
+            tet_svg.to_str().unwrap(),
+        ],
+    );
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("tet.obj: exact visibility on 4 faces needs about"),
+        "{err}"
+    );
+    assert!(!tet_svg.exists());
     // A limit that is not a size is an error, not ignored.
     let o = run("lots", &["render", "builtin:blob", "-o", svg_s]);
     assert!(!o.status.success());

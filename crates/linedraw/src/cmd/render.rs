@@ -6,25 +6,19 @@ use crate::model::*;
 use crate::output::*;
 use crate::settings::*;
 use anyhow::{Result, bail};
+use linedraw_core::export::Visibility;
 use linedraw_core::export::{ExportError, export_image};
-use linedraw_core::{View, io};
+use linedraw_core::{Surface, View, io, memory};
 use std::path::{Path, PathBuf};
 
 pub(crate) fn render(a: RenderArgs) -> Result<()> {
     let spec = a.model.as_deref().unwrap_or(io::DEFAULT_MODEL);
-    let m = load_model(spec)?;
-    let cam = camera(&a.camera, &m.surf, a.size)?;
-    let (fp, ep, light) = line_params(&a.lines)?;
-    let view = View::from_camera(&cam, m.surf.bsphere().center, light);
-    let mut gpu = gpu_extractor(a.backend.backend, &m.surf)?;
-    let segs = extract_on(&mut gpu, &m.surf, &view, fp, &ep)?;
-    let output = a
-        .output
-        .clone()
-        .unwrap_or_else(|| PathBuf::from(format!("{}.svg", m.name)));
-    let format = match a.format {
-        Some(f) => f,
-        None => match output
+    // The format first (the default output, `MODEL.svg`, is SVG): exact visibility needs room
+    // for its hierarchy, checked before the work starts.
+    let format = match (a.format, &a.output) {
+        (Some(f), _) => f,
+        (None, None) => ImageFormat::Svg,
+        (None, Some(output)) => match output
             .extension()
             .and_then(|e| e.to_str())
             .map(str::to_ascii_lowercase)
@@ -40,9 +34,26 @@ pub(crate) fn render(a: RenderArgs) -> Result<()> {
             ),
         },
     };
-    let opts = draw_options(a.style.hidden, a.style.shading, a.style.width)?;
     let v = &a.style.vector;
     let vs = vector_settings(v)?;
+    let exact = format != ImageFormat::Png && vs.visibility == Visibility::Exact;
+    if exact {
+        check_visibility_memory(spec, None)?;
+    }
+    let m = load_model(spec)?;
+    if exact {
+        check_visibility_memory(spec, Some(&m.surf))?;
+    }
+    let cam = camera(&a.camera, &m.surf, a.size)?;
+    let (fp, ep, light) = line_params(&a.lines)?;
+    let view = View::from_camera(&cam, m.surf.bsphere().center, light);
+    let mut gpu = gpu_extractor(a.backend.backend, &m.surf)?;
+    let segs = extract_on(&mut gpu, &m.surf, &view, fp, &ep)?;
+    let output = a
+        .output
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("{}.svg", m.name)));
+    let opts = draw_options(a.style.hidden, a.style.shading, a.style.width)?;
     let bytes = match (format, gpu.as_mut()) {
         // On the GPU: depth pre-pass, then the segments straight from GPU memory as instanced
         // quads by an indirect draw, read back once for the file. The global types
@@ -79,6 +90,27 @@ pub(crate) fn render(a: RenderArgs) -> Result<()> {
             cam.width,
             cam.height
         );
+    }
+    Ok(())
+}
+
+/// Refuses exact visibility on `spec` where its hierarchy would not fit
+/// ([`memory::check_visibility`]): before loading, from the counts of the file's header
+/// (`prepared` None), and once the surface (`prepared`) is held.
+fn check_visibility_memory(spec: &str, prepared: Option<&Surface>) -> Result<()> {
+    let path = Path::new(spec);
+    if let Some(s) = prepared {
+        memory::check_visibility(path, s.vertex_count(), s.face_count(), true)?;
+    } else if !spec.starts_with(io::BUILTIN_PREFIX)
+        && let Some((v, f, len)) = io::header_counts(path)
+    {
+        // The loader's own check first, so that a mesh that cannot even be prepared is told so.
+        memory::check(
+            path,
+            f,
+            memory::load_bytes(len, v, f).max(memory::prepare_bytes(v, f)),
+        )?;
+        memory::check_visibility(path, v, f, false)?;
     }
     Ok(())
 }
