@@ -18,12 +18,12 @@ use crate::npz::lines_npz;
 use crate::options::{OptionError, OutputFormat, Settings};
 use crate::plan::Item;
 use crate::views::{self, ViewSpec};
-use linedraw_core::export::{ImageFormat, export_image};
+use linedraw_core::export::{ImageFormat, Visibility, export_image};
 use linedraw_core::extract::extract_view;
 use linedraw_core::lines::sort_segments;
 use linedraw_core::raster::DrawOptions;
 use linedraw_core::view::camera::Projection;
-use linedraw_core::{Camera, LineType, Surface, View, io};
+use linedraw_core::{Camera, LineType, Surface, View, io, memory};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -282,6 +282,26 @@ pub fn run_item(item: &Item, settings: &Settings, out: &Path) -> Vec<Row> {
         }
     };
     let prepare_ms = ms(t1);
+    // Exact visibility builds a ray-casting hierarchy beside the surface: refused here, with
+    // the reason in the index, where it would not fit (not aborted while drawing).
+    let exact = settings.vector.visibility == Visibility::Exact
+        && settings
+            .formats
+            .iter()
+            .any(|f| matches!(f, OutputFormat::Svg | OutputFormat::Pdf));
+    if exact
+        && let Err(e) = memory::check_visibility(
+            Path::new(&item.spec),
+            surf.vertex_count(),
+            surf.face_count(),
+            true,
+        )
+    {
+        for &i in &pending {
+            rows[i] = Some(failed(base[i].clone(), with_source(e.to_string())));
+        }
+        return rows.into_iter().flatten().collect();
+    }
     let ctx = ViewContext {
         item,
         settings,

@@ -939,12 +939,12 @@ fn a_mesh_that_will_not_fit_is_refused_before_the_work_starts() {
     );
     // Room to prepare it but not for exact visibility besides: refused once prepared (an OBJ
     // declares no counts), before the hierarchy is built.
-    let limit = (linedraw_core::memory::prepare_bytes(4, 4)
+    let tet_limit = (linedraw_core::memory::prepare_bytes(4, 4)
         + linedraw_core::memory::visibility_bytes(4) / 2)
         .to_string();
     let tet_svg = d.join("tet.svg");
     let o = run(
-        &limit,
+        &tet_limit,
         &[
             "render",
             obj.to_str().unwrap(),
@@ -1001,4 +1001,57 @@ fn a_mesh_that_will_not_fit_is_refused_before_the_work_starts() {
             .unwrap()
             .contains("needs about")
     );
+    // Room to prepare the big mesh but not for its hierarchy besides: its SVG is refused once
+    // prepared (in the index), its PNG drawn, and the small model drawn in both.
+    let out = d.join("batch2");
+    let o = run(
+        &limit,
+        &[
+            "batch",
+            "builtin:blob",
+            big_s,
+            "-o",
+            out.to_str().unwrap(),
+            "--views",
+            "1",
+            "--size",
+            "120x90",
+            "--format",
+            "svg",
+        ],
+    );
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let index = std::fs::read_to_string(out.join("index.jsonl")).unwrap();
+    let errors: Vec<String> = index
+        .lines()
+        .map(|l| serde_json::from_str::<serde_json::Value>(l).unwrap())
+        .filter(|r| r["status"] == "error")
+        .map(|r| r["error"].as_str().unwrap().to_string())
+        .collect();
+    assert_eq!(errors.len(), 1, "{index}");
+    assert!(
+        errors[0].contains("big.ply: exact visibility on 1310720 faces"),
+        "{index}"
+    );
+    let o = run(
+        &limit,
+        &[
+            "batch",
+            big_s,
+            "-o",
+            d.join("batch3").to_str().unwrap(),
+            "--views",
+            "1",
+            "--size",
+            "120x90",
+            "--format",
+            "png",
+        ],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
