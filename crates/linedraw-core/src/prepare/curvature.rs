@@ -158,7 +158,7 @@ pub fn diagonalize_curv(
 /// (ku, kuv, kv, unused) or the derivative of curvature (C111, C112, C122, C222). `ok` is false
 /// where the system was singular (degenerate faces), which then contribute nothing, as in
 /// trimesh2. The frame is not kept (20 bytes a face, not 44): the sums make it again from the
-/// face's corners ([`face_frame_l`]), by the same operations, so with the same bits.
+/// face's corners (`face_frame_l`), by the same operations, so with the same bits.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct FaceFit {
     k: [f32; 4],
