@@ -288,6 +288,9 @@ fn draw(
         ExportError::QiNeedsExact => {
             param_error("qi needs exact visibility (vector output with visibility=\"exact\")")
         }
+        e @ ExportError::VisibilityTooBig { .. } => {
+            pyo3::exceptions::PyMemoryError::new_err(e.to_string())
+        }
         e => param_error(e.to_string()),
     })?;
     Ok(Drawn::Bytes(out.bytes))

@@ -15,6 +15,7 @@
 //! [`PlotReport`] counts (plus the fill layer's one path when a fill is asked for).
 
 use crate::lines::Segment;
+use crate::memory;
 use crate::params::{ParamError, check};
 use crate::prepare::Surface;
 use crate::raster::{DepthBuffer, DrawOptions, HiddenLines, SurfaceRef, image_size, render_png};
@@ -146,6 +147,24 @@ pub enum ExportError {
     /// A vector setting is out of range ([`VectorSettings::validate`]).
     #[error(transparent)]
     Param(#[from] ParamError),
+    /// Exact visibility's ray-casting hierarchy would not fit in the memory available
+    /// ([`crate::memory::visibility_bytes`]); refused before it is built.
+    #[error(
+        "exact visibility on {faces} faces needs about {} with its ray-casting hierarchy, more than the {} available (use depth visibility or PNG output, or set LINEDRAW_MEMORY_LIMIT to change the limit)",
+        crate::error::human_bytes(*needed),
+        crate::error::human_bytes(*available)
+    )]
+    VisibilityTooBig {
+        /// Faces in the mesh.
+        faces: usize,
+        /// Estimated need, bytes ([`crate::memory::check_visibility`]).
+        needed: u64,
+        /// Memory available, bytes ([`crate::memory::available_bytes`]).
+        available: u64,
+    },
+    /// The memory limit could not be read ([`crate::memory::available_bytes`]).
+    #[error(transparent)]
+    Memory(#[from] crate::error::LoadError),
 }
 
 /// An encoded image and, in plotter mode, the plotter's report.
@@ -209,7 +228,18 @@ fn vector_drawing(
                 qi: v.qi,
                 ..Default::default()
             };
-            // The surface's own hierarchy (built once; the silhouette may have built it).
+            // The surface's own hierarchy (built once; the silhouette may have built it), where
+            // it fits beside the surface.
+            if !s.has_bvh()
+                && let Some((needed, available)) =
+                    memory::visibility_shortfall(s.vertex_count(), s.face_count(), true)?
+            {
+                return Err(ExportError::VisibilityTooBig {
+                    faces: s.face_count(),
+                    needed,
+                    available,
+                });
+            }
             visibility::strokes(&chains, &sref, s.bvh(), cam, &vo)
         }
     };

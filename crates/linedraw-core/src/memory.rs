@@ -81,22 +81,35 @@ pub fn check_visibility(
     faces: usize,
     prepared: bool,
 ) -> Result<(), LoadError> {
-    let whole = !prepared || std::env::var_os(LIMIT_VAR).is_some();
-    let needed = visibility_bytes(faces)
-        + if whole {
-            prepare_bytes(vertices, faces)
-        } else {
-            0
-        };
-    match available_bytes()? {
-        Some(available) if needed > available => Err(LoadError::VisibilityTooBig {
+    match visibility_shortfall(vertices, faces, prepared)? {
+        Some((needed, available)) => Err(LoadError::VisibilityTooBig {
             path: path.to_path_buf(),
             faces,
             needed,
             available,
         }),
-        _ => Ok(()),
+        None => Ok(()),
     }
+}
+
+/// [`check_visibility`]'s test without a file: `Some((needed, available))` where exact
+/// visibility would not fit, else `None`.
+pub fn visibility_shortfall(
+    vertices: usize,
+    faces: usize,
+    prepared: bool,
+) -> Result<Option<(u64, u64)>, LoadError> {
+    let whole = !prepared || std::env::var_os(LIMIT_VAR).is_some();
+    let surface = if whole {
+        prepare_bytes(vertices, faces)
+    } else {
+        0
+    };
+    let needed = visibility_bytes(faces) + surface;
+    Ok(match available_bytes()? {
+        Some(available) if needed > available => Some((needed, available)),
+        _ => None,
+    })
 }
 
 /// Estimated peak bytes of loading a mesh file of `file_bytes` (read whole) holding

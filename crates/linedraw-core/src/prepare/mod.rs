@@ -251,6 +251,12 @@ impl Surface {
             .get_or_init(|| Bvh::new(&self.positions, &self.faces))
     }
 
+    /// Whether [`Self::bvh`] has been built (a drawing that needs it then costs no memory
+    /// for it).
+    pub fn has_bvh(&self) -> bool {
+        self.bvh.get().is_some()
+    }
+
     /// The slot that keeps the intersection lines once computed: they do not depend on the
     /// view. The extraction stage fills it on first use ([`Surface::intersections`], defined in
     /// [`crate::extract::intersect`]), so that this stage does not depend on that one.
