@@ -106,10 +106,7 @@ pub fn visibility_shortfall(
         0
     };
     let needed = visibility_bytes(faces) + surface;
-    Ok(match available_bytes()? {
-        Some(available) if needed > available => Some((needed, available)),
-        _ => None,
-    })
+    Ok(shortfall(needed)?.map(|available| (needed, available)))
 }
 
 /// Estimated peak bytes of loading a mesh file of `file_bytes` (read whole) holding
@@ -188,15 +185,21 @@ pub fn parse_size(text: &str) -> Option<u64> {
 /// Refuses a job of `needed` bytes on the mesh of `path` (`faces` faces) when less memory is
 /// available ([`available_bytes`]); passes where the available memory cannot be read.
 pub fn check(path: &Path, faces: usize, needed: u64) -> Result<(), LoadError> {
-    match available_bytes()? {
-        Some(available) if needed > available => Err(LoadError::TooBig {
+    match shortfall(needed)? {
+        Some(available) => Err(LoadError::TooBig {
             path: path.to_path_buf(),
             faces,
             needed,
             available,
         }),
-        _ => Ok(()),
+        None => Ok(()),
     }
+}
+
+/// The memory available ([`available_bytes`]) where `needed` bytes are more than that, else
+/// `None` (also where it cannot be read).
+fn shortfall(needed: u64) -> Result<Option<u64>, LoadError> {
+    Ok(available_bytes()?.filter(|&available| needed > available))
 }
 
 #[cfg(test)]

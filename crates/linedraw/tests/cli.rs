@@ -963,14 +963,12 @@ fn a_mesh_that_will_not_fit_is_refused_before_the_work_starts() {
     let o = run("lots", &["render", "builtin:blob", "-o", svg_s]);
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("LINEDRAW_MEMORY_LIMIT=lots"));
-    // A batch records the refusal in its index and draws the rest.
-    let out = d.join("batch");
-    let o = run(
-        "100M",
-        &[
-            "batch",
-            "builtin:blob",
-            big_s,
+    // One view of each model at 120x90 in `format` into `dir`, and the rows of its index.
+    let batch = |limit: &str, models: &[&str], dir: &str, format: &str| {
+        let out = d.join(dir);
+        let mut args = vec!["batch"];
+        args.extend_from_slice(models);
+        args.extend_from_slice(&[
             "-o",
             out.to_str().unwrap(),
             "--views",
@@ -978,20 +976,24 @@ fn a_mesh_that_will_not_fit_is_refused_before_the_work_starts() {
             "--size",
             "120x90",
             "--format",
-            "svg",
-        ],
-    );
+            format,
+        ]);
+        let o = run(limit, &args);
+        let index = std::fs::read_to_string(out.join("index.jsonl")).unwrap_or_default();
+        let rows: Vec<serde_json::Value> = index
+            .lines()
+            .map(|l| serde_json::from_str(l).unwrap())
+            .collect();
+        (o, index, rows)
+    };
+    // A batch records the refusal in its index and draws the rest.
+    let (o, index, rows) = batch("100M", &["builtin:blob", big_s], "batch", "svg");
     assert_eq!(
         o.status.code(),
         Some(1),
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
-    let index = std::fs::read_to_string(out.join("index.jsonl")).unwrap();
-    let rows: Vec<serde_json::Value> = index
-        .lines()
-        .map(|l| serde_json::from_str(l).unwrap())
-        .collect();
     assert_eq!(rows.len(), 2);
     let refused: Vec<_> = rows.iter().filter(|r| r["status"] == "error").collect();
     assert_eq!(refused.len(), 1, "{index}");
@@ -1003,33 +1005,15 @@ fn a_mesh_that_will_not_fit_is_refused_before_the_work_starts() {
     );
     // Room to prepare the big mesh but not for its hierarchy besides: its SVG is refused once
     // prepared (in the index), its PNG drawn, and the small model drawn in both.
-    let out = d.join("batch2");
-    let o = run(
-        &limit,
-        &[
-            "batch",
-            "builtin:blob",
-            big_s,
-            "-o",
-            out.to_str().unwrap(),
-            "--views",
-            "1",
-            "--size",
-            "120x90",
-            "--format",
-            "svg",
-        ],
-    );
+    let (o, index, rows) = batch(&limit, &["builtin:blob", big_s], "batch2", "svg");
     assert_eq!(
         o.status.code(),
         Some(1),
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
-    let index = std::fs::read_to_string(out.join("index.jsonl")).unwrap();
-    let errors: Vec<String> = index
-        .lines()
-        .map(|l| serde_json::from_str::<serde_json::Value>(l).unwrap())
+    let errors: Vec<String> = rows
+        .iter()
         .filter(|r| r["status"] == "error")
         .map(|r| r["error"].as_str().unwrap().to_string())
         .collect();
@@ -1038,20 +1022,6 @@ fn a_mesh_that_will_not_fit_is_refused_before_the_work_starts() {
         errors[0].contains("big.ply: exact visibility on 1310720 faces"),
         "{index}"
     );
-    let o = run(
-        &limit,
-        &[
-            "batch",
-            big_s,
-            "-o",
-            d.join("batch3").to_str().unwrap(),
-            "--views",
-            "1",
-            "--size",
-            "120x90",
-            "--format",
-            "png",
-        ],
-    );
+    let (o, _, _) = batch(&limit, &[big_s], "batch3", "png");
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }

@@ -152,16 +152,25 @@ pub fn load_spec_with_report(spec: &str) -> Result<(String, Mesh, LoadReport), L
     let path = Path::new(spec);
     // Before reading: a header that declares the counts (PLY, OFF, binary STL) is enough to
     // refuse a mesh that will not fit.
-    if let Some((v, f, len)) = header_counts(path) {
-        let needed = memory::load_bytes(len, v, f).max(memory::prepare_bytes(v, f));
-        memory::check(path, f, needed)?;
-    }
+    header_fits(path)?;
     let (mesh, report) = load_with_report(path)?;
     check_fits(path, &mesh)?;
     let name = path
         .file_stem()
         .map_or_else(|| "model".into(), |s| s.to_string_lossy().into_owned());
     Ok((name, mesh, report))
+}
+
+/// The vertex and face counts the header of the file at `path` declares ([`header_counts`]),
+/// once loading and preparing that many is known to fit in the memory available (else
+/// [`LoadError::TooBig`]); `None` where the header declares no counts.
+pub fn header_fits(path: &Path) -> Result<Option<(usize, usize)>, LoadError> {
+    let Some((v, f, len)) = header_counts(path) else {
+        return Ok(None);
+    };
+    let needed = memory::load_bytes(len, v, f).max(memory::prepare_bytes(v, f));
+    memory::check(path, f, needed)?;
+    Ok(Some((v, f)))
 }
 
 /// Refuses (as [`LoadError::TooBig`]) a loaded mesh whose preparation would not fit in the

@@ -6,8 +6,7 @@ use crate::model::*;
 use crate::output::*;
 use crate::settings::*;
 use anyhow::{Result, bail};
-use linedraw_core::export::Visibility;
-use linedraw_core::export::{ExportError, export_image};
+use linedraw_core::export::{ExportError, Visibility, export_image};
 use linedraw_core::{Surface, View, io, memory};
 use std::path::{Path, PathBuf};
 
@@ -101,15 +100,9 @@ fn check_visibility_memory(spec: &str, prepared: Option<&Surface>) -> Result<()>
     let path = Path::new(spec);
     if let Some(s) = prepared {
         memory::check_visibility(path, s.vertex_count(), s.face_count(), true)?;
-    } else if !spec.starts_with(io::BUILTIN_PREFIX)
-        && let Some((v, f, len)) = io::header_counts(path)
-    {
-        // The loader's own check first, so that a mesh that cannot even be prepared is told so.
-        memory::check(
-            path,
-            f,
-            memory::load_bytes(len, v, f).max(memory::prepare_bytes(v, f)),
-        )?;
+    } else if let Some((v, f)) = io::header_fits(path)? {
+        // The loader's own check first (in `header_fits`), so that a mesh that cannot even be
+        // prepared is told so.
         memory::check_visibility(path, v, f, false)?;
     }
     Ok(())
