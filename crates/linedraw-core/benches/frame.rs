@@ -112,7 +112,7 @@ fn vector_bunny_chain_bvh_and_exact_visibility(b: Bencher) {
     };
     let surf = SurfaceRef::of(&s);
     b.bench_local(|| {
-        let chains = chain_segments(&segs, s.topology());
+        let chains = chain_segments(&segs, s.topology(), s.faces());
         let bvh = Bvh::new(s.positions(), s.faces());
         visibility::strokes(
             &chains,

@@ -1,7 +1,7 @@
 //! What loading and preparing a model costs, stage by stage: the file load, then each step of
-//! [`Surface::prepare`] run on its own (topology: the vertex → corner lists, then the edges;
-//! bounding sphere, corner areas, normals, point
-//! areas, curvature, dcurv, feature size, view inputs), then the whole `Surface::prepare` (whose
+//! [`Surface::prepare`] run on its own (the vertex → corner lists, bounding sphere, corner
+//! areas, normals, point areas, corner weights, curvature, dcurv, then the edges, feature size, view inputs),
+//! then the whole `Surface::prepare` (whose
 //! stages overlap). Prints the best of N runs of each, in milliseconds: wall clock, and the
 //! CPU time of the whole process (Linux; all threads together, which leaves out the time
 //! other processes had the cores, so that figures on a busy machine stay comparable).
@@ -19,12 +19,12 @@
 #[path = "common/cpu_time.rs"]
 mod cpu_time;
 
-use linedraw_core::mesh::topology::Topology;
+use linedraw_core::mesh::topology::{CornerLists, Topology};
 use linedraw_core::prepare::bsphere::smallest_enclosing_sphere;
 use linedraw_core::prepare::curvature::{curvatures, dcurv};
 use linedraw_core::prepare::feature_size::feature_size;
 use linedraw_core::prepare::normals::vertex_normals;
-use linedraw_core::prepare::pointareas::{corner_areas, point_areas};
+use linedraw_core::prepare::pointareas::{corner_areas, corner_weights, point_areas};
 use linedraw_core::prepare::view_inputs::ViewInputs;
 use linedraw_core::{Surface, io};
 use std::path::PathBuf;
@@ -43,13 +43,14 @@ const MODELS: &[&str] = &["igea.ply", "stanford-dragon.ply"];
 const STAGES: &[&str] = &[
     "load",
     "corner_lists",
-    "edges",
     "bsphere",
     "corner_areas",
     "normals",
     "point_areas",
+    "corner_weights",
     "curvature",
     "dcurv",
+    "edges",
     "feature_size",
     "view_inputs",
     "prepare",
@@ -98,10 +99,7 @@ fn run_once(spec: &str) -> Result<Vec<(f64, f64)>, Err> {
     let nv = p.len();
 
     let t = now();
-    let mut topo = Topology::corners_only(nv, f);
-    out.push(ms(t));
-    let t = now();
-    topo.add_edges(f);
+    let topo = CornerLists::build(nv, f);
     out.push(ms(t));
     let t = now();
     let bs = smallest_enclosing_sphere(p);
@@ -115,12 +113,20 @@ fn run_once(spec: &str) -> Result<Vec<(f64, f64)>, Err> {
     let t = now();
     let pa = point_areas(&ca, &topo, nv);
     out.push(ms(t));
+    let t = now();
+    let w = corner_weights(ca, &pa, f);
+    out.push(ms(t));
     let mut fits = Vec::new();
     let t = now();
-    let curv = curvatures(p, f, &n, &ca, &pa, &topo, &mut fits);
+    let curv = curvatures(p, f, &n, &w, &topo, &mut fits);
     out.push(ms(t));
     let t = now();
-    let dc = dcurv(p, f, &curv, &ca, &pa, &topo, &mut fits);
+    let dc = dcurv(p, f, &n, &curv, &w, &topo, &mut fits);
+    out.push(ms(t));
+    // As in the preparation: the edges after the curvature passes, from the corner lists,
+    // which they drop.
+    let t = now();
+    let edges = Topology::from_corners(topo, f);
     out.push(ms(t));
     let t = now();
     let fs = feature_size(&curv.curv1, &curv.curv2, bs.radius);
@@ -128,7 +134,7 @@ fn run_once(spec: &str) -> Result<Vec<(f64, f64)>, Err> {
     let t = now();
     let vi = ViewInputs::new(p, n, curv, dc);
     out.push(ms(t));
-    std::hint::black_box((fs, vi, topo, pa));
+    std::hint::black_box((fs, vi, edges, pa));
 
     let t = now();
     let s = Surface::prepare(mesh);

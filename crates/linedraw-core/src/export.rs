@@ -220,7 +220,7 @@ fn vector_drawing(
         d.rasterize(&sref, &cam.projector());
         d
     });
-    let chains = chain::chain_segments(segs, s.topology());
+    let chains = chain::chain_segments(segs, s.topology(), s.faces());
     let mut strokes = match (v.visibility, &depth) {
         (Visibility::Depth, Some(d)) => depth_visibility::strokes(&chains, cam, d),
         _ => {

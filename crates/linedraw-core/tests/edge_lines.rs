@@ -27,7 +27,7 @@ fn edge_set(s: &Surface, segs: &[Segment], kind: LineType) -> BTreeSet<(u32, u32
     let mut out = BTreeSet::new();
     for g in segs.iter().filter(|g| g.kind == kind) {
         assert_eq!(g.edge[0], g.edge[1]);
-        let [a, b] = s.topology().edges[g.edge[0] as usize];
+        let [a, b] = s.topology().edge(g.edge[0] as usize, s.faces());
         let (pa, pb) = (s.positions()[a as usize], s.positions()[b as usize]);
         assert!(
             (g.p == [pa, pb]) || (g.p == [pb, pa]),
@@ -314,7 +314,7 @@ fn overlapping_spheres_intersect_in_their_analytic_circle() {
     let circ = std::f32::consts::TAU * radius;
     assert!((len - circ).abs() < 0.01 * circ, "length {len} vs {circ}");
     // It chains into one closed loop through the mesh edges its ends lie on.
-    let chains = chain_segments(&segs, s.topology());
+    let chains = chain_segments(&segs, s.topology(), s.faces());
     assert_eq!(chains.len(), 1, "one intersection curve");
     assert!(chains[0].closed);
     assert_eq!(chains[0].points.len(), segs.len());
@@ -359,7 +359,7 @@ fn sphere_silhouette_is_its_contour_circle() {
     assert!(alone.iter().all(|g| g.kind == LineType::Silhouette));
     assert_eq!(alone.len(), sil.len());
     // One closed chain.
-    let chains = chain_segments(&alone, s.topology());
+    let chains = chain_segments(&alone, s.topology(), s.faces());
     assert_eq!(chains.len(), 1);
     assert!(chains[0].closed);
 }
@@ -476,7 +476,7 @@ fn cube_silhouette_includes_its_outline_creases() {
         .iter()
         .filter(|g| g.kind == LineType::Silhouette && g.edge[0] == g.edge[1])
         .map(|g| {
-            let [a, b] = s.topology().edges[g.edge[0] as usize];
+            let [a, b] = s.topology().edge(g.edge[0] as usize, s.faces());
             (a, b)
         })
         .collect();
@@ -507,7 +507,7 @@ fn cube_silhouette_includes_its_outline_creases() {
         .filter(|g| g.edge[0] == g.edge[1])
         .copied()
         .collect();
-    let chains = chain_segments(&outline, s.topology());
+    let chains = chain_segments(&outline, s.topology(), s.faces());
     assert_eq!(chains.len(), 1);
     assert!(chains[0].closed && chains[0].points.len() == 6);
 }

@@ -86,7 +86,7 @@ fn depth_svg(surf: &Surface, segs: &[Segment], cam: &Camera, opts: &DrawOptions)
 
 /// The strokes the export should have drawn, computed stage by stage here.
 fn expected_strokes(surf: &Surface, segs: &[Segment], cam: &Camera) -> Vec<Stroke> {
-    let chains = chain::chain_segments(segs, surf.topology());
+    let chains = chain::chain_segments(segs, surf.topology(), surf.faces());
     let mut db = DepthBuffer::new(cam.width, cam.height);
     db.set_bias(DrawOptions::default().depth_bias);
     db.rasterize(&geom_surf(surf), &cam.projector());
@@ -181,7 +181,7 @@ fn svg_structure_and_one_path_per_depth_tested_stroke() {
         .map(|p| subpaths(&p.attrs["d"])[0].0.len())
         .sum();
     assert!(vertices > 150, "{vertices}");
-    let contour_chains = chain::chain_segments(&segs, surf.topology())
+    let contour_chains = chain::chain_segments(&segs, surf.topology(), surf.faces())
         .into_iter()
         .filter(|c| c.kind == LineType::Contour)
         .count();

@@ -571,7 +571,7 @@ fn isophote_chains_stay_on_one_level_where_levels_share_edges() {
         .filter(|e| segs.iter().flat_map(|h| h.edge).filter(|x| x == e).count() > 2)
         .count();
     assert!(multi > 0, "the test needs edges crossed by several levels");
-    let chains = linedraw_core::vector::chain::chain_segments(&segs, s.topology());
+    let chains = linedraw_core::vector::chain::chain_segments(&segs, s.topology(), s.faces());
     let level = |p: Vec3| (p.dot(light) / r * niso as f32).round();
     let mut joined = 0;
     for c in &chains {

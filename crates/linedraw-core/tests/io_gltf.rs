@@ -355,8 +355,8 @@ fn a_cube_split_at_every_corner_welds_to_a_closed_surface() {
     let t = surf.topology();
     assert_eq!(t.boundary_edges, 0);
     assert_eq!(t.nonmanifold_edges, 0);
-    assert_eq!(t.edges.len(), 18);
-    assert_eq!(t.components(), 1);
+    assert_eq!(t.edge_count(), 18);
+    assert_eq!(t.components(surf.faces()), 1);
     assert!((signed_volume6(&mesh) - 6.0).abs() < 1e-6);
 }
 
@@ -475,7 +475,7 @@ fn flight_helmet_matches_its_published_figures() {
         "FlightHelmet: {} vertices after welding (55,392 before), {} boundary edges, {} components",
         s.vertices_after_weld,
         t.boundary_edges,
-        t.components()
+        t.components(surf.faces())
     );
     assert!(s.vertices_after_weld < 55_392);
     assert!(t.boundary_edges < 15_826);

@@ -22,7 +22,7 @@ fn shared_models_have_their_readme_topology_and_draw() {
             t.unreferenced_vertices,
             t.boundary_edges,
             t.nonmanifold_edges,
-            t.components(),
+            t.components(s.faces()),
         );
         let want = (
             info.vertices,
@@ -40,7 +40,7 @@ fn shared_models_have_their_readme_topology_and_draw() {
         // Every referenced vertex has finite curvature; the feature size is positive and at most
         // 0.05 r.
         for v in 0..s.vertex_count() {
-            if !t.corners(v).is_empty() {
+            if !s.corner_lists().corners(v).is_empty() {
                 assert!(
                     s.view_inputs().curv1()[v].is_finite()
                         && s.view_inputs().dcurv(v).iter().all(|d| d.is_finite()),

@@ -89,7 +89,7 @@ fn prepare(mesh: Mesh) -> Surface {
 fn sphere_contour_is_one_closed_circle() {
     let s = prepare(shapes::icosphere(1.0, 5));
     let segs = segments(&s, Vec3::new(0.0, 0.0, 4.0));
-    let chains = chain_segments(&segs, s.topology());
+    let chains = chain_segments(&segs, s.topology(), s.faces());
     check_invariants("sphere", &segs, &chains);
     let nc = segs.iter().filter(|x| x.kind == LineType::Contour).count();
     let c = of_kind(&chains, LineType::Contour);
@@ -141,9 +141,9 @@ fn sphere_contour_is_one_closed_circle() {
 fn sphere_contour_id_and_points_survive_a_small_move() {
     let s = prepare(shapes::icosphere(1.0, 5));
     let eye = Vec3::new(0.0, 0.0, 4.0);
-    let a = chain_segments(&segments(&s, eye), s.topology());
+    let a = chain_segments(&segments(&s, eye), s.topology(), s.faces());
     let eye2 = orbit(eye, Vec3::ZERO, Vec3::new(1.0, 0.3, 0.0), 0.1);
-    let b = chain_segments(&segments(&s, eye2), s.topology());
+    let b = chain_segments(&segments(&s, eye2), s.topology(), s.faces());
     let (a, b) = (
         of_kind(&a, LineType::Contour),
         of_kind(&b, LineType::Contour),
@@ -165,7 +165,7 @@ fn mean_rho(c: &Chain) -> f32 {
 fn torus_contour_is_an_outer_and_an_inner_loop() {
     let s = prepare(shapes::torus(2.0, 0.6, 200, 60));
     let segs = segments(&s, Vec3::new(0.0, -7.0, 5.0));
-    let chains = chain_segments(&segs, s.topology());
+    let chains = chain_segments(&segs, s.topology(), s.faces());
     check_invariants("torus", &segs, &chains);
     // For every angle u around the axis the tube circle has two points where n ⟂ v, so the
     // contour generator is two curves, each going once round the axis: the outer silhouette
@@ -190,7 +190,7 @@ fn torus_contour_is_an_outer_and_an_inner_loop() {
     // on trimmed (NO_EDGE) ends, while the outer loop stays closed.
     let e = 15f32.to_radians();
     let segs = segments(&s, Vec3::new(0.0, -e.cos(), e.sin()) * 8.6);
-    let chains = chain_segments(&segs, s.topology());
+    let chains = chain_segments(&segs, s.topology(), s.faces());
     check_invariants("torus 15°", &segs, &chains);
     let c = of_kind(&chains, LineType::Contour);
     assert_eq!(c.len(), 3);
@@ -248,10 +248,10 @@ fn grid_with_holes(n: u32, holes: &[(u32, u32)]) -> Mesh {
 
 /// Number of loops of boundary edges: components of a union-find over boundary edges joined
 /// at shared vertices.
-fn boundary_components(topo: &Topology) -> usize {
-    let bdy: Vec<[u32; 2]> = (0..topo.edges.len())
+fn boundary_components(topo: &Topology, faces: &[[u32; 3]]) -> usize {
+    let bdy: Vec<[u32; 2]> = (0..topo.edge_count())
         .filter(|&e| topo.is_boundary(e as u32))
-        .map(|e| topo.edges[e])
+        .map(|e| topo.edge(e, faces))
         .collect();
     let mut parent: HashMap<u32, u32> = HashMap::new();
     fn find(p: &mut HashMap<u32, u32>, x: u32) -> u32 {
@@ -282,7 +282,7 @@ fn grid_boundaries_are_one_loop_per_hole_plus_the_rim() {
     let holes = [(2, 2), (5, 5), (2, 6), (7, 1)];
     let s = prepare(grid_with_holes(10, &holes));
     let segs = segments(&s, Vec3::new(3.0, 4.0, 20.0));
-    let chains = chain_segments(&segs, s.topology());
+    let chains = chain_segments(&segs, s.topology(), s.faces());
     check_invariants("grid", &segs, &chains);
     let b = of_kind(&chains, LineType::Boundary);
     assert_eq!(b.len(), 1 + holes.len());
@@ -322,10 +322,10 @@ fn bunny_boundaries_are_closed_loops_one_per_hole() {
     let s = prepare(io::load(&p).unwrap());
     let eye = s.bsphere().center + Vec3::new(0.0, 0.0, 5.0 * s.bsphere().radius);
     let segs = segments(&s, eye);
-    let chains = chain_segments(&segs, s.topology());
+    let chains = chain_segments(&segs, s.topology(), s.faces());
     check_invariants("bunny", &segs, &chains);
     let b = of_kind(&chains, LineType::Boundary);
-    let holes = boundary_components(s.topology());
+    let holes = boundary_components(s.topology(), s.faces());
     eprintln!(
         "bunny: {holes} holes, boundary chain sizes {:?}",
         b.iter().map(|c| c.faces.len()).collect::<Vec<_>>()
@@ -347,7 +347,7 @@ fn shared_models_chain_far_below_segment_count() {
         let eye = s.bsphere().center + Vec3::new(0.0, 0.0, 5.0 * s.bsphere().radius);
         let segs = segments(&s, eye);
         let t = std::time::Instant::now();
-        let chains = chain_segments(&segs, s.topology());
+        let chains = chain_segments(&segs, s.topology(), s.faces());
         let dt = t.elapsed();
         check_invariants(info.file, &segs, &chains);
         let mut line = format!("{}: {} segs in {:.2?}", info.file, segs.len(), dt);
@@ -400,9 +400,8 @@ fn non_manifold_edge_joins_the_first_two_and_leaves_the_third_an_end() {
     let topo = Topology::build(pos.len(), &faces);
     assert_eq!(topo.nonmanifold_edges, 1);
     let e = |a: u32, b: u32| {
-        topo.edges
-            .iter()
-            .position(|&x| x == [a.min(b), a.max(b)])
+        (0..topo.edge_count())
+            .position(|x| topo.edge(x, &faces) == [a.min(b), a.max(b)])
             .unwrap() as u32
     };
     let mid = 0.5 * (pos[0] + pos[1]);
@@ -420,7 +419,7 @@ fn non_manifold_edge_joins_the_first_two_and_leaves_the_third_an_end() {
         // A piece trimmed at both ends.
         seg(c, 1, [on(0, 3), on(1, 3)], [NO_EDGE, NO_EDGE]),
     ];
-    let chains = chain_segments(&segs, &topo);
+    let chains = chain_segments(&segs, &topo, &faces);
     check_invariants("fan", &segs, &chains);
     let cc = of_kind(&chains, c);
     assert_eq!(cc.len(), 3);
@@ -473,7 +472,7 @@ fn bowtie_boundary_vertex_keeps_both_loops_closed() {
     let s = prepare(Mesh::new(pos.to_vec(), faces));
     let segs = segments(&s, Vec3::new(0.0, 0.0, 5.0));
     assert_eq!(segs.len(), 6);
-    let chains = chain_segments(&segs, s.topology());
+    let chains = chain_segments(&segs, s.topology(), s.faces());
     check_invariants("bowtie", &segs, &chains);
     let b = of_kind(&chains, LineType::Boundary);
     assert!(b.iter().all(|c| c.closed));
@@ -513,9 +512,13 @@ fn chains_do_not_depend_on_segment_order_or_direction() {
     let s = prepare(io::load(&p).unwrap());
     let eye = s.bsphere().center + Vec3::new(1.0, 2.0, 5.0) * s.bsphere().radius;
     let segs = segments(&s, eye);
-    let a = chain_segments(&segs, s.topology());
-    let b = chain_segments(&reversed(&segs), s.topology());
-    assert_eq!(a, chain_segments(&segs, s.topology()), "deterministic");
+    let a = chain_segments(&segs, s.topology(), s.faces());
+    let b = chain_segments(&reversed(&segs), s.topology(), s.faces());
+    assert_eq!(
+        a,
+        chain_segments(&segs, s.topology(), s.faces()),
+        "deterministic"
+    );
     assert_eq!(a.len(), b.len());
     for (x, y) in a.iter().zip(&b) {
         assert_eq!((x.id, x.kind, x.closed), (y.id, y.kind, y.closed));
@@ -539,13 +542,17 @@ fn bunny_long_chains_keep_their_ids_when_the_eye_moves() {
     let s = prepare(io::load(&p).unwrap());
     let c = s.bsphere().center;
     let eye = c + Vec3::new(0.0, 0.0, 5.0 * s.bsphere().radius);
-    let a = chain_segments(&segments(&s, eye), s.topology());
+    let a = chain_segments(&segments(&s, eye), s.topology(), s.faces());
     for (axis, deg) in [
         (Vec3::Y, 0.1),
         (Vec3::X, -0.1),
         (Vec3::new(1.0, 1.0, 0.0), 0.1),
     ] {
-        let b = chain_segments(&segments(&s, orbit(eye, c, axis, deg)), s.topology());
+        let b = chain_segments(
+            &segments(&s, orbit(eye, c, axis, deg)),
+            s.topology(),
+            s.faces(),
+        );
         let by_id: HashMap<u64, &Chain> = b.iter().map(|c| (c.id, c)).collect();
         let long: Vec<&Chain> = a.iter().filter(|c| c.faces.len() >= 20).collect();
         let kept: Vec<(&Chain, &Chain)> = long
@@ -614,14 +621,14 @@ fn a_reused_chainer_gives_what_a_fresh_one_gives() {
     ] {
         let segs = segments(s, eye);
         assert_eq!(
-            chainer.chain(&segs, s.topology()),
-            chain_segments(&segs, s.topology())
+            chainer.chain(&segs, s.topology(), s.faces()),
+            chain_segments(&segs, s.topology(), s.faces())
         );
     }
     // A second run over the same segments (the joining table must be clean again).
     let segs = segments(&torus, Vec3::new(0.0, -7.0, 5.0));
-    let a = chainer.chain(&segs, torus.topology());
-    assert_eq!(a, chainer.chain(&segs, torus.topology()));
+    let a = chainer.chain(&segs, torus.topology(), torus.faces());
+    assert_eq!(a, chainer.chain(&segs, torus.topology(), torus.faces()));
     assert_eq!(of_kind(&a, LineType::Contour).len(), 2);
 }
 
@@ -632,11 +639,11 @@ fn large_segment_sets_chain_with_the_invariants_and_a_reused_chainer_agrees() {
     let levels = if cfg!(debug_assertions) { 7 } else { 8 };
     let s = prepare(bumpy_sphere(levels, 110.0, 0.01));
     let segs = segments(&s, Vec3::new(0.3, 0.5, 4.0));
-    let chains = chain_segments(&segs, s.topology());
+    let chains = chain_segments(&segs, s.topology(), s.faces());
     check_invariants("bumpy", &segs, &chains);
     let mut chainer = Chainer::new();
     for _ in 0..2 {
-        assert_eq!(chainer.chain(&segs, s.topology()), chains);
+        assert_eq!(chainer.chain(&segs, s.topology(), s.faces()), chains);
     }
     assert!(segs.len() >= 50_000, "{}", segs.len());
     assert!(4 * chains.len() <= segs.len());

@@ -20,6 +20,7 @@ use crate::{FeatureFieldsReadback, GpuContext, GpuError, GpuSurface};
 use glam::Vec3;
 use linedraw_core::extract::features::max_segments_per_face;
 use linedraw_core::lines::LineType;
+use linedraw_core::mesh::topology::CornerLists;
 use linedraw_core::{ExtractParams, ExtractThresholds, Surface, View};
 
 /// What the feature lines need of the [`Surface`] beyond the uploaded ranges, kept on the
@@ -30,27 +31,26 @@ pub(crate) struct FeatureSource {
     pub(crate) center: Vec3,
     /// Bounding-sphere radius, object units.
     pub(crate) radius: f32,
-    /// `Topology::corner_offsets` and `vertex_corners` (empty for a split mesh).
+    /// The vertex → corner lists' offsets and corners (`CornerLists`; empty for a split mesh).
     adj_off: Vec<u32>,
     adj: Vec<u32>,
 }
 
 impl FeatureSource {
     pub(crate) fn new(surf: &Surface, single_range: bool) -> Self {
-        let t = &surf.topology();
+        // Made for the upload (the surface does not keep them), unless it holds them already.
+        let CornerLists { offsets, corners } = if !single_range {
+            CornerLists::default()
+        } else if let Some(lists) = surf.corner_lists_if_made() {
+            lists.clone()
+        } else {
+            CornerLists::build(surf.vertex_count(), surf.faces())
+        };
         FeatureSource {
             center: surf.bsphere().center,
             radius: surf.bsphere().radius,
-            adj_off: if single_range {
-                t.corner_offsets.clone()
-            } else {
-                Vec::new()
-            },
-            adj: if single_range {
-                t.vertex_corners.clone()
-            } else {
-                Vec::new()
-            },
+            adj_off: offsets,
+            adj: corners,
         }
     }
 }

@@ -96,6 +96,8 @@ pub fn silhouette(
 /// (`p[0]` at corner j and `p[1]` at corner j + 1 of its side j, both edge ids that edge's).
 fn outline_creases(surf: &Surface, vp: Viewpoint, threshold: f32) -> Vec<Segment> {
     let topo = &surf.topology();
+    // Made (on the first call) before the parallel pass, not inside it.
+    let lists = surf.corner_lists();
     let facing = |f: usize| {
         let c = surf.faces()[f].map(|v| surf.positions()[v as usize]);
         let n = (c[1] - c[0]).cross(c[2] - c[0]);
@@ -117,7 +119,7 @@ fn outline_creases(surf: &Surface, vp: Viewpoint, threshold: f32) -> Vec<Segment
                     continue;
                 }
                 let (a, b) = (t[j], t[(j + 1) % 3]);
-                let Some(g) = topo
+                let Some(g) = lists
                     .corners(a as usize)
                     .iter()
                     .map(|&c| c as usize / 3)

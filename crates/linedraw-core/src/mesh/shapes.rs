@@ -211,11 +211,15 @@ mod tests {
             assert_eq!((m.positions.len(), m.faces.len()), (v, f));
             let t = Topology::build(m.positions.len(), &m.faces);
             assert_eq!(
-                (t.boundary_edges, t.nonmanifold_edges, t.components()),
+                (
+                    t.boundary_edges,
+                    t.nonmanifold_edges,
+                    t.components(&m.faces)
+                ),
                 (0, 0, 1)
             );
             // Euler characteristic: 2 for spheres, 0 for the torus.
-            let chi = v as i64 - t.edges.len() as i64 + f as i64;
+            let chi = v as i64 - t.edge_count() as i64 + f as i64;
             assert_eq!(chi, if v == 128 { 0 } else { 2 });
         }
         assert!(

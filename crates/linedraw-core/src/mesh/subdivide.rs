@@ -20,7 +20,9 @@ pub fn loop_subdivide(mesh: &Mesh) -> Mesh {
     let nv = mesh.positions.len();
     let topo = Topology::build(nv, &mesh.faces);
     let p = &mesh.positions;
-    let ne = topo.edges.len();
+    let ne = topo.edge_count();
+    // Listed here, not inside the parallel pass below.
+    topo.edge_sides();
     // Per edge: the sum of the corners opposite it.
     let mut opposite = vec![Vec3::ZERO; ne];
     for (f, t) in mesh.faces.iter().enumerate() {
@@ -31,7 +33,7 @@ pub fn loop_subdivide(mesh: &Mesh) -> Mesh {
     let edge_points: Vec<Vec3> = (0..ne)
         .into_par_iter()
         .map(|e| {
-            let [a, b] = topo.edges[e];
+            let [a, b] = topo.edge(e, &mesh.faces);
             let (a, b) = (p[a as usize], p[b as usize]);
             if topo.edge_faces[e] == 2 {
                 0.375 * (a + b) + 0.125 * opposite[e]
@@ -43,7 +45,8 @@ pub fn loop_subdivide(mesh: &Mesh) -> Mesh {
     // Per vertex: neighbour sum and count, boundary neighbour sum and count, whether it touches
     // a non-manifold edge.
     let mut ring = vec![(Vec3::ZERO, 0u32, Vec3::ZERO, 0u32, false); nv];
-    for (e, &[a, b]) in topo.edges.iter().enumerate() {
+    for e in 0..ne {
+        let [a, b] = topo.edge(e, &mesh.faces);
         let n = topo.edge_faces[e];
         for (v, w) in [(a, b), (b, a)] {
             let r = &mut ring[v as usize];
@@ -114,16 +117,20 @@ mod tests {
         let m = icosphere(1.0, 2);
         let t = Topology::build(m.positions.len(), &m.faces);
         let s = loop_subdivide(&m);
-        assert_eq!(s.positions.len(), m.positions.len() + t.edges.len());
+        assert_eq!(s.positions.len(), m.positions.len() + t.edge_count());
         assert_eq!(s.faces.len(), 4 * m.faces.len());
         let ts = Topology::build(s.positions.len(), &s.faces);
         assert_eq!(
-            (ts.boundary_edges, ts.nonmanifold_edges, ts.components()),
+            (
+                ts.boundary_edges,
+                ts.nonmanifold_edges,
+                ts.components(&s.faces)
+            ),
             (0, 0, 1)
         );
         // Euler characteristic kept: sphere 2, torus 0.
         let chi = |m: &Mesh, t: &Topology| {
-            m.positions.len() as i64 - t.edges.len() as i64 + m.faces.len() as i64
+            m.positions.len() as i64 - t.edge_count() as i64 + m.faces.len() as i64
         };
         assert_eq!(chi(&s, &ts), 2);
         let tor = loop_subdivide_n(&torus(2.0, 0.5, 24, 12), 2);

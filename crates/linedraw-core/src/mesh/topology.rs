@@ -2,24 +2,79 @@
 //! connected components.
 //!
 //! A *corner* is a (face, slot) pair numbered `3 * face + slot`; corner `c` is vertex
-//! `faces[c / 3][c % 3]`. Edge `j` of a face joins its corners `j` and `(j + 1) % 3`.
+//! `faces[c / 3][c % 3]`. Edge `j` of a face (its *side* j) joins its corners `j` and
+//! `(j + 1) % 3`, and is named by the corner it starts at.
+//!
+//! The vertex → corner lists ([`CornerLists`], 14 bytes a face) are what the per-vertex
+//! passes of the preparation read; a prepared surface does not keep them
+//! ([`Surface::corner_lists`](crate::Surface::corner_lists) makes them again for the few lines
+//! that need them). The [`Topology`] kept holds the edges: each edge's face count, each
+//! face's edge ids and boundary sides (about 14.5 bytes a face); each edge's vertices are
+//! found through its first face side, listed on first use ([`Topology::edge_sides`]).
 
 use crate::prefetch;
 use rayon::prelude::*;
 use std::sync::OnceLock;
 use std::sync::atomic::{AtomicU32, Ordering};
 
-/// Connectivity of a triangle mesh, computed once.
+/// Vertex → corner adjacency in CSR form: the corners of vertex `v` are
+/// `corners[offsets[v]..offsets[v + 1]]`, in increasing corner order (so their faces in
+/// increasing face order, trimesh2's order).
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct CornerLists {
+    /// CSR offsets into [`CornerLists::corners`], one more than there are vertices.
+    pub offsets: Vec<u32>,
+    /// Corners (`3 * face + slot`) grouped by vertex.
+    pub corners: Vec<u32>,
+}
+
+impl CornerLists {
+    /// The corner lists of `faces` over `vertex_count` vertices (in parallel; the same lists
+    /// for any thread count). Every index must be below `vertex_count` (the loaders guarantee
+    /// it).
+    pub fn build(vertex_count: usize, faces: &[[u32; 3]]) -> CornerLists {
+        let (offsets, corners) = vertex_corner_csr(vertex_count, faces);
+        CornerLists { offsets, corners }
+    }
+
+    /// Number of vertices.
+    #[inline]
+    pub fn vertex_count(&self) -> usize {
+        self.offsets.len().saturating_sub(1)
+    }
+
+    /// The corners of vertex `v`, in increasing order.
+    #[inline]
+    pub fn corners(&self, v: usize) -> &[u32] {
+        &self.corners[self.offsets[v] as usize..self.offsets[v + 1] as usize]
+    }
+
+    /// The faces of vertex `v`'s corners, in corner order, or none where `v` is not a vertex
+    /// (as for a pass that looks ahead of its vertex).
+    #[inline]
+    pub fn faces_of(&self, v: usize) -> impl DoubleEndedIterator<Item = usize> + '_ {
+        let corners = if v < self.vertex_count() {
+            self.corners(v)
+        } else {
+            &[]
+        };
+        corners.iter().map(|&c| c as usize / 3)
+    }
+
+    /// Vertices used by no face.
+    pub fn unreferenced(&self) -> usize {
+        self.offsets.windows(2).filter(|w| w[0] == w[1]).count()
+    }
+}
+
+/// Connectivity of a triangle mesh, computed once: its edges, in order of (smaller, larger)
+/// vertex id.
 #[derive(Clone, Debug, Default)]
 pub struct Topology {
-    /// CSR offsets into [`Topology::vertex_corners`]: the corners of vertex `v` are
-    /// `vertex_corners[corner_offsets[v]..corner_offsets[v + 1]]`, in increasing corner order.
-    pub corner_offsets: Vec<u32>,
-    /// Corners (`3 * face + slot`) grouped by vertex.
-    pub vertex_corners: Vec<u32>,
-    /// Unique undirected edges as (smaller, larger) vertex index, sorted.
-    pub edges: Vec<[u32; 2]>,
-    /// Number of face sides on each edge: 1 = boundary, 2 = manifold interior, > 2 =
+    /// Number of vertices (used or not).
+    pub vertex_count: usize,
+    /// Number of face sides on each edge (edges are numbered in order of their (smaller,
+    /// larger) vertex id, [`Topology::edge`]): 1 = boundary, 2 = manifold interior, > 2 =
     /// non-manifold; counted up to 255 (an edge of more sides reads 255: a byte an edge, as
     /// nothing needs more than "more than two").
     pub edge_faces: Vec<u8>,
@@ -33,80 +88,83 @@ pub struct Topology {
     pub boundary_edges: usize,
     /// Edges with more than two faces.
     pub nonmanifold_edges: usize,
+    /// Each edge's first face side, listed on the first call of [`Self::edge_sides`].
+    edge_sides: OnceLock<Vec<u32>>,
     /// Connected components, counted on the first call of [`Self::components`].
     components: OnceLock<usize>,
 }
 
 impl Topology {
-    /// Builds the connectivity of `faces` over `vertex_count` vertices. Every index must be
-    /// below `vertex_count` (the loaders guarantee it).
+    /// Builds the connectivity of `faces` over `vertex_count` vertices (the corner lists are
+    /// made for it and dropped). Every index must be below `vertex_count` (the loaders
+    /// guarantee it).
     pub fn build(vertex_count: usize, faces: &[[u32; 3]]) -> Topology {
-        let mut t = Topology::corners_only(vertex_count, faces);
-        t.add_edges(faces);
-        t
+        Topology::from_corners(CornerLists::build(vertex_count, faces), faces)
     }
 
-    /// The vertex → corner lists alone, with the count of unreferenced vertices: what the
-    /// per-vertex passes of the preparation read. The edge fields stay empty until
-    /// [`Self::add_edges`] (the preparation adds them after its curvature passes,
-    /// so that the edge arrays and those passes' temporaries are not held at once).
-    pub fn corners_only(vertex_count: usize, faces: &[[u32; 3]]) -> Topology {
-        let (corner_offsets, vertex_corners) = vertex_corner_csr(vertex_count, faces);
-        let unreferenced_vertices = corner_offsets.windows(2).filter(|w| w[0] == w[1]).count();
+    /// [`Self::build`] from the corner lists of the same `faces`, already made. They are
+    /// dropped as soon as each vertex's edges are listed, before the edge arrays are joined:
+    /// the two are not held at once.
+    pub fn from_corners(lists: CornerLists, faces: &[[u32; 3]]) -> Topology {
+        let (vertex_count, unreferenced_vertices) = (lists.vertex_count(), lists.unreferenced());
+        let (edge_faces, face_edges, boundary_sides) = build_edges(lists, faces);
         Topology {
-            corner_offsets,
-            vertex_corners,
+            vertex_count,
+            boundary_edges: edge_faces.iter().filter(|&&n| n == 1).count(),
+            nonmanifold_edges: edge_faces.iter().filter(|&&n| n > 2).count(),
             unreferenced_vertices,
-            ..Topology::default()
+            edge_faces,
+            face_edges,
+            boundary_sides,
+            edge_sides: OnceLock::new(),
+            components: OnceLock::new(),
         }
     }
 
-    /// Adds the edges (`edges`, `edge_faces`, `face_edges`, `boundary_sides` and their
-    /// counts) to a [`Self::corners_only`] topology of the same `faces`.
-    pub fn add_edges(&mut self, faces: &[[u32; 3]]) {
-        let (edges, edge_faces, face_edges, boundary_sides) = build_edges(self, faces);
-        self.boundary_edges = edge_faces.iter().filter(|&&n| n == 1).count();
-        self.nonmanifold_edges = edge_faces.iter().filter(|&&n| n > 2).count();
-        self.components = OnceLock::new();
-        self.edges = edges;
-        self.edge_faces = edge_faces;
-        self.face_edges = face_edges;
-        self.boundary_sides = boundary_sides;
-    }
-
-    /// The corners of vertex `v` (see the module docs).
+    /// Number of edges.
     #[inline]
-    pub fn corners(&self, v: usize) -> &[u32] {
-        &self.vertex_corners[self.corner_offsets[v] as usize..self.corner_offsets[v + 1] as usize]
+    pub fn edge_count(&self) -> usize {
+        self.edge_faces.len()
     }
 
-    /// The faces of vertex `v`'s corners, in corner order, or none where `v` is not a vertex
-    /// (as for a pass that looks ahead of its vertex).
-    #[inline]
-    pub fn faces_of(&self, v: usize) -> impl DoubleEndedIterator<Item = usize> + '_ {
-        let corners = if v + 1 < self.corner_offsets.len() {
-            self.corners(v)
-        } else {
-            &[]
-        };
-        corners.iter().map(|&c| c as usize / 3)
-    }
-
-    /// The number of connected components (faces linked through shared vertices; vertices of
-    /// no face count for none), counted over the edges on the first call (a union-find, one
-    /// thread) and kept: only `info` and the tests ask, so the preparation does not pay. Zero
-    /// before [`Self::add_edges`].
-    pub fn components(&self) -> usize {
-        if self.edges.is_empty() {
-            return 0;
-        }
-        *self.components.get_or_init(|| {
-            count_components(
-                self.corner_offsets.len().saturating_sub(1),
-                &self.edges,
-                &self.corner_offsets,
-            )
+    /// For each edge, its first face side in face order, as the corner it starts at
+    /// (`3 * face + j` for the side from corner j to corner j + 1), listed from
+    /// [`Self::face_edges`] on the first call (one thread, one pass over the faces) and kept:
+    /// drawing needs no edge's vertices, so the preparation does not list them (6 bytes a
+    /// face).
+    pub fn edge_sides(&self) -> &[u32] {
+        self.edge_sides.get_or_init(|| {
+            let mut sides = vec![u32::MAX; self.edge_count()];
+            for (f, fe) in self.face_edges.iter().enumerate() {
+                for (j, &e) in fe.iter().enumerate() {
+                    let s = &mut sides[e as usize];
+                    if *s == u32::MAX {
+                        *s = (3 * f + j) as u32;
+                    }
+                }
+            }
+            sides
         })
+    }
+
+    /// The vertices of edge `e` as (smaller, larger) id, read from its first face side
+    /// ([`Self::edge_sides`]) in `faces` (the faces the topology was built from).
+    #[inline]
+    pub fn edge(&self, e: usize, faces: &[[u32; 3]]) -> [u32; 2] {
+        let s = self.edge_sides()[e] as usize;
+        let t = faces[s / 3];
+        let (a, b) = (t[s % 3], t[(s % 3 + 1) % 3]);
+        [a.min(b), a.max(b)]
+    }
+
+    /// The number of connected components of `faces` (the faces the topology was built from;
+    /// faces linked through shared vertices, vertices of no face count for none), counted on
+    /// the first call (a union-find over the face sides, one thread) and kept: only `info` and
+    /// the tests ask, so the preparation does not pay.
+    pub fn components(&self, faces: &[[u32; 3]]) -> usize {
+        *self
+            .components
+            .get_or_init(|| count_components(self.vertex_count, faces))
     }
 
     /// True if edge `e` has exactly one face.
@@ -116,8 +174,8 @@ impl Topology {
     }
 }
 
-/// The edge arrays of a [`Topology`]: `edges`, `edge_faces`, `face_edges`, `boundary_sides`.
-type Edges = (Vec<[u32; 2]>, Vec<u8>, Vec<[u32; 3]>, Vec<u8>);
+/// The edge arrays of a [`Topology`]: `edge_faces`, `face_edges`, `boundary_sides`.
+type Edges = (Vec<u8>, Vec<[u32; 3]>, Vec<u8>);
 
 /// Vertices per parallel block of the edge construction.
 const BLOCK: usize = 1024;
@@ -141,54 +199,55 @@ fn upper_neighbours(v: usize, faces: &[[u32; 3]], corners: &[u32], out: &mut Vec
     out.sort_unstable();
 }
 
-/// Edges sorted by (smaller, larger) vertex, each edge's face count, each face's edge ids and
-/// boundary-side bits. One parallel pass over blocks of vertices lists each vertex's edges to
-/// larger-numbered neighbours (in order, with their face counts) and where they start in the
-/// block's list; the blocks' lists are concatenated. Then each face side finds its edge among
-/// the few of its smaller vertex (a pass over faces that reads only vertex-ordered arrays, no
-/// per-side table). `topo` holds the vertex → corner lists of `faces`.
-fn build_edges(topo: &Topology, faces: &[[u32; 3]]) -> Edges {
-    let vertex_count = topo.corner_offsets.len().saturating_sub(1);
-    let corner_offsets = &topo.corner_offsets;
+/// Each edge's face count (edges in order of (smaller, larger) vertex), each face's edge ids
+/// and boundary-side bits. One parallel pass over blocks of vertices lists each vertex's
+/// edges to larger-numbered neighbours (in order, with their face counts) and where they
+/// start in the block's list; the corner lists are then dropped and the blocks' lists
+/// joined. Then each face side finds its edge among the few of its smaller vertex (a pass
+/// over faces that reads only vertex-ordered arrays, no per-side table).
+fn build_edges(lists: CornerLists, faces: &[[u32; 3]]) -> Edges {
+    let vertex_count = lists.vertex_count();
+    let corner_offsets = &lists.offsets;
     // first[v]: the index of vertex v's first edge (block-local until the blocks are joined);
     // first[vertex_count]: the edge count.
     let mut first = vec![0u32; vertex_count + 1];
-    let parts: Vec<(Vec<[u32; 2]>, Vec<u8>)> = first[..vertex_count]
+    // Per block: each edge's larger vertex (needed only while the faces find their edges)
+    // and face count.
+    let parts: Vec<(Vec<u32>, Vec<u8>)> = first[..vertex_count]
         .par_chunks_mut(BLOCK)
         .enumerate()
         .map_init(Vec::new, |nb, (b, first)| {
             let start = b * BLOCK;
             let end = start + first.len();
             let sides = corner_offsets[end] - corner_offsets[start];
-            let (mut e, mut n) = (
-                Vec::with_capacity(sides as usize / 2 + 16),
-                Vec::with_capacity(sides as usize / 2 + 16),
-            );
+            let cap = sides as usize / 2 + 16;
+            let (mut up, mut n) = (Vec::with_capacity(cap), Vec::with_capacity(cap));
             for (v, fv) in (start..end).zip(first.iter_mut()) {
-                for f in topo.faces_of(v + prefetch::AHEAD) {
+                for f in lists.faces_of(v + prefetch::AHEAD) {
                     prefetch::hint(faces.get(f));
                 }
-                *fv = e.len() as u32;
-                upper_neighbours(v, faces, topo.corners(v), nb);
+                *fv = up.len() as u32;
+                upper_neighbours(v, faces, lists.corners(v), nb);
                 for (i, &w) in nb.iter().enumerate() {
                     if i == 0 || nb[i - 1] != w {
-                        e.push([v as u32, w]);
+                        up.push(w);
                         n.push(0u8);
                     }
                     let k = n.last_mut().expect("an edge was pushed");
                     *k = k.saturating_add(1);
                 }
             }
-            (e, n)
+            (up, n)
         })
         .collect();
+    drop(lists);
     // The blocks' lists end to end, and their vertices' first edges made global.
     let total: usize = parts.iter().map(|p| p.0.len()).sum();
-    let (mut edges, mut edge_faces) = (Vec::with_capacity(total), Vec::with_capacity(total));
+    let (mut upper, mut edge_faces) = (Vec::with_capacity(total), Vec::with_capacity(total));
     let mut block_first = Vec::with_capacity(parts.len());
-    for (e, n) in &parts {
-        block_first.push(edges.len() as u32);
-        edges.extend_from_slice(e);
+    for (up, n) in &parts {
+        block_first.push(upper.len() as u32);
+        upper.extend_from_slice(up);
         edge_faces.extend_from_slice(n);
     }
     drop(parts);
@@ -205,14 +264,16 @@ fn build_edges(topo: &Topology, faces: &[[u32; 3]]) -> Edges {
                 let (a, b) = (a.min(b), a.max(b));
                 let (lo, hi) = (first[a as usize] as usize, first[a as usize + 1] as usize);
                 // Every side was listed at its smaller vertex, so its edge is there.
-                let k = edges[lo..hi]
+                let k = upper[lo..hi]
                     .iter()
-                    .position(|e| e[1] == b)
+                    .position(|&w| w == b)
                     .expect("each face side has an edge");
                 (lo + k) as u32
             })
         })
         .collect();
+    drop(upper);
+    drop(first);
     let boundary_sides = face_edges
         .par_iter()
         .map(|fe| {
@@ -221,7 +282,7 @@ fn build_edges(topo: &Topology, faces: &[[u32; 3]]) -> Edges {
             })
         })
         .collect();
-    (edges, edge_faces, face_edges, boundary_sides)
+    (edge_faces, face_edges, boundary_sides)
 }
 
 /// Faces from which the vertex → corner lists are built in parallel.
@@ -327,11 +388,11 @@ fn vertex_corner_csr_serial(vertex_count: usize, faces: &[[u32; 3]]) -> (Vec<u32
     (offsets, corners)
 }
 
-/// Connected components of the vertices joined by `edges` (a union-find), counting only
-/// referenced vertices (those with corners in `offsets`): the components of the faces, since
-/// every face's vertices are joined by its edges.
-fn count_components(vertex_count: usize, edges: &[[u32; 2]], offsets: &[u32]) -> usize {
+/// Connected components of the vertices joined by the sides of `faces` (a union-find),
+/// counting only vertices of some face: the components of the faces.
+fn count_components(vertex_count: usize, faces: &[[u32; 3]]) -> usize {
     let mut parent: Vec<u32> = (0..vertex_count as u32).collect();
+    let mut used = vec![false; vertex_count];
     fn find(parent: &mut [u32], mut x: u32) -> u32 {
         while parent[x as usize] != x {
             let p = parent[parent[x as usize] as usize];
@@ -340,55 +401,71 @@ fn count_components(vertex_count: usize, edges: &[[u32; 2]], offsets: &[u32]) ->
         }
         x
     }
-    for &[a, b] in edges {
-        let (a, b) = (find(&mut parent, a), find(&mut parent, b));
-        if a != b {
-            parent[a.max(b) as usize] = a.min(b);
+    for t in faces {
+        for j in 0..3 {
+            used[t[j] as usize] = true;
+            let (a, b) = (find(&mut parent, t[j]), find(&mut parent, t[(j + 1) % 3]));
+            if a != b {
+                parent[a.max(b) as usize] = a.min(b);
+            }
         }
     }
     (0..vertex_count)
-        .filter(|&v| offsets[v] != offsets[v + 1] && find(&mut parent, v as u32) == v as u32)
+        .filter(|&v| used[v] && find(&mut parent, v as u32) == v as u32)
         .count()
 }
-
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Every edge's (smaller, larger) vertices, through its first side.
+    fn pairs(t: &Topology, faces: &[[u32; 3]]) -> Vec<[u32; 2]> {
+        (0..t.edge_count()).map(|e| t.edge(e, faces)).collect()
+    }
 
     #[test]
     fn two_triangles_square_and_a_separate_triangle() {
         // Square 0-1-2-3 as two faces, triangle 4-5-6 apart, vertex 7 unused.
         let faces = [[0, 1, 2], [0, 2, 3], [4, 5, 6]];
         let t = Topology::build(8, &faces);
-        assert_eq!(t.edges.len(), 5 + 3);
+        assert_eq!(t.edge_count(), 5 + 3);
         assert_eq!(t.boundary_edges, 4 + 3);
         assert_eq!(t.nonmanifold_edges, 0);
-        assert_eq!(t.components(), 2);
+        assert_eq!(t.components(&faces), 2);
         assert_eq!(t.unreferenced_vertices, 1);
-        // The diagonal 0-2 is shared by both faces.
+        assert_eq!(t.vertex_count, 8);
+        // The diagonal 0-2 is shared by both faces; its first side is face 0's side 2 (2 → 0).
         let d = t.face_edges[0][2];
-        assert_eq!(t.edges[d as usize], [0, 2]);
+        assert_eq!(t.edge(d as usize, &faces), [0, 2]);
+        assert_eq!(t.edge_sides()[d as usize], 2);
         assert_eq!(t.face_edges[1][0], d);
         assert_eq!(t.edge_faces[d as usize], 2);
-        assert_eq!(t.corners(0), &[0, 3]);
-        assert_eq!(t.corners(2), &[2, 4]);
-        assert!(t.corners(7).is_empty());
+        let c = CornerLists::build(8, &faces);
+        assert_eq!(c.corners(0), &[0, 3]);
+        assert_eq!(c.corners(2), &[2, 4]);
+        assert!(c.corners(7).is_empty());
+        assert_eq!((c.vertex_count(), c.unreferenced()), (8, 1));
+        assert_eq!(c.faces_of(2).collect::<Vec<_>>(), [0, 1]);
+        assert_eq!(c.faces_of(8).count(), 0);
     }
 
-    /// Edges, face counts, face edge ids and boundary bits by the plain method: sort every
-    /// face side's (smaller, larger) pair.
-    fn reference_edges(faces: &[[u32; 3]]) -> Edges {
+    /// Edges (vertex pairs), first sides, face counts, face edge ids and boundary bits by the
+    /// plain method: sort every face side's (smaller, larger) pair with its corner.
+    fn reference_edges(faces: &[[u32; 3]]) -> (Vec<[u32; 2]>, Vec<u32>, Edges) {
         let side = |t: &[u32; 3], j: usize| [t[j].min(t[(j + 1) % 3]), t[j].max(t[(j + 1) % 3])];
-        let mut all: Vec<[u32; 2]> = faces
+        let mut all: Vec<([u32; 2], u32)> = faces
             .iter()
-            .flat_map(|t| (0..3).map(|j| side(t, j)))
+            .enumerate()
+            .flat_map(|(f, t)| (0..3).map(move |j| (side(t, j), (3 * f + j) as u32)))
             .collect();
         all.sort();
         let mut edges: Vec<[u32; 2]> = Vec::new();
+        let mut sides: Vec<u32> = Vec::new();
         let mut counts: Vec<u32> = Vec::new();
-        for e in all {
+        for (e, s) in all {
             if edges.last() != Some(&e) {
                 edges.push(e);
+                sides.push(s);
                 counts.push(0);
             }
             *counts.last_mut().unwrap() += 1;
@@ -402,7 +479,7 @@ mod tests {
             .map(|fe| (0..3).fold(0u8, |m, j| m | ((counts[fe[j] as usize] == 1) as u8) << j))
             .collect();
         let counts = counts.iter().map(|&n| n.min(255) as u8).collect();
-        (edges, counts, face_edges, bits)
+        (edges, sides, (counts, face_edges, bits))
     }
 
     #[test]
@@ -423,9 +500,10 @@ mod tests {
         // An edge of 300 faces: its count stops at 255, still non-manifold.
         faces.extend((0..300).map(|k| [7, 8, 9 + k % 5]));
         let t = Topology::build(blob.positions.len(), &faces);
-        let (edges, counts, face_edges, bits) = reference_edges(&faces);
-        assert!(t.corner_offsets.len() > 3 * BLOCK);
-        assert_eq!(t.edges, edges);
+        let (edges, sides, (counts, face_edges, bits)) = reference_edges(&faces);
+        assert!(t.vertex_count > 3 * BLOCK);
+        assert_eq!(pairs(&t, &faces), edges);
+        assert_eq!(t.edge_sides(), sides);
         assert_eq!(t.edge_faces, counts);
         assert_eq!(t.face_edges, face_edges);
         assert_eq!(t.boundary_sides, bits);
@@ -459,28 +537,32 @@ mod tests {
     }
 
     #[test]
-    fn corners_then_edges_is_the_whole_build() {
+    fn from_corners_is_the_whole_build() {
         let blob = crate::mesh::shapes::builtin("blob").unwrap();
-        let whole = Topology::build(blob.positions.len() + 3, &blob.faces);
-        let mut t = Topology::corners_only(blob.positions.len() + 3, &blob.faces);
-        assert_eq!(t.corner_offsets, whole.corner_offsets);
-        assert_eq!(t.vertex_corners, whole.vertex_corners);
-        assert_eq!(t.unreferenced_vertices, 3);
-        assert!(t.edges.is_empty() && t.face_edges.is_empty() && t.components() == 0);
-        t.add_edges(&blob.faces);
-        assert_eq!(t.edges, whole.edges);
+        let nv = blob.positions.len() + 3;
+        let whole = Topology::build(nv, &blob.faces);
+        let lists = CornerLists::build(nv, &blob.faces);
+        assert_eq!(lists.unreferenced(), 3);
+        let t = Topology::from_corners(lists, &blob.faces);
+        assert_eq!(t.edge_sides(), whole.edge_sides());
         assert_eq!(t.edge_faces, whole.edge_faces);
         assert_eq!(t.face_edges, whole.face_edges);
         assert_eq!(t.boundary_sides, whole.boundary_sides);
         assert_eq!(
-            (t.boundary_edges, t.nonmanifold_edges, t.components()),
+            (
+                t.boundary_edges,
+                t.nonmanifold_edges,
+                t.unreferenced_vertices,
+                t.components(&blob.faces)
+            ),
             (
                 whole.boundary_edges,
                 whole.nonmanifold_edges,
-                whole.components()
+                3,
+                whole.components(&blob.faces)
             )
         );
-        assert_eq!(t.components(), 1);
+        assert_eq!(t.components(&blob.faces), 1);
     }
 
     #[test]
@@ -489,6 +571,7 @@ mod tests {
         let t = Topology::build(5, &faces);
         assert_eq!(t.nonmanifold_edges, 1);
         assert_eq!(t.boundary_edges, 6);
-        assert_eq!(t.components(), 1);
+        assert_eq!(t.components(&faces), 1);
+        assert_eq!(t.edge_sides()[t.face_edges[2][0] as usize], 0);
     }
 }

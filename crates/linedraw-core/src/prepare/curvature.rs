@@ -17,7 +17,7 @@
 //! vectorises better than the same operations written lane-wise). Every fit and sum is bit for
 //! bit what the one-face or one-vertex loops of the module `scalar` (kept for the tests) give.
 
-use crate::mesh::topology::Topology;
+use crate::mesh::topology::CornerLists;
 use crate::prefetch;
 use crate::prepare::lanes::{self, D, F, LANES, M, V3, avx2_twin, has_avx2};
 use crate::prepare::normals::normalize_or_x;
@@ -34,10 +34,10 @@ pub struct Curvature {
     pub curv1: Vec<f32>,
     /// The other principal curvature.
     pub curv2: Vec<f32>,
-    /// Unit direction of `curv1`, tangent to the surface.
+    /// Unit direction of `curv1`, tangent to the surface. (The direction of `curv2`, pdir2,
+    /// is not stored: it is normal × pdir1, bit for bit as [`diagonalize_curv`] makes it, see
+    /// [`Curvature::pdir2`].)
     pub pdir1: Vec<Vec3>,
-    /// Unit direction of `curv2`: normal × pdir1.
-    pub pdir2: Vec<Vec3>,
 }
 
 impl Curvature {
@@ -47,8 +47,15 @@ impl Curvature {
             curv1: vec![0.0; n],
             curv2: vec![0.0; n],
             pdir1: vec![Vec3::ZERO; n],
-            pdir2: vec![Vec3::ZERO; n],
         }
+    }
+
+    /// The unit direction of `curv2` at vertex `v` of unit normal `normal` (the normal the
+    /// curvature pass was given): normal × pdir1, the operation [`diagonalize_curv`] makes it
+    /// with, so the same bits.
+    #[inline]
+    pub fn pdir2(&self, v: usize, normal: Vec3) -> Vec3 {
+        normal.cross(self.pdir1[v])
     }
 }
 
@@ -155,22 +162,41 @@ pub fn diagonalize_curv(
 }
 
 /// A per-face least-squares fit in its face frame (t, b): the second fundamental form
-/// (ku, kuv, kv, unused) or the derivative of curvature (C111, C112, C122, C222). `ok` is false
+/// (ku, kuv, kv, unused) or the derivative of curvature (C111, C112, C122, C222), or none
 /// where the system was singular (degenerate faces), which then contribute nothing, as in
-/// trimesh2. The frame is not kept (20 bytes a face, not 44): the sums make it again from the
-/// face's corners (`face_frame_l`), by the same operations, so with the same bits.
-#[derive(Clone, Copy, Debug, Default)]
+/// trimesh2. The frame is not kept and "none" is a marker in `k[0]` (16 bytes a face, not
+/// 44): the sums make the frame again from the face's corners (`face_frame_l`), by the same
+/// operations, so with the same bits.
+#[derive(Clone, Copy, Debug)]
 pub struct FaceFit {
     k: [f32; 4],
-    ok: bool,
+}
+
+/// The bits of `k[0]` in a fit that is none: a signalling NaN, which no arithmetic makes
+/// (operations give quiet NaNs), so no fit that was solved reads as none.
+const NO_FIT: u32 = 0x7f80_0001;
+
+impl Default for FaceFit {
+    /// No fit.
+    fn default() -> Self {
+        FaceFit {
+            k: [f32::from_bits(NO_FIT), 0.0, 0.0, 0.0],
+        }
+    }
 }
 
 impl FaceFit {
+    /// Whether the system was solved (the fit contributes).
+    #[inline(always)]
+    fn ok(&self) -> bool {
+        self.k[0].to_bits() != NO_FIT
+    }
+
     /// The fit, or None where its system was singular.
     #[cfg(test)]
     #[inline]
     fn get(&self) -> Option<[f32; 4]> {
-        self.ok.then_some(self.k)
+        self.ok().then_some(self.k)
     }
 }
 
@@ -182,7 +208,7 @@ fn initial_frame(
     positions: &[Vec3],
     faces: &[[u32; 3]],
     n: Vec3,
-    topo: &Topology,
+    topo: &CornerLists,
 ) -> (Vec3, Vec3) {
     let d = match topo.corners(v).last() {
         Some(&c) => {
@@ -275,6 +301,18 @@ fn gather(points: &[Vec3], f: &[[u32; 3]; LANES], k: usize) -> V3 {
     out
 }
 
+/// pdir2 ([`Curvature::pdir2`]) at corner `k` of eight faces.
+#[inline(always)]
+fn gather_pdir2(normals: &[Vec3], curv: &Curvature, f: &[[u32; 3]; LANES], k: usize) -> V3 {
+    let mut out = V3::splat(Vec3::ZERO);
+    for l in 0..LANES {
+        let v = f[l][k] as usize;
+        let p = curv.pdir2(v, normals[v]);
+        (out.x.0[l], out.y.0[l], out.z.0[l]) = (p.x, p.y, p.z);
+    }
+    out
+}
+
 /// The second-fundamental-form fits of eight faces (see [`curvatures`]).
 #[inline(always)]
 fn curvature_fit_l(positions: &[Vec3], normals: &[Vec3], f: &[[u32; 3]; LANES]) -> ([D; 3], M) {
@@ -309,44 +347,42 @@ fn store_fit(out: &mut FaceFit, l: usize, k: &[D], ok: M) {
     *out = if ok.0[l] {
         FaceFit {
             k: std::array::from_fn(|i| k.get(i).map_or(0.0, |x| x.0[l] as f32)),
-            ok: true,
         }
     } else {
         FaceFit::default()
     };
 }
 
-/// Asks the cache for the fits, corner areas and corners of the faces around vertex `v` (see
+/// Asks the cache for the fits, corner weights and corners of the faces around vertex `v` (see
 /// [`prefetch`]).
 #[inline(always)]
 fn prefetch_fits(v: usize, f: &FitsOfFaces) {
     for face in f.topo.faces_of(v) {
         prefetch::hint(f.fits.get(face));
-        prefetch::hint(f.corner_areas.get(face));
+        prefetch::hint(f.corner_weights.get(face));
         prefetch::hint(f.faces.get(face));
     }
 }
 
-/// Computes curvatures from positions, unit normals and corner areas. `fits` is scratch space
-/// (one entry per face), kept so that [`dcurv`] can reuse the allocation.
-#[allow(clippy::too_many_arguments)]
+/// Computes curvatures from positions, unit normals and corner weights (each corner's area
+/// over its vertex's point area, [`corner_weights`](crate::prepare::pointareas::corner_weights)).
+/// `fits` is scratch space (one entry per face), kept so that [`dcurv`] can reuse the
+/// allocation.
 pub fn curvatures(
     positions: &[Vec3],
     faces: &[[u32; 3]],
     normals: &[Vec3],
-    corner_areas: &[[f32; 3]],
-    point_areas: &[f32],
-    topo: &Topology,
+    corner_weights: &[[f32; 3]],
+    topo: &CornerLists,
     fits: &mut Vec<FaceFit>,
 ) -> Curvature {
     curvature_fits(positions, faces, normals, fits);
     accumulate_curvature(&CurvatureSums {
         normals,
-        point_areas,
         of_faces: FitsOfFaces {
             positions,
             faces,
-            corner_areas,
+            corner_weights,
             topo,
             fits,
         },
@@ -437,20 +473,20 @@ avx2_twin!(curvature_fit_chunk_avx2 = curvature_fit_chunk(
 pub fn dcurv(
     positions: &[Vec3],
     faces: &[[u32; 3]],
+    normals: &[Vec3],
     curv: &Curvature,
-    corner_areas: &[[f32; 3]],
-    point_areas: &[f32],
-    topo: &Topology,
+    corner_weights: &[[f32; 3]],
+    topo: &CornerLists,
     fits: &mut Vec<FaceFit>,
 ) -> Vec<[f32; 4]> {
-    dcurv_fits(positions, faces, curv, fits);
+    dcurv_fits(positions, faces, normals, curv, fits);
     accumulate_dcurv(&DcurvSums {
+        normals,
         curv,
-        point_areas,
         of_faces: FitsOfFaces {
             positions,
             faces,
-            corner_areas,
+            corner_weights,
             topo,
             fits,
         },
@@ -459,7 +495,13 @@ pub fn dcurv(
 
 /// The derivative-of-curvature fit of each face, eight faces at a time, into `fits` (see
 /// [`dcurv`]).
-fn dcurv_fits(positions: &[Vec3], faces: &[[u32; 3]], curv: &Curvature, fits: &mut Vec<FaceFit>) {
+fn dcurv_fits(
+    positions: &[Vec3],
+    faces: &[[u32; 3]],
+    normals: &[Vec3],
+    curv: &Curvature,
+    fits: &mut Vec<FaceFit>,
+) {
     // Every entry is written; only the length matters.
     fits.resize(faces.len(), FaceFit::default());
     face_chunks(
@@ -468,19 +510,25 @@ fn dcurv_fits(positions: &[Vec3], faces: &[[u32; 3]], curv: &Curvature, fits: &m
         |v| {
             prefetch::hint(positions.get(v));
             prefetch::hint(curv.pdir1.get(v));
-            prefetch::hint(curv.pdir2.get(v));
+            prefetch::hint(normals.get(v));
             prefetch::hint(curv.curv1.get(v));
             prefetch::hint(curv.curv2.get(v));
         },
-        |out, fs| dcurv_fit_chunk(out, fs, positions, curv),
+        |out, fs| dcurv_fit_chunk(out, fs, positions, normals, curv),
         // SAFETY: `face_chunks` calls this only where `has_avx2` saw the CPU run AVX2.
-        |out, fs| unsafe { dcurv_fit_chunk_avx2(out, fs, positions, curv) },
+        |out, fs| unsafe { dcurv_fit_chunk_avx2(out, fs, positions, normals, curv) },
     );
 }
 
 /// The derivative fits of a chunk of up to eight faces into `out`.
 #[inline(always)]
-fn dcurv_fit_chunk(out: &mut [FaceFit], fs: &[[u32; 3]], positions: &[Vec3], curv: &Curvature) {
+fn dcurv_fit_chunk(
+    out: &mut [FaceFit],
+    fs: &[[u32; 3]],
+    positions: &[Vec3],
+    normals: &[Vec3],
+    curv: &Curvature,
+) {
     let f = lane_items(fs.len()).map(|l| fs[l]);
     let (e, t, b) = face_frame_l(positions, &f);
     // Loops, not closures: a closure is compiled apart, without AVX2, and not always inlined.
@@ -491,7 +539,10 @@ fn dcurv_fit_chunk(out: &mut [FaceFit], fs: &[[u32; 3]], positions: &[Vec3], cur
             let v = f[l][j] as usize;
             (k1[l], k2[l]) = (curv.curv1[v], curv.curv2[v]);
         }
-        let (p1, p2) = (gather(&curv.pdir1, &f, j), gather(&curv.pdir2, &f, j));
+        let (p1, p2) = (
+            gather(&curv.pdir1, &f, j),
+            gather_pdir2(normals, curv, &f, j),
+        );
         fcurv[j] = proj_curv_lanes(p1, p2, [F(k1), F::splat(0.0), F(k2)], t, b);
     }
     let zero = D::splat(0.0);
@@ -526,27 +577,28 @@ avx2_twin!(dcurv_fit_chunk_avx2 = dcurv_fit_chunk(
     out: &mut [FaceFit],
     fs: &[[u32; 3]],
     positions: &[Vec3],
+    normals: &[Vec3],
     curv: &Curvature
 ));
 
 /// The `i`-th corner term of eight vertices: the fit (t, b, k) of the corner's face and the
-/// corner's area, with `on` false in the lanes whose vertex has fewer corners or whose fit
+/// corner's weight, with `on` false in the lanes whose vertex has fewer corners or whose fit
 /// was singular (those lanes hold an arbitrary frame and add nothing).
 struct CornerTerms {
     on: M,
     t: V3,
     b: V3,
     k: [F; 4],
-    area: F,
+    weight: F,
 }
 
-/// What the per-vertex sums read of each face around a vertex: its fit, its corner areas,
+/// What the per-vertex sums read of each face around a vertex: its fit, its corner weights,
 /// and its corners (whose positions give the fit's frame again, [`frame_of_corners`]).
 struct FitsOfFaces<'a> {
     positions: &'a [Vec3],
     faces: &'a [[u32; 3]],
-    corner_areas: &'a [[f32; 3]],
-    topo: &'a Topology,
+    corner_weights: &'a [[f32; 3]],
+    topo: &'a CornerLists,
     fits: &'a [FaceFit],
 }
 
@@ -558,14 +610,14 @@ fn corner_terms(corners: &[&[u32]; LANES], i: usize, of: &FitsOfFaces) -> Corner
     let mut on = [false; LANES];
     let mut p = [[[0.0f32; LANES]; 3]; 3];
     let mut k = [[0.0f32; LANES]; 4];
-    let mut area = [0.0f32; LANES];
+    let mut weight = [0.0f32; LANES];
     for l in 0..LANES {
         let Some(&c) = corners[l].get(i) else {
             continue;
         };
         let (f, j) = (c as usize / 3, c as usize % 3);
         let fit = &of.fits[f];
-        if !fit.ok {
+        if !fit.ok() {
             continue;
         }
         on[l] = true;
@@ -578,7 +630,7 @@ fn corner_terms(corners: &[&[u32]; LANES], i: usize, of: &FitsOfFaces) -> Corner
         for (kq, &fk) in k.iter_mut().zip(&fit.k) {
             kq[l] = fk;
         }
-        area[l] = of.corner_areas[f][j];
+        weight[l] = of.corner_weights[f][j];
     }
     let v3 = |a: [[f32; LANES]; 3]| V3 {
         x: F(a[0]),
@@ -591,13 +643,13 @@ fn corner_terms(corners: &[&[u32]; LANES], i: usize, of: &FitsOfFaces) -> Corner
         t,
         b,
         k: k.map(F),
-        area: F(area),
+        weight: F(weight),
     }
 }
 
 /// The corner lists of the `n` (≤ eight) vertices from `v0` on, empty in the lanes past them.
 #[inline(always)]
-fn lane_corners(topo: &Topology, v0: usize, n: usize) -> [&[u32]; LANES] {
+fn lane_corners(topo: &CornerLists, v0: usize, n: usize) -> [&[u32]; LANES] {
     std::array::from_fn(|l| if l < n { topo.corners(v0 + l) } else { &[] })
 }
 
@@ -630,20 +682,19 @@ impl Project<4> for DcurvInFrame {
 }
 
 /// Sums the `N` components of each lane's corner terms, each rotated into the lane's frame
-/// (`frame`) and weighted by the corner's share of the lane's point area `pa`, corner by
-/// corner in corner order: per lane, the serial sum `acc += wt * term`.
+/// (`frame`) and weighted by the corner's share of its vertex's point area (its weight),
+/// corner by corner in corner order: per lane, the serial sum `acc += wt * term`.
 #[inline(always)]
 fn sum_corner_terms<const N: usize>(
     corners: &[&[u32]; LANES],
     of: &FitsOfFaces,
-    pa: F,
     frame: &impl Project<N>,
 ) -> [F; N] {
     let mut acc = [F::splat(0.0); N];
     let deg = corners.iter().map(|c| c.len()).max().unwrap_or(0);
     for i in 0..deg {
         let c = corner_terms(corners, i, of);
-        let wt = c.area / pa;
+        let wt = c.weight;
         let term = frame.project(&c);
         for q in 0..N {
             acc[q] = F::select(c.on, acc[q] + wt * term[q], acc[q]);
@@ -662,21 +713,20 @@ fn accumulate_curvature(a: &CurvatureSums) -> Curvature {
         out.curv1.par_chunks_mut(LANES),
         out.curv2.par_chunks_mut(LANES),
         out.pdir1.par_chunks_mut(LANES),
-        out.pdir2.par_chunks_mut(LANES),
     )
         .into_par_iter()
         .enumerate()
         .with_min_len(64)
-        .for_each(|(i, (k1, k2, d1, d2))| {
+        .for_each(|(i, (k1, k2, d1))| {
             let v0 = i * LANES;
             for v in v0 + LANES..v0 + 2 * LANES {
                 prefetch_fits(v, &a.of_faces);
             }
             if use_avx2 {
                 // SAFETY: `has_avx2` saw the CPU run AVX2.
-                unsafe { curvature_sums_avx2(a, v0, k1, k2, d1, d2) }
+                unsafe { curvature_sums_avx2(a, v0, k1, k2, d1) }
             } else {
-                curvature_sums(a, v0, k1, k2, d1, d2)
+                curvature_sums(a, v0, k1, k2, d1)
             }
         });
     out
@@ -685,20 +735,13 @@ fn accumulate_curvature(a: &CurvatureSums) -> Curvature {
 /// The inputs of the per-vertex curvature sums.
 struct CurvatureSums<'a> {
     normals: &'a [Vec3],
-    point_areas: &'a [f32],
     of_faces: FitsOfFaces<'a>,
 }
 
-/// The curvatures of the (up to eight) vertices from `v0` on, into `k1`, `k2`, `d1`, `d2`.
+/// The curvatures of the (up to eight) vertices from `v0` on, into `k1`, `k2`, `d1` (pdir2
+/// is not kept: [`Curvature::pdir2`]).
 #[inline(always)]
-fn curvature_sums(
-    a: &CurvatureSums,
-    v0: usize,
-    k1: &mut [f32],
-    k2: &mut [f32],
-    d1: &mut [Vec3],
-    d2: &mut [Vec3],
-) {
+fn curvature_sums(a: &CurvatureSums, v0: usize, k1: &mut [f32], k2: &mut [f32], d1: &mut [Vec3]) {
     let n = k1.len();
     let of = &a.of_faces;
     let corners = lane_corners(of.topo, v0, n);
@@ -707,11 +750,10 @@ fn curvature_sums(
         initial_frame(v, of.positions, of.faces, a.normals[v], of.topo)
     });
     let (u0, w0) = (V3::from_fn(|l| frames[l].0), V3::from_fn(|l| frames[l].1));
-    let pa = F::from_fn(|l| a.point_areas[v0 + l.min(n - 1)]);
-    let k = sum_corner_terms(&corners, of, pa, &CurvInFrame(u0, w0));
+    let k = sum_corner_terms(&corners, of, &CurvInFrame(u0, w0));
     for l in 0..n {
         let (u, w) = frames[l];
-        (d1[l], d2[l], k1[l], k2[l]) =
+        (d1[l], _, k1[l], k2[l]) =
             diagonalize_curv(u, w, [k[0].0[l], k[1].0[l], k[2].0[l]], a.normals[v0 + l]);
     }
 }
@@ -721,8 +763,7 @@ avx2_twin!(curvature_sums_avx2 = curvature_sums(
     v0: usize,
     k1: &mut [f32],
     k2: &mut [f32],
-    d1: &mut [Vec3],
-    d2: &mut [Vec3]
+    d1: &mut [Vec3]
 ));
 
 /// Each vertex's derivative of curvature: its faces' fits rotated into its (pdir1, pdir2)
@@ -751,8 +792,8 @@ fn accumulate_dcurv(a: &DcurvSums) -> Vec<[f32; 4]> {
 
 /// The inputs of the per-vertex derivative sums.
 struct DcurvSums<'a> {
+    normals: &'a [Vec3],
     curv: &'a Curvature,
-    point_areas: &'a [f32],
     of_faces: FitsOfFaces<'a>,
 }
 
@@ -763,9 +804,8 @@ fn dcurv_sums(a: &DcurvSums, v0: usize, out: &mut [[f32; 4]]) {
     let corners = lane_corners(a.of_faces.topo, v0, n);
     let lane_v = |l: usize| v0 + l.min(n - 1);
     let p1 = V3::from_fn(|l| a.curv.pdir1[lane_v(l)]);
-    let p2 = V3::from_fn(|l| a.curv.pdir2[lane_v(l)]);
-    let pa = F::from_fn(|l| a.point_areas[lane_v(l)]);
-    let d = sum_corner_terms(&corners, &a.of_faces, pa, &DcurvInFrame(p1, p2));
+    let p2 = V3::from_fn(|l| a.curv.pdir2(lane_v(l), a.normals[lane_v(l)]));
+    let d = sum_corner_terms(&corners, &a.of_faces, &DcurvInFrame(p1, p2));
     for (l, o) in out.iter_mut().enumerate() {
         *o = d.map(|x| x.0[l]);
     }
@@ -778,7 +818,7 @@ mod tests {
     use super::*;
     use crate::mesh::Mesh;
     use crate::prepare::normals::vertex_normals;
-    use crate::prepare::pointareas::{corner_areas, point_areas};
+    use crate::prepare::pointareas::{corner_areas, corner_weights, point_areas};
 
     fn bits(v: &[Vec3]) -> Vec<[u32; 3]> {
         v.iter().map(|p| p.to_array().map(f32::to_bits)).collect()
@@ -787,12 +827,13 @@ mod tests {
     /// The eight-lane passes against the scalar ones, bit for bit, on `mesh`.
     fn lanes_match_scalar(mesh: &Mesh) {
         let (p, f) = (&mesh.positions, &mesh.faces);
-        let topo = Topology::build(p.len(), f);
+        let topo = CornerLists::build(p.len(), f);
         let n = vertex_normals(p, f, &topo);
         let ca = corner_areas(p, f);
         let pa = point_areas(&ca, &topo, p.len());
         let (mut fits_l, mut fits_s) = (Vec::new(), Vec::new());
-        let cl = curvatures(p, f, &n, &ca, &pa, &topo, &mut fits_l);
+        let w = corner_weights(ca.clone(), &pa, f);
+        let cl = curvatures(p, f, &n, &w, &topo, &mut fits_l);
         scalar::curvature_fits(p, f, &n, &mut fits_s);
         let base = scalar::Sums {
             positions: p,
@@ -803,7 +844,7 @@ mod tests {
             topo: &topo,
             fits: &[],
         };
-        let cs = scalar::accumulate_curvature(&scalar::Sums {
+        let (cs, cs_pdir2) = scalar::accumulate_curvature(&scalar::Sums {
             fits: &fits_s,
             ..base
         });
@@ -816,27 +857,52 @@ mod tests {
         assert_eq!(fb(&cl.curv1), fb(&cs.curv1));
         assert_eq!(fb(&cl.curv2), fb(&cs.curv2));
         assert_eq!(bits(&cl.pdir1), bits(&cs.pdir1));
-        assert_eq!(bits(&cl.pdir2), bits(&cs.pdir2));
-        // pdir2 is normal × pdir1 bit for bit: the view inputs keep pdir1 only and compute
-        // pdir2 so ([`crate::prepare::view_inputs::ViewInputs::pdir2`]).
-        let cross: Vec<Vec3> = n.iter().zip(&cl.pdir1).map(|(n, d)| n.cross(*d)).collect();
-        assert_eq!(bits(&cl.pdir2), bits(&cross));
-        let dl = dcurv(p, f, &cl, &ca, &pa, &topo, &mut fits_l);
-        scalar::dcurv_fits(p, f, &cs, &mut fits_s);
+        // pdir2 is normal × pdir1 bit for bit: the passes keep pdir1 only and compute pdir2
+        // so ([`Curvature::pdir2`]); trimesh2 stores the one its diagonalisation made.
+        let pdir2: Vec<Vec3> = (0..p.len()).map(|v| cl.pdir2(v, n[v])).collect();
+        assert_eq!(bits(&pdir2), bits(&cs_pdir2));
+        let dl = dcurv(p, f, &n, &cl, &w, &topo, &mut fits_l);
+        scalar::dcurv_fits(p, f, &cs, &cs_pdir2, &mut fits_s);
         let ds = scalar::accumulate_dcurv(
             &scalar::Sums {
                 fits: &fits_s,
                 ..base
             },
             &cs,
+            &cs_pdir2,
         );
         let db = |d: &[[f32; 4]]| d.iter().map(|x| x.map(f32::to_bits)).collect::<Vec<_>>();
         assert_eq!(db(&dl), db(&ds));
         // Fresh scratch (no curvature fits to reuse) gives the same derivatives too.
         assert_eq!(
-            db(&dcurv(p, f, &cl, &ca, &pa, &topo, &mut Vec::new())),
+            db(&dcurv(p, f, &n, &cl, &w, &topo, &mut Vec::new())),
             db(&ds)
         );
+    }
+
+    /// The "no fit" marker is not a value a solved fit can hold: NaN or infinite
+    /// coefficients (from NaN or huge positions) stay a fit that contributes them, as in
+    /// trimesh2, and only the unsolved lanes read as none.
+    #[test]
+    fn a_solved_fit_never_reads_as_none() {
+        let none = FaceFit::default();
+        assert!(!none.ok() && none.get().is_none());
+        let mut ok = [true; LANES];
+        ok[1] = false;
+        for x in [
+            f64::NAN,
+            -f64::NAN,
+            f64::INFINITY,
+            f64::from_bits(0x7ff0_0000_0000_0001),
+        ] {
+            let k = [D::splat(x), D::splat(1.0), D::splat(2.0), D::splat(3.0)];
+            let (mut a, mut b) = (FaceFit::default(), FaceFit::default());
+            store_fit(&mut a, 0, &k, M(ok));
+            store_fit(&mut b, 1, &k, M(ok));
+            assert!(a.ok(), "{x}");
+            assert_eq!(a.get().map(|k| k[1..].to_vec()), Some(vec![1.0, 2.0, 3.0]));
+            assert!(!b.ok());
+        }
     }
 
     #[test]

@@ -43,7 +43,7 @@ impl EdgeLines {
         topology: &Topology,
         groups: Option<&[u32]>,
     ) -> EdgeLines {
-        let ne = topology.edges.len();
+        let ne = topology.edge_count();
         let fe = &topology.face_edges;
         let groups = groups.filter(|g| g.len() == faces.len());
         // The owner (lowest face) of each edge, then the lowest other face (the second face of
@@ -162,7 +162,7 @@ mod tests {
         let topo = Topology::build(positions.len(), &faces);
         let el = EdgeLines::build(&positions, &faces, &topo, Some(&[0, 0, 1]));
         let e01 = topo.face_edges[1][0];
-        assert_eq!(topo.edges[e01 as usize], [0, 1]);
+        assert_eq!(topo.edge(e01 as usize, &faces), [0, 1]);
         // Edge 0-1 has three faces (non-manifold): π, owned by face 0 (its side 2: 1 → 0).
         assert_eq!(el.side_angle[0][2], std::f32::consts::PI);
         assert_eq!(el.side_angle[1][0], NOT_OWNED);

@@ -22,13 +22,13 @@ pub mod view_inputs;
 
 use crate::lines::Segment;
 use crate::mesh::Mesh;
-use crate::mesh::topology::Topology;
+use crate::mesh::topology::{CornerLists, Topology};
 use crate::prepare::bsphere::{Sphere, smallest_enclosing_sphere};
 use crate::prepare::curvature::{curvatures, dcurv};
 use crate::prepare::edges::EdgeLines;
 use crate::prepare::feature_size::feature_size;
 use crate::prepare::normals::{normalize_or_x, vertex_normals_and_point_areas};
-use crate::prepare::pointareas::{corner_areas, point_areas};
+use crate::prepare::pointareas::{corner_areas, corner_weights, point_areas};
 use crate::prepare::view_inputs::ViewInputs;
 use crate::spatial::bvh::Bvh;
 use glam::Vec3;
@@ -56,6 +56,9 @@ pub struct Surface {
     view_inputs: ViewInputs,
     /// Wall-clock time of each preparation stage.
     timings: PrepareTimings,
+    /// The vertex → corner lists, made again on first use ([`Surface::corner_lists`]): the
+    /// preparation drops its own (14 bytes a face) once the edges are built.
+    corner_lists: OnceLock<CornerLists>,
     /// The ray-casting hierarchy over the faces, built on first use ([`Surface::bvh`]).
     bvh: OnceLock<Bvh>,
     /// The intersection lines, computed on first use ([`Surface::intersections`]).
@@ -148,8 +151,8 @@ impl Surface {
         // Stages with sequential parts run beside each other: the bounding sphere beside the
         // vertex → corner lists. The edges come after the curvature passes have freed their
         // temporaries, and before the view inputs: a lower peak of memory.
-        let (mut topology, (bsphere, bsphere_time)) = rayon::join(
-            || Topology::corners_only(nv, &faces),
+        let (corners, (bsphere, bsphere_time)) = rayon::join(
+            || CornerLists::build(nv, &faces),
             || {
                 let t = Instant::now();
                 (smallest_enclosing_sphere(&positions), t.elapsed())
@@ -164,46 +167,37 @@ impl Surface {
                     || n.into_iter().map(normalize_or_x).collect(),
                     || corner_areas(&positions, &faces),
                 );
-                let pa = point_areas(&ca, &topology, nv);
+                let pa = point_areas(&ca, &corners, nv);
                 (normals, ca, pa)
             }
             _ => {
                 // The point areas are summed in the normals' pass over each vertex's corners.
                 let ca = corner_areas(&positions, &faces);
                 let (normals, pa) =
-                    vertex_normals_and_point_areas(&positions, &faces, &topology, &ca);
+                    vertex_normals_and_point_areas(&positions, &faces, &corners, &ca);
                 (normals, ca, pa)
             }
         };
+        // The curvature sums weigh each corner by its share of its vertex's point area: the
+        // shares replace the corner areas, and the point areas go.
+        let weights = corner_weights(ca, &point_areas, &faces);
+        drop(point_areas);
         let t2 = Instant::now();
         progress(PrepareStage::Curvature);
         let mut fits = Vec::new();
-        let curvature = curvatures(
-            &positions,
-            &faces,
-            &normals,
-            &ca,
-            &point_areas,
-            &topology,
-            &mut fits,
-        );
+        let curvature = curvatures(&positions, &faces, &normals, &weights, &corners, &mut fits);
         let t3 = Instant::now();
         progress(PrepareStage::Dcurv);
         let dcurv = dcurv(
-            &positions,
-            &faces,
-            &curvature,
-            &ca,
-            &point_areas,
-            &topology,
-            &mut fits,
+            &positions, &faces, &normals, &curvature, &weights, &corners, &mut fits,
         );
         drop(fits);
-        drop(ca);
-        drop(point_areas);
+        drop(weights);
         let t4 = Instant::now();
         progress(PrepareStage::ViewInputs);
-        topology.add_edges(&faces);
+        // The edges from the corner lists, which are dropped on the way: the few lines that
+        // need them after the preparation make them again ([`Surface::corner_lists`]).
+        let topology = Topology::from_corners(corners, &faces);
         let edge_time = t4.elapsed();
         let feature_size = feature_size(&curvature.curv1, &curvature.curv2, bsphere.radius);
         let view_inputs = ViewInputs::new(&positions, normals, curvature, dcurv);
@@ -224,6 +218,7 @@ impl Surface {
                 bsphere: bsphere_time,
                 total: t5 - t0,
             },
+            corner_lists: OnceLock::new(),
             bvh: OnceLock::new(),
             intersections: OnceLock::new(),
             edge_lines: OnceLock::new(),
@@ -242,6 +237,20 @@ impl Surface {
                 self.groups.as_deref(),
             )
         })
+    }
+
+    /// The vertex → corner lists (each vertex's corners in increasing order), made on the
+    /// first call (in parallel, the same lists as the preparation's) and kept: the
+    /// preparation does not keep its own, so only the lines that walk around vertices
+    /// (apparent ridges, crease silhouettes) pay for them.
+    pub fn corner_lists(&self) -> &CornerLists {
+        self.corner_lists
+            .get_or_init(|| CornerLists::build(self.positions.len(), &self.faces))
+    }
+
+    /// The vertex → corner lists if [`Self::corner_lists`] has made them.
+    pub fn corner_lists_if_made(&self) -> Option<&CornerLists> {
+        self.corner_lists.get()
     }
 
     /// The bounding-volume hierarchy over the faces (object space), built on the first call

@@ -2,7 +2,7 @@
 //! the face normal (a x b, unnormalised) divided by the product of the squared lengths of the
 //! two edges meeting at the vertex, then normalised.
 
-use crate::mesh::topology::Topology;
+use crate::mesh::topology::CornerLists;
 use crate::prefetch;
 use crate::prepare::pointareas::point_area;
 use glam::Vec3;
@@ -11,7 +11,7 @@ use rayon::prelude::*;
 /// Unit vertex normals, object space, pointing to the side from which the faces wind
 /// counter-clockwise. Faces with a zero-length edge contribute nothing; a vertex with no
 /// contribution gets (1, 0, 0), as trimesh2's `normalize` does.
-pub fn vertex_normals(positions: &[Vec3], faces: &[[u32; 3]], topo: &Topology) -> Vec<Vec3> {
+pub fn vertex_normals(positions: &[Vec3], faces: &[[u32; 3]], topo: &CornerLists) -> Vec<Vec3> {
     (0..positions.len())
         .into_par_iter()
         .with_min_len(1024)
@@ -27,7 +27,7 @@ pub fn vertex_normals(positions: &[Vec3], faces: &[[u32; 3]], topo: &Topology) -
 pub(crate) fn vertex_normals_and_point_areas(
     positions: &[Vec3],
     faces: &[[u32; 3]],
-    topo: &Topology,
+    topo: &CornerLists,
     corner_areas: &[[f32; 3]],
 ) -> (Vec<Vec3>, Vec<f32>) {
     (0..positions.len())
@@ -51,7 +51,7 @@ fn prefetch_inputs(
     v: usize,
     positions: &[Vec3],
     faces: &[[u32; 3]],
-    topo: &Topology,
+    topo: &CornerLists,
     corner_areas: &[[f32; 3]],
 ) {
     for f in topo.faces_of(v + prefetch::AHEAD) {
@@ -122,7 +122,7 @@ mod tests {
             Vec3::new(-1.0, -1.0, 1.0),
         ];
         let f = vec![[0, 1, 2], [0, 3, 1], [0, 2, 3], [1, 3, 2]];
-        let topo = Topology::build(4, &f);
+        let topo = CornerLists::build(4, &f);
         let n = vertex_normals(&p, &f, &topo);
         for i in 0..4 {
             // Regular tetrahedron centred at the origin: normals along the position.

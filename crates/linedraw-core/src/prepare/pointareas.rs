@@ -3,7 +3,7 @@
 //! region cut off by the perpendicular bisector of their edges towards the obtuse corner, and
 //! the obtuse corner gets the rest.
 
-use crate::mesh::topology::Topology;
+use crate::mesh::topology::CornerLists;
 use crate::prefetch;
 use glam::Vec3;
 use rayon::prelude::*;
@@ -64,7 +64,7 @@ pub fn corner_areas(positions: &[Vec3], faces: &[[u32; 3]]) -> Vec<[f32; 3]> {
 }
 
 /// Area around each vertex: the sum of its corners' areas (object-space units squared).
-pub fn point_areas(corner_areas: &[[f32; 3]], topo: &Topology, vertex_count: usize) -> Vec<f32> {
+pub fn point_areas(corner_areas: &[[f32; 3]], topo: &CornerLists, vertex_count: usize) -> Vec<f32> {
     (0..vertex_count)
         .into_par_iter()
         .with_min_len(1024)
@@ -75,6 +75,27 @@ pub fn point_areas(corner_areas: &[[f32; 3]], topo: &Topology, vertex_count: usi
             point_area(corner_areas, topo.corners(v))
         })
         .collect()
+}
+
+/// Each corner's weight in its vertex's curvature sums: its area over its vertex's point area
+/// (trimesh2's `wt = corner_area[i][j] / pointareas[vj]`, the same division, so the same
+/// bits), made in place of the corner areas, which the sums need no more. Faces
+/// counter-clockwise as indices into `point_areas`.
+pub fn corner_weights(
+    mut corner_areas: Vec<[f32; 3]>,
+    point_areas: &[f32],
+    faces: &[[u32; 3]],
+) -> Vec<[f32; 3]> {
+    corner_areas
+        .par_iter_mut()
+        .zip(faces.par_iter())
+        .with_min_len(4096)
+        .for_each(|(ca, t)| {
+            for j in 0..3 {
+                ca[j] /= point_areas[t[j] as usize];
+            }
+        });
+    corner_areas
 }
 
 /// The area around one vertex: the sum of the areas of its `corners` (in their order).

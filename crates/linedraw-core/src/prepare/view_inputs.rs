@@ -49,8 +49,8 @@ fn split3(values: &[Vec3]) -> [Vec<f32>; 3] {
 impl ViewInputs {
     /// Takes the surface's per-vertex quantities (copying the positions, moving the rest):
     /// each array of vectors is freed once split, so that at most one is held twice. `pdir2`
-    /// is dropped: the curvature pass makes it as normal × pdir1, which [`Self::pdir2`]
-    /// computes again (the same operations, so the same bits).
+    /// is not among them ([`Curvature::pdir2`]): [`Self::pdir2`] computes it as the curvature
+    /// pass does, normal × pdir1 (the same operations, so the same bits).
     pub fn new(
         positions: &[Vec3],
         normals: Vec<Vec3>,
@@ -61,7 +61,6 @@ impl ViewInputs {
             curv1,
             curv2,
             pdir1,
-            pdir2,
         } = curv;
         // Each array of vectors is dropped as soon as it is split.
         let p = split3(positions);
@@ -69,7 +68,6 @@ impl ViewInputs {
         drop(normals);
         let d1 = split3(&pdir1);
         drop(pdir1);
-        drop(pdir2);
         let c = split(&dcurv, |d, i| d[i]);
         drop(dcurv);
         ViewInputs {
@@ -164,12 +162,11 @@ mod tests {
         };
         let (p, n, d1) = (v(1.0), v(2.0), v(3.0));
         // pdir2 as the curvature pass makes it: normal × pdir1.
-        let d2 = n.iter().zip(&d1).map(|(n, d)| n.cross(*d)).collect();
+        let d2: Vec<Vec3> = n.iter().zip(&d1).map(|(n, d)| n.cross(*d)).collect();
         let curv = Curvature {
             curv1: (0..5).map(|i| 10.0 + i as f32).collect(),
             curv2: (0..5).map(|i| 20.0 + i as f32).collect(),
             pdir1: d1,
-            pdir2: d2,
         };
         let dc: Vec<[f32; 4]> = (0..5)
             .map(|i| [i as f32, 1.0, 2.0, 3.0 + i as f32])
@@ -180,7 +177,7 @@ mod tests {
             (&vi.p, &p),
             (&vi.n, &n),
             (&vi.d1, &curv.pdir1),
-            (&vi.pdir2_columns(), &curv.pdir2),
+            (&vi.pdir2_columns(), &d2),
         ] {
             for (c, a) in arr.iter().enumerate() {
                 let want: Vec<f32> = src.iter().map(|x| x[c]).collect();
@@ -196,7 +193,8 @@ mod tests {
             assert_eq!(vi.position(i), p[i]);
             assert_eq!(vi.normal(i), n[i]);
             assert_eq!(vi.pdir1(i), curv.pdir1[i]);
-            assert_eq!(vi.pdir2(i), curv.pdir2[i]);
+            assert_eq!(vi.pdir2(i), d2[i]);
+            assert_eq!(curv.pdir2(i, n[i]), d2[i]);
             assert_eq!(vi.dcurv(i), dc[i]);
         }
         assert_eq!(vi.curv1(), curv.curv1);

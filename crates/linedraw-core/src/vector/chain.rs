@@ -82,9 +82,9 @@ impl Step {
 /// Joins segments into chains (polylines) through the mesh edges (contours, suggestive
 /// contours) or vertices (boundaries) their ends share; see the module docs for the rules.
 ///
-/// `topo` is the topology of the mesh the segments were extracted from (their edge ids index
-/// `topo.edges`, their faces `topo.face_edges`). Ends whose edge or face is out of range are
-/// treated as chain ends.
+/// `topo` is the topology of the mesh the segments were extracted from, `faces` its faces
+/// (the segments' edge ids index `topo.edge_faces`, their faces `topo.face_edges` and
+/// `faces`). Ends whose edge or face is out of range are treated as chain ends.
 ///
 /// Every segment is in exactly one chain. For each chain:
 ///
@@ -116,10 +116,10 @@ impl Step {
 ///   and survives camera moves small enough to keep that edge on the line.
 ///
 /// The chains are returned sorted by id. Time is linear in the number of segments, plus a
-/// table of `2 · topo.edges.len()` slots (zeroed memory, touched only where used); to keep
+/// table of `2 · topo.edge_count()` slots (zeroed memory, touched only where used); to keep
 /// that table and the other buffers from one frame to the next, use a [`Chainer`].
-pub fn chain_segments(segs: &[Segment], topo: &Topology) -> Vec<Chain> {
-    Chainer::new().chain(segs, topo)
+pub fn chain_segments(segs: &[Segment], topo: &Topology, faces: &[[u32; 3]]) -> Vec<Chain> {
+    Chainer::new().chain(segs, topo, faces)
 }
 
 /// [`chain_segments`] with its buffers kept between calls, so that chaining the segments of
@@ -160,7 +160,7 @@ impl Chainer {
     }
 
     /// Chains `segs` as [`chain_segments`] does (same output).
-    pub fn chain(&mut self, segs: &[Segment], topo: &Topology) -> Vec<Chain> {
+    pub fn chain(&mut self, segs: &[Segment], topo: &Topology, faces: &[[u32; 3]]) -> Vec<Chain> {
         assert!(
             segs.len() < (u32::MAX / 2) as usize,
             "too many segments to chain"
@@ -169,7 +169,7 @@ impl Chainer {
             self.slots.fill(0);
         }
         self.dirty = true;
-        let out = self.run(segs, topo);
+        let out = self.run(segs, topo, faces);
         // Clear the slots this call used, so that they are all 0 for the next.
         for s in segs {
             if let Some(sc) = slot_kind(s.kind) {
@@ -186,9 +186,9 @@ impl Chainer {
         out
     }
 
-    fn run(&mut self, segs: &[Segment], topo: &Topology) -> Vec<Chain> {
-        let nedges = topo.edges.len();
-        let nverts = topo.corner_offsets.len().saturating_sub(1);
+    fn run(&mut self, segs: &[Segment], topo: &Topology, faces: &[[u32; 3]]) -> Vec<Chain> {
+        let nedges = topo.edge_count();
+        let nverts = topo.vertex_count;
 
         // The key of every end (edge or vertex id, NONE when it joins nothing) and its partner.
         let Chainer {
@@ -219,7 +219,7 @@ impl Chainer {
         others.clear();
         for (i, s) in segs.iter().enumerate() {
             if runs_along_edge(s) {
-                if let Some(vs) = boundary_vertices(s, topo)
+                if let Some(vs) = boundary_vertices(s, topo, faces)
                     && vs.iter().all(|&v| (v as usize) < nverts)
                 {
                     for k in 0..2 {
@@ -438,22 +438,14 @@ fn runs_along_edge(s: &Segment) -> bool {
 }
 
 /// The mesh vertices at `p[0]` and `p[1]` of a boundary segment: the segment lies on face side
-/// j (corner j to corner j + 1) where `face_edges[face][j]` is its edge; the edge's vertex whose
-/// corner list holds corner `3 · face + j` is the one at `p[0]`.
-fn boundary_vertices(s: &Segment, topo: &Topology) -> Option<[u32; 2]> {
+/// j (corner j to corner j + 1) where `face_edges[face][j]` is its edge, from the face's
+/// corner j to its corner j + 1.
+fn boundary_vertices(s: &Segment, topo: &Topology, faces: &[[u32; 3]]) -> Option<[u32; 2]> {
     let e = s.edge[0];
-    let [a, b] = *topo.edges.get(e as usize)?;
     let fe = topo.face_edges.get(s.face as usize)?;
+    let t = faces.get(s.face as usize)?;
     let j = fe.iter().position(|&x| x == e)?;
-    let corner = 3 * s.face + j as u32;
-    if (a as usize) + 1 >= topo.corner_offsets.len() {
-        return None;
-    }
-    if topo.corners(a as usize).binary_search(&corner).is_ok() {
-        Some([a, b])
-    } else {
-        Some([b, a])
-    }
+    Some([t[j], t[(j + 1) % 3]])
 }
 
 /// Sort key of a joint or end key: [`NONE`] (a trimmed end) sorts last.

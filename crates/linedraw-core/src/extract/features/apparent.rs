@@ -9,6 +9,7 @@
 
 use super::{CHUNK, FeatureContext, FeatureFields, RidgeSegments, count, view_vector};
 use crate::lines::{LineType, Segment};
+use crate::mesh::topology::CornerLists;
 use crate::prepare::Surface;
 use crate::view::ViewFields;
 use crate::view::camera::Viewpoint;
@@ -88,13 +89,15 @@ pub(crate) fn compute(ff: &mut FeatureFields, surf: &Surface, fields: &ViewField
             }
         });
     let (q1, t1) = (&ff.q1, &ff.t1);
+    // Made (on the first call) before the parallel pass, not inside it.
+    let lists = surf.corner_lists();
     ff.dt1q1
         .par_chunks_mut(CHUNK)
         .enumerate()
         .for_each(|(k, out)| {
             for (j, o) in out.iter_mut().enumerate() {
                 let i = k * CHUNK + j;
-                *o = dt1q1(surf, i, vals[i][0], q1, t1);
+                *o = dt1q1(surf, lists, i, vals[i][0], q1, t1);
             }
         });
 }
@@ -103,7 +106,14 @@ pub(crate) fn compute(ff: &mut FeatureFields, surf: &Surface, fields: &ViewField
 /// order), the point of the opposite side that lies along t1 from the vertex gives a finite
 /// difference of q1 over the projected distance |(p - v)·t1| cos θ; the first two such
 /// estimates are averaged (one is used as it is, none gives 0).
-fn dt1q1(surf: &Surface, i: usize, ndotv: f32, q1: &[f32], t1: &[Vec3]) -> f32 {
+fn dt1q1(
+    surf: &Surface,
+    lists: &CornerLists,
+    i: usize,
+    ndotv: f32,
+    q1: &[f32],
+    t1: &[Vec3],
+) -> f32 {
     let p0 = surf.positions()[i];
     let here = q1[i];
     let t1w = t1[i];
@@ -111,7 +121,7 @@ fn dt1q1(surf: &Surface, i: usize, ndotv: f32, q1: &[f32], t1: &[Vec3]) -> f32 {
     let p0_t2 = p0.dot(t2w);
     let mut sum = 0.0f32;
     let mut n = 0;
-    for &corner in surf.topology().corners(i) {
+    for &corner in lists.corners(i) {
         let f = corner as usize / 3;
         let face = surf.faces()[f];
         // The vertex's first slot in the face, as trimesh2's `indexof`.

@@ -3,7 +3,7 @@
 //! match bit for bit (tests only).
 
 use super::{Curvature, diagonalize_curv, initial_frame, next, prev, proj_curv, proj_dcurv};
-use crate::mesh::topology::Topology;
+use crate::mesh::topology::CornerLists;
 use crate::prepare::linalg::solve_spd;
 use crate::prepare::normals::normalize_or_x;
 use glam::Vec3;
@@ -32,7 +32,7 @@ pub struct Sums<'a> {
     pub normals: &'a [Vec3],
     pub corner_areas: &'a [[f32; 3]],
     pub point_areas: &'a [f32],
-    pub topo: &'a Topology,
+    pub topo: &'a CornerLists,
     pub fits: &'a [ScalarFit],
 }
 
@@ -101,6 +101,7 @@ pub fn dcurv_fits(
     positions: &[Vec3],
     faces: &[[u32; 3]],
     curv: &Curvature,
+    pdir2: &[Vec3],
     fits: &mut Vec<ScalarFit>,
 ) {
     if fits.len() != faces.len() {
@@ -118,7 +119,7 @@ pub fn dcurv_fits(
                 let v = f[j] as usize;
                 proj_curv(
                     curv.pdir1[v],
-                    curv.pdir2[v],
+                    pdir2[v],
                     [curv.curv1[v], 0.0, curv.curv2[v]],
                     t,
                     b,
@@ -153,14 +154,16 @@ pub fn dcurv_fits(
         });
 }
 
-/// The scalar twin of [`super::accumulate_curvature`], one vertex at a time.
-pub(super) fn accumulate_curvature(a: &Sums) -> Curvature {
+/// The scalar twin of [`super::accumulate_curvature`], one vertex at a time, with pdir2 as
+/// trimesh2 keeps it (stored, from its diagonalisation).
+pub(super) fn accumulate_curvature(a: &Sums) -> (Curvature, Vec<Vec3>) {
     let mut out = Curvature::zeros(a.positions.len());
+    let mut pdir2 = vec![Vec3::ZERO; a.positions.len()];
     (
         out.curv1.par_iter_mut(),
         out.curv2.par_iter_mut(),
         out.pdir1.par_iter_mut(),
-        out.pdir2.par_iter_mut(),
+        pdir2.par_iter_mut(),
     )
         .into_par_iter()
         .enumerate()
@@ -180,11 +183,11 @@ pub(super) fn accumulate_curvature(a: &Sums) -> Curvature {
             }
             (*d1, *d2, *k1, *k2) = diagonalize_curv(u0, v0, k, a.normals[v]);
         });
-    out
+    (out, pdir2)
 }
 
 /// The scalar twin of [`super::accumulate_dcurv`], one vertex at a time.
-pub(super) fn accumulate_dcurv(a: &Sums, curv: &Curvature) -> Vec<[f32; 4]> {
+pub(super) fn accumulate_dcurv(a: &Sums, curv: &Curvature, pdir2: &[Vec3]) -> Vec<[f32; 4]> {
     (0..curv.curv1.len())
         .into_par_iter()
         .with_min_len(512)
@@ -194,7 +197,7 @@ pub(super) fn accumulate_dcurv(a: &Sums, curv: &Curvature) -> Vec<[f32; 4]> {
                 let (f, j) = (c as usize / 3, c as usize % 3);
                 if let Some((t, b, fd)) = a.fits[f].get() {
                     let wt = a.corner_areas[f][j] / a.point_areas[v];
-                    let pd = proj_dcurv(t, b, fd, curv.pdir1[v], curv.pdir2[v]);
+                    let pd = proj_dcurv(t, b, fd, curv.pdir1[v], pdir2[v]);
                     for i in 0..4 {
                         acc[i] += wt * pd[i];
                     }
