@@ -3,8 +3,9 @@
 //! ([`LoadError::TooBig`]), not aborted half way by the allocator.
 //!
 //! [`prepare_bytes`] adds up the arrays held at each of the three moments when the most is
-//! held (the derivative-of-curvature pass with its per-face fits, the building of the edges,
-//! and a drawing of the prepared [`Surface`](crate::Surface)) and takes the largest;
+//! held (the derivative-of-curvature pass with a part of its per-face fits, the building of
+//! the edges, and a drawing of the prepared [`Surface`](crate::Surface)) and takes the
+//! largest;
 //! [`load_bytes`] the file, read whole, and the mesh parsed from it.
 //! Both add a fifth for the allocator and [`BASE_BYTES`] for the program itself and a drawing.
 //! `linedraw info` prints the estimate beside the measured peak.
@@ -22,6 +23,13 @@ pub const BASE_BYTES: u64 = 32 << 20;
 /// The environment variable that sets the memory limit (see the module docs).
 pub const LIMIT_VAR: &str = "LINEDRAW_MEMORY_LIMIT";
 
+/// The parts the derivative-of-curvature pass cuts the faces of a large mesh into
+/// ([`crate::prepare::curvature::dcurv`]): the pass holds one part's per-face fits at a time.
+pub const DCURV_PARTS: usize = 2;
+
+/// The fewest faces of a mesh whose derivative pass is cut into [`DCURV_PARTS`] parts.
+pub const DCURV_PARTS_FROM: usize = 1 << 20;
+
 /// Edges per face assumed by the estimates (a closed manifold mesh has 1.5).
 const EDGES_PER_FACE: f64 = 1.5;
 
@@ -35,23 +43,35 @@ fn with_overhead(bytes: f64) -> u64 {
 pub fn prepare_bytes(vertices: usize, faces: usize) -> u64 {
     let (v, f) = (vertices as f64, faces as f64);
     let edges = EDGES_PER_FACE * f;
-    // Positions and faces, and the vertex → corner lists: held throughout.
-    let held = 12.0 * v + 12.0 * f + 4.0 * v + 12.0 * f;
-    // Normals, point areas, curvatures and directions, derivatives, as the passes make them
-    // (arrays of vectors).
-    let fields = (12.0 + 4.0 + 32.0 + 16.0) * v;
-    // The edges (8 bytes) with their face counts (1), each face's edges and boundary sides.
-    let edge_arrays = 9.0 * edges + 12.0 * f + f;
-    // 1. The derivative pass: the per-face fits (20 bytes) and corner areas (12).
-    let fits = held + fields + 32.0 * f;
-    // 2. The edges being built (each vertex's first edge, each block's edge list) beside the
-    //    fields, before they are split into the view inputs.
-    let building = held + fields + edge_arrays + 4.0 * v + 9.0 * edges;
-    // 3. The prepared surface (its per-vertex arrays split: 60 bytes a vertex, pdir2 not
-    //    kept) and one drawing: the view fields (17 bytes a vertex) and the depth pass's face
-    //    lists.
-    let drawing = held + edge_arrays + 60.0 * v + 17.0 * v + 4.0 * f;
-    with_overhead(fits.max(building).max(drawing))
+    // Positions and faces: held throughout.
+    let mesh = 12.0 * v + 12.0 * f;
+    // The vertex → corner lists: held through the per-vertex passes, dropped in the edge
+    // build.
+    let corners = 4.0 * v + 12.0 * f;
+    // Normals, curvatures and pdir1, derivatives, as the passes make them (arrays of
+    // vectors; pdir2 is not kept, the point areas go once the corner weights are made).
+    let fields = (12.0 + 20.0 + 16.0) * v;
+    // 1. The derivative pass: one part's fits (16 bytes a face) and the corner weights (12).
+    let parts = if faces >= DCURV_PARTS_FROM {
+        DCURV_PARTS as f64
+    } else {
+        1.0
+    };
+    let dcurv = mesh + corners + fields + 16.0 * f / parts + 12.0 * f;
+    // 2. The edges being built beside the fields: each block's list (larger vertex and face
+    //    count, 5 bytes an edge) with the corner lists, or joined beside the blocks' lists,
+    //    then each face's edges (12) and boundary sides (1) beside the joined list and each
+    //    vertex's first edge.
+    let building = mesh
+        + fields
+        + (corners + 5.0 * edges)
+            .max(10.0 * edges)
+            .max(5.0 * edges + 4.0 * v + 13.0 * f);
+    // 3. The prepared surface (edge face counts, each face's edges and boundary sides, the
+    //    per-vertex arrays split: 60 bytes a vertex) and one drawing: the view fields (17
+    //    bytes a vertex) and the depth pass's face lists.
+    let drawing = mesh + edges + 13.0 * f + 60.0 * v + 17.0 * v + 4.0 * f;
+    with_overhead(dcurv.max(building).max(drawing))
 }
 
 /// Estimated bytes that exact visibility (SVG and PDF output, [`crate::spatial::bvh::Bvh`])

@@ -17,6 +17,7 @@
 //! vectorises better than the same operations written lane-wise). Every fit and sum is bit for
 //! bit what the one-face or one-vertex loops of the module `scalar` (kept for the tests) give.
 
+use crate::memory::{DCURV_PARTS, DCURV_PARTS_FROM};
 use crate::mesh::topology::CornerLists;
 use crate::prefetch;
 use crate::prepare::lanes::{self, D, F, LANES, M, V3, avx2_twin, has_avx2};
@@ -305,8 +306,8 @@ fn gather(points: &[Vec3], f: &[[u32; 3]; LANES], k: usize) -> V3 {
 #[inline(always)]
 fn gather_pdir2(normals: &[Vec3], curv: &Curvature, f: &[[u32; 3]; LANES], k: usize) -> V3 {
     let mut out = V3::splat(Vec3::ZERO);
-    for l in 0..LANES {
-        let v = f[l][k] as usize;
+    for (l, t) in f.iter().enumerate() {
+        let v = t[k] as usize;
         let p = curv.pdir2(v, normals[v]);
         (out.x.0[l], out.y.0[l], out.z.0[l]) = (p.x, p.y, p.z);
     }
@@ -358,7 +359,7 @@ fn store_fit(out: &mut FaceFit, l: usize, k: &[D], ok: M) {
 #[inline(always)]
 fn prefetch_fits(v: usize, f: &FitsOfFaces) {
     for face in f.topo.faces_of(v) {
-        prefetch::hint(f.fits.get(face));
+        prefetch::hint(f.fits.get(face.wrapping_sub(f.first_face)));
         prefetch::hint(f.corner_weights.get(face));
         prefetch::hint(f.faces.get(face));
     }
@@ -385,6 +386,7 @@ pub fn curvatures(
             corner_weights,
             topo,
             fits,
+            first_face: 0,
         },
     })
 }
@@ -467,8 +469,17 @@ avx2_twin!(curvature_fit_chunk_avx2 = curvature_fit_chunk(
 ));
 
 /// Derivative of curvature per vertex, (C111, C112, C122, C222) in the (pdir1, pdir2) frame
-/// (1 / object units squared). `fits` is scratch space (one entry per face, as
-/// [`curvatures`] leaves it); it holds the derivative fits on return.
+/// (1 / object units squared). `fits` is scratch space (as [`curvatures`] leaves it): it is
+/// cut to a part of the faces and holds the last part's derivative fits on return.
+///
+/// From [`DCURV_PARTS_FROM`] faces on, the faces are taken in [`DCURV_PARTS`] consecutive
+/// parts, so that only one part's fits are held at once (16 bytes a face over the parts):
+/// each part's fits, then each vertex's sum over its corners in that part, carried on from
+/// the earlier parts' sum. A vertex's corners are in face order, so each sum still runs over
+/// them in corner order: the same operations as in one pass, the same bits. (It costs: the
+/// eight-vertex sums run as many times as the most corners one of their vertices has in each
+/// part, about a quarter more sum work on meshes numbered in no common order, so smaller
+/// meshes, whose memory matters less, are done in one part.)
 #[allow(clippy::too_many_arguments)]
 pub fn dcurv(
     positions: &[Vec3],
@@ -479,18 +490,53 @@ pub fn dcurv(
     topo: &CornerLists,
     fits: &mut Vec<FaceFit>,
 ) -> Vec<[f32; 4]> {
-    dcurv_fits(positions, faces, normals, curv, fits);
-    accumulate_dcurv(&DcurvSums {
-        normals,
-        curv,
-        of_faces: FitsOfFaces {
-            positions,
-            faces,
-            corner_weights,
-            topo,
-            fits,
-        },
-    })
+    let parts = if faces.len() >= DCURV_PARTS_FROM {
+        DCURV_PARTS
+    } else {
+        1
+    };
+    let of = FitsOfFaces {
+        positions,
+        faces,
+        corner_weights,
+        topo,
+        fits: &[],
+        first_face: 0,
+    };
+    dcurv_in_parts(&of, normals, curv, fits, parts)
+}
+
+/// [`dcurv`] in `parts` parts (`of.fits` is not read: `fits` holds each part's in turn).
+fn dcurv_in_parts(
+    of: &FitsOfFaces,
+    normals: &[Vec3],
+    curv: &Curvature,
+    fits: &mut Vec<FaceFit>,
+    parts: usize,
+) -> Vec<[f32; 4]> {
+    let (positions, faces) = (of.positions, of.faces);
+    let part = faces.len().div_ceil(parts.max(1)).max(1);
+    fits.truncate(part);
+    fits.shrink_to_fit();
+    let mut out = vec![[0.0f32; 4]; curv.curv1.len()];
+    for lo in (0..faces.len()).step_by(part) {
+        let hi = (lo + part).min(faces.len());
+        dcurv_fits(positions, &faces[lo..hi], normals, curv, fits);
+        accumulate_dcurv(
+            &DcurvSums {
+                normals,
+                curv,
+                of_faces: FitsOfFaces {
+                    fits,
+                    first_face: lo,
+                    ..*of
+                },
+                corners: (3 * lo) as u32..(3 * hi) as u32,
+            },
+            &mut out,
+        );
+    }
+    out
 }
 
 /// The derivative-of-curvature fit of each face, eight faces at a time, into `fits` (see
@@ -594,12 +640,15 @@ struct CornerTerms {
 
 /// What the per-vertex sums read of each face around a vertex: its fit, its corner weights,
 /// and its corners (whose positions give the fit's frame again, [`frame_of_corners`]).
+#[derive(Clone, Copy)]
 struct FitsOfFaces<'a> {
     positions: &'a [Vec3],
     faces: &'a [[u32; 3]],
     corner_weights: &'a [[f32; 3]],
     topo: &'a CornerLists,
+    /// The fits of the faces from `first_face` on (`fits[f - first_face]` is face f's).
     fits: &'a [FaceFit],
+    first_face: usize,
 }
 
 /// Gathers the [`CornerTerms`] of corner `i` of each lane's corner list.
@@ -616,7 +665,7 @@ fn corner_terms(corners: &[&[u32]; LANES], i: usize, of: &FitsOfFaces) -> Corner
             continue;
         };
         let (f, j) = (c as usize / 3, c as usize % 3);
-        let fit = &of.fits[f];
+        let fit = &of.fits[f - of.first_face];
         if !fit.ok() {
             continue;
         }
@@ -683,14 +732,14 @@ impl Project<4> for DcurvInFrame {
 
 /// Sums the `N` components of each lane's corner terms, each rotated into the lane's frame
 /// (`frame`) and weighted by the corner's share of its vertex's point area (its weight),
-/// corner by corner in corner order: per lane, the serial sum `acc += wt * term`.
+/// corner by corner in corner order: per lane, the serial sum `acc += wt * term`, from `acc`.
 #[inline(always)]
 fn sum_corner_terms<const N: usize>(
     corners: &[&[u32]; LANES],
     of: &FitsOfFaces,
     frame: &impl Project<N>,
+    mut acc: [F; N],
 ) -> [F; N] {
-    let mut acc = [F::splat(0.0); N];
     let deg = corners.iter().map(|c| c.len()).max().unwrap_or(0);
     for i in 0..deg {
         let c = corner_terms(corners, i, of);
@@ -750,7 +799,7 @@ fn curvature_sums(a: &CurvatureSums, v0: usize, k1: &mut [f32], k2: &mut [f32], 
         initial_frame(v, of.positions, of.faces, a.normals[v], of.topo)
     });
     let (u0, w0) = (V3::from_fn(|l| frames[l].0), V3::from_fn(|l| frames[l].1));
-    let k = sum_corner_terms(&corners, of, &CurvInFrame(u0, w0));
+    let k = sum_corner_terms(&corners, of, &CurvInFrame(u0, w0), [F::splat(0.0); 3]);
     for l in 0..n {
         let (u, w) = frames[l];
         (d1[l], _, k1[l], k2[l]) =
@@ -769,8 +818,7 @@ avx2_twin!(curvature_sums_avx2 = curvature_sums(
 /// Each vertex's derivative of curvature: its faces' fits rotated into its (pdir1, pdir2)
 /// frame, weighted by the corner's share of its Voronoi area, summed in corner order; eight
 /// vertices at a time (each lane's sum is the serial one, bit for bit).
-fn accumulate_dcurv(a: &DcurvSums) -> Vec<[f32; 4]> {
-    let mut out = vec![[0.0f32; 4]; a.curv.curv1.len()];
+fn accumulate_dcurv(a: &DcurvSums, out: &mut [[f32; 4]]) {
     let use_avx2 = has_avx2();
     out.par_chunks_mut(LANES)
         .enumerate()
@@ -787,7 +835,6 @@ fn accumulate_dcurv(a: &DcurvSums) -> Vec<[f32; 4]> {
                 dcurv_sums(a, v0, acc)
             }
         });
-    out
 }
 
 /// The inputs of the per-vertex derivative sums.
@@ -795,17 +842,29 @@ struct DcurvSums<'a> {
     normals: &'a [Vec3],
     curv: &'a Curvature,
     of_faces: FitsOfFaces<'a>,
+    /// The corners of this part of the faces (those whose fits `of_faces` holds).
+    corners: std::ops::Range<u32>,
 }
 
-/// The derivatives of curvature of the (up to eight) vertices from `v0` on, into `out`.
+/// The derivatives of curvature of the (up to eight) vertices from `v0` on, carried on in
+/// `out` over their corners in `a`'s part of the faces.
 #[inline(always)]
 fn dcurv_sums(a: &DcurvSums, v0: usize, out: &mut [[f32; 4]]) {
     let n = out.len();
-    let corners = lane_corners(a.of_faces.topo, v0, n);
+    let corners = lane_corners(a.of_faces.topo, v0, n).map(|c| {
+        // Sorted, so the part's corners are a run of them.
+        let from = c.partition_point(|&x| x < a.corners.start);
+        let to = from + c[from..].partition_point(|&x| x < a.corners.end);
+        &c[from..to]
+    });
+    if corners.iter().all(|c| c.is_empty()) {
+        return;
+    }
     let lane_v = |l: usize| v0 + l.min(n - 1);
     let p1 = V3::from_fn(|l| a.curv.pdir1[lane_v(l)]);
     let p2 = V3::from_fn(|l| a.curv.pdir2(lane_v(l), a.normals[lane_v(l)]));
-    let d = sum_corner_terms(&corners, &a.of_faces, &DcurvInFrame(p1, p2));
+    let acc = std::array::from_fn(|q| F::from_fn(|l| out[l.min(n - 1)][q]));
+    let d = sum_corner_terms(&corners, &a.of_faces, &DcurvInFrame(p1, p2), acc);
     for (l, o) in out.iter_mut().enumerate() {
         *o = d.map(|x| x.0[l]);
     }
@@ -873,6 +932,19 @@ mod tests {
         );
         let db = |d: &[[f32; 4]]| d.iter().map(|x| x.map(f32::to_bits)).collect::<Vec<_>>();
         assert_eq!(db(&dl), db(&ds));
+        // In parts (as a large mesh is done), the same bits.
+        for parts in [2, 3, 7] {
+            let of = FitsOfFaces {
+                positions: p,
+                faces: f,
+                corner_weights: &w,
+                topo: &topo,
+                fits: &[],
+                first_face: 0,
+            };
+            let dp = dcurv_in_parts(&of, &n, &cl, &mut fits_l, parts);
+            assert_eq!(db(&dp), db(&ds), "{parts} parts");
+        }
         // Fresh scratch (no curvature fits to reuse) gives the same derivatives too.
         assert_eq!(
             db(&dcurv(p, f, &n, &cl, &w, &topo, &mut Vec::new())),
