@@ -302,18 +302,6 @@ fn gather(points: &[Vec3], f: &[[u32; 3]; LANES], k: usize) -> V3 {
     out
 }
 
-/// pdir2 ([`Curvature::pdir2`]) at corner `k` of eight faces.
-#[inline(always)]
-fn gather_pdir2(normals: &[Vec3], curv: &Curvature, f: &[[u32; 3]; LANES], k: usize) -> V3 {
-    let mut out = V3::splat(Vec3::ZERO);
-    for (l, t) in f.iter().enumerate() {
-        let v = t[k] as usize;
-        let p = curv.pdir2(v, normals[v]);
-        (out.x.0[l], out.y.0[l], out.z.0[l]) = (p.x, p.y, p.z);
-    }
-    out
-}
-
 /// The second-fundamental-form fits of eight faces (see [`curvatures`]).
 #[inline(always)]
 fn curvature_fit_l(positions: &[Vec3], normals: &[Vec3], f: &[[u32; 3]; LANES]) -> ([D; 3], M) {
@@ -585,10 +573,10 @@ fn dcurv_fit_chunk(
             let v = f[l][j] as usize;
             (k1[l], k2[l]) = (curv.curv1[v], curv.curv2[v]);
         }
-        let (p1, p2) = (
-            gather(&curv.pdir1, &f, j),
-            gather_pdir2(normals, curv, &f, j),
-        );
+        // pdir2 = normal × pdir1 ([`Curvature::pdir2`]; the lanes' cross product is glam's,
+        // bit for bit).
+        let p1 = gather(&curv.pdir1, &f, j);
+        let p2 = gather(normals, &f, j).cross(p1);
         fcurv[j] = proj_curv_lanes(p1, p2, [F(k1), F::splat(0.0), F(k2)], t, b);
     }
     let zero = D::splat(0.0);
@@ -851,19 +839,29 @@ struct DcurvSums<'a> {
 #[inline(always)]
 fn dcurv_sums(a: &DcurvSums, v0: usize, out: &mut [[f32; 4]]) {
     let n = out.len();
-    let corners = lane_corners(a.of_faces.topo, v0, n).map(|c| {
-        // Sorted, so the part's corners are a run of them.
-        let from = c.partition_point(|&x| x < a.corners.start);
-        let to = from + c[from..].partition_point(|&x| x < a.corners.end);
-        &c[from..to]
-    });
-    if corners.iter().all(|c| c.is_empty()) {
-        return;
+    let whole = a.of_faces.first_face == 0 && a.of_faces.fits.len() == a.of_faces.faces.len();
+    let mut corners = lane_corners(a.of_faces.topo, v0, n);
+    if !whole {
+        corners = corners.map(|c| {
+            // Sorted, so the part's corners are a run of them.
+            let from = c.partition_point(|&x| x < a.corners.start);
+            let to = from + c[from..].partition_point(|&x| x < a.corners.end);
+            &c[from..to]
+        });
+        if corners.iter().all(|c| c.is_empty()) {
+            return;
+        }
     }
     let lane_v = |l: usize| v0 + l.min(n - 1);
     let p1 = V3::from_fn(|l| a.curv.pdir1[lane_v(l)]);
     let p2 = V3::from_fn(|l| a.curv.pdir2(lane_v(l), a.normals[lane_v(l)]));
-    let acc = std::array::from_fn(|q| F::from_fn(|l| out[l.min(n - 1)][q]));
+    // In one part (every face's fit held) the sums start from zero; in parts, from the
+    // earlier parts' sums.
+    let acc = if whole {
+        [F::splat(0.0); 4]
+    } else {
+        std::array::from_fn(|q| F::from_fn(|l| out[l.min(n - 1)][q]))
+    };
     let d = sum_corner_terms(&corners, &a.of_faces, &DcurvInFrame(p1, p2), acc);
     for (l, o) in out.iter_mut().enumerate() {
         *o = d.map(|x| x.0[l]);
