@@ -881,17 +881,24 @@ fn a_mesh_that_will_not_fit_is_refused_before_the_work_starts() {
             .output()
             .unwrap()
     };
+    // A refusal: a failure whose error holds each of `wants`.
+    let refused = |limit: &str, args: &[&str], wants: &[&str]| {
+        let o = run(limit, args);
+        assert!(!o.status.success());
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(wants.iter().all(|w| err.contains(w)), "{err}");
+    };
     // Refused from the PLY header, before loading: the error names the file, the faces and
     // both sizes; nothing is written.
     let svg = d.join("out.svg");
     let svg_s = svg.to_str().unwrap();
-    let o = run("100M", &["render", big_s, "-o", svg_s]);
-    assert!(!o.status.success());
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(
-        err.contains("big.ply: preparing 1310720 faces needs about")
-            && err.contains("more than the 100 MiB available"),
-        "{err}"
+    refused(
+        "100M",
+        &["render", big_s, "-o", svg_s],
+        &[
+            "big.ply: preparing 1310720 faces needs about",
+            "more than the 100 MiB available",
+        ],
     );
     assert!(!svg.exists());
     // With room for it, the same command draws.
@@ -908,13 +915,13 @@ fn a_mesh_that_will_not_fit_is_refused_before_the_work_starts() {
     let png = d.join("out.png");
     let o = run(&limit, &["render", big_s, "-o", png.to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let o = run(&limit, &["render", big_s, "-o", svg_s]);
-    assert!(!o.status.success());
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(
-        err.contains("big.ply: exact visibility on 1310720 faces needs about")
-            && err.contains("--visibility depth"),
-        "{err}"
+    refused(
+        &limit,
+        &["render", big_s, "-o", svg_s],
+        &[
+            "big.ply: exact visibility on 1310720 faces needs about",
+            "--visibility depth",
+        ],
     );
     assert!(!svg.exists());
     let o = run(
@@ -930,12 +937,10 @@ fn a_mesh_that_will_not_fit_is_refused_before_the_work_starts() {
         "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n",
     )
     .unwrap();
-    let o = run("1M", &["info", obj.to_str().unwrap()]);
-    assert!(!o.status.success());
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(
-        err.contains("tet.obj: preparing 4 faces needs about"),
-        "{err}"
+    refused(
+        "1M",
+        &["info", obj.to_str().unwrap()],
+        &["tet.obj: preparing 4 faces needs about"],
     );
     // Room to prepare it but not for exact visibility besides: refused once prepared (an OBJ
     // declares no counts), before the hierarchy is built.
@@ -943,7 +948,7 @@ fn a_mesh_that_will_not_fit_is_refused_before_the_work_starts() {
         + linedraw_core::memory::visibility_bytes(4) / 2)
         .to_string();
     let tet_svg = d.join("tet.svg");
-    let o = run(
+    refused(
         &tet_limit,
         &[
             "render",
@@ -951,18 +956,15 @@ fn a_mesh_that_will_not_fit_is_refused_before_the_work_starts() {
             "-o",
             tet_svg.to_str().unwrap(),
         ],
-    );
-    assert!(!o.status.success());
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(
-        err.contains("tet.obj: exact visibility on 4 faces needs about"),
-        "{err}"
+        &["tet.obj: exact visibility on 4 faces needs about"],
     );
     assert!(!tet_svg.exists());
     // A limit that is not a size is an error, not ignored.
-    let o = run("lots", &["render", "builtin:blob", "-o", svg_s]);
-    assert!(!o.status.success());
-    assert!(String::from_utf8_lossy(&o.stderr).contains("LINEDRAW_MEMORY_LIMIT=lots"));
+    refused(
+        "lots",
+        &["render", "builtin:blob", "-o", svg_s],
+        &["LINEDRAW_MEMORY_LIMIT=lots"],
+    );
     // One view of each model at 120x90 in `format` into `dir`, and the rows of its index.
     let batch = |limit: &str, models: &[&str], dir: &str, format: &str| {
         let out = d.join(dir);

@@ -468,7 +468,6 @@ avx2_twin!(curvature_fit_chunk_avx2 = curvature_fit_chunk(
 /// eight-vertex sums run as many times as the most corners one of their vertices has in each
 /// part, about a quarter more sum work on meshes numbered in no common order, so smaller
 /// meshes, whose memory matters less, are done in one part.)
-#[allow(clippy::too_many_arguments)]
 pub fn dcurv(
     positions: &[Vec3],
     faces: &[[u32; 3]],
@@ -483,26 +482,30 @@ pub fn dcurv(
     } else {
         1
     };
-    let of = FitsOfFaces {
+    dcurv_in_parts(
         positions,
         faces,
+        normals,
+        curv,
         corner_weights,
         topo,
-        fits: &[],
-        first_face: 0,
-    };
-    dcurv_in_parts(&of, normals, curv, fits, parts)
+        fits,
+        parts,
+    )
 }
 
-/// [`dcurv`] in `parts` parts (`of.fits` is not read: `fits` holds each part's in turn).
+/// [`dcurv`] in `parts` parts.
+#[allow(clippy::too_many_arguments)]
 fn dcurv_in_parts(
-    of: &FitsOfFaces,
+    positions: &[Vec3],
+    faces: &[[u32; 3]],
     normals: &[Vec3],
     curv: &Curvature,
+    corner_weights: &[[f32; 3]],
+    topo: &CornerLists,
     fits: &mut Vec<FaceFit>,
     parts: usize,
 ) -> Vec<[f32; 4]> {
-    let (positions, faces) = (of.positions, of.faces);
     let part = faces.len().div_ceil(parts.max(1)).max(1);
     fits.truncate(part);
     fits.shrink_to_fit();
@@ -515,11 +518,14 @@ fn dcurv_in_parts(
                 normals,
                 curv,
                 of_faces: FitsOfFaces {
+                    positions,
+                    faces,
+                    corner_weights,
+                    topo,
                     fits,
                     first_face: lo,
-                    ..*of
                 },
-                corners: (3 * lo) as u32..(3 * hi) as u32,
+                part: (part < faces.len()).then_some((3 * lo) as u32..(3 * hi) as u32),
             },
             &mut out,
         );
@@ -830,8 +836,9 @@ struct DcurvSums<'a> {
     normals: &'a [Vec3],
     curv: &'a Curvature,
     of_faces: FitsOfFaces<'a>,
-    /// The corners of this part of the faces (those whose fits `of_faces` holds).
-    corners: std::ops::Range<u32>,
+    /// The corners of this part of the faces (those whose fits `of_faces` holds), or `None`
+    /// where the pass is in one part (every face's fit held).
+    part: Option<std::ops::Range<u32>>,
 }
 
 /// The derivatives of curvature of the (up to eight) vertices from `v0` on, carried on in
@@ -839,13 +846,12 @@ struct DcurvSums<'a> {
 #[inline(always)]
 fn dcurv_sums(a: &DcurvSums, v0: usize, out: &mut [[f32; 4]]) {
     let n = out.len();
-    let whole = a.of_faces.first_face == 0 && a.of_faces.fits.len() == a.of_faces.faces.len();
     let mut corners = lane_corners(a.of_faces.topo, v0, n);
-    if !whole {
+    if let Some(part) = &a.part {
         corners = corners.map(|c| {
             // Sorted, so the part's corners are a run of them.
-            let from = c.partition_point(|&x| x < a.corners.start);
-            let to = from + c[from..].partition_point(|&x| x < a.corners.end);
+            let from = c.partition_point(|&x| x < part.start);
+            let to = from + c[from..].partition_point(|&x| x < part.end);
             &c[from..to]
         });
         if corners.iter().all(|c| c.is_empty()) {
@@ -857,10 +863,9 @@ fn dcurv_sums(a: &DcurvSums, v0: usize, out: &mut [[f32; 4]]) {
     let p2 = V3::from_fn(|l| a.curv.pdir2(lane_v(l), a.normals[lane_v(l)]));
     // In one part (every face's fit held) the sums start from zero; in parts, from the
     // earlier parts' sums.
-    let acc = if whole {
-        [F::splat(0.0); 4]
-    } else {
-        std::array::from_fn(|q| F::from_fn(|l| out[l.min(n - 1)][q]))
+    let acc = match a.part {
+        None => [F::splat(0.0); 4],
+        Some(_) => std::array::from_fn(|q| F::from_fn(|l| out[l.min(n - 1)][q])),
     };
     let d = sum_corner_terms(&corners, &a.of_faces, &DcurvInFrame(p1, p2), acc);
     for (l, o) in out.iter_mut().enumerate() {
@@ -932,15 +937,7 @@ mod tests {
         assert_eq!(db(&dl), db(&ds));
         // In parts (as a large mesh is done), the same bits.
         for parts in [2, 3, 7] {
-            let of = FitsOfFaces {
-                positions: p,
-                faces: f,
-                corner_weights: &w,
-                topo: &topo,
-                fits: &[],
-                first_face: 0,
-            };
-            let dp = dcurv_in_parts(&of, &n, &cl, &mut fits_l, parts);
+            let dp = dcurv_in_parts(p, f, &n, &cl, &w, &topo, &mut fits_l, parts);
             assert_eq!(db(&dp), db(&ds), "{parts} parts");
         }
         // Fresh scratch (no curvature fits to reuse) gives the same derivatives too.
