@@ -58,6 +58,13 @@ impl Extractor {
             self.features
                 .compute(surf, fields, params.lines, &params.features, &t);
         }
+        // Pass 1 reads the sign bytes unchecked: the fields must be this surface's.
+        let nv = surf.vertex_count();
+        assert!(
+            fields.signs.len() == nv && fields.values.len() == nv,
+            "view fields of {} vertices given for a surface of {nv}",
+            fields.signs.len()
+        );
         let nchunks = surf.faces().len().div_ceil(CHUNK);
         self.chunks.resize_with(nchunks, Chunk::default);
         let ctx = FaceContext {
@@ -149,8 +156,11 @@ impl Extractor {
     }
 }
 
-/// The reusable buffers of one chunk of faces.
+/// The reusable buffers of one chunk of faces. Aligned to 128 bytes (two cache lines, as the
+/// adjacent-line prefetcher fetches them in pairs): the buffers' lengths, written on every
+/// push, then never share a line with another chunk's, which another thread may be filling.
 #[derive(Clone, Debug, Default)]
+#[repr(align(128))]
 struct Chunk {
     /// The chunk's edge lines (per face: boundaries, creases, material boundaries).
     edge: Vec<Segment>,
@@ -160,8 +170,6 @@ struct Chunk {
     suggestive: SegmentBuf,
     /// Its curvature-based lines.
     features: Vec<Segment>,
-    /// Per face of the chunk: the OR of its corners' sign bits.
-    bits: Vec<u8>,
     /// The faces that may carry a contour (offsets in the chunk).
     cands_c: Vec<u32>,
     /// The faces that may carry a suggestive contour.
@@ -231,29 +239,32 @@ impl FaceContext<'_> {
         let bdy = &self.surf.topology().boundary_sides[range.clone()];
         chunk.edge.clear();
         chunk.features.clear();
-        // Pass 1: the OR of the corners' sign bits, one byte per face (independent loads, no
-        // branches).
-        let signs: &[u8] = self.signs;
-        chunk.bits.clear();
-        chunk.bits.extend(
-            faces
-                .iter()
-                .map(|t| signs[t[0] as usize] | signs[t[1] as usize] | signs[t[2] as usize]),
-        );
-        // Then rtsc's quick rejections from those bits alone: a contour needs n·v of both
-        // signs and some κr > 0; a suggestive contour κr of both signs, some n·v > 0 and some
-        // corner where the test's num > 0 or den < 0. One bit a face, 32 faces a word
+        // Pass 1: per word of 32 faces, the OR of each face's corners' sign bits (independent
+        // loads, no branches), then rtsc's quick rejections from those bits alone: a contour
+        // needs n·v of both signs and some κr > 0; a suggestive contour κr of both signs, some
+        // n·v > 0 and some corner where the test's num > 0 or den < 0. One bit a face
         // (vectorised), then the faces of each set bit listed.
         const C_BITS: u8 = NDOTV_POS | NDOTV_NEG | KR_POS;
         const SC_BITS: u8 = KR_POS | KR_NEG | NDOTV_POS;
+        let signs: &[u8] = self.signs;
         let c_on = p.lines.contains(LineType::Contour);
         let sc_on = p.lines.contains(LineType::Suggestive);
         let (cands_c, cands_sc) = (&mut chunk.cands_c, &mut chunk.cands_sc);
         cands_c.clear();
         cands_sc.clear();
-        for (w, word) in chunk.bits.chunks(32).enumerate() {
+        let mut bits = [0u8; 32];
+        for (w, word) in faces.chunks(32).enumerate() {
+            for (b, t) in bits.iter_mut().zip(word) {
+                // SAFETY: a surface's corners are below its vertex count (`Surface`'s
+                // invariant) and `extract` checked that `signs` has one byte per vertex.
+                *b = unsafe {
+                    *signs.get_unchecked(t[0] as usize)
+                        | *signs.get_unchecked(t[1] as usize)
+                        | *signs.get_unchecked(t[2] as usize)
+                };
+            }
             let (mut mc, mut msc) = (0u32, 0u32);
-            for (i, &x) in word.iter().enumerate() {
+            for (i, &x) in bits[..word.len()].iter().enumerate() {
                 mc |= ((x & C_BITS == C_BITS) as u32) << i;
                 msc |=
                     (((x & SC_BITS == SC_BITS) & (x & (SCTEST_POS | NDOTV_NEG) != 0)) as u32) << i;
@@ -357,5 +368,28 @@ impl FaceContext<'_> {
             0
         };
         b | c << 3 | m << 6
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::shapes::{icosphere, torus};
+    use crate::view::FieldParams;
+    use crate::view::camera::{View, Viewpoint};
+    use glam::Vec3;
+
+    /// The sign scan reads the fields unchecked, so fields of another surface (here one of
+    /// fewer vertices than the faces index) are refused with a message, not read.
+    #[test]
+    #[should_panic(expected = "view fields of 42 vertices given for a surface of")]
+    fn fields_of_another_surface_are_refused() {
+        let small = Surface::prepare(icosphere(1.0, 1));
+        let big = Surface::prepare(torus(1.0, 0.3, 24, 12));
+        assert!(big.vertex_count() > small.vertex_count());
+        let mut fields = ViewFields::default();
+        let eye = Viewpoint::Eye(Vec3::new(0.0, 0.0, 5.0));
+        fields.compute(&small, &View::of(&small, eye), FieldParams::default());
+        Extractor::new().extract(&big, &fields, &ExtractParams::default());
     }
 }

@@ -40,7 +40,10 @@ use std::time::{Duration, Instant};
 pub struct Surface {
     /// Vertex positions, object space, in file order.
     positions: Vec<Vec3>,
-    /// Triangles, counter-clockwise, in file order.
+    /// Triangles, counter-clockwise, in file order. Invariant: every index is below
+    /// `positions.len()` (the preparation's first pass, [`CornerLists::build`], counts every
+    /// corner by a checked index and panics otherwise); the extraction's sign scan relies on
+    /// it to read unchecked.
     faces: Vec<[u32; 3]>,
     /// Connectivity.
     topology: Topology,
