@@ -51,20 +51,25 @@ impl Extractor {
     /// Extracts the lines of `surf` for the view whose `fields` were computed last. The
     /// curvature-based types ([`crate::extract::features`]) first compute their own per-view fields
     /// here, in parallel, when any of them is selected.
+    ///
+    /// # Panics
+    /// Where `fields` do not hold one value and one sign byte for each vertex of `surf` (fields
+    /// computed for another surface).
     pub fn extract(&mut self, surf: &Surface, fields: &ViewFields, params: &ExtractParams) {
-        let with_features = any_feature(params.lines);
-        let t = ExtractThresholds::new(params, fields.feature_size());
-        if with_features {
-            self.features
-                .compute(surf, fields, params.lines, &params.features, &t);
-        }
-        // Pass 1 reads the sign bytes unchecked: the fields must be this surface's.
+        // Pass 1 reads the sign bytes unchecked: the fields must be this surface's (checked
+        // first, before the curvature lines' fields read them too).
         let nv = surf.vertex_count();
         assert!(
             fields.signs.len() == nv && fields.values.len() == nv,
             "view fields of {} vertices given for a surface of {nv}",
             fields.signs.len()
         );
+        let with_features = any_feature(params.lines);
+        let t = ExtractThresholds::new(params, fields.feature_size());
+        if with_features {
+            self.features
+                .compute(surf, fields, params.lines, &params.features, &t);
+        }
         let nchunks = surf.faces().len().div_ceil(CHUNK);
         self.chunks.resize_with(nchunks, Chunk::default);
         let ctx = FaceContext {
