@@ -30,7 +30,10 @@ pub struct VertexView {
 
 /// DESIGN.md's per-vertex formulas, in one place: `v` the unit view vector, `n` the unit
 /// normal, (pdir1, curv1), (pdir2, curv2) the principal frame, `c` = (C111, C112, C122, C222),
-/// `scthresh` = sug_thresh / fs² and `tdthresh` = t_d / fs².
+/// `scthresh` = sug_thresh / fs² and `tdthresh` = t_d / fs². In two halves, the view's
+/// projections ([`view_projections`]) and what follows from them ([`view_from_projections`]),
+/// which the per-view pass runs as two loops (two shorter chains of dependent operations,
+/// more of which the processor overlaps); the operations are the same either way.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub fn vertex_view(
@@ -44,9 +47,33 @@ pub fn vertex_view(
     scthresh: f32,
     tdthresh: f32,
 ) -> VertexView {
-    let ndotv = v.dot(n);
-    let u = v.dot(pdir1);
-    let w = v.dot(pdir2);
+    view_from_projections(
+        view_projections(v, n, pdir1, pdir2),
+        curv1,
+        curv2,
+        c,
+        scthresh,
+        tdthresh,
+    )
+}
+
+/// The first half of [`vertex_view`]: n·v and the view vector's components u = v·pdir1 and
+/// w = v·pdir2 in the tangent plane, as `[ndotv, u, w]`.
+#[inline(always)]
+pub fn view_projections(v: Vec3, n: Vec3, pdir1: Vec3, pdir2: Vec3) -> [f32; 3] {
+    [v.dot(n), v.dot(pdir1), v.dot(pdir2)]
+}
+
+/// The second half of [`vertex_view`], from `[ndotv, u, w]` ([`view_projections`]).
+#[inline(always)]
+pub fn view_from_projections(
+    [ndotv, u, w]: [f32; 3],
+    curv1: f32,
+    curv2: f32,
+    c: [f32; 4],
+    scthresh: f32,
+    tdthresh: f32,
+) -> VertexView {
     let (u2, w2) = (u * u, w * w);
     let kr = curv1 * u2 + curv2 * w2;
     let csc2theta = 1.0 / (u2 + w2);
@@ -133,6 +160,11 @@ fn fields_chunk<'a>(
         Viewpoint::Eye(c) => (c, Vec3::ZERO, 1.0f32),
         Viewpoint::Direction(d) => (Vec3::ZERO, d, 0.0f32),
     };
+    // The view vector's projections of every vertex first, then the rest: two loops of
+    // shorter chains of dependent operations than one, so more of them overlap.
+    let mut proj = [[0.0f32; CHUNK]; 3];
+    let [pn, pu, pw] = &mut proj;
+    let (pn, pu, pw) = (&mut pn[..n], &mut pu[..n], &mut pw[..n]);
     for i in 0..n {
         // v = normalize(c - p) for perspective, the constant direction otherwise.
         let v = Vec3::new(eye.x - px[i], eye.y - py[i], eye.z - pz[i]);
@@ -142,11 +174,11 @@ fn fields_chunk<'a>(
             Vec3::new(nx[i], ny[i], nz[i]),
             Vec3::new(ax[i], ay[i], az[i]),
         );
-        let f = vertex_view(
-            v,
-            nrm,
-            d1,
-            nrm.cross(d1),
+        [pn[i], pu[i], pw[i]] = view_projections(v, nrm, d1, nrm.cross(d1));
+    }
+    for i in 0..n {
+        let f = view_from_projections(
+            [pn[i], pu[i], pw[i]],
             k1[i],
             k2[i],
             [c0[i], c1[i], c2[i], c3[i]],
