@@ -45,6 +45,21 @@ fn fields(b: Bencher, name: &str) {
     });
 }
 
+/// The per-view fields of icospheres of 2562, 40,962 and 163,842 vertices (levels 4, 6, 7; no
+/// model file needed): their time a vertex shows whether the pass waits on memory (it would
+/// grow with the size) or on its own chain of operations (it stays level).
+#[divan::bench(args = [4, 6, 7], sample_count = 200)]
+fn fields_icosphere(b: Bencher, level: u32) {
+    let s = Surface::prepare(linedraw_core::mesh::shapes::icosphere(1.0, level));
+    let mut f = ViewFields::default();
+    let mut deg = 0.0;
+    b.counter(divan::counter::ItemsCount::new(s.vertex_count()))
+        .bench_local(|| {
+            deg += 0.5;
+            f.compute(&s, &View::of(&s, view(&s, deg)), FieldParams::default());
+        });
+}
+
 #[divan::bench(args = MODELS, sample_count = 200)]
 fn extraction(b: Bencher, name: &str) {
     let Some(s) = surface(name) else { return };

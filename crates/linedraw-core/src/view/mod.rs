@@ -32,7 +32,7 @@ pub struct VertexView {
 /// normal, (pdir1, curv1), (pdir2, curv2) the principal frame, `c` = (C111, C112, C122, C222),
 /// `scthresh` = sug_thresh / fs² and `tdthresh` = t_d / fs². In two halves, the view's
 /// projections ([`view_projections`]) and what follows from them ([`view_from_projections`]),
-/// which the per-view pass runs as two loops (two shorter chains of dependent operations,
+/// which the per-view pass runs as separate loops (shorter chains of dependent operations,
 /// more of which the processor overlaps); the operations are the same either way.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
@@ -160,8 +160,9 @@ fn fields_chunk<'a>(
         Viewpoint::Eye(c) => (c, Vec3::ZERO, 1.0f32),
         Viewpoint::Direction(d) => (Vec3::ZERO, d, 0.0f32),
     };
-    // The view vector's projections of every vertex first, then the rest: two loops of
-    // shorter chains of dependent operations than one, so more of them overlap.
+    // Three loops over the chunk, each a shorter chain of dependent operations than the whole
+    // (so the processor overlaps more of them): the unit view vectors, then their
+    // projections (in place of the vectors), then the rest.
     let mut proj = [[0.0f32; CHUNK]; 3];
     let [pn, pu, pw] = &mut proj;
     let (pn, pu, pw) = (&mut pn[..n], &mut pu[..n], &mut pw[..n]);
@@ -169,6 +170,10 @@ fn fields_chunk<'a>(
         // v = normalize(c - p) for perspective, the constant direction otherwise.
         let v = Vec3::new(eye.x - px[i], eye.y - py[i], eye.z - pz[i]);
         let v = v * (persp / v.length()) + dir;
+        [pn[i], pu[i], pw[i]] = [v.x, v.y, v.z];
+    }
+    for i in 0..n {
+        let v = Vec3::new(pn[i], pu[i], pw[i]);
         // pdir2 = normal × pdir1 ([`ViewInputs::pdir2`]).
         let (nrm, d1) = (
             Vec3::new(nx[i], ny[i], nz[i]),
