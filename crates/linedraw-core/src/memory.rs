@@ -30,6 +30,16 @@ pub const DCURV_PARTS: usize = 2;
 /// The fewest faces of a mesh whose derivative pass is cut into [`DCURV_PARTS`] parts.
 pub const DCURV_PARTS_FROM: usize = 1 << 20;
 
+/// The parts the derivative-of-curvature pass takes the faces of a mesh of `faces` faces in:
+/// [`DCURV_PARTS`] from [`DCURV_PARTS_FROM`] faces on, else one.
+pub fn dcurv_parts(faces: usize) -> usize {
+    if faces >= DCURV_PARTS_FROM {
+        DCURV_PARTS
+    } else {
+        1
+    }
+}
+
 /// Edges per face assumed by the estimates (a closed manifold mesh has 1.5).
 const EDGES_PER_FACE: f64 = 1.5;
 
@@ -52,12 +62,7 @@ pub fn prepare_bytes(vertices: usize, faces: usize) -> u64 {
     // vectors; pdir2 is not kept, the point areas go once the corner weights are made).
     let fields = (12.0 + 20.0 + 16.0) * v;
     // 1. The derivative pass: one part's fits (16 bytes a face) and the corner weights (12).
-    let parts = if faces >= DCURV_PARTS_FROM {
-        DCURV_PARTS as f64
-    } else {
-        1.0
-    };
-    let dcurv = mesh + corners + fields + 16.0 * f / parts + 12.0 * f;
+    let dcurv = mesh + corners + fields + 16.0 * f / dcurv_parts(faces) as f64 + 12.0 * f;
     // 2. The edges being built beside the fields: each block's list (larger vertex and face
     //    count, 5 bytes an edge) with the corner lists, or joined beside the blocks' lists,
     //    then each face's edges (12) and boundary sides (1) beside the joined list and each

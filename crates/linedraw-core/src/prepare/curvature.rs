@@ -17,7 +17,7 @@
 //! vectorises better than the same operations written lane-wise). Every fit and sum is bit for
 //! bit what the one-face or one-vertex loops of the module `scalar` (kept for the tests) give.
 
-use crate::memory::{DCURV_PARTS, DCURV_PARTS_FROM};
+use crate::memory::dcurv_parts;
 use crate::mesh::topology::CornerLists;
 use crate::prefetch;
 use crate::prepare::lanes::{self, D, F, LANES, M, V3, avx2_twin, has_avx2};
@@ -460,14 +460,15 @@ avx2_twin!(curvature_fit_chunk_avx2 = curvature_fit_chunk(
 /// (1 / object units squared). `fits` is scratch space (as [`curvatures`] leaves it): it is
 /// cut to a part of the faces and holds the last part's derivative fits on return.
 ///
-/// From [`DCURV_PARTS_FROM`] faces on, the faces are taken in [`DCURV_PARTS`] consecutive
-/// parts, so that only one part's fits are held at once (16 bytes a face over the parts):
-/// each part's fits, then each vertex's sum over its corners in that part, carried on from
-/// the earlier parts' sum. A vertex's corners are in face order, so each sum still runs over
-/// them in corner order: the same operations as in one pass, the same bits. (It costs: the
-/// eight-vertex sums run as many times as the most corners one of their vertices has in each
-/// part, about a quarter more sum work on meshes numbered in no common order, so smaller
-/// meshes, whose memory matters less, are done in one part.)
+/// From [`DCURV_PARTS_FROM`](crate::memory::DCURV_PARTS_FROM) faces on, the faces are taken
+/// in [`DCURV_PARTS`](crate::memory::DCURV_PARTS) consecutive parts ([`dcurv_parts`]), so that
+/// only one part's fits are held at once (16 bytes a face over the parts): each part's fits,
+/// then each vertex's sum over its corners in that part, carried on from the earlier parts'
+/// sum. A vertex's corners are in face order, so each sum still runs over them in corner
+/// order: the same operations as in one pass, the same bits. (It costs: the eight-vertex sums
+/// run as many times as the most corners one of their vertices has in each part, about a
+/// quarter more sum work on meshes numbered in no common order, so smaller meshes, whose
+/// memory matters less, are done in one part.)
 pub fn dcurv(
     positions: &[Vec3],
     faces: &[[u32; 3]],
@@ -477,11 +478,6 @@ pub fn dcurv(
     topo: &CornerLists,
     fits: &mut Vec<FaceFit>,
 ) -> Vec<[f32; 4]> {
-    let parts = if faces.len() >= DCURV_PARTS_FROM {
-        DCURV_PARTS
-    } else {
-        1
-    };
     dcurv_in_parts(
         positions,
         faces,
@@ -490,7 +486,7 @@ pub fn dcurv(
         corner_weights,
         topo,
         fits,
-        parts,
+        dcurv_parts(faces.len()),
     )
 }
 
