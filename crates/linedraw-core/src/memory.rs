@@ -63,15 +63,10 @@ pub fn prepare_bytes(vertices: usize, faces: usize) -> u64 {
     let fields = (12.0 + 20.0 + 16.0) * v;
     // 1. The derivative pass: one part's fits (16 bytes a face) and the corner weights (12).
     let dcurv = mesh + corners + fields + 16.0 * f / dcurv_parts(faces) as f64 + 12.0 * f;
-    // 2. The edges being built beside the fields: each block's list (larger vertex and face
-    //    count, 5 bytes an edge) with the corner lists, or joined beside the blocks' lists,
-    //    then each face's edges (12) and boundary sides (1) beside the joined list and each
-    //    vertex's first edge.
-    let building = mesh
-        + fields
-        + (corners + 5.0 * edges)
-            .max(10.0 * edges)
-            .max(5.0 * edges + 4.0 * v + 13.0 * f);
+    // 2. The edges being built beside the fields: each face's edge ids (12 bytes a face) and
+    //    each block's face counts (a byte an edge) beside the corner lists, then, those
+    //    dropped, the counts joined beside the blocks' and each face's boundary sides (1).
+    let building = mesh + fields + (corners + 12.0 * f + edges).max(13.0 * f + 2.0 * edges);
     // 3. The prepared surface (edge face counts, each face's edges and boundary sides, the
     //    per-vertex arrays split: 60 bytes a vertex) and one drawing: the view fields (17
     //    bytes a vertex) and the depth pass's face lists.

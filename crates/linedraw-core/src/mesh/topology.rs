@@ -180,20 +180,21 @@ type Edges = (Vec<u8>, Vec<[u32; 3]>, Vec<u8>);
 /// Vertices per parallel block of the edge construction.
 const BLOCK: usize = 1024;
 
-/// The larger-numbered neighbours of `v` across its face sides, sorted, with repeats (one per
-/// face side): each side is listed at its smaller vertex only (a side from a vertex to itself
-/// once).
-fn upper_neighbours(v: usize, faces: &[[u32; 3]], corners: &[u32], out: &mut Vec<u32>) {
+/// Each face side at vertex `v` that `v` is the smaller vertex of (a side from a vertex to
+/// itself once), as `(larger vertex, side)` with the side numbered `3 * face + j` (face `face`'s
+/// side j, from its corner j to corner j + 1), sorted by the larger vertex: corner j of a face
+/// starts side j (to the next corner) and ends side j + 2 (from the previous one).
+fn upper_sides(v: usize, faces: &[[u32; 3]], corners: &[u32], out: &mut Vec<u64>) {
     out.clear();
     let vv = v as u32;
     for &c in corners {
         let (f, j) = (c as usize / 3, c as usize % 3);
         let (next, prev) = (faces[f][(j + 1) % 3], faces[f][(j + 2) % 3]);
         if next >= vv {
-            out.push(next);
+            out.push(u64::from(next) << 32 | u64::from(c));
         }
         if prev > vv {
-            out.push(prev);
+            out.push(u64::from(prev) << 32 | (3 * f + (j + 2) % 3) as u64);
         }
     }
     out.sort_unstable();
@@ -201,88 +202,78 @@ fn upper_neighbours(v: usize, faces: &[[u32; 3]], corners: &[u32], out: &mut Vec
 
 /// Each edge's face count (edges in order of (smaller, larger) vertex), each face's edge ids
 /// and boundary-side bits. One parallel pass over blocks of vertices lists each vertex's
-/// edges to larger-numbered neighbours (in order, with their face counts) and where they
-/// start in the block's list; the corner lists are then dropped and the blocks' lists
-/// joined. Then each face side finds its edge among the few of its smaller vertex (a pass
-/// over faces that reads only vertex-ordered arrays, no per-side table).
+/// sides to larger-numbered neighbours (in order), numbers its edges within the block, counts
+/// their faces and writes each side's block-local edge id into its face's slot (each side is
+/// listed at one vertex only, so each slot is written once); the corner lists are then
+/// dropped, and a pass over the faces makes the ids global (adding the first edge of the
+/// block of the side's smaller vertex) and sets the boundary bits.
 fn build_edges(lists: CornerLists, faces: &[[u32; 3]]) -> Edges {
     let vertex_count = lists.vertex_count();
     let corner_offsets = &lists.offsets;
-    // first[v]: the index of vertex v's first edge (block-local until the blocks are joined);
-    // first[vertex_count]: the edge count.
-    let mut first = vec![0u32; vertex_count + 1];
-    // Per block: each edge's larger vertex (needed only while the faces find their edges)
-    // and face count.
-    let parts: Vec<(Vec<u32>, Vec<u8>)> = first[..vertex_count]
-        .par_chunks_mut(BLOCK)
-        .enumerate()
-        .map_init(Vec::new, |nb, (b, first)| {
+    let mut face_edges = vec![[0u32; 3]; faces.len()];
+    let slots = as_atomic(face_edges.as_flattened_mut());
+    // Per block of vertices: its edges' face counts.
+    let counts: Vec<Vec<u8>> = (0..vertex_count.div_ceil(BLOCK))
+        .into_par_iter()
+        .map_init(Vec::new, |sides, b| {
             let start = b * BLOCK;
-            let end = start + first.len();
-            let sides = corner_offsets[end] - corner_offsets[start];
-            let cap = sides as usize / 2 + 16;
-            let (mut up, mut n) = (Vec::with_capacity(cap), Vec::with_capacity(cap));
-            for (v, fv) in (start..end).zip(first.iter_mut()) {
+            let end = (start + BLOCK).min(vertex_count);
+            let n_sides = corner_offsets[end] - corner_offsets[start];
+            let mut n: Vec<u8> = Vec::with_capacity(n_sides as usize / 2 + 16);
+            for v in start..end {
                 for f in lists.faces_of(v + prefetch::AHEAD) {
                     prefetch::hint(faces.get(f));
                 }
-                *fv = up.len() as u32;
-                upper_neighbours(v, faces, lists.corners(v), nb);
-                for (i, &w) in nb.iter().enumerate() {
-                    if i == 0 || nb[i - 1] != w {
-                        up.push(w);
-                        n.push(0u8);
+                upper_sides(v, faces, lists.corners(v), sides);
+                let mut last = u32::MAX;
+                for &s in sides.iter() {
+                    let (w, side) = ((s >> 32) as u32, s as u32 as usize);
+                    if n.is_empty() || w != last {
+                        n.push(0);
+                        last = w;
                     }
                     let k = n.last_mut().expect("an edge was pushed");
                     *k = k.saturating_add(1);
+                    // Each slot is written by the block of its side's smaller vertex only.
+                    slots[side].store((n.len() - 1) as u32, Ordering::Relaxed);
                 }
             }
-            (up, n)
+            n
         })
         .collect();
     drop(lists);
-    // The blocks' lists end to end, and their vertices' first edges made global.
-    let total: usize = parts.iter().map(|p| p.0.len()).sum();
-    let (mut upper, mut edge_faces) = (Vec::with_capacity(total), Vec::with_capacity(total));
-    let mut block_first = Vec::with_capacity(parts.len());
-    for (up, n) in &parts {
-        block_first.push(upper.len() as u32);
-        upper.extend_from_slice(up);
+    // The blocks' counts end to end; each block's first edge.
+    let total: usize = counts.iter().map(Vec::len).sum();
+    let mut edge_faces = Vec::with_capacity(total);
+    let mut block_first = Vec::with_capacity(counts.len());
+    for n in &counts {
+        block_first.push(edge_faces.len() as u32);
         edge_faces.extend_from_slice(n);
     }
-    drop(parts);
-    first[..vertex_count]
-        .par_chunks_mut(BLOCK)
-        .zip(&block_first)
-        .for_each(|(fv, &b0)| fv.iter_mut().for_each(|x| *x += b0));
-    first[vertex_count] = total as u32;
-    let face_edges: Vec<[u32; 3]> = faces
-        .par_iter()
-        .map(|t| {
-            std::array::from_fn(|j| {
-                let (a, b) = (t[j], t[(j + 1) % 3]);
-                let (a, b) = (a.min(b), a.max(b));
-                let (lo, hi) = (first[a as usize] as usize, first[a as usize + 1] as usize);
-                // Every side was listed at its smaller vertex, so its edge is there.
-                let k = upper[lo..hi]
-                    .iter()
-                    .position(|&w| w == b)
-                    .expect("each face side has an edge");
-                (lo + k) as u32
-            })
-        })
-        .collect();
-    drop(upper);
-    drop(first);
+    drop(counts);
     let boundary_sides = face_edges
-        .par_iter()
-        .map(|fe| {
-            (0..3).fold(0u8, |m, j| {
-                m | ((edge_faces[fe[j] as usize] == 1) as u8) << j
-            })
+        .par_iter_mut()
+        .zip(faces.par_iter())
+        .map(|(fe, t)| {
+            let mut bits = 0u8;
+            for j in 0..3 {
+                let low = t[j].min(t[(j + 1) % 3]) as usize;
+                fe[j] += block_first[low / BLOCK];
+                bits |= u8::from(edge_faces[fe[j] as usize] == 1) << j;
+            }
+            bits
         })
         .collect();
     (edge_faces, face_edges, boundary_sides)
+}
+
+/// `slots` seen as atomics, for a parallel pass in which each slot is stored to by one thread
+/// (relaxed stores: plain stores on x86-64 and ARM).
+fn as_atomic(slots: &mut [u32]) -> &[AtomicU32] {
+    // SAFETY: `AtomicU32` has the same size, alignment and bit validity as `u32` (its
+    // documentation), and the exclusive borrow keeps every other access out while the atomic
+    // view lives.
+    unsafe { &*(slots as *mut [u32] as *const [AtomicU32]) }
 }
 
 /// Faces from which the vertex → corner lists are built in parallel.
@@ -341,10 +332,8 @@ fn vertex_corner_csr(vertex_count: usize, faces: &[[u32; 3]]) -> (Vec<u32>, Vec<
             });
     }
     drop(first);
-    let slots: Vec<AtomicU32> = (0..3 * faces.len())
-        .into_par_iter()
-        .map(|_| AtomicU32::new(0))
-        .collect();
+    let mut corners = vec![0u32; 3 * faces.len()];
+    let slots = as_atomic(&mut corners);
     faces
         .par_chunks(run_len)
         .zip(next.par_iter_mut())
@@ -361,7 +350,6 @@ fn vertex_corner_csr(vertex_count: usize, faces: &[[u32; 3]]) -> (Vec<u32>, Vec<
             }
         });
     drop(next);
-    let corners = slots.into_iter().map(AtomicU32::into_inner).collect();
     (offsets, corners)
 }
 
