@@ -332,10 +332,10 @@ fn curvature_fit_l(positions: &[Vec3], normals: &[Vec3], f: &[[u32; 3]; LANES]) 
 
 /// Stores lane `l` of eight fits (or the empty fit where `ok` is false).
 #[inline(always)]
-fn store_fit(out: &mut FaceFit, l: usize, k: &[D], ok: M) {
+fn store_fit(out: &mut FaceFit, l: usize, k: &[F], ok: M) {
     *out = if ok.0[l] {
         FaceFit {
-            k: std::array::from_fn(|i| k.get(i).map_or(0.0, |x| x.0[l] as f32)),
+            k: std::array::from_fn(|i| k.get(i).map_or(0.0, |x| x.0[l])),
         }
     } else {
         FaceFit::default()
@@ -444,6 +444,10 @@ const CHUNKS_AHEAD: usize = 2;
 fn curvature_fit_chunk(out: &mut [FaceFit], fs: &[[u32; 3]], positions: &[Vec3], normals: &[Vec3]) {
     let f = lane_items(fs.len()).map(|l| fs[l]);
     let (k, ok) = curvature_fit_l(positions, normals, &f);
+    // Rounded to f32 in vector registers, and kept whole (`black_box`, a codegen hint only):
+    // else the compiler sinks the solve into the per-lane stores below and runs it lane by
+    // lane in scalar registers (a quarter more instructions in this pass, measured).
+    let k = std::hint::black_box(k.map(D::to_f32));
     for (l, o) in out.iter_mut().enumerate() {
         store_fit(o, l, &k, ok);
     }
@@ -578,7 +582,9 @@ fn dcurv_fit_chunk(
         // pdir2 = normal × pdir1 ([`Curvature::pdir2`]; the lanes' cross product is glam's,
         // bit for bit).
         let p1 = gather(&curv.pdir1, &f, j);
-        let p2 = gather(normals, &f, j).cross(p1);
+        // The normals gathered whole first (`black_box`, a codegen hint only): else the
+        // compiler folds the cross product into the gather, lane by lane in scalar registers.
+        let p2 = std::hint::black_box(gather(normals, &f, j)).cross(p1);
         fcurv[j] = proj_curv_lanes(p1, p2, [F(k1), F::splat(0.0), F(k2)], t, b);
     }
     let zero = D::splat(0.0);
@@ -604,6 +610,8 @@ fn dcurv_fit_chunk(
     w[2][2] = w[0][0] + two * w[3][3];
     w[2][3] = w[0][1];
     let (c, ok) = lanes::solve_spd(w, m);
+    // As in [`curvature_fit_chunk`]: rounded in vector registers, kept whole.
+    let c = std::hint::black_box(c.map(D::to_f32));
     for (l, o) in out.iter_mut().enumerate() {
         store_fit(o, l, &c, ok);
     }
@@ -958,7 +966,7 @@ mod tests {
             f64::INFINITY,
             f64::from_bits(0x7ff0_0000_0000_0001),
         ] {
-            let k = [D::splat(x), D::splat(1.0), D::splat(2.0), D::splat(3.0)];
+            let k = [D::splat(x), D::splat(1.0), D::splat(2.0), D::splat(3.0)].map(D::to_f32);
             let (mut a, mut b) = (FaceFit::default(), FaceFit::default());
             store_fit(&mut a, 0, &k, M(ok));
             store_fit(&mut b, 1, &k, M(ok));

@@ -163,6 +163,15 @@ impl D {
     pub fn splat(x: f64) -> D {
         D([x; LANES])
     }
+    /// Each lane rounded to f32 (`as f32`).
+    #[inline(always)]
+    pub fn to_f32(self) -> F {
+        let mut out = [0.0; LANES];
+        for i in 0..LANES {
+            out[i] = self.0[i] as f32;
+        }
+        F(out)
+    }
     /// Whether each lane is positive and finite (`x > 0.0 && x.is_finite()`).
     #[inline(always)]
     pub fn positive_finite(self) -> M {
