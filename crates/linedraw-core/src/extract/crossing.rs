@@ -22,20 +22,37 @@ pub(crate) fn lone_corner(f: [f32; 3]) -> Option<usize> {
     (r < 3).then_some(r)
 }
 
-/// [`lone_corner`] without a branch: the corner, or 3 for none. A table indexed by the masks
-/// of positive and negative corners.
+/// [`lone_corner`] without a branch: the corner, or 3 for none.
 #[inline(always)]
 pub(crate) fn lone_corner_or_3(f: [f32; 3]) -> usize {
-    let pos = (f[0] > 0.0) as usize | ((f[1] > 0.0) as usize) << 1 | ((f[2] > 0.0) as usize) << 2;
-    let neg = (f[0] < 0.0) as usize | ((f[1] < 0.0) as usize) << 1 | ((f[2] < 0.0) as usize) << 2;
-    let nan = f[0].is_nan() | f[1].is_nan() | f[2].is_nan();
-    let r = LONE_CORNER[pos | neg << 3] as usize;
-    if nan { 3 } else { r }
+    lone_corner_of_key(sign_key(f))
 }
 
-/// [`lone_corner`]'s table: entry `pos | neg << 3` is the lone corner, or 3 for none.
-const LONE_CORNER: [u8; 64] = {
-    let mut t = [3u8; 64];
+/// The sign pattern of f at a face's corners, as [`lone_corner_of_key`] reads it: the mask of
+/// positive corners, the mask of negative ones shifted by 3, and 64 where f is NaN at some
+/// corner; the OR of each corner's [`sign_bits`].
+#[inline(always)]
+pub(crate) fn sign_key(f: [f32; 3]) -> u32 {
+    sign_bits(f[0], 0) | sign_bits(f[1], 1) | sign_bits(f[2], 2)
+}
+
+/// Corner `j`'s bits of [`sign_key`] where f is `x` there. Branch-free integer arithmetic, so
+/// that eight faces' keys are made in vector registers ([`super::lanes`]).
+#[inline(always)]
+pub(crate) fn sign_bits(x: f32, j: usize) -> u32 {
+    ((x > 0.0) as u32) << j | ((x < 0.0) as u32) << (j + 3) | (x.is_nan() as u32) << 6
+}
+
+/// The lone corner of the sign pattern `key` ([`sign_key`]), or 3 for none (a table).
+#[inline(always)]
+pub(crate) fn lone_corner_of_key(key: u32) -> usize {
+    LONE_CORNER[key as usize & 127] as usize
+}
+
+/// [`lone_corner`]'s table: entry `pos | neg << 3` is the lone corner, or 3 for none; the
+/// entries from 64 on (a NaN at some corner) are all 3.
+const LONE_CORNER: [u8; 128] = {
+    let mut t = [3u8; 128];
     let mut pos = 1;
     while pos < 8 {
         let mut neg = 1;

@@ -12,7 +12,8 @@
 #![allow(clippy::needless_range_loop)]
 
 use crate::extract::crossing::{
-    ROTATE, SegmentBuf, end_alpha, end_edge, lerp, lone_corner_or_3, pieces_of, zero_at,
+    ROTATE, SegmentBuf, end_alpha, end_edge, lerp, lone_corner_of_key, pieces_of, sign_bits,
+    zero_at,
 };
 use crate::lines::{LineType, Segment};
 use crate::prepare::lanes::{LANES, avx2_twin};
@@ -104,9 +105,16 @@ fn lanes<const SC: bool>(
             val[j][l] = mesh.vals[t[j] as usize][iv];
         }
     }
+    // The sign patterns in vector lanes, then each lane's table entry.
+    let mut key = [0u32; LANES];
+    for j in 0..3 {
+        for l in 0..LANES {
+            key[l] |= sign_bits(val[j][l], j);
+        }
+    }
     let mut lone = [0usize; LANES];
     for l in 0..LANES {
-        lone[l] = lone_corner_or_3([val[0][l], val[1][l], val[2][l]]);
+        lone[l] = lone_corner_of_key(key[l]);
     }
     // Gather, from the lone corner r on (corners r, r + 1, r + 2): the fields, the positions,
     // and the edges r→r+1 and r→r+2 (face edge j joins corners j and j + 1: those are edges
