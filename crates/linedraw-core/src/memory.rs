@@ -27,8 +27,12 @@ pub const LIMIT_VAR: &str = "LINEDRAW_MEMORY_LIMIT";
 /// ([`crate::prepare::curvature::dcurv`]): the pass holds one part's per-face fits at a time.
 pub const DCURV_PARTS: usize = 2;
 
-/// The fewest faces of a mesh whose derivative pass is cut into [`DCURV_PARTS`] parts.
-pub const DCURV_PARTS_FROM: usize = 1 << 20;
+/// The fewest faces of a mesh whose derivative pass is cut into [`DCURV_PARTS`] parts:
+/// 16,777,216, where the fits held in one part would weigh 256 MB. Below it the pass is one
+/// part: parts cost about a fifth more derivative work (each part's eight-vertex sums run over
+/// every vertex; the 4.4M-face Loop bunny, one thread: 0.97 → 0.78 s in one part) for 8 bytes
+/// a face less at the peak.
+pub const DCURV_PARTS_FROM: usize = 1 << 24;
 
 /// The parts the derivative-of-curvature pass takes the faces of a mesh of `faces` faces in:
 /// [`DCURV_PARTS`] from [`DCURV_PARTS_FROM`] faces on, else one.

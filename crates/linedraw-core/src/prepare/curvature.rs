@@ -203,7 +203,7 @@ impl FaceFit {
 
 /// trimesh2's initial frame of vertex `v`: the last face side leaving it (in face order, as
 /// trimesh2's serial loop leaves it), crossed with the normal, and normal x that.
-#[inline]
+#[inline(always)]
 fn initial_frame(
     v: usize,
     positions: &[Vec3],
@@ -697,7 +697,11 @@ fn corner_terms(corners: &[&[u32]; LANES], i: usize, of: &FitsOfFaces) -> Corner
 /// The corner lists of the `n` (≤ eight) vertices from `v0` on, empty in the lanes past them.
 #[inline(always)]
 fn lane_corners(topo: &CornerLists, v0: usize, n: usize) -> [&[u32]; LANES] {
-    std::array::from_fn(|l| if l < n { topo.corners(v0 + l) } else { &[] })
+    let mut out: [&[u32]; LANES] = [&[]; LANES];
+    for (l, c) in out.iter_mut().enumerate().take(n) {
+        *c = topo.corners(v0 + l);
+    }
+    out
 }
 
 /// A corner term rotated into each lane's vertex frame: the curvature fit into the initial
@@ -792,10 +796,12 @@ fn curvature_sums(a: &CurvatureSums, v0: usize, k1: &mut [f32], k2: &mut [f32], 
     let n = k1.len();
     let of = &a.of_faces;
     let corners = lane_corners(of.topo, v0, n);
-    let frames: [(Vec3, Vec3); LANES] = std::array::from_fn(|l| {
+    // A loop, not `array::from_fn`: its closure is compiled apart, without AVX2.
+    let mut frames = [(Vec3::ZERO, Vec3::ZERO); LANES];
+    for (l, fr) in frames.iter_mut().enumerate() {
         let v = v0 + l.min(n - 1);
-        initial_frame(v, of.positions, of.faces, a.normals[v], of.topo)
-    });
+        *fr = initial_frame(v, of.positions, of.faces, a.normals[v], of.topo);
+    }
     let (u0, w0) = (V3::from_fn(|l| frames[l].0), V3::from_fn(|l| frames[l].1));
     let k = sum_corner_terms(&corners, of, &CurvInFrame(u0, w0), [F::splat(0.0); 3]);
     for l in 0..n {
