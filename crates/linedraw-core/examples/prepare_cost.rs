@@ -118,7 +118,7 @@ fn run_once(spec: &str) -> Result<Vec<(f64, f64)>, Err> {
     out.push(ms(t));
     let mut fits = Vec::new();
     let t = now();
-    let curv = curvatures(p, f, &n, &w, &topo, &mut fits);
+    let curv = curvatures(p, f, &n, &w, &topo);
     out.push(ms(t));
     let t = now();
     let dc = dcurv(p, f, &n, &curv, &w, &topo, &mut fits);

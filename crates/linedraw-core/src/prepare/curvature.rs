@@ -11,19 +11,24 @@
 //! The scalar functions here ([`rot_coord_sys`], [`proj_curv`], [`proj_dcurv`],
 //! [`diagonalize_curv`]) are the formulas. The per-face fits run eight faces at a time on
 //! [`lanes`] (in 256-bit registers where the CPU has AVX2), with the same operations in the
-//! same order; the per-vertex sums run eight vertices at a time, each lane adding its vertex's
-//! corner terms in corner order, as trimesh2's serial loop over faces does. Where a lane pass
+//! same order. The curvature pass then adds each face's terms to its corners' vertices as it
+//! goes, face by face as trimesh2's serial loop does, in parallel parts of the faces whose
+//! border vertices' terms are kept and added after, in order ([`curvatures`]); the derivative
+//! pass stores its fits and runs its per-vertex sums eight vertices at a time, each lane adding
+//! its vertex's corner terms in corner order. Either way each sum runs over its vertex's corners
+//! in corner order, as trimesh2's loop over faces adds them. Where a lane pass
 //! rotates a tensor, it loops over the lanes of the scalar formula itself (which the compiler
 //! vectorises better than the same operations written lane-wise). Every fit and sum is bit for
 //! bit what the one-face or one-vertex loops of the module `scalar` (kept for the tests) give.
 
 use crate::memory::dcurv_parts;
-use crate::mesh::topology::CornerLists;
+use crate::mesh::topology::{CornerLists, as_atomic};
 use crate::prefetch;
 use crate::prepare::lanes::{self, D, F, LANES, M, V3, avx2_twin, has_avx2};
 use crate::prepare::normals::normalize_or_x;
 use glam::Vec3;
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicU32, Ordering};
 
 #[cfg(test)]
 mod scalar;
@@ -302,9 +307,14 @@ fn gather(points: &[Vec3], f: &[[u32; 3]; LANES], k: usize) -> V3 {
     out
 }
 
-/// The second-fundamental-form fits of eight faces (see [`curvatures`]).
+/// The second-fundamental-form fits (ku, kuv, kv) of eight faces (see [`curvatures`]),
+/// whether each was solved, and the face frames (t, b) they are given in.
 #[inline(always)]
-fn curvature_fit_l(positions: &[Vec3], normals: &[Vec3], f: &[[u32; 3]; LANES]) -> ([D; 3], M) {
+fn curvature_fit_l(
+    positions: &[Vec3],
+    normals: &[Vec3],
+    f: &[[u32; 3]; LANES],
+) -> ([D; 3], M, V3, V3) {
     let (e, t, b) = face_frame_l(positions, f);
     let n = [
         gather(normals, f, 0),
@@ -327,7 +337,8 @@ fn curvature_fit_l(positions: &[Vec3], normals: &[Vec3], f: &[[u32; 3]; LANES]) 
     }
     w[1][1] = w[0][0] + w[2][2];
     w[1][2] = w[0][1];
-    lanes::solve_spd(w, m)
+    let (k, ok) = lanes::solve_spd(w, m);
+    (k, ok, t, b)
 }
 
 /// Stores lane `l` of eight fits (or the empty fit where `ok` is false).
@@ -355,52 +366,234 @@ fn prefetch_fits(v: usize, f: &FitsOfFaces) {
 
 /// Computes curvatures from positions, unit normals and corner weights (each corner's area
 /// over its vertex's point area, [`corner_weights`](crate::prepare::pointareas::corner_weights)).
-/// `fits` is scratch space (one entry per face), kept so that [`dcurv`] can reuse the
-/// allocation.
+///
+/// Face by face, as trimesh2's loop goes: each face's fit (eight faces at a time), rotated
+/// into the frame of each corner's vertex and added, weighted, to that vertex's sum, so that
+/// each sum runs over its vertex's corners in corner order. In parallel over parts of the faces
+/// (four a thread, of at least 4,096 faces): a part adds straight to the sums of the vertices whose first corner is in
+/// it, and keeps, in order, the terms it has for the others (whose sums an earlier part has
+/// begun); those are added after, part by part. Neither the parts nor the thread count change
+/// a bit of the result.
 pub fn curvatures(
     positions: &[Vec3],
     faces: &[[u32; 3]],
     normals: &[Vec3],
     corner_weights: &[[f32; 3]],
     topo: &CornerLists,
-    fits: &mut Vec<FaceFit>,
 ) -> Curvature {
-    curvature_fits(positions, faces, normals, fits);
-    accumulate_curvature(&CurvatureSums {
-        normals,
-        of_faces: FitsOfFaces {
-            positions,
-            faces,
-            corner_weights,
-            topo,
-            fits,
-            first_face: 0,
-        },
-    })
+    let part = part_len(faces.len(), topo);
+    curvatures_in_parts(positions, faces, normals, corner_weights, topo, part)
 }
 
-/// Second fundamental form per face, by least squares on the change of normals, eight faces
-/// at a time.
-fn curvature_fits(
+/// Faces per part of the curvature pass ([`curvatures`]): four parts a thread, of at least
+/// 4,096 faces, where the terms the parts would keep for later fit in [`kept_bytes_max`];
+/// else the whole mesh in one part (on one thread: faces numbered in no order near their
+/// vertices' would have most of their terms kept). The terms kept are those of the vertices
+/// on a part's border with earlier parts: 2.5–11% of the corners on the Loop-subdivided
+/// bunnies, Igea and Lucy, a third to three quarters on the bunny and the dragon, 16 bytes
+/// each.
+fn part_len(faces: usize, topo: &CornerLists) -> usize {
+    let part = faces.div_ceil(4 * rayon::current_num_threads()).max(4096);
+    if kept_terms(topo, part) * std::mem::size_of::<Later>() <= kept_bytes_max(faces) {
+        part
+    } else {
+        faces.max(1)
+    }
+}
+
+/// The most bytes the curvature pass keeps terms in: 8 a face (half the 16 a face of the
+/// fits it does not store, which the memory estimate counts), or 64 MiB.
+fn kept_bytes_max(faces: usize) -> usize {
+    (8 * faces).max(64 << 20)
+}
+
+/// How many corner terms the curvature pass would keep in parts of `part` faces: each vertex's
+/// corners past the part of its first one (corners are sorted).
+fn kept_terms(topo: &CornerLists, part: usize) -> usize {
+    (0..topo.vertex_count())
+        .into_par_iter()
+        .with_min_len(4096)
+        .map(|v| {
+            let c = topo.corners(v);
+            match c.first() {
+                Some(&first) => {
+                    let end = 3 * (first as usize / 3 / part + 1) * part;
+                    c.len() - c.partition_point(|&x| (x as usize) < end)
+                }
+                None => 0,
+            }
+        })
+        .sum()
+}
+
+/// [`curvatures`] in parts of `part` faces.
+fn curvatures_in_parts(
     positions: &[Vec3],
     faces: &[[u32; 3]],
     normals: &[Vec3],
-    fits: &mut Vec<FaceFit>,
-) {
-    fits.clear();
-    fits.resize(faces.len(), FaceFit::default());
-    face_chunks(
-        fits,
-        faces,
-        |v| {
-            prefetch::hint(positions.get(v));
-            prefetch::hint(normals.get(v));
-        },
-        |out, fs| curvature_fit_chunk(out, fs, positions, normals),
-        // SAFETY: `face_chunks` calls this only where `has_avx2` saw the CPU run AVX2.
-        |out, fs| unsafe { curvature_fit_chunk_avx2(out, fs, positions, normals) },
-    );
+    corner_weights: &[[f32; 3]],
+    topo: &CornerLists,
+    part: usize,
+) -> Curvature {
+    let nv = positions.len();
+    let mut out = Curvature::zeros(nv);
+    // Per vertex, its sums (ku, kuv, kv) as f32 bits (each added to by one part at a time)
+    // and its first corner (which says the part that begins them): one 16-byte slot, so that
+    // a corner's test and sum read one cache line. And its initial frame (u0, w0 = n × u0),
+    // u0 held where pdir1 goes.
+    let mut acc = vec![0u32; 4 * nv];
+    (out.pdir1.par_iter_mut(), acc.par_chunks_mut(4))
+        .into_par_iter()
+        .enumerate()
+        .with_min_len(4096)
+        .for_each(|(v, (d, slot))| {
+            *d = initial_frame(v, positions, faces, normals[v], topo).0;
+            slot[3] = topo.corners(v).first().copied().unwrap_or(u32::MAX);
+        });
+    let inputs = CurvatureInputs {
+        positions,
+        normals,
+        corner_weights,
+        u0: &out.pdir1,
+        acc: as_atomic(&mut acc),
+    };
+    let use_avx2 = has_avx2();
+    let later: Vec<Vec<Later>> = faces
+        .par_chunks(part.max(1))
+        .enumerate()
+        .map(|(k, fs)| {
+            let mut later = Vec::new();
+            if use_avx2 {
+                // SAFETY: `has_avx2` saw the CPU run AVX2.
+                unsafe { curvature_part_avx2(&inputs, k * part, fs, &mut later) }
+            } else {
+                curvature_part(&inputs, k * part, fs, &mut later)
+            }
+            later
+        })
+        .collect();
+    // The kept terms, part by part (in parallel over ranges of vertices: each range takes the
+    // terms of its own vertices, in order).
+    let range = nv.div_ceil(rayon::current_num_threads()).max(4096);
+    acc.par_chunks_mut(4 * range)
+        .enumerate()
+        .for_each(|(r, sums)| {
+            let lo = (r * range) as u32;
+            let n = (sums.len() / 4) as u32;
+            for t in later.iter().flatten() {
+                let i = t.vertex.wrapping_sub(lo);
+                if i < n {
+                    let s = &mut sums[4 * i as usize..4 * i as usize + 3];
+                    for (x, term) in s.iter_mut().zip(t.term) {
+                        *x = (f32::from_bits(*x) + term).to_bits();
+                    }
+                }
+            }
+        });
+    drop(later);
+    // Each vertex's sum diagonalised in its frame.
+    (
+        out.curv1.par_iter_mut(),
+        out.curv2.par_iter_mut(),
+        out.pdir1.par_iter_mut(),
+    )
+        .into_par_iter()
+        .enumerate()
+        .with_min_len(4096)
+        .for_each(|(v, (k1, k2, d))| {
+            let n = normals[v];
+            let u = *d;
+            let a = std::array::from_fn(|q| f32::from_bits(acc[4 * v + q]));
+            (*d, _, *k1, *k2) = diagonalize_curv(u, n.cross(u), a, n);
+        });
+    out
 }
+
+/// A weighted corner term kept for a vertex whose sum an earlier part began.
+struct Later {
+    vertex: u32,
+    term: [f32; 3],
+}
+
+/// What the curvature pass reads, and the sums it adds to.
+struct CurvatureInputs<'a> {
+    positions: &'a [Vec3],
+    normals: &'a [Vec3],
+    corner_weights: &'a [[f32; 3]],
+    /// Each vertex's initial frame's u0 (w0 = normal × u0).
+    u0: &'a [Vec3],
+    /// Each vertex's sums (f32 bits) and first corner, four words a vertex.
+    acc: &'a [AtomicU32],
+}
+
+/// The faces `fs`, numbered from `first`: their fits, eight at a time, each rotated into the
+/// frame of each corner's vertex, weighted, and added to the vertex's sum where this part
+/// holds the vertex's first corner, else kept in `later`, face by face and corner by corner
+/// (`sum += weight * term`, as trimesh2 adds them).
+#[inline(always)]
+#[allow(clippy::needless_range_loop)] // index loops over the lanes, the form that vectorises
+fn curvature_part(a: &CurvatureInputs, first: usize, fs: &[[u32; 3]], later: &mut Vec<Later>) {
+    let own_from = (3 * first) as u32;
+    for (c, chunk) in fs.chunks(LANES).enumerate() {
+        let next = (c + CHUNKS_AHEAD) * LANES;
+        for t in fs.get(next..(next + LANES).min(fs.len())).unwrap_or(&[]) {
+            for &v in t {
+                let v = v as usize;
+                prefetch::hint(a.positions.get(v));
+                prefetch::hint(a.normals.get(v));
+                prefetch::hint(a.u0.get(v));
+                prefetch::hint(a.acc.get(4 * v));
+            }
+        }
+        let f = lane_items(chunk.len()).map(|l| chunk[l]);
+        let (k, ok, t, b) = curvature_fit_l(a.positions, a.normals, &f);
+        // Rounded to f32 in vector registers and kept whole (`black_box`, a codegen hint
+        // only): else the compiler sinks the solve into the per-lane adds below and runs it
+        // lane by lane in scalar registers.
+        let k = std::hint::black_box(k.map(D::to_f32));
+        let mut terms = [[F::splat(0.0); 3]; 3];
+        for j in 0..3 {
+            let u = gather(a.u0, &f, j);
+            let n = gather(a.normals, &f, j);
+            terms[j] = proj_curv_lanes(t, b, k, u, n.cross(u));
+        }
+        let terms = std::hint::black_box(terms);
+        let face0 = first + c * LANES;
+        for l in 0..chunk.len() {
+            if !ok.0[l] {
+                continue;
+            }
+            let wt = a.corner_weights[face0 + l];
+            for j in 0..3 {
+                let v = f[l][j] as usize;
+                let mut term = [0.0f32; 3];
+                for q in 0..3 {
+                    term[q] = wt[j] * terms[j][q].0[l];
+                }
+                // The vertex's first corner: here or in an earlier part (it has one here).
+                let s = &a.acc[4 * v..4 * v + 4];
+                if s[3].load(Ordering::Relaxed) >= own_from {
+                    for q in 0..3 {
+                        let x = f32::from_bits(s[q].load(Ordering::Relaxed)) + term[q];
+                        s[q].store(x.to_bits(), Ordering::Relaxed);
+                    }
+                } else {
+                    later.push(Later {
+                        vertex: v as u32,
+                        term,
+                    });
+                }
+            }
+        }
+    }
+}
+
+avx2_twin!(curvature_part_avx2 = curvature_part(
+    a: &CurvatureInputs,
+    first: usize,
+    fs: &[[u32; 3]],
+    later: &mut Vec<Later>
+));
 
 /// Runs a per-face kernel on each chunk of up to eight faces and their fits, in parallel:
 /// `avx2` (the kernel compiled for AVX2) where the CPU has it, else `plain`. Before each
@@ -438,27 +631,6 @@ fn face_chunks(
 
 /// How many chunks of faces ahead the per-face passes ask for their vertices' data.
 const CHUNKS_AHEAD: usize = 2;
-
-/// The curvature fits of a chunk of up to eight faces into `out`.
-#[inline(always)]
-fn curvature_fit_chunk(out: &mut [FaceFit], fs: &[[u32; 3]], positions: &[Vec3], normals: &[Vec3]) {
-    let f = lane_items(fs.len()).map(|l| fs[l]);
-    let (k, ok) = curvature_fit_l(positions, normals, &f);
-    // Rounded to f32 in vector registers, and kept whole (`black_box`, a codegen hint only):
-    // else the compiler sinks the solve into the per-lane stores below and runs it lane by
-    // lane in scalar registers (a quarter more instructions in this pass, measured).
-    let k = std::hint::black_box(k.map(D::to_f32));
-    for (l, o) in out.iter_mut().enumerate() {
-        store_fit(o, l, &k, ok);
-    }
-}
-
-avx2_twin!(curvature_fit_chunk_avx2 = curvature_fit_chunk(
-    out: &mut [FaceFit],
-    fs: &[[u32; 3]],
-    positions: &[Vec3],
-    normals: &[Vec3]
-));
 
 /// Derivative of curvature per vertex, (C111, C112, C122, C222) in the (pdir1, pdir2) frame
 /// (1 / object units squared). `fits` is scratch space (as [`curvatures`] leaves it): it is
@@ -712,16 +884,6 @@ trait Project<const N: usize> {
     fn project(&self, c: &CornerTerms) -> [F; N];
 }
 
-/// The curvature fit ([`proj_curv`]) in the frame (u, v) of each lane.
-struct CurvInFrame(V3, V3);
-
-impl Project<3> for CurvInFrame {
-    #[inline(always)]
-    fn project(&self, c: &CornerTerms) -> [F; 3] {
-        proj_curv_lanes(c.t, c.b, [c.k[0], c.k[1], c.k[2]], self.0, self.1)
-    }
-}
-
 /// The derivative fit ([`proj_dcurv`]) in the frame (pdir1, pdir2) of each lane.
 struct DcurvInFrame(V3, V3);
 
@@ -753,71 +915,6 @@ fn sum_corner_terms<const N: usize>(
     }
     acc
 }
-
-/// Each vertex's curvature: its faces' fits rotated into its frame, weighted by the corner's
-/// share of its Voronoi area, summed in corner order, and diagonalised; eight vertices at a
-/// time (each lane's sum is the serial one, bit for bit).
-fn accumulate_curvature(a: &CurvatureSums) -> Curvature {
-    let mut out = Curvature::zeros(a.of_faces.positions.len());
-    let use_avx2 = has_avx2();
-    (
-        out.curv1.par_chunks_mut(LANES),
-        out.curv2.par_chunks_mut(LANES),
-        out.pdir1.par_chunks_mut(LANES),
-    )
-        .into_par_iter()
-        .enumerate()
-        .with_min_len(64)
-        .for_each(|(i, (k1, k2, d1))| {
-            let v0 = i * LANES;
-            for v in v0 + LANES..v0 + 2 * LANES {
-                prefetch_fits(v, &a.of_faces);
-            }
-            if use_avx2 {
-                // SAFETY: `has_avx2` saw the CPU run AVX2.
-                unsafe { curvature_sums_avx2(a, v0, k1, k2, d1) }
-            } else {
-                curvature_sums(a, v0, k1, k2, d1)
-            }
-        });
-    out
-}
-
-/// The inputs of the per-vertex curvature sums.
-struct CurvatureSums<'a> {
-    normals: &'a [Vec3],
-    of_faces: FitsOfFaces<'a>,
-}
-
-/// The curvatures of the (up to eight) vertices from `v0` on, into `k1`, `k2`, `d1` (pdir2
-/// is not kept: [`Curvature::pdir2`]).
-#[inline(always)]
-fn curvature_sums(a: &CurvatureSums, v0: usize, k1: &mut [f32], k2: &mut [f32], d1: &mut [Vec3]) {
-    let n = k1.len();
-    let of = &a.of_faces;
-    let corners = lane_corners(of.topo, v0, n);
-    // A loop, not `array::from_fn`: its closure is compiled apart, without AVX2.
-    let mut frames = [(Vec3::ZERO, Vec3::ZERO); LANES];
-    for (l, fr) in frames.iter_mut().enumerate() {
-        let v = v0 + l.min(n - 1);
-        *fr = initial_frame(v, of.positions, of.faces, a.normals[v], of.topo);
-    }
-    let (u0, w0) = (V3::from_fn(|l| frames[l].0), V3::from_fn(|l| frames[l].1));
-    let k = sum_corner_terms(&corners, of, &CurvInFrame(u0, w0), [F::splat(0.0); 3]);
-    for l in 0..n {
-        let (u, w) = frames[l];
-        (d1[l], _, k1[l], k2[l]) =
-            diagonalize_curv(u, w, [k[0].0[l], k[1].0[l], k[2].0[l]], a.normals[v0 + l]);
-    }
-}
-
-avx2_twin!(curvature_sums_avx2 = curvature_sums(
-    a: &CurvatureSums,
-    v0: usize,
-    k1: &mut [f32],
-    k2: &mut [f32],
-    d1: &mut [Vec3]
-));
 
 /// Each vertex's derivative of curvature: its faces' fits rotated into its (pdir1, pdir2)
 /// frame, weighted by the corner's share of its Voronoi area, summed in corner order; eight
@@ -905,7 +1002,35 @@ mod tests {
         let pa = point_areas(&ca, &topo, p.len());
         let (mut fits_l, mut fits_s) = (Vec::new(), Vec::new());
         let w = corner_weights(ca.clone(), &pa, f);
-        let cl = curvatures(p, f, &n, &w, &topo, &mut fits_l);
+        let cl = curvatures(p, f, &n, &w, &topo);
+        // Any parts of the faces, the same sums.
+        for part in [1, 7, 100, f.len() / 2 + 1, f.len()] {
+            // The kept terms counted ahead: the corners in a later part than their vertex's
+            // first corner's.
+            let kept = f
+                .iter()
+                .enumerate()
+                .flat_map(|(i, t)| t.iter().map(move |&v| (i, v)))
+                .filter(|&(i, v)| topo.corners(v as usize)[0] as usize / 3 / part != i / part)
+                .count();
+            assert_eq!(kept_terms(&topo, part), kept, "parts of {part}");
+            let c = curvatures_in_parts(p, f, &n, &w, &topo, part);
+            let fb = |c: &[f32]| c.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(fb(&c.curv1), fb(&cl.curv1), "parts of {part}");
+            assert_eq!(fb(&c.curv2), fb(&cl.curv2), "parts of {part}");
+            assert_eq!(bits(&c.pdir1), bits(&cl.pdir1), "parts of {part}");
+        }
+        // The lanes' curvature fits, eight faces at a time, as the pass makes them.
+        for fs in f.chunks(LANES) {
+            let fl = lane_items(fs.len()).map(|l| fs[l]);
+            let (k, ok, _, _) = curvature_fit_l(p, &n, &fl);
+            let k = k.map(D::to_f32);
+            for l in 0..fs.len() {
+                let mut o = FaceFit::default();
+                store_fit(&mut o, l, &k, ok);
+                fits_l.push(o);
+            }
+        }
         scalar::curvature_fits(p, f, &n, &mut fits_s);
         let base = scalar::Sums {
             positions: p,
@@ -921,6 +1046,7 @@ mod tests {
             ..base
         });
         // The lanes' fits hold trimesh2's coefficients where its fits do.
+        assert_eq!(fits_l.len(), fits_s.len());
         for (l, s) in fits_l.iter().zip(&fits_s) {
             let k = s.get().map(|(_, _, k)| k.map(f32::to_bits));
             assert_eq!(l.get().map(|k| k.map(f32::to_bits)), k);

@@ -187,10 +187,10 @@ impl Surface {
         drop(point_areas);
         let t2 = Instant::now();
         progress(PrepareStage::Curvature);
-        let mut fits = Vec::new();
-        let curvature = curvatures(&positions, &faces, &normals, &weights, &corners, &mut fits);
+        let curvature = curvatures(&positions, &faces, &normals, &weights, &corners);
         let t3 = Instant::now();
         progress(PrepareStage::Dcurv);
+        let mut fits = Vec::new();
         let dcurv = dcurv(
             &positions, &faces, &normals, &curvature, &weights, &corners, &mut fits,
         );
