@@ -116,12 +116,11 @@ fn run_once(spec: &str) -> Result<Vec<(f64, f64)>, Err> {
     let t = now();
     let w = corner_weights(ca, &pa, f);
     out.push(ms(t));
-    let mut fits = Vec::new();
     let t = now();
     let curv = curvatures(p, f, &n, &w, &topo);
     out.push(ms(t));
     let t = now();
-    let dc = dcurv(p, f, &n, &curv, &w, &topo, &mut fits);
+    let dc = dcurv(p, f, &n, &curv, &w, &topo);
     out.push(ms(t));
     // As in the preparation: the edges after the curvature passes, from the corner lists,
     // which they drop.

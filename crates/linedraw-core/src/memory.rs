@@ -3,7 +3,7 @@
 //! ([`LoadError::TooBig`]), not aborted half way by the allocator.
 //!
 //! [`prepare_bytes`] adds up the arrays held at each of the three moments when the most is
-//! held (the derivative-of-curvature pass with a part of its per-face fits, the building of
+//! held (the derivative-of-curvature pass with the terms it keeps, the building of
 //! the edges, and a drawing of the prepared [`Surface`](crate::Surface)) and takes the
 //! largest;
 //! [`load_bytes`] the file, read whole, and the mesh parsed from it.
@@ -22,27 +22,6 @@ pub const BASE_BYTES: u64 = 32 << 20;
 
 /// The environment variable that sets the memory limit (see the module docs).
 pub const LIMIT_VAR: &str = "LINEDRAW_MEMORY_LIMIT";
-
-/// The parts the derivative-of-curvature pass cuts the faces of a large mesh into
-/// ([`crate::prepare::curvature::dcurv`]): the pass holds one part's per-face fits at a time.
-pub const DCURV_PARTS: usize = 2;
-
-/// The fewest faces of a mesh whose derivative pass is cut into [`DCURV_PARTS`] parts:
-/// 16,777,216, where the fits held in one part would weigh 256 MB. Below it the pass is one
-/// part: parts cost about a fifth more derivative work (each part's eight-vertex sums run over
-/// every vertex; the 4.4M-face Loop bunny, one thread: 0.97 → 0.78 s in one part) for 8 bytes
-/// a face less at the peak.
-pub const DCURV_PARTS_FROM: usize = 1 << 24;
-
-/// The parts the derivative-of-curvature pass takes the faces of a mesh of `faces` faces in:
-/// [`DCURV_PARTS`] from [`DCURV_PARTS_FROM`] faces on, else one.
-pub fn dcurv_parts(faces: usize) -> usize {
-    if faces >= DCURV_PARTS_FROM {
-        DCURV_PARTS
-    } else {
-        1
-    }
-}
 
 /// Edges per face assumed by the estimates (a closed manifold mesh has 1.5).
 const EDGES_PER_FACE: f64 = 1.5;
@@ -65,8 +44,10 @@ pub fn prepare_bytes(vertices: usize, faces: usize) -> u64 {
     // Normals, curvatures and pdir1, derivatives, as the passes make them (arrays of
     // vectors; pdir2 is not kept, the point areas go once the corner weights are made).
     let fields = (12.0 + 20.0 + 16.0) * v;
-    // 1. The derivative pass: one part's fits (16 bytes a face) and the corner weights (12).
-    let dcurv = mesh + corners + fields + 16.0 * f / dcurv_parts(faces) as f64 + 12.0 * f;
+    // 1. The derivative pass: the corner weights (12 bytes a face), each vertex's first
+    //    corner (4 a vertex) and the terms its parts keep for later (at most 8 a face; the
+    //    curvature pass before it holds less: its sums are 12 bytes a vertex).
+    let dcurv = mesh + corners + fields + 4.0 * v + 8.0 * f + 12.0 * f;
     // 2. The edges being built beside the fields: each face's edge ids (12 bytes a face) and
     //    each block's face counts (a byte an edge) beside the corner lists, then, those
     //    dropped, the counts joined beside the blocks' and each face's boundary sides (1).

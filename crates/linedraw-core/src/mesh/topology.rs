@@ -269,7 +269,7 @@ fn build_edges(lists: CornerLists, faces: &[[u32; 3]]) -> Edges {
 
 /// `slots` seen as atomics, for a parallel pass in which each slot is stored to by one thread
 /// (relaxed stores: plain stores on x86-64 and ARM).
-pub(crate) fn as_atomic(slots: &mut [u32]) -> &[AtomicU32] {
+fn as_atomic(slots: &mut [u32]) -> &[AtomicU32] {
     // SAFETY: `AtomicU32` has the same size, alignment and bit validity as `u32` (its
     // documentation), and the exclusive borrow keeps every other access out while the atomic
     // view lives.

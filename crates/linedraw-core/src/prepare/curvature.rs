@@ -21,8 +21,7 @@
 //! vectorises better than the same operations written lane-wise). Every fit and sum is bit for
 //! bit what the one-face or one-vertex loops of the module `scalar` (kept for the tests) give.
 
-use crate::memory::dcurv_parts;
-use crate::mesh::topology::{CornerLists, as_atomic};
+use crate::mesh::topology::CornerLists;
 use crate::prefetch;
 use crate::prepare::lanes::{self, D, F, LANES, M, V3, avx2_twin, has_avx2};
 use crate::prepare::normals::normalize_or_x;
@@ -167,45 +166,6 @@ pub fn diagonalize_curv(
     (pdir1, new_norm.cross(pdir1), k1, k2)
 }
 
-/// A per-face least-squares fit in its face frame (t, b): the second fundamental form
-/// (ku, kuv, kv, unused) or the derivative of curvature (C111, C112, C122, C222), or none
-/// where the system was singular (degenerate faces), which then contribute nothing, as in
-/// trimesh2. The frame is not kept and "none" is a marker in `k[0]` (16 bytes a face, not
-/// 44): the sums make the frame again from the face's corners (`face_frame_l`), by the same
-/// operations, so with the same bits.
-#[derive(Clone, Copy, Debug)]
-pub struct FaceFit {
-    k: [f32; 4],
-}
-
-/// The bits of `k[0]` in a fit that is none: a signalling NaN, which no arithmetic makes
-/// (operations give quiet NaNs), so no fit that was solved reads as none.
-const NO_FIT: u32 = 0x7f80_0001;
-
-impl Default for FaceFit {
-    /// No fit.
-    fn default() -> Self {
-        FaceFit {
-            k: [f32::from_bits(NO_FIT), 0.0, 0.0, 0.0],
-        }
-    }
-}
-
-impl FaceFit {
-    /// Whether the system was solved (the fit contributes).
-    #[inline(always)]
-    fn ok(&self) -> bool {
-        self.k[0].to_bits() != NO_FIT
-    }
-
-    /// The fit, or None where its system was singular.
-    #[cfg(test)]
-    #[inline]
-    fn get(&self) -> Option<[f32; 4]> {
-        self.ok().then_some(self.k)
-    }
-}
-
 /// trimesh2's initial frame of vertex `v`: the last face side leaving it (in face order, as
 /// trimesh2's serial loop leaves it), crossed with the normal, and normal x that.
 #[inline(always)]
@@ -341,29 +301,6 @@ fn curvature_fit_l(
     (k, ok, t, b)
 }
 
-/// Stores lane `l` of eight fits (or the empty fit where `ok` is false).
-#[inline(always)]
-fn store_fit(out: &mut FaceFit, l: usize, k: &[F], ok: M) {
-    *out = if ok.0[l] {
-        FaceFit {
-            k: std::array::from_fn(|i| k.get(i).map_or(0.0, |x| x.0[l])),
-        }
-    } else {
-        FaceFit::default()
-    };
-}
-
-/// Asks the cache for the fits, corner weights and corners of the faces around vertex `v` (see
-/// [`prefetch`]).
-#[inline(always)]
-fn prefetch_fits(v: usize, f: &FitsOfFaces) {
-    for face in f.topo.faces_of(v) {
-        prefetch::hint(f.fits.get(face.wrapping_sub(f.first_face)));
-        prefetch::hint(f.corner_weights.get(face));
-        prefetch::hint(f.faces.get(face));
-    }
-}
-
 /// Computes curvatures from positions, unit normals and corner weights (each corner's area
 /// over its vertex's point area, [`corner_weights`](crate::prepare::pointareas::corner_weights)).
 ///
@@ -381,34 +318,33 @@ pub fn curvatures(
     corner_weights: &[[f32; 3]],
     topo: &CornerLists,
 ) -> Curvature {
-    let part = part_len(faces.len(), topo);
+    let part = part_len(faces.len(), topo, std::mem::size_of::<Later<3>>());
     curvatures_in_parts(positions, faces, normals, corner_weights, topo, part)
 }
 
-/// Faces per part of the curvature pass ([`curvatures`]): four parts a thread, of at least
-/// 4,096 faces, where the terms the parts would keep for later fit in [`kept_bytes_max`];
-/// else the whole mesh in one part (on one thread: faces numbered in no order near their
-/// vertices' would have most of their terms kept). The terms kept are those of the vertices
-/// on a part's border with earlier parts: 2.5–11% of the corners on the Loop-subdivided
-/// bunnies, Igea and Lucy, a third to three quarters on the bunny and the dragon, 16 bytes
-/// each.
-fn part_len(faces: usize, topo: &CornerLists) -> usize {
+/// Faces per part of the curvature and derivative passes ([`curvatures`], [`dcurv`]): four
+/// parts a thread, of at least 4,096 faces, where the terms the parts would keep for later
+/// (`term_bytes` each) fit in [`kept_bytes_max`]; else the whole mesh in one part (on one
+/// thread: faces numbered in no order near their vertices' would have most of their terms
+/// kept). The terms kept are those of the vertices on a part's border with earlier parts:
+/// 2.5–11% of the corners on the Loop-subdivided bunnies, Igea and Lucy, a third to three
+/// quarters on the bunny and the dragon.
+fn part_len(faces: usize, topo: &CornerLists, term_bytes: usize) -> usize {
     let part = faces.div_ceil(4 * rayon::current_num_threads()).max(4096);
-    if kept_terms(topo, part) * std::mem::size_of::<Later>() <= kept_bytes_max(faces) {
+    if kept_terms(topo, part) * term_bytes <= kept_bytes_max(faces) {
         part
     } else {
         faces.max(1)
     }
 }
 
-/// The most bytes the curvature pass keeps terms in: 8 a face (half the 16 a face of the
-/// fits it does not store, which the memory estimate counts), or 64 MiB.
+/// The most bytes a pass keeps terms in: 8 a face, or 64 MiB.
 fn kept_bytes_max(faces: usize) -> usize {
     (8 * faces).max(64 << 20)
 }
 
-/// How many corner terms the curvature pass would keep in parts of `part` faces: each vertex's
-/// corners past the part of its first one (corners are sorted).
+/// How many corner terms a pass would keep in parts of `part` faces: each vertex's corners
+/// past the part of its first one (corners are sorted).
 fn kept_terms(topo: &CornerLists, part: usize) -> usize {
     (0..topo.vertex_count())
         .into_par_iter()
@@ -426,6 +362,16 @@ fn kept_terms(topo: &CornerLists, part: usize) -> usize {
         .sum()
 }
 
+/// Each vertex's first corner (`u32::MAX` for none): the part that holds it begins the
+/// vertex's sum.
+fn first_corners(topo: &CornerLists) -> Vec<u32> {
+    (0..topo.vertex_count())
+        .into_par_iter()
+        .with_min_len(4096)
+        .map(|v| topo.corners(v).first().copied().unwrap_or(u32::MAX))
+        .collect()
+}
+
 /// [`curvatures`] in parts of `part` faces.
 fn curvatures_in_parts(
     positions: &[Vec3],
@@ -437,28 +383,25 @@ fn curvatures_in_parts(
 ) -> Curvature {
     let nv = positions.len();
     let mut out = Curvature::zeros(nv);
-    // Per vertex, its sums (ku, kuv, kv) as f32 bits (each added to by one part at a time)
-    // and its first corner (which says the part that begins them): one 16-byte slot, so that
-    // a corner's test and sum read one cache line. And its initial frame (u0, w0 = n × u0),
-    // u0 held where pdir1 goes.
-    let mut acc = vec![0u32; 4 * nv];
-    (out.pdir1.par_iter_mut(), acc.par_chunks_mut(4))
-        .into_par_iter()
+    // Each vertex's initial frame (u0, w0 = n × u0), u0 held where pdir1 goes.
+    out.pdir1
+        .par_iter_mut()
         .enumerate()
         .with_min_len(4096)
-        .for_each(|(v, (d, slot))| {
-            *d = initial_frame(v, positions, faces, normals[v], topo).0;
-            slot[3] = topo.corners(v).first().copied().unwrap_or(u32::MAX);
-        });
+        .for_each(|(v, d)| *d = initial_frame(v, positions, faces, normals[v], topo).0);
+    // The sums (ku, kuv, kv), each added to by one part at a time, through an atomic view.
+    let mut acc = vec![[0.0f32; 3]; nv];
+    let first = first_corners(topo);
     let inputs = CurvatureInputs {
         positions,
         normals,
         corner_weights,
         u0: &out.pdir1,
-        acc: as_atomic(&mut acc),
+        first: &first,
+        acc: as_atomic_f32(acc.as_flattened_mut()),
     };
     let use_avx2 = has_avx2();
-    let later: Vec<Vec<Later>> = faces
+    let later: Vec<Vec<Later<3>>> = faces
         .par_chunks(part.max(1))
         .enumerate()
         .map(|(k, fs)| {
@@ -472,24 +415,8 @@ fn curvatures_in_parts(
             later
         })
         .collect();
-    // The kept terms, part by part (in parallel over ranges of vertices: each range takes the
-    // terms of its own vertices, in order).
-    let range = nv.div_ceil(rayon::current_num_threads()).max(4096);
-    acc.par_chunks_mut(4 * range)
-        .enumerate()
-        .for_each(|(r, sums)| {
-            let lo = (r * range) as u32;
-            let n = (sums.len() / 4) as u32;
-            for t in later.iter().flatten() {
-                let i = t.vertex.wrapping_sub(lo);
-                if i < n {
-                    let s = &mut sums[4 * i as usize..4 * i as usize + 3];
-                    for (x, term) in s.iter_mut().zip(t.term) {
-                        *x = (f32::from_bits(*x) + term).to_bits();
-                    }
-                }
-            }
-        });
+    drop(first);
+    add_later(&mut acc, &later);
     drop(later);
     // Each vertex's sum diagonalised in its frame.
     (
@@ -503,16 +430,15 @@ fn curvatures_in_parts(
         .for_each(|(v, (k1, k2, d))| {
             let n = normals[v];
             let u = *d;
-            let a = std::array::from_fn(|q| f32::from_bits(acc[4 * v + q]));
-            (*d, _, *k1, *k2) = diagonalize_curv(u, n.cross(u), a, n);
+            (*d, _, *k1, *k2) = diagonalize_curv(u, n.cross(u), acc[v], n);
         });
     out
 }
 
-/// A weighted corner term kept for a vertex whose sum an earlier part began.
-struct Later {
+/// A weighted corner term (N components) kept for a vertex whose sum an earlier part began.
+struct Later<const N: usize> {
     vertex: u32,
-    term: [f32; 3],
+    term: [f32; N],
 }
 
 /// What the curvature pass reads, and the sums it adds to.
@@ -522,8 +448,20 @@ struct CurvatureInputs<'a> {
     corner_weights: &'a [[f32; 3]],
     /// Each vertex's initial frame's u0 (w0 = normal × u0).
     u0: &'a [Vec3],
-    /// Each vertex's sums (f32 bits) and first corner, four words a vertex.
+    /// Each vertex's first corner ([`first_corners`]).
+    first: &'a [u32],
+    /// Each vertex's three sums, f32 bits.
     acc: &'a [AtomicU32],
+}
+
+/// Adds `term` to the `N` sums of vertex `v` in `acc` ([`as_atomic_f32`]), one thread at a
+/// time on each sum.
+#[inline(always)]
+fn add_term<const N: usize>(acc: &[AtomicU32], v: usize, term: [f32; N]) {
+    for (s, t) in acc[N * v..N * v + N].iter().zip(term) {
+        let x = f32::from_bits(s.load(Ordering::Relaxed)) + t;
+        s.store(x.to_bits(), Ordering::Relaxed);
+    }
 }
 
 /// The faces `fs`, numbered from `first`: their fits, eight at a time, each rotated into the
@@ -532,7 +470,7 @@ struct CurvatureInputs<'a> {
 /// (`sum += weight * term`, as trimesh2 adds them).
 #[inline(always)]
 #[allow(clippy::needless_range_loop)] // index loops over the lanes, the form that vectorises
-fn curvature_part(a: &CurvatureInputs, first: usize, fs: &[[u32; 3]], later: &mut Vec<Later>) {
+fn curvature_part(a: &CurvatureInputs, first: usize, fs: &[[u32; 3]], later: &mut Vec<Later<3>>) {
     let own_from = (3 * first) as u32;
     for (c, chunk) in fs.chunks(LANES).enumerate() {
         let next = (c + CHUNKS_AHEAD) * LANES;
@@ -542,7 +480,7 @@ fn curvature_part(a: &CurvatureInputs, first: usize, fs: &[[u32; 3]], later: &mu
                 prefetch::hint(a.positions.get(v));
                 prefetch::hint(a.normals.get(v));
                 prefetch::hint(a.u0.get(v));
-                prefetch::hint(a.acc.get(4 * v));
+                prefetch::hint(a.acc.get(3 * v));
             }
         }
         let f = lane_items(chunk.len()).map(|l| chunk[l]);
@@ -571,12 +509,8 @@ fn curvature_part(a: &CurvatureInputs, first: usize, fs: &[[u32; 3]], later: &mu
                     term[q] = wt[j] * terms[j][q].0[l];
                 }
                 // The vertex's first corner: here or in an earlier part (it has one here).
-                let s = &a.acc[4 * v..4 * v + 4];
-                if s[3].load(Ordering::Relaxed) >= own_from {
-                    for q in 0..3 {
-                        let x = f32::from_bits(s[q].load(Ordering::Relaxed)) + term[q];
-                        s[q].store(x.to_bits(), Ordering::Relaxed);
-                    }
+                if a.first[v] >= own_from {
+                    add_term(a.acc, v, term);
                 } else {
                     later.push(Later {
                         vertex: v as u32,
@@ -592,59 +526,21 @@ avx2_twin!(curvature_part_avx2 = curvature_part(
     a: &CurvatureInputs,
     first: usize,
     fs: &[[u32; 3]],
-    later: &mut Vec<Later>
+    later: &mut Vec<Later<3>>
 ));
-
-/// Runs a per-face kernel on each chunk of up to eight faces and their fits, in parallel:
-/// `avx2` (the kernel compiled for AVX2) where the CPU has it, else `plain`. Before each
-/// chunk, `ahead` is called with each vertex of the chunk [`CHUNKS_AHEAD`] later, to ask the
-/// cache for what the kernel will gather there ([`prefetch`]).
-fn face_chunks(
-    fits: &mut [FaceFit],
-    faces: &[[u32; 3]],
-    ahead: impl Fn(usize) + Sync,
-    plain: impl Fn(&mut [FaceFit], &[[u32; 3]]) + Sync,
-    avx2: impl Fn(&mut [FaceFit], &[[u32; 3]]) + Sync,
-) {
-    let use_avx2 = has_avx2();
-    fits.par_chunks_mut(LANES)
-        .zip(faces.par_chunks(LANES))
-        .enumerate()
-        .with_min_len(64)
-        .for_each(|(i, (out, fs))| {
-            let later = (i + CHUNKS_AHEAD) * LANES;
-            for f in faces
-                .get(later..(later + LANES).min(faces.len()))
-                .unwrap_or(&[])
-            {
-                for &v in f {
-                    ahead(v as usize);
-                }
-            }
-            if use_avx2 {
-                avx2(out, fs)
-            } else {
-                plain(out, fs)
-            }
-        });
-}
 
 /// How many chunks of faces ahead the per-face passes ask for their vertices' data.
 const CHUNKS_AHEAD: usize = 2;
 
 /// Derivative of curvature per vertex, (C111, C112, C122, C222) in the (pdir1, pdir2) frame
-/// (1 / object units squared). `fits` is scratch space (as [`curvatures`] leaves it): it is
-/// cut to a part of the faces and holds the last part's derivative fits on return.
+/// (1 / object units squared).
 ///
-/// From [`DCURV_PARTS_FROM`](crate::memory::DCURV_PARTS_FROM) faces on, the faces are taken
-/// in [`DCURV_PARTS`](crate::memory::DCURV_PARTS) consecutive parts ([`dcurv_parts`]), so that
-/// only one part's fits are held at once (16 bytes a face over the parts): each part's fits,
-/// then each vertex's sum over its corners in that part, carried on from the earlier parts'
-/// sum. A vertex's corners are in face order, so each sum still runs over them in corner
-/// order: the same operations as in one pass, the same bits. (It costs: the eight-vertex sums
-/// run as many times as the most corners one of their vertices has in each part, about a
-/// quarter more sum work on meshes numbered in no common order, so smaller meshes, whose
-/// memory matters less, are done in one part.)
+/// Face by face, as the curvature pass goes ([`curvatures`]): each face's fit of the change of
+/// its corners' curvature tensors (eight faces at a time), rotated into the (pdir1, pdir2)
+/// frame of each corner's vertex and added, weighted, to its sum, in parallel parts of the
+/// faces whose border vertices' terms are kept and added after, in order. Each sum runs over
+/// its vertex's corners in corner order, as trimesh2's loop adds them; the parts change no
+/// bit.
 pub fn dcurv(
     positions: &[Vec3],
     faces: &[[u32; 3]],
@@ -652,22 +548,12 @@ pub fn dcurv(
     curv: &Curvature,
     corner_weights: &[[f32; 3]],
     topo: &CornerLists,
-    fits: &mut Vec<FaceFit>,
 ) -> Vec<[f32; 4]> {
-    dcurv_in_parts(
-        positions,
-        faces,
-        normals,
-        curv,
-        corner_weights,
-        topo,
-        fits,
-        dcurv_parts(faces.len()),
-    )
+    let part = part_len(faces.len(), topo, std::mem::size_of::<Later<4>>());
+    dcurv_in_parts(positions, faces, normals, curv, corner_weights, topo, part)
 }
 
-/// [`dcurv`] in `parts` parts.
-#[allow(clippy::too_many_arguments)]
+/// [`dcurv`] in parts of `part` faces.
 fn dcurv_in_parts(
     positions: &[Vec3],
     faces: &[[u32; 3]],
@@ -675,76 +561,93 @@ fn dcurv_in_parts(
     curv: &Curvature,
     corner_weights: &[[f32; 3]],
     topo: &CornerLists,
-    fits: &mut Vec<FaceFit>,
-    parts: usize,
+    part: usize,
 ) -> Vec<[f32; 4]> {
-    let part = faces.len().div_ceil(parts.max(1)).max(1);
-    fits.truncate(part);
-    fits.shrink_to_fit();
-    let mut out = vec![[0.0f32; 4]; curv.curv1.len()];
-    for lo in (0..faces.len()).step_by(part) {
-        let hi = (lo + part).min(faces.len());
-        dcurv_fits(positions, &faces[lo..hi], normals, curv, fits);
-        accumulate_dcurv(
-            &DcurvSums {
-                normals,
-                curv,
-                of_faces: FitsOfFaces {
-                    positions,
-                    faces,
-                    corner_weights,
-                    topo,
-                    fits,
-                    first_face: lo,
-                },
-                part: (part < faces.len()).then_some((3 * lo) as u32..(3 * hi) as u32),
-            },
-            &mut out,
-        );
-    }
+    let nv = positions.len();
+    // The sums are the result: each added to by one part at a time, through an atomic view.
+    let mut out = vec![[0.0f32; 4]; nv];
+    let first = first_corners(topo);
+    let inputs = DcurvInputs {
+        positions,
+        normals,
+        curv,
+        corner_weights,
+        first: &first,
+        acc: as_atomic_f32(out.as_flattened_mut()),
+    };
+    let use_avx2 = has_avx2();
+    let later: Vec<Vec<Later<4>>> = faces
+        .par_chunks(part.max(1))
+        .enumerate()
+        .map(|(k, fs)| {
+            let mut later = Vec::new();
+            if use_avx2 {
+                // SAFETY: `has_avx2` saw the CPU run AVX2.
+                unsafe { dcurv_part_avx2(&inputs, k * part, fs, &mut later) }
+            } else {
+                dcurv_part(&inputs, k * part, fs, &mut later)
+            }
+            later
+        })
+        .collect();
+    drop(first);
+    add_later(&mut out, &later);
     out
 }
 
-/// The derivative-of-curvature fit of each face, eight faces at a time, into `fits` (see
-/// [`dcurv`]).
-fn dcurv_fits(
-    positions: &[Vec3],
-    faces: &[[u32; 3]],
-    normals: &[Vec3],
-    curv: &Curvature,
-    fits: &mut Vec<FaceFit>,
-) {
-    // Every entry is written; only the length matters.
-    fits.resize(faces.len(), FaceFit::default());
-    face_chunks(
-        fits,
-        faces,
-        |v| {
-            prefetch::hint(positions.get(v));
-            prefetch::hint(curv.pdir1.get(v));
-            prefetch::hint(normals.get(v));
-            prefetch::hint(curv.curv1.get(v));
-            prefetch::hint(curv.curv2.get(v));
-        },
-        |out, fs| dcurv_fit_chunk(out, fs, positions, normals, curv),
-        // SAFETY: `face_chunks` calls this only where `has_avx2` saw the CPU run AVX2.
-        |out, fs| unsafe { dcurv_fit_chunk_avx2(out, fs, positions, normals, curv) },
-    );
+/// `sums` as atomics, for a pass in which each is added to by one thread at a time (relaxed
+/// loads and stores of the f32 bits: plain moves on x86-64 and ARM).
+fn as_atomic_f32(sums: &mut [f32]) -> &[AtomicU32] {
+    // SAFETY: `AtomicU32` has the same size and alignment as `f32` and `u32`, every bit
+    // pattern is valid for each, and the exclusive borrow keeps every other access out while
+    // the atomic view lives.
+    unsafe { &*(sums as *mut [f32] as *const [AtomicU32]) }
 }
 
-/// The derivative fits of a chunk of up to eight faces into `out`.
+/// Adds the kept terms to the sums `acc` (N a vertex), part by part in order; in parallel
+/// over ranges of vertices, each range taking the terms of its own vertices.
+fn add_later<const N: usize>(acc: &mut [[f32; N]], later: &[Vec<Later<N>>]) {
+    let range = acc.len().div_ceil(rayon::current_num_threads()).max(4096);
+    acc.par_chunks_mut(range).enumerate().for_each(|(r, sums)| {
+        let lo = (r * range) as u32;
+        let n = sums.len() as u32;
+        for t in later.iter().flatten() {
+            let i = t.vertex.wrapping_sub(lo);
+            if i < n {
+                for (x, term) in sums[i as usize].iter_mut().zip(t.term) {
+                    *x += term;
+                }
+            }
+        }
+    });
+}
+
+/// What the derivative pass reads, and the sums it adds to.
+struct DcurvInputs<'a> {
+    positions: &'a [Vec3],
+    normals: &'a [Vec3],
+    curv: &'a Curvature,
+    corner_weights: &'a [[f32; 3]],
+    /// Each vertex's first corner ([`first_corners`]).
+    first: &'a [u32],
+    /// Each vertex's four sums, f32 bits.
+    acc: &'a [AtomicU32],
+}
+
+/// The derivative fits of eight faces (see [`dcurv`]), rounded to f32, whether each was
+/// solved, the face frames (t, b) they are given in, and each corner's vertex frame
+/// (pdir1, pdir2).
 #[inline(always)]
-fn dcurv_fit_chunk(
-    out: &mut [FaceFit],
-    fs: &[[u32; 3]],
+fn dcurv_fit_l(
     positions: &[Vec3],
     normals: &[Vec3],
     curv: &Curvature,
-) {
-    let f = lane_items(fs.len()).map(|l| fs[l]);
-    let (e, t, b) = face_frame_l(positions, &f);
+    f: &[[u32; 3]; LANES],
+) -> ([F; 4], M, V3, V3, [(V3, V3); 3]) {
+    let (e, t, b) = face_frame_l(positions, f);
     // Loops, not closures: a closure is compiled apart, without AVX2, and not always inlined.
     let mut fcurv = [[F::splat(0.0); 3]; 3];
+    let mut frames = [(V3::splat(Vec3::ZERO), V3::splat(Vec3::ZERO)); 3];
     for j in 0..3 {
         let (mut k1, mut k2) = ([0.0f32; LANES], [0.0f32; LANES]);
         for l in 0..LANES {
@@ -753,11 +656,12 @@ fn dcurv_fit_chunk(
         }
         // pdir2 = normal × pdir1 ([`Curvature::pdir2`]; the lanes' cross product is glam's,
         // bit for bit).
-        let p1 = gather(&curv.pdir1, &f, j);
+        let p1 = gather(&curv.pdir1, f, j);
         // The normals gathered whole first (`black_box`, a codegen hint only): else the
         // compiler folds the cross product into the gather, lane by lane in scalar registers.
-        let p2 = std::hint::black_box(gather(normals, &f, j)).cross(p1);
+        let p2 = std::hint::black_box(gather(normals, f, j)).cross(p1);
         fcurv[j] = proj_curv_lanes(p1, p2, [F(k1), F::splat(0.0), F(k2)], t, b);
+        frames[j] = (p1, p2);
     }
     let zero = D::splat(0.0);
     let two = D::splat(2.0);
@@ -782,205 +686,70 @@ fn dcurv_fit_chunk(
     w[2][2] = w[0][0] + two * w[3][3];
     w[2][3] = w[0][1];
     let (c, ok) = lanes::solve_spd(w, m);
-    // As in [`curvature_fit_chunk`]: rounded in vector registers, kept whole.
-    let c = std::hint::black_box(c.map(D::to_f32));
-    for (l, o) in out.iter_mut().enumerate() {
-        store_fit(o, l, &c, ok);
+    // Rounded in vector registers and kept whole, as in [`curvature_part`].
+    (std::hint::black_box(c.map(D::to_f32)), ok, t, b, frames)
+}
+
+/// The faces `fs`, numbered from `first`: their derivative fits, eight at a time, each rotated
+/// into the (pdir1, pdir2) frame of each corner's vertex, weighted, and added to the vertex's
+/// sum where this part holds the vertex's first corner, else kept in `later`, face by face
+/// and corner by corner.
+#[inline(always)]
+#[allow(clippy::needless_range_loop)] // index loops over the lanes, the form that vectorises
+fn dcurv_part(a: &DcurvInputs, first: usize, fs: &[[u32; 3]], later: &mut Vec<Later<4>>) {
+    let own_from = (3 * first) as u32;
+    for (c, chunk) in fs.chunks(LANES).enumerate() {
+        let next = (c + CHUNKS_AHEAD) * LANES;
+        for t in fs.get(next..(next + LANES).min(fs.len())).unwrap_or(&[]) {
+            for &v in t {
+                let v = v as usize;
+                prefetch::hint(a.positions.get(v));
+                prefetch::hint(a.curv.pdir1.get(v));
+                prefetch::hint(a.normals.get(v));
+                prefetch::hint(a.curv.curv1.get(v));
+                prefetch::hint(a.curv.curv2.get(v));
+                prefetch::hint(a.acc.get(4 * v));
+            }
+        }
+        let f = lane_items(chunk.len()).map(|l| chunk[l]);
+        let (k, ok, t, b, frames) = dcurv_fit_l(a.positions, a.normals, a.curv, &f);
+        let mut terms = [[F::splat(0.0); 4]; 3];
+        for j in 0..3 {
+            let (p1, p2) = frames[j];
+            terms[j] = proj_dcurv_lanes(t, b, k, p1, p2);
+        }
+        let terms = std::hint::black_box(terms);
+        let face0 = first + c * LANES;
+        for l in 0..chunk.len() {
+            if !ok.0[l] {
+                continue;
+            }
+            let wt = a.corner_weights[face0 + l];
+            for j in 0..3 {
+                let v = f[l][j] as usize;
+                let mut term = [0.0f32; 4];
+                for q in 0..4 {
+                    term[q] = wt[j] * terms[j][q].0[l];
+                }
+                if a.first[v] >= own_from {
+                    add_term(a.acc, v, term);
+                } else {
+                    later.push(Later {
+                        vertex: v as u32,
+                        term,
+                    });
+                }
+            }
+        }
     }
 }
 
-avx2_twin!(dcurv_fit_chunk_avx2 = dcurv_fit_chunk(
-    out: &mut [FaceFit],
+avx2_twin!(dcurv_part_avx2 = dcurv_part(
+    a: &DcurvInputs,
+    first: usize,
     fs: &[[u32; 3]],
-    positions: &[Vec3],
-    normals: &[Vec3],
-    curv: &Curvature
+    later: &mut Vec<Later<4>>
 ));
-
-/// The `i`-th corner term of eight vertices: the fit (t, b, k) of the corner's face and the
-/// corner's weight, with `on` false in the lanes whose vertex has fewer corners or whose fit
-/// was singular (those lanes hold an arbitrary frame and add nothing).
-struct CornerTerms {
-    on: M,
-    t: V3,
-    b: V3,
-    k: [F; 4],
-    weight: F,
-}
-
-/// What the per-vertex sums read of each face around a vertex: its fit, its corner weights,
-/// and its corners (whose positions give the fit's frame again, [`frame_of_corners`]).
-#[derive(Clone, Copy)]
-struct FitsOfFaces<'a> {
-    positions: &'a [Vec3],
-    faces: &'a [[u32; 3]],
-    corner_weights: &'a [[f32; 3]],
-    topo: &'a CornerLists,
-    /// The fits of the faces from `first_face` on (`fits[f - first_face]` is face f's).
-    fits: &'a [FaceFit],
-    first_face: usize,
-}
-
-/// Gathers the [`CornerTerms`] of corner `i` of each lane's corner list.
-#[inline(always)]
-fn corner_terms(corners: &[&[u32]; LANES], i: usize, of: &FitsOfFaces) -> CornerTerms {
-    // Filled one float at a time: copies of whole vectors through the stack stall the
-    // loads that read them back lane by lane (store forwarding).
-    let mut on = [false; LANES];
-    let mut p = [[[0.0f32; LANES]; 3]; 3];
-    let mut k = [[0.0f32; LANES]; 4];
-    let mut weight = [0.0f32; LANES];
-    for l in 0..LANES {
-        let Some(&c) = corners[l].get(i) else {
-            continue;
-        };
-        let (f, j) = (c as usize / 3, c as usize % 3);
-        let fit = &of.fits[f - of.first_face];
-        if !fit.ok() {
-            continue;
-        }
-        on[l] = true;
-        for (corner, &v) in of.faces[f].iter().enumerate() {
-            let x = of.positions[v as usize];
-            for q in 0..3 {
-                p[corner][q][l] = x[q];
-            }
-        }
-        for (kq, &fk) in k.iter_mut().zip(&fit.k) {
-            kq[l] = fk;
-        }
-        weight[l] = of.corner_weights[f][j];
-    }
-    let v3 = |a: [[f32; LANES]; 3]| V3 {
-        x: F(a[0]),
-        y: F(a[1]),
-        z: F(a[2]),
-    };
-    let (_, t, b) = frame_of_corners(p.map(v3));
-    CornerTerms {
-        on: M(on),
-        t,
-        b,
-        k: k.map(F),
-        weight: F(weight),
-    }
-}
-
-/// The corner lists of the `n` (≤ eight) vertices from `v0` on, empty in the lanes past them.
-#[inline(always)]
-fn lane_corners(topo: &CornerLists, v0: usize, n: usize) -> [&[u32]; LANES] {
-    let mut out: [&[u32]; LANES] = [&[]; LANES];
-    for (l, c) in out.iter_mut().enumerate().take(n) {
-        *c = topo.corners(v0 + l);
-    }
-    out
-}
-
-/// A corner term rotated into each lane's vertex frame: the curvature fit into the initial
-/// frame, or the derivative fit into (pdir1, pdir2). (A trait, not a closure, so that it is
-/// inlined and compiled for AVX2 with its caller.)
-trait Project<const N: usize> {
-    /// The `N` components of the term in each lane's frame.
-    fn project(&self, c: &CornerTerms) -> [F; N];
-}
-
-/// The derivative fit ([`proj_dcurv`]) in the frame (pdir1, pdir2) of each lane.
-struct DcurvInFrame(V3, V3);
-
-impl Project<4> for DcurvInFrame {
-    #[inline(always)]
-    fn project(&self, c: &CornerTerms) -> [F; 4] {
-        proj_dcurv_lanes(c.t, c.b, c.k, self.0, self.1)
-    }
-}
-
-/// Sums the `N` components of each lane's corner terms, each rotated into the lane's frame
-/// (`frame`) and weighted by the corner's share of its vertex's point area (its weight),
-/// corner by corner in corner order: per lane, the serial sum `acc += wt * term`, from `acc`.
-#[inline(always)]
-fn sum_corner_terms<const N: usize>(
-    corners: &[&[u32]; LANES],
-    of: &FitsOfFaces,
-    frame: &impl Project<N>,
-    mut acc: [F; N],
-) -> [F; N] {
-    let deg = corners.iter().map(|c| c.len()).max().unwrap_or(0);
-    for i in 0..deg {
-        let c = corner_terms(corners, i, of);
-        let wt = c.weight;
-        let term = frame.project(&c);
-        for q in 0..N {
-            acc[q] = F::select(c.on, acc[q] + wt * term[q], acc[q]);
-        }
-    }
-    acc
-}
-
-/// Each vertex's derivative of curvature: its faces' fits rotated into its (pdir1, pdir2)
-/// frame, weighted by the corner's share of its Voronoi area, summed in corner order; eight
-/// vertices at a time (each lane's sum is the serial one, bit for bit).
-fn accumulate_dcurv(a: &DcurvSums, out: &mut [[f32; 4]]) {
-    let use_avx2 = has_avx2();
-    out.par_chunks_mut(LANES)
-        .enumerate()
-        .with_min_len(64)
-        .for_each(|(i, acc)| {
-            let v0 = i * LANES;
-            for v in v0 + LANES..v0 + 2 * LANES {
-                prefetch_fits(v, &a.of_faces);
-            }
-            if use_avx2 {
-                // SAFETY: `has_avx2` saw the CPU run AVX2.
-                unsafe { dcurv_sums_avx2(a, v0, acc) }
-            } else {
-                dcurv_sums(a, v0, acc)
-            }
-        });
-}
-
-/// The inputs of the per-vertex derivative sums.
-struct DcurvSums<'a> {
-    normals: &'a [Vec3],
-    curv: &'a Curvature,
-    of_faces: FitsOfFaces<'a>,
-    /// The corners of this part of the faces (those whose fits `of_faces` holds), or `None`
-    /// where the pass is in one part (every face's fit held).
-    part: Option<std::ops::Range<u32>>,
-}
-
-/// The derivatives of curvature of the (up to eight) vertices from `v0` on, carried on in
-/// `out` over their corners in `a`'s part of the faces.
-#[inline(always)]
-fn dcurv_sums(a: &DcurvSums, v0: usize, out: &mut [[f32; 4]]) {
-    let n = out.len();
-    let mut corners = lane_corners(a.of_faces.topo, v0, n);
-    if let Some(part) = &a.part {
-        corners = corners.map(|c| {
-            // Sorted, so the part's corners are a run of them.
-            let from = c.partition_point(|&x| x < part.start);
-            let to = from + c[from..].partition_point(|&x| x < part.end);
-            &c[from..to]
-        });
-        if corners.iter().all(|c| c.is_empty()) {
-            return;
-        }
-    }
-    let lane_v = |l: usize| v0 + l.min(n - 1);
-    let p1 = V3::from_fn(|l| a.curv.pdir1[lane_v(l)]);
-    let p2 = V3::from_fn(|l| a.curv.pdir2(lane_v(l), a.normals[lane_v(l)]));
-    // In one part (every face's fit held) the sums start from zero; in parts, from the
-    // earlier parts' sums.
-    let acc = match a.part {
-        None => [F::splat(0.0); 4],
-        Some(_) => std::array::from_fn(|q| F::from_fn(|l| out[l.min(n - 1)][q])),
-    };
-    let d = sum_corner_terms(&corners, &a.of_faces, &DcurvInFrame(p1, p2), acc);
-    for (l, o) in out.iter_mut().enumerate() {
-        *o = d.map(|x| x.0[l]);
-    }
-}
-
-avx2_twin!(dcurv_sums_avx2 = dcurv_sums(a: &DcurvSums, v0: usize, out: &mut [[f32; 4]]));
 
 #[cfg(test)]
 mod tests {
@@ -1000,7 +769,7 @@ mod tests {
         let n = vertex_normals(p, f, &topo);
         let ca = corner_areas(p, f);
         let pa = point_areas(&ca, &topo, p.len());
-        let (mut fits_l, mut fits_s) = (Vec::new(), Vec::new());
+        let mut fits_s = Vec::new();
         let w = corner_weights(ca.clone(), &pa, f);
         let cl = curvatures(p, f, &n, &w, &topo);
         // Any parts of the faces, the same sums.
@@ -1020,15 +789,17 @@ mod tests {
             assert_eq!(fb(&c.curv2), fb(&cl.curv2), "parts of {part}");
             assert_eq!(bits(&c.pdir1), bits(&cl.pdir1), "parts of {part}");
         }
-        // The lanes' curvature fits, eight faces at a time, as the pass makes them.
+        // The lanes' curvature fits, eight faces at a time, as the pass makes them (None where
+        // unsolved).
+        let mut fits_l: Vec<Option<[u32; 4]>> = Vec::new();
         for fs in f.chunks(LANES) {
             let fl = lane_items(fs.len()).map(|l| fs[l]);
             let (k, ok, _, _) = curvature_fit_l(p, &n, &fl);
             let k = k.map(D::to_f32);
             for l in 0..fs.len() {
-                let mut o = FaceFit::default();
-                store_fit(&mut o, l, &k, ok);
-                fits_l.push(o);
+                fits_l.push(
+                    ok.0[l].then(|| [k[0].0[l], k[1].0[l], k[2].0[l], 0.0].map(f32::to_bits)),
+                );
             }
         }
         scalar::curvature_fits(p, f, &n, &mut fits_s);
@@ -1049,7 +820,7 @@ mod tests {
         assert_eq!(fits_l.len(), fits_s.len());
         for (l, s) in fits_l.iter().zip(&fits_s) {
             let k = s.get().map(|(_, _, k)| k.map(f32::to_bits));
-            assert_eq!(l.get().map(|k| k.map(f32::to_bits)), k);
+            assert_eq!(*l, k);
         }
         let fb = |c: &[f32]| c.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         assert_eq!(fb(&cl.curv1), fb(&cs.curv1));
@@ -1059,7 +830,7 @@ mod tests {
         // so ([`Curvature::pdir2`]); trimesh2 stores the one its diagonalisation made.
         let pdir2: Vec<Vec3> = (0..p.len()).map(|v| cl.pdir2(v, n[v])).collect();
         assert_eq!(bits(&pdir2), bits(&cs_pdir2));
-        let dl = dcurv(p, f, &n, &cl, &w, &topo, &mut fits_l);
+        let dl = dcurv(p, f, &n, &cl, &w, &topo);
         scalar::dcurv_fits(p, f, &cs, &cs_pdir2, &mut fits_s);
         let ds = scalar::accumulate_dcurv(
             &scalar::Sums {
@@ -1071,40 +842,10 @@ mod tests {
         );
         let db = |d: &[[f32; 4]]| d.iter().map(|x| x.map(f32::to_bits)).collect::<Vec<_>>();
         assert_eq!(db(&dl), db(&ds));
-        // In parts (as a large mesh is done), the same bits.
-        for parts in [2, 3, 7] {
-            let dp = dcurv_in_parts(p, f, &n, &cl, &w, &topo, &mut fits_l, parts);
-            assert_eq!(db(&dp), db(&ds), "{parts} parts");
-        }
-        // Fresh scratch (no curvature fits to reuse) gives the same derivatives too.
-        assert_eq!(
-            db(&dcurv(p, f, &n, &cl, &w, &topo, &mut Vec::new())),
-            db(&ds)
-        );
-    }
-
-    /// The "no fit" marker is not a value a solved fit can hold: NaN or infinite
-    /// coefficients (from NaN or huge positions) stay a fit that contributes them, as in
-    /// trimesh2, and only the unsolved lanes read as none.
-    #[test]
-    fn a_solved_fit_never_reads_as_none() {
-        let none = FaceFit::default();
-        assert!(!none.ok() && none.get().is_none());
-        let mut ok = [true; LANES];
-        ok[1] = false;
-        for x in [
-            f64::NAN,
-            -f64::NAN,
-            f64::INFINITY,
-            f64::from_bits(0x7ff0_0000_0000_0001),
-        ] {
-            let k = [D::splat(x), D::splat(1.0), D::splat(2.0), D::splat(3.0)].map(D::to_f32);
-            let (mut a, mut b) = (FaceFit::default(), FaceFit::default());
-            store_fit(&mut a, 0, &k, M(ok));
-            store_fit(&mut b, 1, &k, M(ok));
-            assert!(a.ok(), "{x}");
-            assert_eq!(a.get().map(|k| k[1..].to_vec()), Some(vec![1.0, 2.0, 3.0]));
-            assert!(!b.ok());
+        // Any parts of the faces, the same bits.
+        for part in [1, 7, 100, f.len() / 2 + 1, f.len()] {
+            let dp = dcurv_in_parts(p, f, &n, &cl, &w, &topo, part);
+            assert_eq!(db(&dp), db(&ds), "parts of {part}");
         }
     }
 

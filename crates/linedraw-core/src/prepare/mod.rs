@@ -190,11 +190,7 @@ impl Surface {
         let curvature = curvatures(&positions, &faces, &normals, &weights, &corners);
         let t3 = Instant::now();
         progress(PrepareStage::Dcurv);
-        let mut fits = Vec::new();
-        let dcurv = dcurv(
-            &positions, &faces, &normals, &curvature, &weights, &corners, &mut fits,
-        );
-        drop(fits);
+        let dcurv = dcurv(&positions, &faces, &normals, &curvature, &weights, &corners);
         drop(weights);
         let t4 = Instant::now();
         progress(PrepareStage::ViewInputs);
