@@ -400,21 +400,13 @@ fn curvatures_in_parts(
         first: &first,
         acc: as_atomic_f32(acc.as_flattened_mut()),
     };
-    let use_avx2 = has_avx2();
-    let later: Vec<Vec<Later<3>>> = faces
-        .par_chunks(part.max(1))
-        .enumerate()
-        .map(|(k, fs)| {
-            let mut later = Vec::new();
-            if use_avx2 {
-                // SAFETY: `has_avx2` saw the CPU run AVX2.
-                unsafe { curvature_part_avx2(&inputs, k * part, fs, &mut later) }
-            } else {
-                curvature_part(&inputs, k * part, fs, &mut later)
-            }
-            later
-        })
-        .collect();
+    let later = in_parts(
+        faces,
+        part,
+        |first, fs, later| curvature_part(&inputs, first, fs, later),
+        // SAFETY: `in_parts` calls this only where `has_avx2` saw the CPU run AVX2.
+        |first, fs, later| unsafe { curvature_part_avx2(&inputs, first, fs, later) },
+    );
     drop(first);
     add_later(&mut acc, &later);
     drop(later);
@@ -433,6 +425,32 @@ fn curvatures_in_parts(
             (*d, _, *k1, *k2) = diagonalize_curv(u, n.cross(u), acc[v], n);
         });
     out
+}
+
+/// Runs a pass over `faces` in parts of `part`, in parallel: `avx2` (the part's kernel
+/// compiled for AVX2) where the CPU has it, else `plain`, each given the part's first face,
+/// its faces and its list of kept terms; returns the lists, in part order.
+fn in_parts<const N: usize>(
+    faces: &[[u32; 3]],
+    part: usize,
+    plain: impl Fn(usize, &[[u32; 3]], &mut Vec<Later<N>>) + Sync,
+    avx2: impl Fn(usize, &[[u32; 3]], &mut Vec<Later<N>>) + Sync,
+) -> Vec<Vec<Later<N>>> {
+    let use_avx2 = has_avx2();
+    let part = part.max(1);
+    faces
+        .par_chunks(part)
+        .enumerate()
+        .map(|(k, fs)| {
+            let mut later = Vec::new();
+            if use_avx2 {
+                avx2(k * part, fs, &mut later)
+            } else {
+                plain(k * part, fs, &mut later)
+            }
+            later
+        })
+        .collect()
 }
 
 /// A weighted corner term (N components) kept for a vertex whose sum an earlier part began.
@@ -495,28 +513,51 @@ fn curvature_part(a: &CurvatureInputs, first: usize, fs: &[[u32; 3]], later: &mu
             let n = gather(a.normals, &f, j);
             terms[j] = proj_curv_lanes(t, b, k, u, n.cross(u));
         }
-        let terms = std::hint::black_box(terms);
         let face0 = first + c * LANES;
-        for l in 0..chunk.len() {
-            if !ok.0[l] {
-                continue;
+        let weights = &a.corner_weights[face0..face0 + chunk.len()];
+        add_terms(a.acc, a.first, own_from, &f, ok, weights, &terms, later);
+    }
+}
+
+/// Adds the terms of the faces `f` (`terms[j]` those of corner j, in lanes; only the first
+/// `weights.len()` faces, and those whose fit was solved, `ok`), each times its corner's
+/// weight, face by face and corner by corner: to the sum of its vertex (`N` in `acc`, an
+/// [`as_atomic_f32`] view) where the vertex's first corner is at `own_from` or later (this
+/// part's), else kept in `later`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+#[allow(clippy::needless_range_loop)] // index loops over the lanes, the form that vectorises
+fn add_terms<const N: usize>(
+    acc: &[AtomicU32],
+    first: &[u32],
+    own_from: u32,
+    f: &[[u32; 3]; LANES],
+    ok: M,
+    weights: &[[f32; 3]],
+    terms: &[[F; N]; 3],
+    later: &mut Vec<Later<N>>,
+) {
+    // Kept whole (`black_box`, a codegen hint only), so that they are made in vector
+    // registers before the per-lane adds read them.
+    let terms = std::hint::black_box(terms);
+    for (l, wt) in weights.iter().enumerate() {
+        if !ok.0[l] {
+            continue;
+        }
+        for j in 0..3 {
+            let v = f[l][j] as usize;
+            let mut term = [0.0f32; N];
+            for q in 0..N {
+                term[q] = wt[j] * terms[j][q].0[l];
             }
-            let wt = a.corner_weights[face0 + l];
-            for j in 0..3 {
-                let v = f[l][j] as usize;
-                let mut term = [0.0f32; 3];
-                for q in 0..3 {
-                    term[q] = wt[j] * terms[j][q].0[l];
-                }
-                // The vertex's first corner: here or in an earlier part (it has one here).
-                if a.first[v] >= own_from {
-                    add_term(a.acc, v, term);
-                } else {
-                    later.push(Later {
-                        vertex: v as u32,
-                        term,
-                    });
-                }
+            // The vertex's first corner: in this part or an earlier one (it has one here).
+            if first[v] >= own_from {
+                add_term(acc, v, term);
+            } else {
+                later.push(Later {
+                    vertex: v as u32,
+                    term,
+                });
             }
         }
     }
@@ -575,21 +616,13 @@ fn dcurv_in_parts(
         first: &first,
         acc: as_atomic_f32(out.as_flattened_mut()),
     };
-    let use_avx2 = has_avx2();
-    let later: Vec<Vec<Later<4>>> = faces
-        .par_chunks(part.max(1))
-        .enumerate()
-        .map(|(k, fs)| {
-            let mut later = Vec::new();
-            if use_avx2 {
-                // SAFETY: `has_avx2` saw the CPU run AVX2.
-                unsafe { dcurv_part_avx2(&inputs, k * part, fs, &mut later) }
-            } else {
-                dcurv_part(&inputs, k * part, fs, &mut later)
-            }
-            later
-        })
-        .collect();
+    let later = in_parts(
+        faces,
+        part,
+        |first, fs, later| dcurv_part(&inputs, first, fs, later),
+        // SAFETY: `in_parts` calls this only where `has_avx2` saw the CPU run AVX2.
+        |first, fs, later| unsafe { dcurv_part_avx2(&inputs, first, fs, later) },
+    );
     drop(first);
     add_later(&mut out, &later);
     out
@@ -718,29 +751,9 @@ fn dcurv_part(a: &DcurvInputs, first: usize, fs: &[[u32; 3]], later: &mut Vec<La
             let (p1, p2) = frames[j];
             terms[j] = proj_dcurv_lanes(t, b, k, p1, p2);
         }
-        let terms = std::hint::black_box(terms);
         let face0 = first + c * LANES;
-        for l in 0..chunk.len() {
-            if !ok.0[l] {
-                continue;
-            }
-            let wt = a.corner_weights[face0 + l];
-            for j in 0..3 {
-                let v = f[l][j] as usize;
-                let mut term = [0.0f32; 4];
-                for q in 0..4 {
-                    term[q] = wt[j] * terms[j][q].0[l];
-                }
-                if a.first[v] >= own_from {
-                    add_term(a.acc, v, term);
-                } else {
-                    later.push(Later {
-                        vertex: v as u32,
-                        term,
-                    });
-                }
-            }
-        }
+        let weights = &a.corner_weights[face0..face0 + chunk.len()];
+        add_terms(a.acc, a.first, own_from, &f, ok, weights, &terms, later);
     }
 }
 
