@@ -23,11 +23,14 @@
 
 use crate::mesh::topology::CornerLists;
 use crate::prefetch;
-use crate::prepare::lanes::{self, D, F, LANES, M, V3, avx2_twin, has_avx2};
+use crate::prepare::face_order::{
+    Later, add_later, add_term, as_atomic_f32, first_corners, in_parts, part_len,
+};
+use crate::prepare::lanes::{self, D, F, LANES, M, V3, avx2_twin};
 use crate::prepare::normals::normalize_or_x;
 use glam::Vec3;
 use rayon::prelude::*;
-use std::sync::atomic::{AtomicU32, Ordering};
+use std::sync::atomic::AtomicU32;
 
 #[cfg(test)]
 mod scalar;
@@ -322,56 +325,6 @@ pub fn curvatures(
     curvatures_in_parts(positions, faces, normals, corner_weights, topo, part)
 }
 
-/// Faces per part of the curvature and derivative passes ([`curvatures`], [`dcurv`]): four
-/// parts a thread, of at least 4,096 faces, where the terms the parts would keep for later
-/// (`term_bytes` each) fit in [`kept_bytes_max`]; else the whole mesh in one part (on one
-/// thread: faces numbered in no order near their vertices' would have most of their terms
-/// kept). The terms kept are those of the vertices on a part's border with earlier parts:
-/// 2.5–11% of the corners on the Loop-subdivided bunnies, Igea and Lucy, a third to three
-/// quarters on the bunny and the dragon.
-fn part_len(faces: usize, topo: &CornerLists, term_bytes: usize) -> usize {
-    let part = faces.div_ceil(4 * rayon::current_num_threads()).max(4096);
-    if kept_terms(topo, part) * term_bytes <= kept_bytes_max(faces) {
-        part
-    } else {
-        faces.max(1)
-    }
-}
-
-/// The most bytes a pass keeps terms in: 8 a face, or 64 MiB.
-fn kept_bytes_max(faces: usize) -> usize {
-    (8 * faces).max(64 << 20)
-}
-
-/// How many corner terms a pass would keep in parts of `part` faces: each vertex's corners
-/// past the part of its first one (corners are sorted).
-fn kept_terms(topo: &CornerLists, part: usize) -> usize {
-    (0..topo.vertex_count())
-        .into_par_iter()
-        .with_min_len(4096)
-        .map(|v| {
-            let c = topo.corners(v);
-            match c.first() {
-                Some(&first) => {
-                    let end = 3 * (first as usize / 3 / part + 1) * part;
-                    c.len() - c.partition_point(|&x| (x as usize) < end)
-                }
-                None => 0,
-            }
-        })
-        .sum()
-}
-
-/// Each vertex's first corner (`u32::MAX` for none): the part that holds it begins the
-/// vertex's sum.
-fn first_corners(topo: &CornerLists) -> Vec<u32> {
-    (0..topo.vertex_count())
-        .into_par_iter()
-        .with_min_len(4096)
-        .map(|v| topo.corners(v).first().copied().unwrap_or(u32::MAX))
-        .collect()
-}
-
 /// [`curvatures`] in parts of `part` faces.
 fn curvatures_in_parts(
     positions: &[Vec3],
@@ -427,38 +380,6 @@ fn curvatures_in_parts(
     out
 }
 
-/// Runs a pass over `faces` in parts of `part`, in parallel: `avx2` (the part's kernel
-/// compiled for AVX2) where the CPU has it, else `plain`, each given the part's first face,
-/// its faces and its list of kept terms; returns the lists, in part order.
-fn in_parts<const N: usize>(
-    faces: &[[u32; 3]],
-    part: usize,
-    plain: impl Fn(usize, &[[u32; 3]], &mut Vec<Later<N>>) + Sync,
-    avx2: impl Fn(usize, &[[u32; 3]], &mut Vec<Later<N>>) + Sync,
-) -> Vec<Vec<Later<N>>> {
-    let use_avx2 = has_avx2();
-    let part = part.max(1);
-    faces
-        .par_chunks(part)
-        .enumerate()
-        .map(|(k, fs)| {
-            let mut later = Vec::new();
-            if use_avx2 {
-                avx2(k * part, fs, &mut later)
-            } else {
-                plain(k * part, fs, &mut later)
-            }
-            later
-        })
-        .collect()
-}
-
-/// A weighted corner term (N components) kept for a vertex whose sum an earlier part began.
-struct Later<const N: usize> {
-    vertex: u32,
-    term: [f32; N],
-}
-
 /// What the curvature pass reads, and the sums it adds to.
 struct CurvatureInputs<'a> {
     positions: &'a [Vec3],
@@ -470,16 +391,6 @@ struct CurvatureInputs<'a> {
     first: &'a [u32],
     /// Each vertex's three sums, f32 bits.
     acc: &'a [AtomicU32],
-}
-
-/// Adds `term` to the `N` sums of vertex `v` in `acc` ([`as_atomic_f32`]), one thread at a
-/// time on each sum.
-#[inline(always)]
-fn add_term<const N: usize>(acc: &[AtomicU32], v: usize, term: [f32; N]) {
-    for (s, t) in acc[N * v..N * v + N].iter().zip(term) {
-        let x = f32::from_bits(s.load(Ordering::Relaxed)) + t;
-        s.store(x.to_bits(), Ordering::Relaxed);
-    }
 }
 
 /// The faces `fs`, numbered from `first`: their fits, eight at a time, each rotated into the
@@ -628,33 +539,6 @@ fn dcurv_in_parts(
     out
 }
 
-/// `sums` as atomics, for a pass in which each is added to by one thread at a time (relaxed
-/// loads and stores of the f32 bits: plain moves on x86-64 and ARM).
-fn as_atomic_f32(sums: &mut [f32]) -> &[AtomicU32] {
-    // SAFETY: `AtomicU32` has the same size and alignment as `f32` and `u32`, every bit
-    // pattern is valid for each, and the exclusive borrow keeps every other access out while
-    // the atomic view lives.
-    unsafe { &*(sums as *mut [f32] as *const [AtomicU32]) }
-}
-
-/// Adds the kept terms to the sums `acc` (N a vertex), part by part in order; in parallel
-/// over ranges of vertices, each range taking the terms of its own vertices.
-fn add_later<const N: usize>(acc: &mut [[f32; N]], later: &[Vec<Later<N>>]) {
-    let range = acc.len().div_ceil(rayon::current_num_threads()).max(4096);
-    acc.par_chunks_mut(range).enumerate().for_each(|(r, sums)| {
-        let lo = (r * range) as u32;
-        let n = sums.len() as u32;
-        for t in later.iter().flatten() {
-            let i = t.vertex.wrapping_sub(lo);
-            if i < n {
-                for (x, term) in sums[i as usize].iter_mut().zip(t.term) {
-                    *x += term;
-                }
-            }
-        }
-    });
-}
-
 /// What the derivative pass reads, and the sums it adds to.
 struct DcurvInputs<'a> {
     positions: &'a [Vec3],
@@ -787,15 +671,6 @@ mod tests {
         let cl = curvatures(p, f, &n, &w, &topo);
         // Any parts of the faces, the same sums.
         for part in [1, 7, 100, f.len() / 2 + 1, f.len()] {
-            // The kept terms counted ahead: the corners in a later part than their vertex's
-            // first corner's.
-            let kept = f
-                .iter()
-                .enumerate()
-                .flat_map(|(i, t)| t.iter().map(move |&v| (i, v)))
-                .filter(|&(i, v)| topo.corners(v as usize)[0] as usize / 3 / part != i / part)
-                .count();
-            assert_eq!(kept_terms(&topo, part), kept, "parts of {part}");
             let c = curvatures_in_parts(p, f, &n, &w, &topo, part);
             let fb = |c: &[f32]| c.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
             assert_eq!(fb(&c.curv1), fb(&cl.curv1), "parts of {part}");

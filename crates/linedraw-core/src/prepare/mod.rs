@@ -3,8 +3,10 @@
 //! ([`pointareas`]), curvatures and their derivatives ([`curvature`], with the small solver of
 //! [`linalg`] and the eight-lane arithmetic of [`lanes`]), the bounding sphere ([`bsphere`]), the feature size ([`feature_size()`](feature_size::feature_size)), the
 //! dihedral angles and material sides of the edges ([`edges`], on first use) and the per-vertex
-//! inputs of the per-view kernel ([`view_inputs`]). The connectivity is built here too, by
-//! [`crate::mesh::topology`].
+//! inputs of the per-view kernel ([`view_inputs`]). The normals' and both curvature passes
+//! make their per-vertex sums face by face, as trimesh2's loops do, in parallel parts of the
+//! faces with the same bits as the serial loop (the crate's `face_order` module). The
+//! connectivity is built here too, by [`crate::mesh::topology`].
 //!
 //! This stage imports only the mesh stage and the shared leaf modules; the view-independent
 //! lines that the extraction computes from a `Surface` (intersection lines) are cached in it
@@ -13,6 +15,7 @@
 pub mod bsphere;
 pub mod curvature;
 pub mod edges;
+pub(crate) mod face_order;
 pub mod feature_size;
 pub mod lanes;
 pub mod linalg;

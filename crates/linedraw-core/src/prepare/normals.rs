@@ -4,7 +4,9 @@
 
 use crate::mesh::topology::CornerLists;
 use crate::prefetch;
-use crate::prepare::pointareas::point_area;
+use crate::prepare::face_order::{
+    Later, add_later, add_term, as_atomic_f32, first_corners, in_parts, part_len,
+};
 use glam::Vec3;
 use rayon::prelude::*;
 
@@ -12,73 +14,92 @@ use rayon::prelude::*;
 /// counter-clockwise. Faces with a zero-length edge contribute nothing; a vertex with no
 /// contribution gets (1, 0, 0), as trimesh2's `normalize` does.
 pub fn vertex_normals(positions: &[Vec3], faces: &[[u32; 3]], topo: &CornerLists) -> Vec<Vec3> {
-    (0..positions.len())
-        .into_par_iter()
-        .with_min_len(1024)
-        .map(|v| {
-            prefetch_inputs(v, positions, faces, topo, &[]);
-            vertex_normal(positions, faces, topo.corners(v))
-        })
-        .collect()
+    normals_and_areas(positions, faces, topo, &[]).0
 }
 
 /// [`vertex_normals`] and the point areas ([`crate::prepare::pointareas::point_areas`] of
-/// `corner_areas`) in one pass over the vertices' corners.
+/// `corner_areas`) in one pass over the faces.
 pub(crate) fn vertex_normals_and_point_areas(
     positions: &[Vec3],
     faces: &[[u32; 3]],
     topo: &CornerLists,
     corner_areas: &[[f32; 3]],
 ) -> (Vec<Vec3>, Vec<f32>) {
-    (0..positions.len())
-        .into_par_iter()
-        .with_min_len(1024)
-        .map(|v| {
-            prefetch_inputs(v, positions, faces, topo, corner_areas);
-            let corners = topo.corners(v);
-            (
-                vertex_normal(positions, faces, corners),
-                point_area(corner_areas, corners),
-            )
-        })
-        .unzip()
+    normals_and_areas(positions, faces, topo, corner_areas)
 }
 
-/// Asks the cache for the faces and corner areas of the vertex [`prefetch::AHEAD`] after `v`,
-/// and for the positions of the one half as far ahead (whose faces are in the cache by now).
-#[inline(always)]
-fn prefetch_inputs(
-    v: usize,
+/// The normals and (where `corner_areas` are given, else zeros) the point areas, face by face
+/// ([`crate::prepare::face_order`]): each face's weighted normal at each corner
+/// ([`face_normals`]) and the corner's area added to its vertex's sums, which start as the
+/// serial sums do (`Vec3::ZERO`; `-0.0`, as `f32`'s `Sum` starts), so the same bits.
+fn normals_and_areas(
     positions: &[Vec3],
     faces: &[[u32; 3]],
     topo: &CornerLists,
     corner_areas: &[[f32; 3]],
-) {
-    for f in topo.faces_of(v + prefetch::AHEAD) {
-        prefetch::hint(faces.get(f));
-        prefetch::hint(corner_areas.get(f));
-    }
-    for f in topo.faces_of(v + prefetch::AHEAD / 2) {
-        for &i in &faces[f] {
-            prefetch::hint(positions.get(i as usize));
+) -> (Vec<Vec3>, Vec<f32>) {
+    let nv = positions.len();
+    let part = part_len(faces.len(), topo, std::mem::size_of::<Later<4>>());
+    let mut acc = vec![[0.0, 0.0, 0.0, -0.0f32]; nv];
+    let first = first_corners(topo);
+    let view = as_atomic_f32(acc.as_flattened_mut());
+    let run = |lo: usize, fs: &[[u32; 3]], later: &mut Vec<Later<4>>| {
+        let own_from = (3 * lo) as u32;
+        for (k, t) in fs.iter().enumerate() {
+            for &i in fs.get(k + prefetch::AHEAD).into_iter().flatten() {
+                prefetch::hint(positions.get(i as usize));
+                prefetch::hint(view.get(4 * i as usize));
+            }
+            let n = face_normals(positions, t);
+            let ca = corner_areas.get(lo + k).copied().unwrap_or([0.0; 3]);
+            for j in 0..3 {
+                let term = [n[j].x, n[j].y, n[j].z, ca[j]];
+                let v = t[j] as usize;
+                if first[v] >= own_from {
+                    add_term(view, v, term);
+                } else {
+                    later.push(Later { vertex: t[j], term });
+                }
+            }
         }
-    }
+    };
+    let later = in_parts(faces, part, run, run);
+    drop(first);
+    add_later(&mut acc, &later);
+    drop(later);
+    acc.par_iter()
+        .with_min_len(4096)
+        .map(|a| (normalize_or_x(Vec3::new(a[0], a[1], a[2])), a[3]))
+        .unzip()
 }
 
-/// The unit normal of the vertex whose corners are `corners` (see [`vertex_normals`]).
+/// The weighted face normal that each corner of face `t` adds to its vertex
+/// ([`corner_normal`]'s, the face's cross product made once).
 #[inline]
-fn vertex_normal(positions: &[Vec3], faces: &[[u32; 3]], corners: &[u32]) -> Vec3 {
-    let sum = corners.iter().fold(Vec3::ZERO, |s, &c| {
-        s + corner_normal(positions, &faces[c as usize / 3], c as usize % 3)
-    });
-    normalize_or_x(sum)
+fn face_normals(positions: &[Vec3], t: &[u32; 3]) -> [Vec3; 3] {
+    let (p0, p1, p2) = (
+        positions[t[0] as usize],
+        positions[t[1] as usize],
+        positions[t[2] as usize],
+    );
+    let (a, b, c) = (p0 - p1, p1 - p2, p2 - p0);
+    let (l2a, l2b, l2c) = (a.length_squared(), b.length_squared(), c.length_squared());
+    if l2a == 0.0 || l2b == 0.0 || l2c == 0.0 {
+        return [Vec3::ZERO; 3];
+    }
+    let n = a.cross(b);
+    [
+        n * (1.0 / (l2a * l2c)),
+        n * (1.0 / (l2b * l2a)),
+        n * (1.0 / (l2c * l2b)),
+    ]
 }
 
 /// The weighted face normal a x b / (|e1|² |e2|²) that corner `j` of face `f` adds to its
-/// vertex (e1, e2 the edges meeting there), or zero for a face with a zero-length edge.
-/// Computed where it is used rather than stored per face: cheaper than a 36-byte-per-face
-/// buffer.
-#[inline]
+/// vertex (e1, e2 the edges meeting there), or zero for a face with a zero-length edge: the
+/// formula, one corner at a time (the pass makes a face's three at once, [`face_normals`],
+/// by the same operations; the tests hold it to this).
+#[cfg(test)]
 fn corner_normal(positions: &[Vec3], f: &[u32; 3], j: usize) -> Vec3 {
     let (p0, p1, p2) = (
         positions[f[0] as usize],
@@ -112,6 +133,50 @@ pub fn normalize_or_x(v: Vec3) -> Vec3 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::prepare::pointareas::{corner_areas, point_area};
+
+    #[test]
+    fn face_by_face_equals_the_serial_sums_bit_for_bit() {
+        // Degenerate faces (a repeated vertex, a zero-length edge), an unused vertex, mixed
+        // magnitudes; parts of every size the pass may take.
+        let mut m = crate::mesh::shapes::builtin("blob").unwrap();
+        let n = m.positions.len() as u32;
+        m.positions.push(Vec3::new(1e-20, 3.0, -0.0));
+        m.positions.push(Vec3::splat(7.0));
+        m.faces
+            .extend([[0, 0, 1], [1, 2, 2], [3, 4, 5], [n, 1, 2], [5, 5, 5]]);
+        let nv = m.positions.len();
+        let topo = CornerLists::build(nv, &m.faces);
+        let ca = corner_areas(&m.positions, &m.faces);
+        let (want_n, want_a): (Vec<Vec3>, Vec<f32>) = (0..nv)
+            .map(|v| {
+                let c = topo.corners(v);
+                let sum = c.iter().fold(Vec3::ZERO, |s, &c| {
+                    s + corner_normal(&m.positions, &m.faces[c as usize / 3], c as usize % 3)
+                });
+                (normalize_or_x(sum), point_area(&ca, c))
+            })
+            .unzip();
+        let bits = |v: &[Vec3]| -> Vec<[u32; 3]> {
+            v.iter().map(|x| x.to_array().map(f32::to_bits)).collect()
+        };
+        let abits = |v: &[f32]| -> Vec<u32> { v.iter().map(|x| x.to_bits()).collect() };
+        for threads in [1, 2, 7] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let (got_n, got_a) =
+                pool.install(|| vertex_normals_and_point_areas(&m.positions, &m.faces, &topo, &ca));
+            assert_eq!(bits(&got_n), bits(&want_n), "{threads} threads");
+            assert_eq!(abits(&got_a), abits(&want_a), "{threads} threads");
+        }
+        assert_eq!(
+            bits(&vertex_normals(&m.positions, &m.faces, &topo)),
+            bits(&want_n)
+        );
+        assert_eq!(want_n[nv - 1], Vec3::X);
+    }
 
     #[test]
     fn tetrahedron_normals_point_outward() {
