@@ -16,12 +16,12 @@ use crate::prepare::lanes::has_avx2;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicU32, Ordering};
 
-/// Faces per part of a pass: four parts a thread, of at least 4,096 faces, where the terms the parts would keep for later
-/// (`term_bytes` each) fit in [`kept_bytes_max`]; else the whole mesh in one part (on one
-/// thread: faces numbered in no order near their vertices' would have most of their terms
-/// kept). The terms kept are those of the vertices on a part's border with earlier parts:
-/// 2.5–11% of the corners on the Loop-subdivided bunnies, Igea and Lucy, a third to three
-/// quarters on the bunny and the dragon.
+/// Faces per part of a pass: four parts a thread, of at least 4,096 faces, where the terms
+/// the parts would keep for later (`term_bytes` each) fit in [`kept_bytes_max`]; else the
+/// whole mesh in one part (on one thread: faces numbered in no order near their vertices'
+/// would have most of their terms kept). The terms kept are those of the vertices on a part's
+/// border with earlier parts: 2.5–14% of the corners (2 to 16 threads) on the Loop-subdivided
+/// bunnies, Igea and Lucy, a third to three quarters on the bunny and the dragon.
 pub(crate) fn part_len(faces: usize, topo: &CornerLists, term_bytes: usize) -> usize {
     let part = faces.div_ceil(4 * rayon::current_num_threads()).max(4096);
     if kept_terms(topo, part) * term_bytes <= kept_bytes_max(faces) {
