@@ -309,11 +309,11 @@ fn curvature_fit_l(
 ///
 /// Face by face, as trimesh2's loop goes: each face's fit (eight faces at a time), rotated
 /// into the frame of each corner's vertex and added, weighted, to that vertex's sum, so that
-/// each sum runs over its vertex's corners in corner order. In parallel over parts of the faces
-/// (four a thread, of at least 4,096 faces): a part adds straight to the sums of the vertices whose first corner is in
-/// it, and keeps, in order, the terms it has for the others (whose sums an earlier part has
-/// begun); those are added after, part by part. Neither the parts nor the thread count change
-/// a bit of the result.
+/// each sum runs over its vertex's corners in corner order. In parallel over parts of the
+/// faces (four a thread, of at least 4,096 faces): a part adds straight to the sums of the
+/// vertices whose first corner is in it, and keeps, in order, the terms it has for the others
+/// (whose sums an earlier part has begun); those are added after, part by part. Neither the
+/// parts nor the thread count change a bit of the result.
 pub fn curvatures(
     positions: &[Vec3],
     faces: &[[u32; 3]],
