@@ -1,13 +1,18 @@
-//! [`HugePages`]: the system allocator, asking Linux for transparent huge pages (2 MiB) on
-//! large blocks.
+//! [`HugePages`]: the system allocator, with large blocks mapped whole in transparent huge
+//! pages (2 MiB) on Linux.
 //!
-//! A prepared mesh is a few dozen arrays of hundreds of megabytes, filled once and read in
+//! A prepared mesh is a few dozen arrays of megabytes to gigabytes, filled once and read in
 //! scattered order (each vertex's faces). With 4 KiB pages, filling them costs one page fault
-//! per 4 KiB and reading them a TLB miss per scattered read. Where the kernel gives huge pages
-//! only on request (`/sys/kernel/mm/transparent_hugepage/enabled` set to `madvise`, the usual
-//! default), `HugePages` requests them (`madvise(MADV_HUGEPAGE)`) for every block of at least
-//! [`HugePages::THRESHOLD`] bytes, before its memory is first touched. Elsewhere (other
-//! systems, or huge pages `never` or `always`) it is the system allocator and nothing more.
+//! per 4 KiB (about 3 µs each on a virtual machine: 0.7 ms a megabyte, as much as the work
+//! that fills them) and reading them a TLB miss per scattered read. On Linux, `HugePages`
+//! maps every block of at least [`HugePages::MAPPED_FROM`] bytes itself: its length rounded
+//! up to whole huge pages, at an address aligned to one, advised `MADV_HUGEPAGE` before it is
+//! first touched, so that where the kernel gives huge pages on request
+//! (`/sys/kernel/mm/transparent_hugepage/enabled` set to `madvise`, the usual default, or
+//! `always`) the block takes one fault per 2 MiB. Growing such a block within its huge pages
+//! moves nothing; beyond them the kernel moves its pages (`mremap`), copying nothing. The
+//! rounding costs under 2 MiB a block (a block of 1 MiB takes 2 MiB once touched). Smaller
+//! blocks, and every block on other systems, are the system allocator's.
 //! A library does not choose the allocator: the binaries opt in, as `linedraw` does:
 //!
 //! ```
@@ -15,80 +20,203 @@
 //! static ALLOC: linedraw_core::alloc::HugePages = linedraw_core::alloc::HugePages;
 //!
 //! fn main() {
-//!     let big = vec![1u32; 8 << 20]; // 32 MiB, advised before it is first written
+//!     let big = vec![1u32; 8 << 20]; // 32 MiB, mapped in huge pages
 //!     assert_eq!(big.iter().map(|&x| x as u64).sum::<u64>(), 8 << 20);
 //! }
 //! ```
 
 use std::alloc::{GlobalAlloc, Layout, System};
 
-/// The system allocator, advising the kernel to back blocks of at least
-/// [`HugePages::THRESHOLD`] bytes with transparent huge pages (see the module docs).
+/// The system allocator, mapping blocks of at least [`HugePages::MAPPED_FROM`] bytes whole in
+/// transparent huge pages on Linux (see the module docs).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct HugePages;
 
 impl HugePages {
-    /// The smallest block advised, bytes (two huge pages: smaller blocks gain little and the
-    /// partly used huge page at each end would cost memory).
-    pub const THRESHOLD: usize = 4 << 20;
+    /// The smallest block mapped in huge pages, bytes (half a huge page: a smaller block would
+    /// more than double its memory).
+    pub const MAPPED_FROM: usize = 1 << 20;
 }
 
-/// A huge page, bytes.
-#[cfg(target_os = "linux")]
-const HUGE_PAGE: usize = 2 << 20;
-
-/// Advises the whole huge pages inside `[ptr, ptr + size)`.
+/// Whether a block of `layout` is mapped by [`HugePages`] itself (else it is `System`'s).
 #[inline]
-fn advise(ptr: *mut u8, size: usize) {
-    #[cfg(target_os = "linux")]
-    if !ptr.is_null() && size >= HugePages::THRESHOLD {
-        let start = (ptr as usize).next_multiple_of(HUGE_PAGE);
-        let end = (ptr as usize + size) & !(HUGE_PAGE - 1);
-        if end > start {
-            // SAFETY: the range lies inside a block this allocator just handed out; the
-            // advice changes how it is backed, never its contents. A failure (huge pages
-            // off) leaves the block as it was, so the result is ignored.
-            unsafe {
-                libc::madvise(start as *mut libc::c_void, end - start, libc::MADV_HUGEPAGE);
+fn mapped(layout: Layout) -> bool {
+    cfg!(target_os = "linux")
+        && layout.size() >= HugePages::MAPPED_FROM
+        && layout.align() <= huge::PAGE
+}
+
+/// Blocks mapped whole in huge pages (Linux).
+#[cfg(target_os = "linux")]
+mod huge {
+    use libc::{
+        MADV_HUGEPAGE, MAP_ANONYMOUS, MAP_FAILED, MAP_PRIVATE, MREMAP_FIXED, MREMAP_MAYMOVE,
+        PROT_READ, PROT_WRITE, c_void,
+    };
+
+    /// A huge page, bytes.
+    pub const PAGE: usize = 2 << 20;
+
+    /// The mapping's length for a block of `size` bytes: whole huge pages.
+    #[inline]
+    pub fn len(size: usize) -> usize {
+        size.next_multiple_of(PAGE)
+    }
+
+    /// A fresh mapping of [`len`]`(size)` zero bytes, aligned to a huge page and advised
+    /// `MADV_HUGEPAGE`; null if the system has no memory for it.
+    pub fn map(size: usize) -> *mut u8 {
+        let len = len(size);
+        let Some(over) = len.checked_add(PAGE) else {
+            return std::ptr::null_mut();
+        };
+        // SAFETY: an anonymous private mapping of fresh memory, at an address of the
+        // kernel's choosing; the parts outside the aligned range are unmapped at once.
+        unsafe {
+            let p = libc::mmap(
+                std::ptr::null_mut(),
+                over,
+                PROT_READ | PROT_WRITE,
+                MAP_PRIVATE | MAP_ANONYMOUS,
+                -1,
+                0,
+            );
+            if p == MAP_FAILED {
+                return std::ptr::null_mut();
             }
+            let start = p as usize;
+            let aligned = start.next_multiple_of(PAGE);
+            if aligned > start {
+                libc::munmap(p, aligned - start);
+            }
+            let tail = start + over - (aligned + len);
+            if tail > 0 {
+                libc::munmap((aligned + len) as *mut c_void, tail);
+            }
+            // A failure (huge pages off) leaves the block in small pages: ignored.
+            libc::madvise(aligned as *mut c_void, len, MADV_HUGEPAGE);
+            aligned as *mut u8
         }
     }
-    #[cfg(not(target_os = "linux"))]
-    let _ = (ptr, size);
+
+    /// Unmaps the block at `ptr` of `size` bytes, from [`map`] or [`remap`].
+    ///
+    /// # Safety
+    /// `ptr` was returned by [`map`] or [`remap`] for `size` and is not used after.
+    pub unsafe fn unmap(ptr: *mut u8, size: usize) {
+        // SAFETY: the caller's contract: the whole mapping is this block's.
+        unsafe { libc::munmap(ptr as *mut c_void, len(size)) };
+    }
+
+    /// The block at `ptr` of `old` bytes, resized to `new` bytes (both mapped sizes): the same
+    /// block where its huge pages hold `new` (the pages past it unmapped where it shrinks),
+    /// else its pages moved by the kernel into a fresh aligned mapping (nothing copied); null,
+    /// the block untouched, if the system has no memory.
+    ///
+    /// # Safety
+    /// `ptr` was returned by [`map`] or [`remap`] for `old`.
+    pub unsafe fn remap(ptr: *mut u8, old: usize, new: usize) -> *mut u8 {
+        let (old_len, new_len) = (len(old), len(new));
+        if new_len <= old_len {
+            if new_len < old_len {
+                // SAFETY: the caller's contract: the pages past `new_len` are this block's.
+                unsafe { libc::munmap(ptr.add(new_len) as *mut c_void, old_len - new_len) };
+            }
+            return ptr;
+        }
+        let target = map(new);
+        if target.is_null() {
+            return target;
+        }
+        // SAFETY: the caller's contract: `[ptr, ptr + old_len)` is this block's mapping; the
+        // kernel moves it onto `target`, a fresh mapping of `new_len` bytes that it replaces.
+        unsafe {
+            let q = libc::mremap(
+                ptr as *mut c_void,
+                old_len,
+                new_len,
+                MREMAP_MAYMOVE | MREMAP_FIXED,
+                target as *mut c_void,
+            );
+            if q == MAP_FAILED {
+                libc::munmap(target as *mut c_void, new_len);
+                return std::ptr::null_mut();
+            }
+            q as *mut u8
+        }
+    }
 }
 
-// SAFETY: every block comes from `System` and goes back to it with the same layout; the
-// advice allocates nothing.
+/// Stand-ins where blocks are never mapped (`mapped` is false off Linux).
+#[cfg(not(target_os = "linux"))]
+mod huge {
+    pub const PAGE: usize = 0;
+    pub fn map(_: usize) -> *mut u8 {
+        unreachable!("no block is mapped off Linux")
+    }
+    pub unsafe fn unmap(_: *mut u8, _: usize) {
+        unreachable!("no block is mapped off Linux")
+    }
+    pub unsafe fn remap(_: *mut u8, _: usize, _: usize) -> *mut u8 {
+        unreachable!("no block is mapped off Linux")
+    }
+}
+
+// SAFETY: a block goes back to where it came from: a mapped layout ([`mapped`]) to the
+// kernel, any other to `System`, decided by the layout alone, which the caller gives back
+// unchanged (or as `realloc` made it); mapped blocks are aligned to a huge page, so to any
+// alignment up to one.
 unsafe impl GlobalAlloc for HugePages {
     #[inline]
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        if mapped(layout) {
+            return huge::map(layout.size());
+        }
         // SAFETY: the caller's contract is System's.
-        let p = unsafe { System.alloc(layout) };
-        advise(p, layout.size());
-        p
+        unsafe { System.alloc(layout) }
     }
 
     #[inline]
     unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        // SAFETY: as `alloc`. Fresh pages from the kernel are zero and left untouched by the
-        // system allocator, so the advice still comes before their first use.
-        let p = unsafe { System.alloc_zeroed(layout) };
-        advise(p, layout.size());
-        p
+        if mapped(layout) {
+            // Fresh anonymous memory reads zero.
+            return huge::map(layout.size());
+        }
+        // SAFETY: the caller's contract is System's.
+        unsafe { System.alloc_zeroed(layout) }
     }
 
     #[inline]
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        if mapped(layout) {
+            // SAFETY: a mapped layout's block came from `huge::map` or `huge::remap`.
+            return unsafe { huge::unmap(ptr, layout.size()) };
+        }
         // SAFETY: `ptr` came from System with `layout`.
         unsafe { System.dealloc(ptr, layout) }
     }
 
     #[inline]
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        // SAFETY: as `dealloc`, and the caller's contract on `new_size` is System's.
-        let p = unsafe { System.realloc(ptr, layout, new_size) };
-        advise(p, new_size);
-        p
+        // SAFETY: the caller's contract: `new_size` with `layout.align()` is a valid layout.
+        let new = unsafe { Layout::from_size_align_unchecked(new_size, layout.align()) };
+        match (mapped(layout), mapped(new)) {
+            // SAFETY: a mapped block, resized to another mapped size.
+            (true, true) => unsafe { huge::remap(ptr, layout.size(), new_size) },
+            // SAFETY: as `dealloc`, and the caller's contract on `new_size` is System's.
+            (false, false) => unsafe { System.realloc(ptr, layout, new_size) },
+            // Across the threshold: a new block, the smaller size copied, the old one freed.
+            _ => unsafe {
+                // SAFETY: `new` is non-zero sized (the caller's contract); both blocks are
+                // live and distinct while the bytes are copied.
+                let q = self.alloc(new);
+                if !q.is_null() {
+                    std::ptr::copy_nonoverlapping(ptr, q, layout.size().min(new_size));
+                    self.dealloc(ptr, layout);
+                }
+                q
+            },
+        }
     }
 }
 
@@ -96,12 +224,15 @@ unsafe impl GlobalAlloc for HugePages {
 mod tests {
     use super::*;
 
-    /// Blocks above and below the threshold keep what is written to them through a growing
-    /// and a shrinking reallocation, zeroed blocks read zero, and freeing them is accepted.
+    /// Blocks below, at and above the threshold keep what is written to them through growing
+    /// and shrinking reallocations (within their huge pages, beyond them, and across the
+    /// threshold both ways), zeroed blocks read zero, mapped blocks are aligned to a huge
+    /// page, and freeing them is accepted.
     #[test]
     fn blocks_round_trip_through_alloc_realloc_and_free() {
         let a = HugePages;
-        for size in [64, HugePages::THRESHOLD - 8, HugePages::THRESHOLD, 3 << 22] {
+        let from = HugePages::MAPPED_FROM;
+        for size in [64, from - 8, from, from + 8, 3 << 22] {
             let layout = Layout::from_size_align(size, 16).unwrap();
             // SAFETY: non-zero sizes; every pointer is used within its block and freed with
             // the layout it has at that point.
@@ -109,18 +240,29 @@ mod tests {
                 let z = a.alloc_zeroed(layout);
                 assert!(!z.is_null());
                 assert!(std::slice::from_raw_parts(z, size).iter().all(|&b| b == 0));
+                if cfg!(target_os = "linux") && size >= from {
+                    assert_eq!(z as usize % (2 << 20), 0, "size {size}");
+                }
                 a.dealloc(z, layout);
                 let p = a.alloc(layout);
                 assert!(!p.is_null());
                 for i in (0..size).step_by(4099) {
                     *p.add(i) = (i % 251) as u8;
                 }
-                let q = a.realloc(p, layout, 2 * size);
-                let q = a.realloc(q, Layout::from_size_align(2 * size, 16).unwrap(), size);
-                for i in (0..size).step_by(4099) {
-                    assert_eq!(*q.add(i), (i % 251) as u8, "size {size}, byte {i}");
+                let (mut q, mut at, mut kept) = (p, size, size);
+                for to in [size + 1, 2 * size, 5 * size, size, from / 2, size] {
+                    q = a.realloc(q, Layout::from_size_align(at, 16).unwrap(), to);
+                    assert!(!q.is_null());
+                    kept = kept.min(to);
+                    if cfg!(target_os = "linux") && to >= from {
+                        assert_eq!(q as usize % (2 << 20), 0, "size {size} -> {to}");
+                    }
+                    for i in (0..kept).step_by(4099) {
+                        assert_eq!(*q.add(i), (i % 251) as u8, "size {size} -> {to}, byte {i}");
+                    }
+                    at = to;
                 }
-                a.dealloc(q, layout);
+                a.dealloc(q, Layout::from_size_align(at, 16).unwrap());
             }
         }
     }
