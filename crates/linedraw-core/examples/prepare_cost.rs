@@ -1,7 +1,7 @@
 //! What loading and preparing a model costs, stage by stage: the file load, then each step of
-//! [`Surface::prepare`] run on its own (the vertex → corner lists, bounding sphere, corner
-//! areas, normals, point areas, corner weights, curvature, dcurv, then the edges, feature
-//! size, view inputs), then the whole `Surface::prepare` (whose stages overlap). Prints the
+//! [`Surface::prepare`] run on its own (the vertex → corner lists, bounding sphere, the
+//! normals with the corner and point areas in one pass, corner weights, curvature, dcurv,
+//! then the edges, feature size, view inputs), then the whole `Surface::prepare` (whose stages overlap). Prints the
 //! best of N runs of each, in milliseconds: wall clock, and the CPU time of the whole process
 //! (Linux; all threads together, which leaves out the time other processes had the cores, so
 //! that figures on a busy machine stay comparable).
@@ -23,8 +23,8 @@ use linedraw_core::mesh::topology::{CornerLists, Topology};
 use linedraw_core::prepare::bsphere::smallest_enclosing_sphere;
 use linedraw_core::prepare::curvature::{curvatures, dcurv};
 use linedraw_core::prepare::feature_size::feature_size;
-use linedraw_core::prepare::normals::vertex_normals;
-use linedraw_core::prepare::pointareas::{corner_areas, corner_weights, point_areas};
+use linedraw_core::prepare::normals::vertex_normals_and_areas;
+use linedraw_core::prepare::pointareas::corner_weights;
 use linedraw_core::prepare::view_inputs::ViewInputs;
 use linedraw_core::{Surface, io};
 use std::path::PathBuf;
@@ -44,9 +44,7 @@ const STAGES: &[&str] = &[
     "load",
     "corner_lists",
     "bsphere",
-    "corner_areas",
-    "normals",
-    "point_areas",
+    "normals_areas",
     "corner_weights",
     "curvature",
     "dcurv",
@@ -105,13 +103,7 @@ fn run_once(spec: &str) -> Result<Vec<(f64, f64)>, Err> {
     let bs = smallest_enclosing_sphere(p);
     out.push(ms(t));
     let t = now();
-    let ca = corner_areas(p, f);
-    out.push(ms(t));
-    let t = now();
-    let n = vertex_normals(p, f, &topo);
-    out.push(ms(t));
-    let t = now();
-    let pa = point_areas(&ca, &topo, nv);
+    let (n, pa, ca) = vertex_normals_and_areas(p, f, &topo);
     out.push(ms(t));
     let t = now();
     let w = corner_weights(ca, &pa, f);

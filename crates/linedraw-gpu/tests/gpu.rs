@@ -7,7 +7,7 @@ use linedraw_core::lines::{LineType, Segment};
 use linedraw_core::{ExtractParams, FieldParams, Surface, ViewFields, Viewpoint, io, mesh::shapes};
 use linedraw_core::{Light, View};
 mod common;
-use common::context;
+use common::{context, exact_context};
 use linedraw_gpu::{GpuContext, GpuExtractor, GpuSurface, sort_segments};
 use std::time::Instant;
 
@@ -294,7 +294,7 @@ fn dispatch_2d_matches_1d() {
 #[test]
 fn split_ranges_match_cpu() {
     use linedraw_gpu::UploadOptions;
-    let Some(ctx) = context() else { return };
+    let Some(ctx) = exact_context() else { return };
     let mut shapes = vec![("blob", Surface::prepare(shapes::builtin_blob()))];
     if let Some(s) = model("stanford-bunny.ply") {
         shapes.push(("bunny", s));

@@ -4,7 +4,7 @@ use std::path::Path;
 use std::process::Command;
 
 mod common;
-use common::{linedraw, stdout, tmpdir};
+use common::{linedraw, linedraw_exact_gpu, stdout, tmpdir};
 
 fn png_size(bytes: &[u8]) -> (u32, u32, Vec<u8>) {
     let mut r = png::Decoder::new(std::io::Cursor::new(bytes))
@@ -391,7 +391,7 @@ fn gpu_and_cpu_backends_print_the_same_lines() {
     let Some(bunny) = model("stanford-bunny.ply") else {
         return;
     };
-    let gpu = linedraw(&["lines", &bunny, "--backend", "gpu", "--eye", "0.2,0.3,0.4"]);
+    let gpu = linedraw_exact_gpu(&["lines", &bunny, "--backend", "gpu", "--eye", "0.2,0.3,0.4"]);
     if !gpu.status.success() {
         let err = String::from_utf8_lossy(&gpu.stderr);
         assert!(err.contains("no GPU adapter"), "{err}");
@@ -780,7 +780,7 @@ fn gpu_backend_prints_the_cpu_curvature_lines() {
     // Apparent ridges aside (their finite differences agree to a tolerance, not to the bit),
     // the GPU prints the CPU's lines exactly.
     let args = |backend: &str| {
-        linedraw(&[
+        linedraw_exact_gpu(&[
             "lines",
             "builtin:torus",
             "--eye",

@@ -11,15 +11,14 @@
 //! The scalar functions here ([`rot_coord_sys`], [`proj_curv`], [`proj_dcurv`],
 //! [`diagonalize_curv`]) are the formulas. The per-face fits run eight faces at a time on
 //! [`lanes`] (in 256-bit registers where the CPU has AVX2), with the same operations in the
-//! same order. The curvature pass then adds each face's terms to its corners' vertices as it
-//! goes, face by face as trimesh2's serial loop does, in parallel parts of the faces whose
-//! border vertices' terms are kept and added after, in order ([`curvatures`]); the derivative
-//! pass stores its fits and runs its per-vertex sums eight vertices at a time, each lane adding
-//! its vertex's corner terms in corner order. Either way each sum runs over its vertex's corners
-//! in corner order, as trimesh2's loop over faces adds them. Where a lane pass
-//! rotates a tensor, it loops over the lanes of the scalar formula itself (which the compiler
-//! vectorises better than the same operations written lane-wise). Every fit and sum is bit for
-//! bit what the one-face or one-vertex loops of the module `scalar` (kept for the tests) give.
+//! same order. Both passes then add each face's terms to its corners' vertices as they go,
+//! face by face as trimesh2's serial loop does, in parallel parts of the faces whose border
+//! vertices' terms are kept and added after, in order ([`curvatures`], [`dcurv`]): each sum
+//! runs over its vertex's corners in corner order, as trimesh2's loop over faces adds them,
+//! and no fit is stored. Where a lane pass rotates a tensor, it loops over the lanes of the
+//! scalar formula itself (which the compiler vectorises better than the same operations
+//! written lane-wise). Every fit and sum is bit for bit what the one-face or one-vertex loops
+//! of the module `scalar` (kept for the tests) give.
 
 use crate::mesh::topology::CornerLists;
 use crate::prefetch;

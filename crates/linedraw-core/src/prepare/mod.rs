@@ -30,7 +30,7 @@ use crate::prepare::bsphere::{Sphere, smallest_enclosing_sphere};
 use crate::prepare::curvature::{curvatures, dcurv};
 use crate::prepare::edges::EdgeLines;
 use crate::prepare::feature_size::feature_size;
-use crate::prepare::normals::{normalize_or_x, vertex_normals_and_point_areas};
+use crate::prepare::normals::{normalize_or_x, vertex_normals_and_areas};
 use crate::prepare::pointareas::{corner_areas, corner_weights, point_areas};
 use crate::prepare::view_inputs::ViewInputs;
 use crate::spatial::bvh::Bvh;
@@ -177,10 +177,9 @@ impl Surface {
                 (normals, ca, pa)
             }
             _ => {
-                // The point areas are summed in the normals' pass over each vertex's corners.
-                let ca = corner_areas(&positions, &faces);
-                let (normals, pa) =
-                    vertex_normals_and_point_areas(&positions, &faces, &corners, &ca);
+                // The corner areas made and the point areas summed in the normals' pass over
+                // the faces.
+                let (normals, pa, ca) = vertex_normals_and_areas(&positions, &faces, &corners);
                 (normals, ca, pa)
             }
         };

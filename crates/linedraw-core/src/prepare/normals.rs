@@ -7,36 +7,48 @@ use crate::prefetch;
 use crate::prepare::face_order::{
     Later, add_later, add_term, as_atomic_f32, first_corners, in_parts, part_len,
 };
+use crate::prepare::pointareas::face_corner_areas;
 use glam::Vec3;
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicU32, Ordering};
 
 /// Unit vertex normals, object space, pointing to the side from which the faces wind
 /// counter-clockwise. Faces with a zero-length edge contribute nothing; a vertex with no
 /// contribution gets (1, 0, 0), as trimesh2's `normalize` does.
 pub fn vertex_normals(positions: &[Vec3], faces: &[[u32; 3]], topo: &CornerLists) -> Vec<Vec3> {
-    normals_and_areas(positions, faces, topo, &[]).0
+    normals_and_areas(positions, faces, topo, None).0
 }
 
-/// [`vertex_normals`] and the point areas ([`crate::prepare::pointareas::point_areas`] of
-/// `corner_areas`) in one pass over the faces.
-pub(crate) fn vertex_normals_and_point_areas(
+/// [`vertex_normals`], the point areas ([`crate::prepare::pointareas::point_areas`]) and the
+/// corner areas ([`crate::prepare::pointareas::corner_areas`]) in one pass over the faces
+/// (each face's corners read once for both), bit for bit what the three functions give:
+/// (unit normals, point areas, corner areas), object space, areas in units squared.
+pub fn vertex_normals_and_areas(
     positions: &[Vec3],
     faces: &[[u32; 3]],
     topo: &CornerLists,
-    corner_areas: &[[f32; 3]],
-) -> (Vec<Vec3>, Vec<f32>) {
-    normals_and_areas(positions, faces, topo, corner_areas)
+) -> (Vec<Vec3>, Vec<f32>, Vec<[f32; 3]>) {
+    let mut corner_areas = vec![[0.0f32; 3]; faces.len()];
+    let (normals, point_areas) = normals_and_areas(
+        positions,
+        faces,
+        topo,
+        Some(as_atomic_f32(corner_areas.as_flattened_mut())),
+    );
+    (normals, point_areas, corner_areas)
 }
 
-/// The normals and (where `corner_areas` are given, else zeros) the point areas, face by face
+/// The normals and (where `corner_areas` is given, else zeros) the point areas, face by face
 /// ([`crate::prepare::face_order`]): each face's weighted normal at each corner
-/// ([`face_normals`]) and the corner's area added to its vertex's sums, which start as the
-/// serial sums do (`Vec3::ZERO`; `-0.0`, as `f32`'s `Sum` starts), so the same bits.
+/// ([`face_normals`]) and the corner's area ([`face_corner_areas`], also stored in
+/// `corner_areas`, an [`as_atomic_f32`] view, three a face) added to its vertex's sums, which
+/// start as the serial sums do (`Vec3::ZERO`; `-0.0`, as `f32`'s `Sum` starts), so the same
+/// bits.
 fn normals_and_areas(
     positions: &[Vec3],
     faces: &[[u32; 3]],
     topo: &CornerLists,
-    corner_areas: &[[f32; 3]],
+    corner_areas: Option<&[AtomicU32]>,
 ) -> (Vec<Vec3>, Vec<f32>) {
     let nv = positions.len();
     let part = part_len(faces.len(), topo, std::mem::size_of::<Later<4>>());
@@ -50,8 +62,18 @@ fn normals_and_areas(
                 prefetch::hint(positions.get(i as usize));
                 prefetch::hint(view.get(4 * i as usize));
             }
-            let n = face_normals(positions, t);
-            let ca = corner_areas.get(lo + k).copied().unwrap_or([0.0; 3]);
+            let p = t.map(|i| positions[i as usize]);
+            let n = face_normals(p);
+            let ca = match corner_areas {
+                Some(out) => {
+                    let ca = face_corner_areas(p);
+                    for (slot, a) in out[3 * (lo + k)..3 * (lo + k) + 3].iter().zip(ca) {
+                        slot.store(a.to_bits(), Ordering::Relaxed);
+                    }
+                    ca
+                }
+                None => [0.0; 3],
+            };
             for j in 0..3 {
                 let term = [n[j].x, n[j].y, n[j].z, ca[j]];
                 let v = t[j] as usize;
@@ -73,15 +95,10 @@ fn normals_and_areas(
         .unzip()
 }
 
-/// The weighted face normal that each corner of face `t` adds to its vertex
-/// ([`corner_normal`]'s, the face's cross product made once).
+/// The weighted face normal that each corner of the face of corner positions `p0, p1, p2`
+/// adds to its vertex ([`corner_normal`]'s, the face's cross product made once).
 #[inline]
-fn face_normals(positions: &[Vec3], t: &[u32; 3]) -> [Vec3; 3] {
-    let (p0, p1, p2) = (
-        positions[t[0] as usize],
-        positions[t[1] as usize],
-        positions[t[2] as usize],
-    );
+fn face_normals([p0, p1, p2]: [Vec3; 3]) -> [Vec3; 3] {
     let (a, b, c) = (p0 - p1, p1 - p2, p2 - p0);
     let (l2a, l2b, l2c) = (a.length_squared(), b.length_squared(), c.length_squared());
     if l2a == 0.0 || l2b == 0.0 || l2c == 0.0 {
@@ -166,10 +183,15 @@ mod tests {
                 .num_threads(threads)
                 .build()
                 .unwrap();
-            let (got_n, got_a) =
-                pool.install(|| vertex_normals_and_point_areas(&m.positions, &m.faces, &topo, &ca));
+            let (got_n, got_a, got_ca) =
+                pool.install(|| vertex_normals_and_areas(&m.positions, &m.faces, &topo));
             assert_eq!(bits(&got_n), bits(&want_n), "{threads} threads");
             assert_eq!(abits(&got_a), abits(&want_a), "{threads} threads");
+            assert_eq!(
+                abits(got_ca.as_flattened()),
+                abits(ca.as_flattened()),
+                "{threads} threads"
+            );
         }
         assert_eq!(
             bits(&vertex_normals(&m.positions, &m.faces, &topo)),

@@ -18,49 +18,52 @@ pub fn corner_areas(positions: &[Vec3], faces: &[[u32; 3]]) -> Vec<[f32; 3]> {
             for &k in faces.get(i + prefetch::AHEAD).into_iter().flatten() {
                 prefetch::hint(positions.get(k as usize));
             }
-            let v = [
-                positions[f[0] as usize],
-                positions[f[1] as usize],
-                positions[f[2] as usize],
-            ];
-            let e = [v[2] - v[1], v[0] - v[2], v[1] - v[0]];
-            let area = 0.5 * e[0].cross(e[1]).length();
-            let l2 = [
-                e[0].length_squared(),
-                e[1].length_squared(),
-                e[2].length_squared(),
-            ];
-            let ew = [
-                l2[0] * (l2[1] + l2[2] - l2[0]),
-                l2[1] * (l2[2] + l2[0] - l2[1]),
-                l2[2] * (l2[0] + l2[1] - l2[2]),
-            ];
-            let mut ca = [0.0f32; 3];
-            if ew[0] <= 0.0 {
-                ca[1] = -0.25 * l2[2] * area / e[0].dot(e[2]);
-                ca[2] = -0.25 * l2[1] * area / e[0].dot(e[1]);
-                ca[0] = area - ca[1] - ca[2];
-            } else if ew[1] <= 0.0 {
-                ca[2] = -0.25 * l2[0] * area / e[1].dot(e[0]);
-                ca[0] = -0.25 * l2[2] * area / e[1].dot(e[2]);
-                ca[1] = area - ca[2] - ca[0];
-            } else if ew[2] <= 0.0 {
-                ca[0] = -0.25 * l2[1] * area / e[2].dot(e[1]);
-                ca[1] = -0.25 * l2[0] * area / e[2].dot(e[0]);
-                ca[2] = area - ca[0] - ca[1];
-            } else {
-                let s = 0.5 * area / (ew[0] + ew[1] + ew[2]);
-                for j in 0..3 {
-                    ca[j] = s * (ew[(j + 1) % 3] + ew[(j + 2) % 3]);
-                }
-            }
-            if ca.iter().all(|a| a.is_finite()) {
-                ca
-            } else {
-                [0.0; 3]
-            }
+            face_corner_areas(f.map(|k| positions[k as usize]))
         })
         .collect()
+}
+
+/// The corner areas of the face of corners `v` (object-space units squared; zero for each
+/// corner of a degenerate face): [`corner_areas`]'s formula for one face.
+#[inline(always)]
+#[allow(clippy::needless_range_loop)] // corners by index, as trimesh2 writes them
+pub(crate) fn face_corner_areas(v: [Vec3; 3]) -> [f32; 3] {
+    let e = [v[2] - v[1], v[0] - v[2], v[1] - v[0]];
+    let area = 0.5 * e[0].cross(e[1]).length();
+    let l2 = [
+        e[0].length_squared(),
+        e[1].length_squared(),
+        e[2].length_squared(),
+    ];
+    let ew = [
+        l2[0] * (l2[1] + l2[2] - l2[0]),
+        l2[1] * (l2[2] + l2[0] - l2[1]),
+        l2[2] * (l2[0] + l2[1] - l2[2]),
+    ];
+    let mut ca = [0.0f32; 3];
+    if ew[0] <= 0.0 {
+        ca[1] = -0.25 * l2[2] * area / e[0].dot(e[2]);
+        ca[2] = -0.25 * l2[1] * area / e[0].dot(e[1]);
+        ca[0] = area - ca[1] - ca[2];
+    } else if ew[1] <= 0.0 {
+        ca[2] = -0.25 * l2[0] * area / e[1].dot(e[0]);
+        ca[0] = -0.25 * l2[2] * area / e[1].dot(e[2]);
+        ca[1] = area - ca[2] - ca[0];
+    } else if ew[2] <= 0.0 {
+        ca[0] = -0.25 * l2[1] * area / e[2].dot(e[1]);
+        ca[1] = -0.25 * l2[0] * area / e[2].dot(e[0]);
+        ca[2] = area - ca[0] - ca[1];
+    } else {
+        let s = 0.5 * area / (ew[0] + ew[1] + ew[2]);
+        for j in 0..3 {
+            ca[j] = s * (ew[(j + 1) % 3] + ew[(j + 2) % 3]);
+        }
+    }
+    if ca.iter().all(|a| a.is_finite()) {
+        ca
+    } else {
+        [0.0; 3]
+    }
 }
 
 /// Area around each vertex: the sum of its corners' areas (object-space units squared).

@@ -19,3 +19,17 @@ pub fn context() -> Option<GpuContext> {
         }
     }
 }
+
+/// [`context`] where the GPU is expected to give the CPU's bits: on wgpu's primary backends
+/// (Vulkan, Metal, DX12). Where the adapter is the OpenGL fallback (Mesa's llvmpipe GL when
+/// lavapipe is not installed), whose results differ from the CPU's in the last bits, None
+/// (after saying so).
+#[allow(dead_code)] // not every test binary holds the GPU to the CPU's bits
+pub fn exact_context() -> Option<GpuContext> {
+    let c = context()?;
+    if c.adapter_info.backend == wgpu::Backend::Gl {
+        eprintln!("skipping: the OpenGL backend's results differ from the CPU's in the last bits");
+        return None;
+    }
+    Some(c)
+}

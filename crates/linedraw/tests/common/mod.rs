@@ -14,6 +14,19 @@ pub fn linedraw(args: &[&str]) -> Output {
         .expect("run linedraw")
 }
 
+/// [`linedraw`] on wgpu's primary backends only (Vulkan, Metal, DX12, named in
+/// `WGPU_BACKEND`), for the tests that hold the GPU's lines to the CPU's bits: where the only
+/// adapter is the OpenGL fallback (Mesa's llvmpipe GL, without lavapipe installed), whose
+/// results differ from the CPU's in the last bits, the run finds no GPU adapter and the test
+/// skips.
+pub fn linedraw_exact_gpu(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_linedraw"))
+        .args(args)
+        .env("WGPU_BACKEND", "vulkan,metal,dx12")
+        .output()
+        .expect("run linedraw")
+}
+
 /// An empty temporary folder named after the test binary, `name` and the process id.
 pub fn tmpdir(name: &str) -> PathBuf {
     let exe = std::env::current_exe().ok();
