@@ -22,9 +22,7 @@
 
 use crate::mesh::topology::CornerLists;
 use crate::prefetch;
-use crate::prepare::face_order::{
-    Later, add_later, add_term, as_atomic_f32, first_corners, in_parts, part_len,
-};
+use crate::prepare::face_order::{FaceParts, Later, add_later, add_term, as_atomic_f32, in_parts};
 use crate::prepare::lanes::{self, D, F, LANES, M, V3, avx2_twin};
 use crate::prepare::normals::normalize_or_x;
 use glam::Vec3;
@@ -320,11 +318,25 @@ pub fn curvatures(
     corner_weights: &[[f32; 3]],
     topo: &CornerLists,
 ) -> Curvature {
-    let part = part_len(faces.len(), topo, std::mem::size_of::<Later<3>>());
-    curvatures_in_parts(positions, faces, normals, corner_weights, topo, part)
+    let parts = FaceParts::new(faces.len(), topo);
+    curvatures_with(positions, faces, normals, corner_weights, topo, &parts)
 }
 
-/// [`curvatures`] in parts of `part` faces.
+/// [`curvatures`] in the faces' `parts`, worked out already.
+pub(crate) fn curvatures_with(
+    positions: &[Vec3],
+    faces: &[[u32; 3]],
+    normals: &[Vec3],
+    corner_weights: &[[f32; 3]],
+    topo: &CornerLists,
+    parts: &FaceParts,
+) -> Curvature {
+    let part = parts.part_len(std::mem::size_of::<Later<3>>());
+    let first = parts.first_corners();
+    curvatures_in_parts(positions, faces, normals, corner_weights, topo, part, first)
+}
+
+/// [`curvatures`] in parts of `part` faces, `first` each vertex's first corner.
 fn curvatures_in_parts(
     positions: &[Vec3],
     faces: &[[u32; 3]],
@@ -332,6 +344,7 @@ fn curvatures_in_parts(
     corner_weights: &[[f32; 3]],
     topo: &CornerLists,
     part: usize,
+    first: &[u32],
 ) -> Curvature {
     let nv = positions.len();
     let mut out = Curvature::zeros(nv);
@@ -343,13 +356,12 @@ fn curvatures_in_parts(
         .for_each(|(v, d)| *d = initial_frame(v, positions, faces, normals[v], topo).0);
     // The sums (ku, kuv, kv), each added to by one part at a time, through an atomic view.
     let mut acc = vec![[0.0f32; 3]; nv];
-    let first = first_corners(topo);
     let inputs = CurvatureInputs {
         positions,
         normals,
         corner_weights,
         u0: &out.pdir1,
-        first: &first,
+        first,
         acc: as_atomic_f32(acc.as_flattened_mut()),
     };
     let later = in_parts(
@@ -359,7 +371,6 @@ fn curvatures_in_parts(
         // SAFETY: `in_parts` calls this only where `has_avx2` saw the CPU run AVX2.
         |first, fs, later| unsafe { curvature_part_avx2(&inputs, first, fs, later) },
     );
-    drop(first);
     add_later(&mut acc, &later);
     drop(later);
     // Each vertex's sum diagonalised in its frame.
@@ -386,7 +397,7 @@ struct CurvatureInputs<'a> {
     corner_weights: &'a [[f32; 3]],
     /// Each vertex's initial frame's u0 (w0 = normal × u0).
     u0: &'a [Vec3],
-    /// Each vertex's first corner ([`first_corners`]).
+    /// Each vertex's first corner ([`FaceParts::first_corners`]).
     first: &'a [u32],
     /// Each vertex's three sums, f32 bits.
     acc: &'a [AtomicU32],
@@ -500,30 +511,43 @@ pub fn dcurv(
     corner_weights: &[[f32; 3]],
     topo: &CornerLists,
 ) -> Vec<[f32; 4]> {
-    let part = part_len(faces.len(), topo, std::mem::size_of::<Later<4>>());
-    dcurv_in_parts(positions, faces, normals, curv, corner_weights, topo, part)
+    let parts = FaceParts::new(faces.len(), topo);
+    dcurv_with(positions, faces, normals, curv, corner_weights, &parts)
 }
 
-/// [`dcurv`] in parts of `part` faces.
+/// [`dcurv`] in the faces' `parts`, worked out already.
+pub(crate) fn dcurv_with(
+    positions: &[Vec3],
+    faces: &[[u32; 3]],
+    normals: &[Vec3],
+    curv: &Curvature,
+    corner_weights: &[[f32; 3]],
+    parts: &FaceParts,
+) -> Vec<[f32; 4]> {
+    let part = parts.part_len(std::mem::size_of::<Later<4>>());
+    let first = parts.first_corners();
+    dcurv_in_parts(positions, faces, normals, curv, corner_weights, part, first)
+}
+
+/// [`dcurv`] in parts of `part` faces, `first` each vertex's first corner.
 fn dcurv_in_parts(
     positions: &[Vec3],
     faces: &[[u32; 3]],
     normals: &[Vec3],
     curv: &Curvature,
     corner_weights: &[[f32; 3]],
-    topo: &CornerLists,
     part: usize,
+    first: &[u32],
 ) -> Vec<[f32; 4]> {
     let nv = positions.len();
     // The sums are the result: each added to by one part at a time, through an atomic view.
     let mut out = vec![[0.0f32; 4]; nv];
-    let first = first_corners(topo);
     let inputs = DcurvInputs {
         positions,
         normals,
         curv,
         corner_weights,
-        first: &first,
+        first,
         acc: as_atomic_f32(out.as_flattened_mut()),
     };
     let later = in_parts(
@@ -533,7 +557,6 @@ fn dcurv_in_parts(
         // SAFETY: `in_parts` calls this only where `has_avx2` saw the CPU run AVX2.
         |first, fs, later| unsafe { dcurv_part_avx2(&inputs, first, fs, later) },
     );
-    drop(first);
     add_later(&mut out, &later);
     out
 }
@@ -544,7 +567,7 @@ struct DcurvInputs<'a> {
     normals: &'a [Vec3],
     curv: &'a Curvature,
     corner_weights: &'a [[f32; 3]],
-    /// Each vertex's first corner ([`first_corners`]).
+    /// Each vertex's first corner ([`FaceParts::first_corners`]).
     first: &'a [u32],
     /// Each vertex's four sums, f32 bits.
     acc: &'a [AtomicU32],
@@ -651,6 +674,7 @@ avx2_twin!(dcurv_part_avx2 = dcurv_part(
 mod tests {
     use super::*;
     use crate::mesh::Mesh;
+    use crate::prepare::face_order::first_corners;
     use crate::prepare::normals::vertex_normals;
     use crate::prepare::pointareas::{corner_areas, corner_weights, point_areas};
 
@@ -668,9 +692,10 @@ mod tests {
         let mut fits_s = Vec::new();
         let w = corner_weights(ca.clone(), &pa, f);
         let cl = curvatures(p, f, &n, &w, &topo);
+        let first = first_corners(&topo);
         // Any parts of the faces, the same sums.
         for part in [1, 7, 100, f.len() / 2 + 1, f.len()] {
-            let c = curvatures_in_parts(p, f, &n, &w, &topo, part);
+            let c = curvatures_in_parts(p, f, &n, &w, &topo, part, &first);
             let fb = |c: &[f32]| c.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
             assert_eq!(fb(&c.curv1), fb(&cl.curv1), "parts of {part}");
             assert_eq!(fb(&c.curv2), fb(&cl.curv2), "parts of {part}");
@@ -731,7 +756,7 @@ mod tests {
         assert_eq!(db(&dl), db(&ds));
         // Any parts of the faces, the same bits.
         for part in [1, 7, 100, f.len() / 2 + 1, f.len()] {
-            let dp = dcurv_in_parts(p, f, &n, &cl, &w, &topo, part);
+            let dp = dcurv_in_parts(p, f, &n, &cl, &w, part, &first);
             assert_eq!(db(&dp), db(&ds), "parts of {part}");
         }
     }

@@ -16,18 +16,52 @@ use crate::prepare::lanes::has_avx2;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicU32, Ordering};
 
-/// Faces per part of a pass: four parts a thread, of at least 4,096 faces, where the terms
-/// the parts would keep for later (`term_bytes` each) fit in [`kept_bytes_max`]; else the
-/// whole mesh in one part (on one thread: faces numbered in no order near their vertices'
-/// would have most of their terms kept). The terms kept are those of the vertices on a part's
-/// border with earlier parts: 2.5–14% of the corners (2 to 16 threads) on the Loop-subdivided
-/// bunnies, Igea and Lucy, a third to three quarters on the bunny and the dragon.
-pub(crate) fn part_len(faces: usize, topo: &CornerLists, term_bytes: usize) -> usize {
-    let part = faces.div_ceil(4 * rayon::current_num_threads()).max(4096);
-    if kept_terms(topo, part) * term_bytes <= kept_bytes_max(faces) {
-        part
-    } else {
-        faces.max(1)
+/// How the faces of one mesh go in parts for its passes, worked out once from the corner
+/// lists and shared by the preparation's three passes (the normals', the curvature's, the
+/// derivative's; each working it out again cost 0.7–1.5 ms a pass on Igea, 17–22 ms on the
+/// 4.4M bunny): the parts' length, how many terms they keep, each vertex's first corner.
+pub(crate) struct FaceParts {
+    /// Number of faces.
+    faces: usize,
+    /// Faces per part where the kept terms fit: four parts a thread, of at least 4,096.
+    part: usize,
+    /// The corner terms that parts of `part` faces keep ([`kept_terms`]).
+    kept: usize,
+    /// Each vertex's first corner ([`first_corners`]).
+    first: Vec<u32>,
+}
+
+impl FaceParts {
+    /// The parts of `faces` faces whose corner lists are `topo`, for the current rayon pool.
+    pub(crate) fn new(faces: usize, topo: &CornerLists) -> FaceParts {
+        let part = faces.div_ceil(4 * rayon::current_num_threads()).max(4096);
+        let (kept, first) = rayon::join(|| kept_terms(topo, part), || first_corners(topo));
+        FaceParts {
+            faces,
+            part,
+            kept,
+            first,
+        }
+    }
+
+    /// Faces per part of a pass whose kept terms take `term_bytes` each: four parts a
+    /// thread, of at least 4,096 faces, where the terms the parts would keep for later fit in
+    /// [`kept_bytes_max`]; else the whole mesh in one part (on one thread: faces numbered in
+    /// no order near their vertices' would have most of their terms kept). The terms kept are
+    /// those of the vertices on a part's border with earlier parts: 2.5–14% of the corners (2
+    /// to 16 threads) on the Loop-subdivided bunnies, Igea and Lucy, a third to three quarters
+    /// on the bunny and the dragon.
+    pub(crate) fn part_len(&self, term_bytes: usize) -> usize {
+        if self.kept * term_bytes <= kept_bytes_max(self.faces) {
+            self.part
+        } else {
+            self.faces.max(1)
+        }
+    }
+
+    /// Each vertex's first corner (`u32::MAX` for none), [`first_corners`].
+    pub(crate) fn first_corners(&self) -> &[u32] {
+        &self.first
     }
 }
 

@@ -27,10 +27,11 @@ use crate::lines::Segment;
 use crate::mesh::Mesh;
 use crate::mesh::topology::{CornerLists, Topology};
 use crate::prepare::bsphere::{Sphere, smallest_enclosing_sphere};
-use crate::prepare::curvature::{curvatures, dcurv};
+use crate::prepare::curvature::{curvatures_with, dcurv_with};
 use crate::prepare::edges::EdgeLines;
+use crate::prepare::face_order::FaceParts;
 use crate::prepare::feature_size::feature_size;
-use crate::prepare::normals::{normalize_or_x, vertex_normals_and_areas};
+use crate::prepare::normals::{normalize_or_x, vertex_normals_and_areas_with};
 use crate::prepare::pointareas::{corner_areas, corner_weights, point_areas};
 use crate::prepare::view_inputs::ViewInputs;
 use crate::spatial::bvh::Bvh;
@@ -167,6 +168,8 @@ impl Surface {
         let t1 = Instant::now();
         progress(PrepareStage::Normals);
         let groups = groups.filter(|g| g.len() == faces.len());
+        // How the three face-by-face passes cut the faces in parts, worked out once.
+        let parts = FaceParts::new(faces.len(), &corners);
         let (normals, ca, point_areas) = match file_normals {
             Some(n) if n.len() == nv => {
                 let (normals, ca) = rayon::join(
@@ -179,7 +182,7 @@ impl Surface {
             _ => {
                 // The corner areas made and the point areas summed in the normals' pass over
                 // the faces.
-                let (normals, pa, ca) = vertex_normals_and_areas(&positions, &faces, &corners);
+                let (normals, pa, ca) = vertex_normals_and_areas_with(&positions, &faces, &parts);
                 (normals, ca, pa)
             }
         };
@@ -189,11 +192,11 @@ impl Surface {
         drop(point_areas);
         let t2 = Instant::now();
         progress(PrepareStage::Curvature);
-        let curvature = curvatures(&positions, &faces, &normals, &weights, &corners);
+        let curvature = curvatures_with(&positions, &faces, &normals, &weights, &corners, &parts);
         let t3 = Instant::now();
         progress(PrepareStage::Dcurv);
-        let dcurv = dcurv(&positions, &faces, &normals, &curvature, &weights, &corners);
-        drop(weights);
+        let dcurv = dcurv_with(&positions, &faces, &normals, &curvature, &weights, &parts);
+        drop((weights, parts));
         let t4 = Instant::now();
         progress(PrepareStage::ViewInputs);
         // The edges from the corner lists, which are dropped on the way: the few lines that

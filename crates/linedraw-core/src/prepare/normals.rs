@@ -4,9 +4,7 @@
 
 use crate::mesh::topology::CornerLists;
 use crate::prefetch;
-use crate::prepare::face_order::{
-    Later, add_later, add_term, as_atomic_f32, first_corners, in_parts, part_len,
-};
+use crate::prepare::face_order::{FaceParts, Later, add_later, add_term, as_atomic_f32, in_parts};
 use crate::prepare::pointareas::face_corner_areas;
 use glam::Vec3;
 use rayon::prelude::*;
@@ -16,7 +14,7 @@ use std::sync::atomic::{AtomicU32, Ordering};
 /// counter-clockwise. Faces with a zero-length edge contribute nothing; a vertex with no
 /// contribution gets (1, 0, 0), as trimesh2's `normalize` does.
 pub fn vertex_normals(positions: &[Vec3], faces: &[[u32; 3]], topo: &CornerLists) -> Vec<Vec3> {
-    normals_and_areas(positions, faces, topo, None).0
+    normals_and_areas(positions, faces, &FaceParts::new(faces.len(), topo), None).0
 }
 
 /// [`vertex_normals`], the point areas ([`crate::prepare::pointareas::point_areas`]) and the
@@ -28,11 +26,20 @@ pub fn vertex_normals_and_areas(
     faces: &[[u32; 3]],
     topo: &CornerLists,
 ) -> (Vec<Vec3>, Vec<f32>, Vec<[f32; 3]>) {
+    vertex_normals_and_areas_with(positions, faces, &FaceParts::new(faces.len(), topo))
+}
+
+/// [`vertex_normals_and_areas`] in the faces' `parts`, worked out already.
+pub(crate) fn vertex_normals_and_areas_with(
+    positions: &[Vec3],
+    faces: &[[u32; 3]],
+    parts: &FaceParts,
+) -> (Vec<Vec3>, Vec<f32>, Vec<[f32; 3]>) {
     let mut corner_areas = vec![[0.0f32; 3]; faces.len()];
     let (normals, point_areas) = normals_and_areas(
         positions,
         faces,
-        topo,
+        parts,
         Some(as_atomic_f32(corner_areas.as_flattened_mut())),
     );
     (normals, point_areas, corner_areas)
@@ -47,13 +54,13 @@ pub fn vertex_normals_and_areas(
 fn normals_and_areas(
     positions: &[Vec3],
     faces: &[[u32; 3]],
-    topo: &CornerLists,
+    parts: &FaceParts,
     corner_areas: Option<&[AtomicU32]>,
 ) -> (Vec<Vec3>, Vec<f32>) {
     let nv = positions.len();
-    let part = part_len(faces.len(), topo, std::mem::size_of::<Later<4>>());
+    let part = parts.part_len(std::mem::size_of::<Later<4>>());
     let mut acc = vec![[0.0, 0.0, 0.0, -0.0f32]; nv];
-    let first = first_corners(topo);
+    let first = parts.first_corners();
     let view = as_atomic_f32(acc.as_flattened_mut());
     let run = |lo: usize, fs: &[[u32; 3]], later: &mut Vec<Later<4>>| {
         let own_from = (3 * lo) as u32;
@@ -86,7 +93,6 @@ fn normals_and_areas(
         }
     };
     let later = in_parts(faces, part, run, run);
-    drop(first);
     add_later(&mut acc, &later);
     drop(later);
     acc.par_iter()
