@@ -1,10 +1,10 @@
 //! What loading and preparing a model costs, stage by stage: the file load, then each step of
 //! [`Surface::prepare`] run on its own (the vertex → corner lists, bounding sphere, the
 //! normals with the corner and point areas in one pass, corner weights, curvature, dcurv,
-//! then the edges, feature size, view inputs), then the whole `Surface::prepare` (whose stages overlap). Prints the
-//! best of N runs of each, in milliseconds: wall clock, and the CPU time of the whole process
-//! (Linux; all threads together, which leaves out the time other processes had the cores, so
-//! that figures on a busy machine stay comparable).
+//! then the edges, feature size, view inputs), then the whole `Surface::prepare` (whose
+//! stages overlap). Prints the best of N runs of each, in milliseconds: wall clock, and the
+//! CPU time of the whole process (Linux; all threads together, which leaves out the time other
+//! processes had the cores, so that figures on a busy machine stay comparable).
 //!
 //! ```sh
 //! cargo run --release -p linedraw-core --example prepare_cost -- [-n N] [MODEL...]

@@ -241,7 +241,7 @@ mod tests {
                 assert!(!z.is_null());
                 assert!(std::slice::from_raw_parts(z, size).iter().all(|&b| b == 0));
                 if cfg!(target_os = "linux") && size >= from {
-                    assert_eq!(z as usize % (2 << 20), 0, "size {size}");
+                    assert_eq!(z as usize % huge::PAGE, 0, "size {size}");
                 }
                 a.dealloc(z, layout);
                 let p = a.alloc(layout);
@@ -255,7 +255,7 @@ mod tests {
                     assert!(!q.is_null());
                     kept = kept.min(to);
                     if cfg!(target_os = "linux") && to >= from {
-                        assert_eq!(q as usize % (2 << 20), 0, "size {size} -> {to}");
+                        assert_eq!(q as usize % huge::PAGE, 0, "size {size} -> {to}");
                     }
                     for i in (0..kept).step_by(4099) {
                         assert_eq!(*q.add(i), (i % 251) as u8, "size {size} -> {to}, byte {i}");

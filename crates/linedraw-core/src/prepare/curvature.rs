@@ -333,19 +333,6 @@ pub(crate) fn curvatures_with(
 ) -> Curvature {
     let part = parts.part_len(std::mem::size_of::<Later<3>>());
     let first = parts.first_corners();
-    curvatures_in_parts(positions, faces, normals, corner_weights, topo, part, first)
-}
-
-/// [`curvatures`] in parts of `part` faces, `first` each vertex's first corner.
-fn curvatures_in_parts(
-    positions: &[Vec3],
-    faces: &[[u32; 3]],
-    normals: &[Vec3],
-    corner_weights: &[[f32; 3]],
-    topo: &CornerLists,
-    part: usize,
-    first: &[u32],
-) -> Curvature {
     let nv = positions.len();
     let mut out = Curvature::zeros(nv);
     // Each vertex's initial frame (u0, w0 = n × u0), u0 held where pdir1 goes.
@@ -526,19 +513,6 @@ pub(crate) fn dcurv_with(
 ) -> Vec<[f32; 4]> {
     let part = parts.part_len(std::mem::size_of::<Later<4>>());
     let first = parts.first_corners();
-    dcurv_in_parts(positions, faces, normals, curv, corner_weights, part, first)
-}
-
-/// [`dcurv`] in parts of `part` faces, `first` each vertex's first corner.
-fn dcurv_in_parts(
-    positions: &[Vec3],
-    faces: &[[u32; 3]],
-    normals: &[Vec3],
-    curv: &Curvature,
-    corner_weights: &[[f32; 3]],
-    part: usize,
-    first: &[u32],
-) -> Vec<[f32; 4]> {
     let nv = positions.len();
     // The sums are the result: each added to by one part at a time, through an atomic view.
     let mut out = vec![[0.0f32; 4]; nv];
@@ -674,7 +648,6 @@ avx2_twin!(dcurv_part_avx2 = dcurv_part(
 mod tests {
     use super::*;
     use crate::mesh::Mesh;
-    use crate::prepare::face_order::first_corners;
     use crate::prepare::normals::vertex_normals;
     use crate::prepare::pointareas::{corner_areas, corner_weights, point_areas};
 
@@ -692,10 +665,10 @@ mod tests {
         let mut fits_s = Vec::new();
         let w = corner_weights(ca.clone(), &pa, f);
         let cl = curvatures(p, f, &n, &w, &topo);
-        let first = first_corners(&topo);
         // Any parts of the faces, the same sums.
         for part in [1, 7, 100, f.len() / 2 + 1, f.len()] {
-            let c = curvatures_in_parts(p, f, &n, &w, &topo, part, &first);
+            let parts = FaceParts::fixed(f.len(), part, &topo);
+            let c = curvatures_with(p, f, &n, &w, &topo, &parts);
             let fb = |c: &[f32]| c.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
             assert_eq!(fb(&c.curv1), fb(&cl.curv1), "parts of {part}");
             assert_eq!(fb(&c.curv2), fb(&cl.curv2), "parts of {part}");
@@ -756,7 +729,7 @@ mod tests {
         assert_eq!(db(&dl), db(&ds));
         // Any parts of the faces, the same bits.
         for part in [1, 7, 100, f.len() / 2 + 1, f.len()] {
-            let dp = dcurv_in_parts(p, f, &n, &cl, &w, part, &first);
+            let dp = dcurv_with(p, f, &n, &cl, &w, &FaceParts::fixed(f.len(), part, &topo));
             assert_eq!(db(&dp), db(&ds), "parts of {part}");
         }
     }

@@ -44,6 +44,17 @@ impl FaceParts {
         }
     }
 
+    /// Parts of `part` faces whatever the terms they keep (for the tests that try any parts).
+    #[cfg(test)]
+    pub(crate) fn fixed(faces: usize, part: usize, topo: &CornerLists) -> FaceParts {
+        FaceParts {
+            faces,
+            part,
+            kept: 0,
+            first: first_corners(topo),
+        }
+    }
+
     /// Faces per part of a pass whose kept terms take `term_bytes` each: four parts a
     /// thread, of at least 4,096 faces, where the terms the parts would keep for later fit in
     /// [`kept_bytes_max`]; else the whole mesh in one part (on one thread: faces numbered in

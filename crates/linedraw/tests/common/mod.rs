@@ -8,10 +8,14 @@ use std::process::{Command, Output};
 
 /// Runs the `linedraw` binary with `args` and returns what it did.
 pub fn linedraw(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_linedraw"))
-        .args(args)
-        .output()
-        .expect("run linedraw")
+    command(args).output().expect("run linedraw")
+}
+
+/// The `linedraw` binary with `args`, to run.
+fn command(args: &[&str]) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_linedraw"));
+    c.args(args);
+    c
 }
 
 /// [`linedraw`] on wgpu's primary backends only (Vulkan, Metal, DX12, named in
@@ -20,8 +24,7 @@ pub fn linedraw(args: &[&str]) -> Output {
 /// results differ from the CPU's in the last bits, the run finds no GPU adapter and the test
 /// skips.
 pub fn linedraw_exact_gpu(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_linedraw"))
-        .args(args)
+    command(args)
         .env("WGPU_BACKEND", "vulkan,metal,dx12")
         .output()
         .expect("run linedraw")
