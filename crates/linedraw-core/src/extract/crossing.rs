@@ -10,7 +10,6 @@
 use crate::lines::{LineType, NO_EDGE, Segment};
 use crate::prepare::Surface;
 use glam::Vec3;
-use std::cmp::Ordering;
 
 /// Which corner of a face is the lone one of f's sign pattern (rtsc's three cases, tried in
 /// corner order: f < 0 there and ≥ 0 at the others, or f > 0 there and ≤ 0 at the others), if
@@ -154,14 +153,21 @@ pub(crate) fn pieces_of(
     let (zn, zd) = (zero_at(n1, n2), zero_at(d1, d2));
     let z1 = if (n1 >= 0.0) != (n2 >= 0.0) { zn } else { 0.0 };
     let z2 = if (d1 >= 0.0) != (d2 >= 0.0) { zd } else { 0.0 };
-    // The crossings in rtsc's order: a missing first one is replaced by the second.
-    let (z1, z2) = if z1 == 0.0 {
-        (z2, 0.0)
-    } else if z2 < z1 {
-        (z2, z1)
-    } else {
-        (z1, z2)
-    };
+    // The crossings in rtsc's order: a missing first one is replaced by the second (z1 == 0
+    // gives (z2, 0)), else they are sorted (z2 < z1 gives (z2, z1)). Each a select, with `&`
+    // and `|` on the conditions: every loop here has a fixed trip count and every choice is a
+    // select, so a loop over eight lanes of this function vectorises ([`super::lanes`]).
+    let (missing, swap) = (z1 == 0.0, z2 < z1);
+    let (z1, z2) = (
+        if missing | swap { z2 } else { z1 },
+        if missing {
+            0.0
+        } else if swap {
+            z1
+        } else {
+            z2
+        },
+    );
     // rtsc's point list: the start if valid, each crossing (where not 0), and the end unless
     // exactly two points were listed; consecutive pairs are the valid pieces. Written out
     // by the number of points listed before the end: 0 gives no piece; 1 the piece from that
@@ -182,17 +188,20 @@ pub(crate) fn pieces_of(
     };
     for (lohi, keep) in out.lohi.iter_mut().zip(&mut out.keep) {
         let [mut lo, mut hi] = *lohi;
-        for g in &extra[..n_extra] {
+        // Both slots of `extra`, the ones past `n_extra` changing nothing (a fixed trip
+        // count, see above).
+        for (i, g) in extra.iter().enumerate() {
+            let on = i < n_extra;
             let (g1, g2) = (g[0], g[1]);
             let (ok1, ok2) = (g1 >= 0.0, g2 >= 0.0);
             let s = zero_at(g1, g2);
-            hi = if ok1 & !ok2 { hi.min(s) } else { hi };
-            lo = if !ok1 & ok2 { lo.max(s) } else { lo };
-            hi = if !ok1 & !ok2 { lo - 1.0 } else { hi };
+            hi = if on & ok1 & !ok2 { hi.min(s) } else { hi };
+            lo = if on & !ok1 & ok2 { lo.max(s) } else { lo };
+            hi = if on & !ok1 & !ok2 { lo - 1.0 } else { hi };
         }
         // rtsc drops a piece where hi <= lo (so a NaN end keeps it).
-        let empty = matches!(hi.partial_cmp(&lo), Some(Ordering::Less | Ordering::Equal));
-        *keep &= n_extra == 0 || !empty;
+        let empty = hi <= lo;
+        *keep &= (n_extra == 0) | !empty;
         *lohi = [lo, hi];
     }
     out

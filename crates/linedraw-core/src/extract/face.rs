@@ -326,11 +326,11 @@ impl FaceContext<'_> {
                 self.surf.topology(),
                 self.surf.positions(),
             );
-            for (k, &b) in bdy.iter().enumerate() {
+            let mut emit = |k: usize, b: u8| {
                 let f = range.start + k;
                 let sides = self.edge_sides(f, b);
                 if sides == 0 {
-                    continue;
+                    return;
                 }
                 let t = t_all[f];
                 for (kind, shift) in EDGE_KINDS {
@@ -343,6 +343,21 @@ impl FaceContext<'_> {
                             alpha: [1.0, 1.0],
                         });
                     }
+                }
+            };
+            if self.crease.is_none() && !self.material {
+                // Boundaries alone: only faces with a boundary side emit, and most words of
+                // 16 faces have none.
+                for (w, word) in bdy.chunks(16).enumerate() {
+                    if word.iter().fold(0, |a, &b| a | b) != 0 {
+                        for (i, &b) in word.iter().enumerate() {
+                            emit(16 * w + i, b);
+                        }
+                    }
+                }
+            } else {
+                for (k, &b) in bdy.iter().enumerate() {
+                    emit(k, b);
                 }
             }
         }
@@ -379,10 +394,47 @@ impl FaceContext<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::lines::LineSet;
     use crate::mesh::shapes::{icosphere, torus};
     use crate::view::FieldParams;
     use crate::view::camera::{View, Viewpoint};
     use glam::Vec3;
+
+    /// Boundaries alone take the scan that skips words of faces without a boundary side;
+    /// with creases on (at 180°: none) every face is examined. Both give every boundary edge
+    /// once, in the same order.
+    #[test]
+    fn boundaries_alone_equal_boundaries_beside_creases() {
+        let mut mesh = torus(1.0, 0.4, 40, 24);
+        // Holes scattered over the faces, some in runs longer than a word of 16.
+        let n = mesh.faces.len();
+        let keep: Vec<bool> = (0..n)
+            .map(|f| f % 13 != 0 && !(600..640).contains(&f))
+            .collect();
+        mesh.faces = (0..n).filter(|&f| keep[f]).map(|f| mesh.faces[f]).collect();
+        let surf = Surface::prepare(mesh);
+        let mut fields = ViewFields::default();
+        let eye = Viewpoint::Eye(Vec3::new(0.3, 0.5, 5.0));
+        fields.compute(&surf, &View::of(&surf, eye), FieldParams::default());
+        let run = |lines: LineSet| {
+            let p = ExtractParams {
+                lines,
+                crease_angle_deg: 180.0,
+                ..ExtractParams::default()
+            };
+            let mut ex = Extractor::new();
+            ex.extract(&surf, &fields, &p);
+            ex.segments()
+                .filter(|s| s.kind == LineType::Boundary)
+                .map(|s| (s.face, s.edge, s.p.map(|p| p.to_array())))
+                .collect::<Vec<_>>()
+        };
+        let alone = run(LineSet::only(LineType::Boundary));
+        let beside = run(LineSet::only(LineType::Boundary).with(LineType::Crease));
+        assert_eq!(alone.len(), surf.topology().boundary_edges);
+        assert!(alone.len() > 400, "{}", alone.len());
+        assert_eq!(alone, beside);
+    }
 
     /// The sign scan reads the fields unchecked, so fields of another surface (here one of
     /// fewer vertices than the faces index) are refused with a message, not read.

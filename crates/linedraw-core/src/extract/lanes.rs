@@ -16,6 +16,7 @@ use crate::extract::crossing::{
     zero_at,
 };
 use crate::lines::{LineType, Segment};
+use crate::prefetch;
 use crate::prepare::lanes::{LANES, avx2_twin};
 use glam::Vec3;
 
@@ -67,7 +68,24 @@ avx2_twin!(extract_avx2 = extract_plain(mesh: Mesh, line: Line, base: usize, can
 /// [`extract`] in the instructions the target has everywhere.
 #[inline(always)]
 fn extract_plain(mesh: Mesh, line: Line, base: usize, cands: &[u32], out: &mut SegmentBuf) {
-    for block in cands.chunks(LANES) {
+    for (b, block) in cands.chunks(LANES).enumerate() {
+        // The next block's scattered data asked for while this one computes: its faces'
+        // edge ids, and their corners' fields and positions (the faces themselves were just
+        // read by the sign scan).
+        let next = (b + 1) * LANES;
+        for &c in cands
+            .get(next..(next + LANES).min(cands.len()))
+            .unwrap_or(&[])
+        {
+            let f = base + c as usize;
+            prefetch::hint(mesh.face_edges.get(f));
+            if let Some(t) = mesh.faces.get(f) {
+                for &v in t {
+                    prefetch::hint(mesh.vals.get(v as usize));
+                    prefetch::hint(mesh.positions.get(v as usize));
+                }
+            }
+        }
         match line {
             Line::Contour => lanes::<false>(mesh, None, false, 0.0, base, block, out),
             Line::Suggestive { fade, theta_c, td } => {
