@@ -8,6 +8,10 @@
 /// How many vertices ahead the per-vertex passes ask for their faces' data.
 pub(crate) const AHEAD: usize = 8;
 
+/// How many chunks of eight faces ahead the per-face passes of the preparation (normals,
+/// curvature, derivative of curvature) ask for their vertices' data.
+pub(crate) const CHUNKS_AHEAD: usize = 2;
+
 /// Asks the cache for the line holding `x` (a hint only; nothing where `x` is None or the
 /// target has no prefetch instruction).
 #[inline(always)]

@@ -23,7 +23,7 @@
 use crate::mesh::topology::CornerLists;
 use crate::prefetch;
 use crate::prepare::face_order::{FaceParts, Later, add_later, add_term, as_atomic_f32, in_parts};
-use crate::prepare::lanes::{self, D, F, LANES, M, V3, avx2_twin};
+use crate::prepare::lanes::{self, D, F, LANES, M, V3, avx2_twin, gather, lane_items};
 use crate::prepare::normals::normalize_or_x;
 use glam::Vec3;
 use rayon::prelude::*;
@@ -249,24 +249,6 @@ fn proj_dcurv_lanes(old_u: V3, old_v: V3, d: [F; 4], new_u: V3, new_v: V3) -> [F
     out
 }
 
-/// Lane `l` of a chunk of `n` items: the item itself, or the chunk's last one for the lanes
-/// past its end (they compute again what their last item computes, and are not stored).
-#[inline(always)]
-fn lane_items(n: usize) -> [usize; LANES] {
-    std::array::from_fn(|l| l.min(n - 1))
-}
-
-/// The positions of corner `k` of eight faces.
-#[inline(always)]
-fn gather(points: &[Vec3], f: &[[u32; 3]; LANES], k: usize) -> V3 {
-    let mut out = V3::splat(Vec3::ZERO);
-    for l in 0..LANES {
-        let p = points[f[l][k] as usize];
-        (out.x.0[l], out.y.0[l], out.z.0[l]) = (p.x, p.y, p.z);
-    }
-    out
-}
-
 /// The second-fundamental-form fits (ku, kuv, kv) of eight faces (see [`curvatures`]),
 /// whether each was solved, and the face frames (t, b) they are given in.
 #[inline(always)]
@@ -399,7 +381,7 @@ struct CurvatureInputs<'a> {
 fn curvature_part(a: &CurvatureInputs, first: usize, fs: &[[u32; 3]], later: &mut Vec<Later<3>>) {
     let own_from = (3 * first) as u32;
     for (c, chunk) in fs.chunks(LANES).enumerate() {
-        let next = (c + CHUNKS_AHEAD) * LANES;
+        let next = (c + prefetch::CHUNKS_AHEAD) * LANES;
         for t in fs.get(next..(next + LANES).min(fs.len())).unwrap_or(&[]) {
             for &v in t {
                 let v = v as usize;
@@ -477,9 +459,6 @@ avx2_twin!(curvature_part_avx2 = curvature_part(
     fs: &[[u32; 3]],
     later: &mut Vec<Later<3>>
 ));
-
-/// How many chunks of faces ahead the per-face passes ask for their vertices' data.
-const CHUNKS_AHEAD: usize = 2;
 
 /// Derivative of curvature per vertex, (C111, C112, C122, C222) in the (pdir1, pdir2) frame
 /// (1 / object units squared).
@@ -612,7 +591,7 @@ fn dcurv_fit_l(
 fn dcurv_part(a: &DcurvInputs, first: usize, fs: &[[u32; 3]], later: &mut Vec<Later<4>>) {
     let own_from = (3 * first) as u32;
     for (c, chunk) in fs.chunks(LANES).enumerate() {
-        let next = (c + CHUNKS_AHEAD) * LANES;
+        let next = (c + prefetch::CHUNKS_AHEAD) * LANES;
         for t in fs.get(next..(next + LANES).min(fs.len())).unwrap_or(&[]) {
             for &v in t {
                 let v = v as usize;

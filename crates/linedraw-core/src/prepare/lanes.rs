@@ -300,6 +300,24 @@ impl Sub for V3 {
     }
 }
 
+/// Lane `l` of a chunk of `n` items: the item itself, or the chunk's last one for the lanes
+/// past its end (they compute again what their last item computes, and are not stored).
+#[inline(always)]
+pub(crate) fn lane_items(n: usize) -> [usize; LANES] {
+    std::array::from_fn(|l| l.min(n - 1))
+}
+
+/// The positions (or any per-vertex vectors) at corner `k` of eight faces.
+#[inline(always)]
+pub(crate) fn gather(points: &[Vec3], f: &[[u32; 3]; LANES], k: usize) -> V3 {
+    let mut out = V3::splat(Vec3::ZERO);
+    for l in 0..LANES {
+        let p = points[f[l][k] as usize];
+        (out.x.0[l], out.y.0[l], out.z.0[l]) = (p.x, p.y, p.z);
+    }
+    out
+}
+
 /// [`solve_spd`](crate::prepare::linalg::solve_spd) on eight systems at once: the solutions,
 /// and which lanes' matrices were positive definite (the others' solutions are meaningless).
 /// The operations are `ldlt_decompose` and `ldlt_solve`'s, in their order.

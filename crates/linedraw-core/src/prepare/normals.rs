@@ -5,6 +5,7 @@
 use crate::mesh::topology::CornerLists;
 use crate::prefetch;
 use crate::prepare::face_order::{FaceParts, Later, add_later, add_term, as_atomic_f32, in_parts};
+use crate::prepare::lanes::{LANES, avx2_twin, gather, lane_items};
 use crate::prepare::pointareas::face_corner_areas;
 use glam::Vec3;
 use rayon::prelude::*;
@@ -60,39 +61,19 @@ fn normals_and_areas(
     let nv = positions.len();
     let part = parts.part_len(std::mem::size_of::<Later<4>>());
     let mut acc = vec![[0.0, 0.0, 0.0, -0.0f32]; nv];
-    let first = parts.first_corners();
-    let view = as_atomic_f32(acc.as_flattened_mut());
-    let run = |lo: usize, fs: &[[u32; 3]], later: &mut Vec<Later<4>>| {
-        let own_from = (3 * lo) as u32;
-        for (k, t) in fs.iter().enumerate() {
-            for &i in fs.get(k + prefetch::AHEAD).into_iter().flatten() {
-                prefetch::hint(positions.get(i as usize));
-                prefetch::hint(view.get(4 * i as usize));
-            }
-            let p = t.map(|i| positions[i as usize]);
-            let n = face_normals(p);
-            let ca = match corner_areas {
-                Some(out) => {
-                    let ca = face_corner_areas(p);
-                    for (slot, a) in out[3 * (lo + k)..3 * (lo + k) + 3].iter().zip(ca) {
-                        slot.store(a.to_bits(), Ordering::Relaxed);
-                    }
-                    ca
-                }
-                None => [0.0; 3],
-            };
-            for j in 0..3 {
-                let term = [n[j].x, n[j].y, n[j].z, ca[j]];
-                let v = t[j] as usize;
-                if first[v] >= own_from {
-                    add_term(view, v, term);
-                } else {
-                    later.push(Later { vertex: t[j], term });
-                }
-            }
-        }
+    let inputs = NormalsInputs {
+        positions,
+        first: parts.first_corners(),
+        acc: as_atomic_f32(acc.as_flattened_mut()),
+        corner_areas,
     };
-    let later = in_parts(faces, part, run, run);
+    let later = in_parts(
+        faces,
+        part,
+        |lo, fs, later| normals_part(&inputs, lo, fs, later),
+        // SAFETY: `in_parts` calls this only where `has_avx2` saw the CPU run AVX2.
+        |lo, fs, later| unsafe { normals_part_avx2(&inputs, lo, fs, later) },
+    );
     add_later(&mut acc, &later);
     drop(later);
     acc.par_iter()
@@ -101,21 +82,97 @@ fn normals_and_areas(
         .unzip()
 }
 
+/// What the normals' pass reads, and the sums it adds to.
+struct NormalsInputs<'a> {
+    positions: &'a [Vec3],
+    /// Each vertex's first corner ([`FaceParts::first_corners`]).
+    first: &'a [u32],
+    /// Each vertex's four sums (normal x, y, z; point area), f32 bits.
+    acc: &'a [AtomicU32],
+    /// Where given, each face's three corner areas are stored here (f32 bits).
+    corner_areas: Option<&'a [AtomicU32]>,
+}
+
+/// The faces `fs`, numbered from `lo`: each face's weighted normals ([`face_normals`]) and
+/// corner areas ([`face_corner_areas`]), made eight faces at a time (a loop over the lanes of
+/// the two branch-free formulas, which the compiler vectorises), then added face by face and
+/// corner by corner to the sums of the vertices whose first corner is in this part, else kept
+/// in `later`.
+#[inline(always)]
+#[allow(clippy::needless_range_loop)] // index loops over the lanes, the form that vectorises
+fn normals_part(a: &NormalsInputs, lo: usize, fs: &[[u32; 3]], later: &mut Vec<Later<4>>) {
+    let own_from = (3 * lo) as u32;
+    for (c, chunk) in fs.chunks(LANES).enumerate() {
+        let next = (c + prefetch::CHUNKS_AHEAD) * LANES;
+        for t in fs.get(next..(next + LANES).min(fs.len())).unwrap_or(&[]) {
+            for &v in t {
+                prefetch::hint(a.positions.get(v as usize));
+                prefetch::hint(a.acc.get(4 * v as usize));
+            }
+        }
+        let f = lane_items(chunk.len()).map(|l| chunk[l]);
+        let p = [0, 1, 2].map(|k| gather(a.positions, &f, k));
+        // terms[j][q][l]: corner j's normal x, y, z and area (q) of lane l's face.
+        let mut terms = [[[0.0f32; LANES]; 4]; 3];
+        for l in 0..LANES {
+            let corners = [p[0].lane(l), p[1].lane(l), p[2].lane(l)];
+            let n = face_normals(corners);
+            let ca = match a.corner_areas {
+                Some(_) => face_corner_areas(corners),
+                None => [0.0; 3],
+            };
+            for j in 0..3 {
+                [
+                    terms[j][0][l],
+                    terms[j][1][l],
+                    terms[j][2][l],
+                    terms[j][3][l],
+                ] = [n[j].x, n[j].y, n[j].z, ca[j]];
+            }
+        }
+        let face0 = lo + c * LANES;
+        for (l, t) in chunk.iter().enumerate() {
+            if let Some(out) = a.corner_areas {
+                let f = face0 + l;
+                for (j, slot) in out[3 * f..3 * f + 3].iter().enumerate() {
+                    slot.store(terms[j][3][l].to_bits(), Ordering::Relaxed);
+                }
+            }
+            for j in 0..3 {
+                let term = [0, 1, 2, 3].map(|q| terms[j][q][l]);
+                let v = t[j] as usize;
+                if a.first[v] >= own_from {
+                    add_term(a.acc, v, term);
+                } else {
+                    later.push(Later { vertex: t[j], term });
+                }
+            }
+        }
+    }
+}
+
+avx2_twin!(normals_part_avx2 = normals_part(
+    a: &NormalsInputs,
+    lo: usize,
+    fs: &[[u32; 3]],
+    later: &mut Vec<Later<4>>
+));
+
 /// The weighted face normal that each corner of the face of corner positions `p0, p1, p2`
 /// adds to its vertex ([`corner_normal`]'s, the face's cross product made once).
-#[inline]
+#[inline(always)]
 fn face_normals([p0, p1, p2]: [Vec3; 3]) -> [Vec3; 3] {
     let (a, b, c) = (p0 - p1, p1 - p2, p2 - p0);
     let (l2a, l2b, l2c) = (a.length_squared(), b.length_squared(), c.length_squared());
-    if l2a == 0.0 || l2b == 0.0 || l2c == 0.0 {
-        return [Vec3::ZERO; 3];
-    }
     let n = a.cross(b);
-    [
+    let w = [
         n * (1.0 / (l2a * l2c)),
         n * (1.0 / (l2b * l2a)),
         n * (1.0 / (l2c * l2b)),
-    ]
+    ];
+    // Made either way and then chosen (no branch, so that eight faces' run in vector lanes).
+    let degenerate = (l2a == 0.0) | (l2b == 0.0) | (l2c == 0.0);
+    if degenerate { [Vec3::ZERO; 3] } else { w }
 }
 
 /// The weighted face normal a x b / (|e1|² |e2|²) that corner `j` of face `f` adds to its

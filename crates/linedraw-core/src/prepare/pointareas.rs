@@ -26,7 +26,6 @@ pub fn corner_areas(positions: &[Vec3], faces: &[[u32; 3]]) -> Vec<[f32; 3]> {
 /// The corner areas of the face of corners `v` (object-space units squared; zero for each
 /// corner of a degenerate face): [`corner_areas`]'s formula for one face.
 #[inline(always)]
-#[allow(clippy::needless_range_loop)] // corners by index, as trimesh2 writes them
 pub(crate) fn face_corner_areas(v: [Vec3; 3]) -> [f32; 3] {
     let e = [v[2] - v[1], v[0] - v[2], v[1] - v[0]];
     let area = 0.5 * e[0].cross(e[1]).length();
@@ -40,30 +39,38 @@ pub(crate) fn face_corner_areas(v: [Vec3; 3]) -> [f32; 3] {
         l2[1] * (l2[2] + l2[0] - l2[1]),
         l2[2] * (l2[0] + l2[1] - l2[2]),
     ];
-    let mut ca = [0.0f32; 3];
-    if ew[0] <= 0.0 {
-        ca[1] = -0.25 * l2[2] * area / e[0].dot(e[2]);
-        ca[2] = -0.25 * l2[1] * area / e[0].dot(e[1]);
-        ca[0] = area - ca[1] - ca[2];
+    // trimesh2's four cases, each made (no branch: a loop over eight faces' corners
+    // vectorises, see `normals`), then the first that holds chosen. A product is the same
+    // either way round, so e[1]·e[0] is e[0]·e[1].
+    let (d01, d02, d12) = (e[0].dot(e[1]), e[0].dot(e[2]), e[1].dot(e[2]));
+    // Corner 0 obtuse (ew[0] <= 0), then corner 1, then corner 2.
+    let c1 = -0.25 * l2[2] * area / d02;
+    let c2 = -0.25 * l2[1] * area / d01;
+    let obtuse0 = [area - c1 - c2, c1, c2];
+    let c2 = -0.25 * l2[0] * area / d01;
+    let c0 = -0.25 * l2[2] * area / d12;
+    let obtuse1 = [c0, area - c2 - c0, c2];
+    let c0 = -0.25 * l2[1] * area / d12;
+    let c1 = -0.25 * l2[0] * area / d02;
+    let obtuse2 = [c0, c1, area - c0 - c1];
+    // No obtuse corner: each corner's share of the edge weights.
+    let s = 0.5 * area / (ew[0] + ew[1] + ew[2]);
+    let acute = [
+        s * (ew[1] + ew[2]),
+        s * (ew[2] + ew[0]),
+        s * (ew[0] + ew[1]),
+    ];
+    let ca = if ew[0] <= 0.0 {
+        obtuse0
     } else if ew[1] <= 0.0 {
-        ca[2] = -0.25 * l2[0] * area / e[1].dot(e[0]);
-        ca[0] = -0.25 * l2[2] * area / e[1].dot(e[2]);
-        ca[1] = area - ca[2] - ca[0];
+        obtuse1
     } else if ew[2] <= 0.0 {
-        ca[0] = -0.25 * l2[1] * area / e[2].dot(e[1]);
-        ca[1] = -0.25 * l2[0] * area / e[2].dot(e[0]);
-        ca[2] = area - ca[0] - ca[1];
+        obtuse2
     } else {
-        let s = 0.5 * area / (ew[0] + ew[1] + ew[2]);
-        for j in 0..3 {
-            ca[j] = s * (ew[(j + 1) % 3] + ew[(j + 2) % 3]);
-        }
-    }
-    if ca.iter().all(|a| a.is_finite()) {
-        ca
-    } else {
-        [0.0; 3]
-    }
+        acute
+    };
+    let finite = ca[0].is_finite() & ca[1].is_finite() & ca[2].is_finite();
+    if finite { ca } else { [0.0; 3] }
 }
 
 /// Area around each vertex: the sum of its corners' areas (object-space units squared).
@@ -132,5 +139,88 @@ mod tests {
         assert!((ca[1][2] - 0.148).abs() < 1e-6);
         // A degenerate face contributes nothing.
         assert_eq!(corner_areas(&p, &[[0, 0, 1]])[0], [0.0; 3]);
+    }
+
+    /// trimesh2's corner areas as its source writes them, one case at a time.
+    #[allow(clippy::needless_range_loop)] // corners by index, as trimesh2 writes them
+    fn trimesh2_corner_areas(v: [Vec3; 3]) -> [f32; 3] {
+        let e = [v[2] - v[1], v[0] - v[2], v[1] - v[0]];
+        let area = 0.5 * e[0].cross(e[1]).length();
+        let l2 = e.map(|e| e.length_squared());
+        let ew = [
+            l2[0] * (l2[1] + l2[2] - l2[0]),
+            l2[1] * (l2[2] + l2[0] - l2[1]),
+            l2[2] * (l2[0] + l2[1] - l2[2]),
+        ];
+        let mut ca = [0.0f32; 3];
+        if ew[0] <= 0.0 {
+            ca[1] = -0.25 * l2[2] * area / e[0].dot(e[2]);
+            ca[2] = -0.25 * l2[1] * area / e[0].dot(e[1]);
+            ca[0] = area - ca[1] - ca[2];
+        } else if ew[1] <= 0.0 {
+            ca[2] = -0.25 * l2[0] * area / e[1].dot(e[0]);
+            ca[0] = -0.25 * l2[2] * area / e[1].dot(e[2]);
+            ca[1] = area - ca[2] - ca[0];
+        } else if ew[2] <= 0.0 {
+            ca[0] = -0.25 * l2[1] * area / e[2].dot(e[1]);
+            ca[1] = -0.25 * l2[0] * area / e[2].dot(e[0]);
+            ca[2] = area - ca[0] - ca[1];
+        } else {
+            let s = 0.5 * area / (ew[0] + ew[1] + ew[2]);
+            for j in 0..3 {
+                ca[j] = s * (ew[(j + 1) % 3] + ew[(j + 2) % 3]);
+            }
+        }
+        if ca.iter().all(|a| a.is_finite()) {
+            ca
+        } else {
+            [0.0; 3]
+        }
+    }
+
+    /// The branch-free formula (every case made, one chosen) is trimesh2's case by case, bit
+    /// for bit: acute and obtuse triangles at each corner, slivers, repeated and coincident
+    /// corners, huge and tiny coordinates, NaN and infinite ones.
+    #[test]
+    fn branch_free_corner_areas_are_trimesh2s_bit_for_bit() {
+        let mut s = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let r = (s >> 33) as u32;
+            match r % 19 {
+                0 => 0.0,
+                1 => f32::NAN,
+                2 => f32::INFINITY,
+                3 => 1e-25 * r as f32,
+                4 => 1e25 * (r as f32 / u32::MAX as f32),
+                _ => (r as f32 / u32::MAX as f32) * 4.0 - 2.0,
+            }
+        };
+        let (mut obtuse, mut zero) = ([0usize; 3], 0usize);
+        for k in 0..200_000 {
+            let mut v = [(); 3].map(|_| Vec3::new(next(), next(), next()));
+            match k % 7 {
+                // A corner repeated, or nearly on the line of the other two (obtuse there).
+                0 => v[2] = v[0],
+                1 => v[k % 3] = (v[(k + 1) % 3] + v[(k + 2) % 3]) * 0.5 + Vec3::splat(1e-3),
+                _ => {}
+            }
+            let (got, want) = (face_corner_areas(v), trimesh2_corner_areas(v));
+            assert_eq!(got.map(f32::to_bits), want.map(f32::to_bits), "{v:?}");
+            if want == [0.0; 3] {
+                zero += 1;
+            } else if let Some(j) =
+                (0..3).find(|&j| want[j] > want[(j + 1) % 3] + want[(j + 2) % 3])
+            {
+                obtuse[j] += 1;
+            }
+        }
+        // Every case was met: degenerate faces and a dominant (obtuse) share at each corner.
+        assert!(
+            zero > 1000 && obtuse.iter().all(|&n| n > 1000),
+            "{zero} {obtuse:?}"
+        );
     }
 }
