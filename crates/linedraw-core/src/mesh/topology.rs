@@ -223,6 +223,9 @@ fn build_edges(lists: CornerLists, faces: &[[u32; 3]]) -> Edges {
             for v in start..end {
                 for f in lists.faces_of(v + prefetch::AHEAD) {
                     prefetch::hint(faces.get(f));
+                    // The face's edge-id slots, written below (each face's three share a line
+                    // but at a line's end).
+                    prefetch::hint(slots.get(3 * f));
                 }
                 upper_sides(v, faces, lists.corners(v), sides);
                 let mut last = u32::MAX;
