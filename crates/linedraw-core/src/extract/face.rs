@@ -245,12 +245,8 @@ impl FaceContext<'_> {
         chunk.edge.clear();
         chunk.features.clear();
         // Pass 1: per word of 32 faces, the OR of each face's corners' sign bits (independent
-        // loads, no branches), then rtsc's quick rejections from those bits alone: a contour
-        // needs n·v of both signs and some κr > 0; a suggestive contour κr of both signs, some
-        // n·v > 0 and some corner where the test's num > 0 or den < 0. One bit a face
-        // (vectorised), then the faces of each set bit listed.
-        const C_BITS: u8 = NDOTV_POS | NDOTV_NEG | KR_POS;
-        const SC_BITS: u8 = KR_POS | KR_NEG | NDOTV_POS;
+        // loads, no branches), then rtsc's quick rejections from those bits alone
+        // ([`word_masks`]), then the faces of each set bit listed.
         let signs: &[u8] = self.signs;
         let c_on = p.lines.contains(LineType::Contour);
         let sc_on = p.lines.contains(LineType::Suggestive);
@@ -268,12 +264,7 @@ impl FaceContext<'_> {
                         | *signs.get_unchecked(t[2] as usize)
                 };
             }
-            let (mut mc, mut msc) = (0u32, 0u32);
-            for (i, &x) in bits[..word.len()].iter().enumerate() {
-                mc |= ((x & C_BITS == C_BITS) as u32) << i;
-                msc |=
-                    (((x & SC_BITS == SC_BITS) & (x & (SCTEST_POS | NDOTV_NEG) != 0)) as u32) << i;
-            }
+            let (mc, msc) = word_masks(&bits, word.len());
             let list = |mut m: u32, out: &mut Vec<u32>| {
                 while m != 0 {
                     out.push(32 * w as u32 + m.trailing_zeros());
@@ -391,6 +382,68 @@ impl FaceContext<'_> {
     }
 }
 
+/// The sign bits a contour needs at a face's corners (OR-ed): n·v of both signs and some
+/// κr > 0.
+const C_BITS: u8 = NDOTV_POS | NDOTV_NEG | KR_POS;
+/// Those a suggestive contour needs: κr of both signs and some n·v > 0, with some corner where
+/// the test's num > 0 or den < 0 ([`SC_ANY`]).
+const SC_BITS: u8 = KR_POS | KR_NEG | NDOTV_POS;
+/// One of these at some corner: the suggestive contour's test num > 0, or den = n·v < 0.
+const SC_ANY: u8 = SCTEST_POS | NDOTV_NEG;
+
+/// rtsc's quick rejections of the first `n` faces of a word from their corners' OR-ed sign
+/// bits `bits`: bit i of the first mask is set where face i may carry a contour (it has every
+/// bit of [`C_BITS`]), of the second where it may carry a suggestive contour (every bit of
+/// [`SC_BITS`] and one of [`SC_ANY`]).
+#[inline(always)]
+fn word_masks(bits: &[u8; 32], n: usize) -> (u32, u32) {
+    let keep = if n >= 32 { u32::MAX } else { (1u32 << n) - 1 };
+    #[cfg(target_arch = "x86_64")]
+    let (mc, msc) = {
+        // SAFETY: SSE2 is part of x86-64's baseline; the loads read the 32 bytes of `bits`.
+        unsafe {
+            use std::arch::x86_64::{
+                __m128i, _mm_and_si128, _mm_andnot_si128, _mm_cmpeq_epi8, _mm_loadu_si128,
+                _mm_movemask_epi8, _mm_set1_epi8, _mm_setzero_si128,
+            };
+            let (c, sc, any) = (
+                _mm_set1_epi8(C_BITS as i8),
+                _mm_set1_epi8(SC_BITS as i8),
+                _mm_set1_epi8(SC_ANY as i8),
+            );
+            // Sixteen faces' bytes: each lane's rejections as a byte of all ones or zeros,
+            // their top bits gathered into a mask.
+            let half = |x: __m128i| {
+                let has = |m: __m128i| _mm_cmpeq_epi8(_mm_and_si128(x, m), m);
+                let none = _mm_cmpeq_epi8(_mm_and_si128(x, any), _mm_setzero_si128());
+                (
+                    _mm_movemask_epi8(has(c)) as u32,
+                    _mm_movemask_epi8(_mm_andnot_si128(none, has(sc))) as u32,
+                )
+            };
+            let p = bits.as_ptr().cast::<__m128i>();
+            let (c0, s0) = half(_mm_loadu_si128(p));
+            let (c1, s1) = half(_mm_loadu_si128(p.add(1)));
+            (c0 | c1 << 16, s0 | s1 << 16)
+        }
+    };
+    #[cfg(not(target_arch = "x86_64"))]
+    let (mc, msc) = word_masks_each(bits);
+    (mc & keep, msc & keep)
+}
+
+/// [`word_masks`] of all 32 faces, one face at a time (the rule itself; the other targets'
+/// path, and the tests' reference).
+#[cfg_attr(target_arch = "x86_64", allow(dead_code))]
+fn word_masks_each(bits: &[u8; 32]) -> (u32, u32) {
+    let (mut mc, mut msc) = (0u32, 0u32);
+    for (i, &x) in bits.iter().enumerate() {
+        mc |= ((x & C_BITS == C_BITS) as u32) << i;
+        msc |= (((x & SC_BITS == SC_BITS) & (x & SC_ANY != 0)) as u32) << i;
+    }
+    (mc, msc)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -399,6 +452,27 @@ mod tests {
     use crate::view::FieldParams;
     use crate::view::camera::{View, Viewpoint};
     use glam::Vec3;
+
+    /// The masks of the quick rejections, sixteen bytes at a time, are the face-by-face rule's
+    /// for every byte value at every lane and every word length.
+    #[test]
+    fn word_masks_are_the_face_by_face_rule() {
+        let mut bits = [0u8; 32];
+        for v in 0..=255u8 {
+            for (i, b) in bits.iter_mut().enumerate() {
+                *b = v.wrapping_add((i as u8).wrapping_mul(37));
+            }
+            let (c, sc) = word_masks_each(&bits);
+            for n in 1..=32 {
+                let keep = if n == 32 { u32::MAX } else { (1 << n) - 1 };
+                assert_eq!(word_masks(&bits, n), (c & keep, sc & keep), "{v} {n}");
+            }
+        }
+        // Each rule rejects and accepts some byte.
+        let all: Vec<(u32, u32)> = (0..=255u8).map(|v| word_masks_each(&[v; 32])).collect();
+        assert!(all.iter().any(|m| m.0 == u32::MAX) && all.iter().any(|m| m.0 == 0));
+        assert!(all.iter().any(|m| m.1 == u32::MAX) && all.iter().any(|m| m.1 == 0));
+    }
 
     /// Boundaries alone take the scan that skips words of faces without a boundary side;
     /// with creases on (at 180°: none) every face is examined. Both give every boundary edge
