@@ -363,14 +363,14 @@ pub fn solve_spd<const N: usize>(mut a: [[D; N]; N], b: [D; N]) -> ([D; N], M) {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::prepare::linalg;
     use crate::prepare::normals::normalize_or_x;
 
     /// A deterministic stream of awkward floats: ordinary values, tiny and huge ones, zeros of
     /// both signs, and now and then a NaN or an infinity.
-    fn floats(seed: u64, n: usize) -> Vec<f32> {
+    pub(crate) fn floats(seed: u64, n: usize) -> Vec<f32> {
         let mut s = seed;
         (0..n)
             .map(|_| {

@@ -183,21 +183,10 @@ mod tests {
     /// corners, huge and tiny coordinates, NaN and infinite ones.
     #[test]
     fn branch_free_corner_areas_are_trimesh2s_bit_for_bit() {
-        let mut s = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            let r = (s >> 33) as u32;
-            match r % 19 {
-                0 => 0.0,
-                1 => f32::NAN,
-                2 => f32::INFINITY,
-                3 => 1e-25 * r as f32,
-                4 => 1e25 * (r as f32 / u32::MAX as f32),
-                _ => (r as f32 / u32::MAX as f32) * 4.0 - 2.0,
-            }
-        };
+        // Awkward floats (zeros of both signs, tiny and huge values, NaNs, infinities).
+        let f = crate::prepare::lanes::tests::floats(7, 9 * 200_000);
+        let mut f = f.into_iter();
+        let mut next = || f.next().unwrap_or(0.0);
         let (mut obtuse, mut zero) = ([0usize; 3], 0usize);
         for k in 0..200_000 {
             let mut v = [(); 3].map(|_| Vec3::new(next(), next(), next()));
