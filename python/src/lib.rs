@@ -20,7 +20,8 @@ mod surface;
 use pyo3::prelude::*;
 
 /// Large blocks on transparent huge pages: fewer page faults and TLB misses in the
-/// preparation of big meshes (see `linedraw_core::alloc`).
+/// preparation of big meshes (see `linedraw_core::alloc`). The module leaves the host
+/// process's `malloc` settings alone (no `alloc::tune_heap`: Python owns them).
 #[global_allocator]
 static ALLOC: linedraw_core::alloc::HugePages = linedraw_core::alloc::HugePages;
 

@@ -141,6 +141,8 @@ fn run_once(spec: &str) -> Result<Vec<(f64, f64)>, Err> {
 }
 
 fn main() -> Result<(), Err> {
+    // As the `linedraw` binary does.
+    linedraw_core::alloc::tune_heap();
     let mut runs = 10usize;
     let mut models = Vec::new();
     let mut args = std::env::args().skip(1);

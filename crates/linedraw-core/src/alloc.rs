@@ -12,10 +12,12 @@
 //! `always`) the block takes one fault per 2 MiB. Growing such a block within its huge pages
 //! moves nothing; beyond them the kernel moves its pages (`mremap`), copying nothing. The
 //! rounding costs under 2 MiB a block (a block of 1 MiB takes 2 MiB once touched). Smaller
-//! blocks, and every block on other systems, are the system allocator's. With glibc those
-//! come from its heap alone and freed ones stay there to be used again ([`heap`]): by
-//! default glibc maps each block from 128 KiB apart and unmaps it when freed, so that every
-//! such array (a mesh of 100k vertices has dozens of them) is faulted in afresh.
+//! blocks, and every block on other systems, are the system allocator's. A program (not a
+//! library or an extension module, whose host owns its allocator's settings) may also call
+//! [`tune_heap`] first, so that with glibc those smaller blocks come from its heap alone and
+//! freed ones stay there to be used again: by default glibc maps each block from 128 KiB
+//! apart and unmaps it when freed, so that every such array (a mesh of 100k vertices has
+//! dozens of them) is faulted in afresh.
 //! A library does not choose the allocator: the binaries opt in, as `linedraw` does:
 //!
 //! ```
@@ -23,6 +25,7 @@
 //! static ALLOC: linedraw_core::alloc::HugePages = linedraw_core::alloc::HugePages;
 //!
 //! fn main() {
+//!     linedraw_core::alloc::tune_heap();
 //!     let big = vec![1u32; 8 << 20]; // 32 MiB, mapped in huge pages
 //!     assert_eq!(big.iter().map(|&x| x as u64).sum::<u64>(), 8 << 20);
 //! }
@@ -150,48 +153,24 @@ mod huge {
     }
 }
 
-/// glibc's heap for the blocks below [`HugePages::MAPPED_FROM`], set once, at the first
-/// allocation: it maps none of them itself (`M_MMAP_THRESHOLD` at `MAPPED_FROM`; by default
-/// it maps each block from 128 KiB and unmaps it when freed, so a later one of that size is
-/// faulted in again at about 3 µs a 4 KiB page), and it keeps up to [`heap::KEPT`] bytes of
-/// free memory at a heap's top before giving it back (`M_TRIM_THRESHOLD`), so that the
-/// arrays of one stage reuse the pages of the last. On Igea (134k vertices, arrays of
-/// 0.5 MiB) the page faults of `linedraw info` go 4.15k → 2.95k.
-#[cfg(all(target_os = "linux", target_env = "gnu"))]
-pub mod heap {
-    use std::sync::atomic::{AtomicBool, Ordering};
+/// The most free memory [`tune_heap`] lets glibc keep at the top of one of its heaps, bytes.
+pub const HEAP_KEPT: usize = 16 << 20;
 
-    /// The most free memory kept at the top of one of glibc's heaps, bytes.
-    pub const KEPT: usize = 16 << 20;
-
-    static SET: AtomicBool = AtomicBool::new(false);
-
-    /// Sets glibc's thresholds, on the first call (later calls cost one load).
-    #[inline]
-    pub(crate) fn settle() {
-        if !SET.load(Ordering::Relaxed) {
-            set();
-        }
+/// Sets glibc's heap for the blocks below [`HugePages::MAPPED_FROM`] (a program calls it once,
+/// first thing; it changes the whole process's `malloc`): it then maps none of them itself
+/// (`M_MMAP_THRESHOLD` at `MAPPED_FROM`; by default it maps each block from 128 KiB apart and
+/// unmaps it when freed, so a later one of that size is faulted in again at about 2–3 µs a
+/// 4 KiB page on a virtual machine), and it keeps up to [`HEAP_KEPT`] bytes free at a heap's
+/// top before giving them back (`M_TRIM_THRESHOLD`), so that the arrays of one preparation
+/// stage reuse the pages of the last. On Igea (134k vertices, arrays of 0.5 MiB) the page
+/// faults of `linedraw info` go 4.15k → 2.95k. Nothing on other systems.
+pub fn tune_heap() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: `mallopt` only changes two thresholds, under glibc's own lock.
+    unsafe {
+        libc::mallopt(libc::M_MMAP_THRESHOLD, HugePages::MAPPED_FROM as i32);
+        libc::mallopt(libc::M_TRIM_THRESHOLD, HEAP_KEPT as i32);
     }
-
-    #[cold]
-    fn set() {
-        SET.store(true, Ordering::Relaxed);
-        // SAFETY: `mallopt` only changes two thresholds (it takes glibc's own lock and
-        // allocates nothing); a second call from another thread sets the same values.
-        unsafe {
-            libc::mallopt(libc::M_MMAP_THRESHOLD, super::HugePages::MAPPED_FROM as i32);
-            libc::mallopt(libc::M_TRIM_THRESHOLD, KEPT as i32);
-        }
-    }
-}
-
-/// Nothing to set off glibc.
-#[cfg(not(all(target_os = "linux", target_env = "gnu")))]
-pub mod heap {
-    /// Nothing: the system allocator's own thresholds stand.
-    #[inline]
-    pub(crate) fn settle() {}
 }
 
 /// Stand-ins where blocks are never mapped (`mapped` is false off Linux).
@@ -216,7 +195,6 @@ mod huge {
 unsafe impl GlobalAlloc for HugePages {
     #[inline]
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        heap::settle();
         if mapped(layout) {
             return huge::map(layout.size());
         }
@@ -226,7 +204,6 @@ unsafe impl GlobalAlloc for HugePages {
 
     #[inline]
     unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        heap::settle();
         if mapped(layout) {
             // Fresh anonymous memory reads zero.
             return huge::map(layout.size());

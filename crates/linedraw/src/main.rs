@@ -22,6 +22,9 @@ use std::process::ExitCode;
 static ALLOC: linedraw_core::alloc::HugePages = linedraw_core::alloc::HugePages;
 
 fn main() -> ExitCode {
+    // glibc's heap keeps the blocks below the huge-page threshold for reuse (see
+    // `linedraw_core::alloc::tune_heap`).
+    linedraw_core::alloc::tune_heap();
     let cli = args::Cli::parse();
     if let args::Command::View(a) = cli.command {
         // The window's event loop must run on the main thread; the CPU path's parallel
