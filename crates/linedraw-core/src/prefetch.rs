@@ -12,6 +12,15 @@ pub(crate) const AHEAD: usize = 8;
 /// curvature, derivative of curvature) ask for their vertices' data.
 pub(crate) const CHUNKS_AHEAD: usize = 2;
 
+/// The `len` items of `items` from `start` on, fewer at its end, none past it: the block a
+/// pass asks the cache for while it works on an earlier one.
+#[inline(always)]
+pub(crate) fn ahead<T>(items: &[T], start: usize, len: usize) -> &[T] {
+    items
+        .get(start..(start + len).min(items.len()))
+        .unwrap_or(&[])
+}
+
 /// Asks the cache for the line holding `x` (a hint only; nothing where `x` is None or the
 /// target has no prefetch instruction).
 #[inline(always)]

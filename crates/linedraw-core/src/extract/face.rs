@@ -317,38 +317,31 @@ impl FaceContext<'_> {
                 self.surf.topology(),
                 self.surf.positions(),
             );
-            let mut emit = |k: usize, b: u8| {
-                let f = range.start + k;
-                let sides = self.edge_sides(f, b);
-                if sides == 0 {
-                    return;
+            // Boundaries alone: only faces with a boundary side emit, and most words of 16
+            // faces have none (creases and material boundaries need every face examined).
+            let skip_empty = self.crease.is_none() && !self.material;
+            for (w, word) in bdy.chunks(16).enumerate() {
+                if skip_empty && word.iter().fold(0, |a, &b| a | b) == 0 {
+                    continue;
                 }
-                let t = t_all[f];
-                for (kind, shift) in EDGE_KINDS {
-                    for j in (0..3usize).filter(|j| sides & (1 << (j + shift)) != 0) {
-                        chunk.edge.push(Segment {
-                            kind,
-                            face: f as u32,
-                            p: [pos[t[j] as usize], pos[t[(j + 1) % 3] as usize]],
-                            edge: [topo.face_edges[f][j]; 2],
-                            alpha: [1.0, 1.0],
-                        });
+                for (i, &b) in word.iter().enumerate() {
+                    let f = range.start + 16 * w + i;
+                    let sides = self.edge_sides(f, b);
+                    if sides == 0 {
+                        continue;
                     }
-                }
-            };
-            if self.crease.is_none() && !self.material {
-                // Boundaries alone: only faces with a boundary side emit, and most words of
-                // 16 faces have none.
-                for (w, word) in bdy.chunks(16).enumerate() {
-                    if word.iter().fold(0, |a, &b| a | b) != 0 {
-                        for (i, &b) in word.iter().enumerate() {
-                            emit(16 * w + i, b);
+                    let t = t_all[f];
+                    for (kind, shift) in EDGE_KINDS {
+                        for j in (0..3usize).filter(|j| sides & (1 << (j + shift)) != 0) {
+                            chunk.edge.push(Segment {
+                                kind,
+                                face: f as u32,
+                                p: [pos[t[j] as usize], pos[t[(j + 1) % 3] as usize]],
+                                edge: [topo.face_edges[f][j]; 2],
+                                alpha: [1.0, 1.0],
+                            });
                         }
                     }
-                }
-            } else {
-                for (k, &b) in bdy.iter().enumerate() {
-                    emit(k, b);
                 }
             }
         }

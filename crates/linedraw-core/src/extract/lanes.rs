@@ -72,11 +72,7 @@ fn extract_plain(mesh: Mesh, line: Line, base: usize, cands: &[u32], out: &mut S
         // The next block's scattered data asked for while this one computes: its faces'
         // edge ids, and their corners' fields and positions (the faces themselves were just
         // read by the sign scan).
-        let next = (b + 1) * LANES;
-        for &c in cands
-            .get(next..(next + LANES).min(cands.len()))
-            .unwrap_or(&[])
-        {
+        for &c in prefetch::ahead(cands, (b + 1) * LANES, LANES) {
             let f = base + c as usize;
             prefetch::hint(mesh.face_edges.get(f));
             if let Some(t) = mesh.faces.get(f) {

@@ -381,8 +381,7 @@ struct CurvatureInputs<'a> {
 fn curvature_part(a: &CurvatureInputs, first: usize, fs: &[[u32; 3]], later: &mut Vec<Later<3>>) {
     let own_from = (3 * first) as u32;
     for (c, chunk) in fs.chunks(LANES).enumerate() {
-        let next = (c + prefetch::CHUNKS_AHEAD) * LANES;
-        for t in fs.get(next..(next + LANES).min(fs.len())).unwrap_or(&[]) {
+        for t in prefetch::ahead(fs, (c + prefetch::CHUNKS_AHEAD) * LANES, LANES) {
             for &v in t {
                 let v = v as usize;
                 prefetch::hint(a.positions.get(v));
@@ -591,8 +590,7 @@ fn dcurv_fit_l(
 fn dcurv_part(a: &DcurvInputs, first: usize, fs: &[[u32; 3]], later: &mut Vec<Later<4>>) {
     let own_from = (3 * first) as u32;
     for (c, chunk) in fs.chunks(LANES).enumerate() {
-        let next = (c + prefetch::CHUNKS_AHEAD) * LANES;
-        for t in fs.get(next..(next + LANES).min(fs.len())).unwrap_or(&[]) {
+        for t in prefetch::ahead(fs, (c + prefetch::CHUNKS_AHEAD) * LANES, LANES) {
             for &v in t {
                 let v = v as usize;
                 prefetch::hint(a.positions.get(v));

@@ -103,8 +103,7 @@ struct NormalsInputs<'a> {
 fn normals_part(a: &NormalsInputs, lo: usize, fs: &[[u32; 3]], later: &mut Vec<Later<4>>) {
     let own_from = (3 * lo) as u32;
     for (c, chunk) in fs.chunks(LANES).enumerate() {
-        let next = (c + prefetch::CHUNKS_AHEAD) * LANES;
-        for t in fs.get(next..(next + LANES).min(fs.len())).unwrap_or(&[]) {
+        for t in prefetch::ahead(fs, (c + prefetch::CHUNKS_AHEAD) * LANES, LANES) {
             for &v in t {
                 prefetch::hint(a.positions.get(v as usize));
                 prefetch::hint(a.acc.get(4 * v as usize));
