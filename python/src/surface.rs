@@ -65,14 +65,19 @@ impl PySurface {
     fn curvature<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let s = &self.surf;
         let c = s.view_inputs();
+        // Rows in the file's vertex order, whatever order the surface keeps them in.
+        let order = s.vertices_in_file_order();
+        let pick = |a: &[f32]| -> Vec<f32> { order.iter().map(|&v| a[v as usize]).collect() };
+        let columns = |cs: &[Vec<f32>; 3]| cs.each_ref().map(|a| pick(a));
+        let positions: Vec<_> = order.iter().map(|&v| s.positions()[v as usize]).collect();
         let d = PyDict::new(py);
-        d.set_item("positions", vec3_array(py, s.positions()))?;
-        d.set_item("normals", columns_array(py, &c.n))?;
-        d.set_item("curv1", PyArray1::from_slice(py, c.curv1()))?;
-        d.set_item("curv2", PyArray1::from_slice(py, c.curv2()))?;
-        d.set_item("pdir1", columns_array(py, &c.d1))?;
-        d.set_item("pdir2", columns_array(py, &c.pdir2_columns()))?;
-        d.set_item("dcurv", columns_array(py, &c.c))?;
+        d.set_item("positions", vec3_array(py, &positions))?;
+        d.set_item("normals", columns_array(py, &columns(&c.n)))?;
+        d.set_item("curv1", PyArray1::from_vec(py, pick(c.curv1())))?;
+        d.set_item("curv2", PyArray1::from_vec(py, pick(c.curv2())))?;
+        d.set_item("pdir1", columns_array(py, &columns(&c.d1)))?;
+        d.set_item("pdir2", columns_array(py, &columns(&c.pdir2_columns())))?;
+        d.set_item("dcurv", columns_array(py, &c.c.each_ref().map(|a| pick(a))))?;
         Ok(d)
     }
 

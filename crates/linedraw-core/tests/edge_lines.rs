@@ -21,7 +21,7 @@ fn lines(s: &Surface, vp: Viewpoint, lines: LineSet, crease_deg: f32) -> Vec<Seg
     extract_view(s, &View::of(s, vp), FieldParams::default(), &ep)
 }
 
-/// The mesh edges (vertex pairs, smaller first) of segments along mesh edges, checking that
+/// The mesh edges (file vertex numbers, smaller first) of segments along mesh edges, checking that
 /// each runs exactly from one vertex of its edge to the other and that no edge comes twice.
 fn edge_set(s: &Surface, segs: &[Segment], kind: LineType) -> BTreeSet<(u32, u32)> {
     let mut out = BTreeSet::new();
@@ -34,7 +34,12 @@ fn edge_set(s: &Surface, segs: &[Segment], kind: LineType) -> BTreeSet<(u32, u32
             "segment runs along its edge"
         );
         assert!(s.faces()[g.face as usize].contains(&a) && s.faces()[g.face as usize].contains(&b));
-        assert!(out.insert((a, b)), "edge {a}-{b} emitted twice");
+        // By the file's vertex numbers, as the expected sets are made from the file's mesh.
+        let (a, b) = (s.topology().file_number(a), s.topology().file_number(b));
+        assert!(
+            out.insert((a.min(b), a.max(b))),
+            "edge {a}-{b} emitted twice"
+        );
     }
     out
 }
@@ -150,8 +155,10 @@ fn cube_creases_are_its_twelve_edges_not_the_diagonals() {
     );
     let got = edge_set(&s, &segs, LineType::Crease);
     assert_eq!(got.len(), 12);
+    // The file's numbers: the file's positions.
+    let file = cube().positions;
     for (a, b) in got {
-        let d = s.positions()[a as usize] - s.positions()[b as usize];
+        let d = file[a as usize] - file[b as usize];
         assert_eq!(d.abs().max_element(), 1.0);
         assert_eq!(d.abs().element_sum(), 1.0, "axis edge, not a diagonal");
     }

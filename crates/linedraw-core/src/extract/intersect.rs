@@ -45,6 +45,7 @@ pub fn intersection_lines(surf: &Surface) -> Vec<Segment> {
         surf.positions(),
         surf.faces(),
         &surf.topology().face_edges,
+        surf.file_vertex_ids(),
         surf.bvh(),
     )
 }
@@ -52,11 +53,14 @@ pub fn intersection_lines(surf: &Surface) -> Vec<Segment> {
 /// [`intersection_lines`] for a face list with its per-face edge ids (`face_edges[f][j]` the
 /// mesh edge of side j, corner j to j + 1) and a [`Bvh`] built over the same faces (faces it
 /// names that are out of range, or have an index out of range or a non-finite corner, are
-/// skipped).
+/// skipped). Each side is pierced from its vertex of the lower file number to the other:
+/// `file_ids` gives each vertex's ([`Surface::file_vertex_ids`]; `None`: the faces' ids are
+/// the file's), so that the points have the same bits whatever order the vertices are in.
 pub fn intersections_of(
     positions: &[Vec3],
     faces: &[[u32; 3]],
     face_edges: &[[u32; 3]],
+    file_ids: Option<&[u32]>,
     bvh: &Bvh,
 ) -> Vec<Segment> {
     let valid = |f: usize| {
@@ -90,7 +94,9 @@ pub fn intersections_of(
                 });
                 others.sort_unstable();
                 for &b in &others {
-                    if let Some(s) = face_pair(positions, faces, face_edges, a, b as usize) {
+                    if let Some(s) =
+                        face_pair(positions, faces, face_edges, file_ids, a, b as usize)
+                    {
                         out.push(s);
                     }
                 }
@@ -106,9 +112,11 @@ fn face_pair(
     positions: &[Vec3],
     faces: &[[u32; 3]],
     face_edges: &[[u32; 3]],
+    file_ids: Option<&[u32]>,
     a: usize,
     b: usize,
 ) -> Option<Segment> {
+    let number = |v: u32| file_ids.map_or(v, |ids| ids[v as usize]);
     let corners = |f: usize| faces[f].map(|v| positions[v as usize].as_dvec3());
     let (ca, cb) = (corners(a), corners(b));
     // Quick rejection: all of one triangle strictly on one side of the other's plane.
@@ -126,7 +134,11 @@ fn face_pair(
         let t = faces[edge_face];
         for j in 0..3 {
             let (u, w) = (t[j], t[(j + 1) % 3]);
-            let (u, w) = (u.min(w), u.max(w));
+            let (u, w) = if number(u) < number(w) {
+                (u, w)
+            } else {
+                (w, u)
+            };
             let (p, q) = (
                 positions[u as usize].as_dvec3(),
                 positions[w as usize].as_dvec3(),
@@ -203,7 +215,7 @@ mod tests {
         let faces = vec![[0, 1, 2], [3, 4, 5]];
         let topo = crate::mesh::topology::Topology::build(6, &faces);
         let bvh = Bvh::new(&positions, &faces);
-        let s = intersections_of(&positions, &faces, &topo.face_edges, &bvh);
+        let s = intersections_of(&positions, &faces, &topo.face_edges, None, &bvh);
         assert_eq!(s.len(), 1);
         let s = s[0];
         assert_eq!(s.face, 0);
@@ -225,7 +237,7 @@ mod tests {
         let positions = vec![Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::new(0.2, 0.2, -1.0)];
         let faces = vec![[0, 1, 2], [3, 1, 2], [0, 9, 2]];
         let bvh = Bvh::new(&positions, &[[0, 1, 2], [0, 1, 3], [1, 2, 3], [0, 2, 3]]);
-        let s = intersections_of(&positions, &faces, &[[0, 1, 2]], &bvh);
+        let s = intersections_of(&positions, &faces, &[[0, 1, 2]], None, &bvh);
         assert!(s.is_empty());
     }
 }

@@ -1,11 +1,13 @@
 //! Stage 1, the mesh: the triangle mesh as loaded from a file (positions and faces in file
 //! order; the loaders are [`crate::io`]), built-in shapes ([`shapes`]), Loop subdivision
-//! ([`subdivide`]) and the mesh's connectivity ([`topology`], which subdivision and the
-//! preparation both build).
+//! ([`subdivide`]), the mesh's connectivity ([`topology`], which subdivision and the
+//! preparation both build) and the renumbering of its vertices in order of first use
+//! ([`vertex_order`], which the preparation applies for locality).
 
 pub mod shapes;
 pub mod subdivide;
 pub mod topology;
+pub mod vertex_order;
 
 use glam::Vec3;
 

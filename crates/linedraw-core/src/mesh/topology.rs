@@ -12,6 +12,7 @@
 //! face's edge ids and boundary sides (about 14.5 bytes a face); each edge's vertices are
 //! found through its first face side, listed on first use ([`Topology::edge_sides`]).
 
+use crate::mesh::vertex_order::VertexOrder;
 use crate::prefetch;
 use rayon::prelude::*;
 use std::sync::OnceLock;
@@ -88,6 +89,9 @@ pub struct Topology {
     pub boundary_edges: usize,
     /// Edges with more than two faces.
     pub nonmanifold_edges: usize,
+    /// The file's number of each vertex, where the faces were renumbered ([`VertexOrder`]);
+    /// edges are numbered by these ([`Self::from_corners_numbered`]).
+    file_ids: Option<Vec<u32>>,
     /// Each edge's first face side, listed on the first call of [`Self::edge_sides`].
     edge_sides: OnceLock<Vec<u32>>,
     /// Connected components, counted on the first call of [`Self::components`].
@@ -106,8 +110,33 @@ impl Topology {
     /// dropped as soon as each vertex's edges are listed, before the edge arrays are joined:
     /// the two are not held at once.
     pub fn from_corners(lists: CornerLists, faces: &[[u32; 3]]) -> Topology {
+        Self::from_corners_numbered(lists, faces, None)
+    }
+
+    /// [`Self::from_corners`] with the edges numbered as the faces' vertices were numbered
+    /// before `order` renumbered them ([`VertexOrder`]; `faces` and `lists` in its surface
+    /// numbers): the same edge ids, face counts and boundary sides as the topology of the
+    /// faces in file numbers, face by face. `None` numbers them by `faces`' own vertex ids.
+    /// The topology keeps the file's numbers (its [`VertexOrder::file_of`], read by
+    /// [`Self::file_vertex_ids`]).
+    pub fn from_corners_numbered(
+        lists: CornerLists,
+        faces: &[[u32; 3]],
+        order: Option<VertexOrder>,
+    ) -> Topology {
         let (vertex_count, unreferenced_vertices) = (lists.vertex_count(), lists.unreferenced());
-        let (edge_faces, face_edges, boundary_sides) = build_edges(lists, faces);
+        let ((edge_faces, face_edges, boundary_sides), file_ids) = match order {
+            None => (build_edges(lists, faces), None),
+            Some(o) => {
+                assert_eq!(o.vertex_count(), vertex_count, "an order of these vertices");
+                // The inverse map is made again once the corner lists are gone: a lower peak.
+                let file_of = o.file_of;
+                (
+                    build_edges_renumbered(lists, faces, &file_of),
+                    Some(file_of),
+                )
+            }
+        };
         Topology {
             vertex_count,
             boundary_edges: edge_faces.iter().filter(|&&n| n == 1).count(),
@@ -116,9 +145,24 @@ impl Topology {
             edge_faces,
             face_edges,
             boundary_sides,
+            file_ids,
             edge_sides: OnceLock::new(),
             components: OnceLock::new(),
         }
+    }
+
+    /// For each vertex, its number in the file, where the faces the topology was built from
+    /// renumbered the file's vertices ([`Self::from_corners_numbered`]); `None` where the
+    /// faces' ids are the file's.
+    pub fn file_vertex_ids(&self) -> Option<&[u32]> {
+        self.file_ids.as_deref()
+    }
+
+    /// The file's number of vertex `v` (a face's id): what edges are numbered by, and what
+    /// orders the vertices wherever an output's order depends on vertex ids.
+    #[inline]
+    pub fn file_number(&self, v: u32) -> u32 {
+        self.file_ids.as_ref().map_or(v, |ids| ids[v as usize])
     }
 
     /// Number of edges.
@@ -180,16 +224,54 @@ type Edges = (Vec<u8>, Vec<[u32; 3]>, Vec<u8>);
 /// Vertices per parallel block of the edge construction.
 const BLOCK: usize = 1024;
 
-/// Each face side at vertex `v` that `v` is the smaller vertex of (a side from a vertex to
-/// itself once), as `(larger vertex, side)` with the side numbered `3 * face + j` (face `face`'s
-/// side j, from its corner j to corner j + 1), sorted by the larger vertex: corner j of a face
-/// starts side j (to the next corner) and ends side j + 2 (from the previous one).
-fn upper_sides(v: usize, faces: &[[u32; 3]], corners: &[u32], out: &mut Vec<u64>) {
+/// The vertex numbers the edges are numbered by (in order of (smaller, larger) number): the
+/// faces' own ids ([`SameNumbers`]) or the file's before a [`VertexOrder`] renumbered them.
+trait EdgeNumbers: Sync {
+    /// The number of vertex `v` (a face's id).
+    fn number(&self, v: u32) -> u32;
+}
+
+/// Edges numbered by the faces' own vertex ids.
+struct SameNumbers;
+
+impl EdgeNumbers for SameNumbers {
+    #[inline(always)]
+    fn number(&self, v: u32) -> u32 {
+        v
+    }
+}
+
+/// Edges numbered by the file's vertex ids (`.0`, a [`VertexOrder::file_of`]): the faces
+/// hold surface ids.
+struct FileNumbers<'a>(&'a [u32]);
+
+impl EdgeNumbers for FileNumbers<'_> {
+    #[inline(always)]
+    fn number(&self, v: u32) -> u32 {
+        self.0[v as usize]
+    }
+}
+
+/// Each face side at vertex `v` that `v` is the smaller vertex of by the numbers `ids` gives
+/// (a side from a vertex to itself once), as `(larger vertex's number, side)` with the side
+/// numbered `3 * face + j` (face `face`'s side j, from its corner j to corner j + 1), sorted
+/// by the larger vertex: corner j of a face starts side j (to the next corner) and ends side
+/// j + 2 (from the previous one).
+fn upper_sides(
+    v: usize,
+    faces: &[[u32; 3]],
+    corners: &[u32],
+    ids: &impl EdgeNumbers,
+    out: &mut Vec<u64>,
+) {
     out.clear();
-    let vv = v as u32;
+    let vv = ids.number(v as u32);
     for &c in corners {
         let (f, j) = (c as usize / 3, c as usize % 3);
-        let (next, prev) = (faces[f][(j + 1) % 3], faces[f][(j + 2) % 3]);
+        let (next, prev) = (
+            ids.number(faces[f][(j + 1) % 3]),
+            ids.number(faces[f][(j + 2) % 3]),
+        );
         if next >= vv {
             out.push(u64::from(next) << 32 | u64::from(c));
         }
@@ -200,7 +282,7 @@ fn upper_sides(v: usize, faces: &[[u32; 3]], corners: &[u32], out: &mut Vec<u64>
     out.sort_unstable();
 }
 
-/// Each edge's face count (edges in order of (smaller, larger) vertex), each face's edge ids
+/// Each edge's face count (edges in order of (smaller, larger) vertex id), each face's edge ids
 /// and boundary-side bits. One parallel pass over blocks of vertices lists each vertex's
 /// sides to larger-numbered neighbours (in order), numbers its edges within the block, counts
 /// their faces and writes each side's block-local edge id into its face's slot (each side is
@@ -209,37 +291,17 @@ fn upper_sides(v: usize, faces: &[[u32; 3]], corners: &[u32], out: &mut Vec<u64>
 /// block of the side's smaller vertex) and sets the boundary bits.
 fn build_edges(lists: CornerLists, faces: &[[u32; 3]]) -> Edges {
     let vertex_count = lists.vertex_count();
-    let corner_offsets = &lists.offsets;
     let mut face_edges = vec![[0u32; 3]; faces.len()];
     let slots = as_atomic(face_edges.as_flattened_mut());
     // Per block of vertices: its edges' face counts.
     let counts: Vec<Vec<u8>> = (0..vertex_count.div_ceil(BLOCK))
         .into_par_iter()
         .map_init(Vec::new, |sides, b| {
-            let start = b * BLOCK;
-            let end = (start + BLOCK).min(vertex_count);
-            let n_sides = corner_offsets[end] - corner_offsets[start];
+            let (start, end) = (b * BLOCK, ((b + 1) * BLOCK).min(vertex_count));
+            let n_sides = lists.offsets[end] - lists.offsets[start];
             let mut n: Vec<u8> = Vec::with_capacity(n_sides as usize / 2 + 16);
             for v in start..end {
-                for f in lists.faces_of(v + prefetch::AHEAD) {
-                    prefetch::hint(faces.get(f));
-                    // The face's edge-id slots, written below (each face's three share a line
-                    // but at a line's end).
-                    prefetch::hint(slots.get(3 * f));
-                }
-                upper_sides(v, faces, lists.corners(v), sides);
-                let mut last = u32::MAX;
-                for &s in sides.iter() {
-                    let (w, side) = ((s >> 32) as u32, s as u32 as usize);
-                    if n.is_empty() || w != last {
-                        n.push(0);
-                        last = w;
-                    }
-                    let k = n.last_mut().expect("an edge was pushed");
-                    *k = k.saturating_add(1);
-                    // Each slot is written by the block of its side's smaller vertex only.
-                    slots[side].store((n.len() - 1) as u32, Ordering::Relaxed);
-                }
+                vertex_edges(v, &lists, faces, &SameNumbers, slots, sides, &mut n, 0);
             }
             n
         })
@@ -261,14 +323,166 @@ fn build_edges(lists: CornerLists, faces: &[[u32; 3]]) -> Edges {
             let mut bits = 0u8;
             for j in 0..3 {
                 let low = t[j].min(t[(j + 1) % 3]) as usize;
-                fe[j] += block_first[low / BLOCK];
-                bits |= u8::from(edge_faces[fe[j] as usize] == 1) << j;
+                bits |= u8::from(fe[j] & BOUNDARY_SLOT != 0) << j;
+                fe[j] = (fe[j] & !BOUNDARY_SLOT) + block_first[low / BLOCK];
             }
             bits
         })
         .collect();
     (edge_faces, face_edges, boundary_sides)
 }
+
+/// [`build_edges`] of faces that `order` renumbered, with the edges numbered as the file's
+/// vertex numbers order them (the same edges as `build_edges` of the faces in file numbers).
+/// The pass over blocks of vertices goes in the surface's order (the faces' locality), lists
+/// each vertex's sides to neighbours of larger file number, counts their faces and writes
+/// each side's rank among its vertex's edges into its slot; then each vertex's first edge is
+/// the sum of the edge counts of the vertices of smaller file number (a pass in file order),
+/// the face counts are laid out in file order, and the pass over the faces adds the first
+/// edge of the side's vertex of smaller file number.
+/// `file_of` is the order's [`VertexOrder::file_of`].
+fn build_edges_renumbered(lists: CornerLists, faces: &[[u32; 3]], file_of: &[u32]) -> Edges {
+    let number = |v: u32| file_of[v as usize];
+    let vertex_count = lists.vertex_count();
+    let mut face_edges = vec![[0u32; 3]; faces.len()];
+    let slots = as_atomic(face_edges.as_flattened_mut());
+    // Each vertex's number of edges to neighbours of larger file number, then (below) the
+    // first of its edges' face counts in the surface-order list.
+    let mut at = vec![0u32; vertex_count + 1];
+    let counts: Vec<Vec<u8>> = at[..vertex_count]
+        .par_chunks_mut(BLOCK)
+        .enumerate()
+        .map_init(Vec::new, |sides, (b, own)| {
+            let (start, end) = (b * BLOCK, b * BLOCK + own.len());
+            let n_sides = lists.offsets[end] - lists.offsets[start];
+            let mut n: Vec<u8> = Vec::with_capacity(n_sides as usize / 2 + 16);
+            for (v, k) in (start..end).zip(own.iter_mut()) {
+                let first = n.len();
+                vertex_edges(
+                    v,
+                    &lists,
+                    faces,
+                    &FileNumbers(file_of),
+                    slots,
+                    sides,
+                    &mut n,
+                    first,
+                );
+                *k = (n.len() - first) as u32;
+            }
+            n
+        })
+        .collect();
+    drop(lists);
+    let surface_of = crate::mesh::vertex_order::inverse(file_of);
+    // Each file vertex's first edge: the edges of the vertices before it in file order.
+    let mut file_first: Vec<u32> = surface_of
+        .par_iter()
+        .with_min_len(4096)
+        .map(|&v| at[v as usize])
+        .collect();
+    let mut total = 0u32;
+    for a in file_first.iter_mut() {
+        (*a, total) = (total, total + *a);
+    }
+    // `at`: each vertex's first face count in the blocks' lists end to end.
+    let mut sum = 0u32;
+    for a in at.iter_mut() {
+        (*a, sum) = (sum, sum + *a);
+    }
+    let surface_counts = counts.concat();
+    drop(counts);
+    // The face counts in file order, in parallel over runs of file vertices.
+    let mut edge_faces = vec![0u8; total as usize];
+    let mut runs: Vec<(usize, &mut [u8])> = Vec::with_capacity(vertex_count.div_ceil(BLOCK));
+    let mut rest: &mut [u8] = &mut edge_faces;
+    for u in (0..vertex_count).step_by(BLOCK) {
+        let end = file_first.get(u + BLOCK).map_or(total, |&e| e) - file_first[u];
+        let (run, tail) = rest.split_at_mut(end as usize);
+        runs.push((u, run));
+        rest = tail;
+    }
+    runs.into_par_iter().for_each(|(u0, run)| {
+        let mut out = 0;
+        for &v in &surface_of[u0..(u0 + BLOCK).min(vertex_count)] {
+            let c = &surface_counts[at[v as usize] as usize..at[v as usize + 1] as usize];
+            run[out..out + c.len()].copy_from_slice(c);
+            out += c.len();
+        }
+    });
+    drop((surface_counts, surface_of));
+    // Each surface vertex's first edge, where its face counts' first was.
+    let mut first_edge = at;
+    first_edge.truncate(vertex_count);
+    first_edge
+        .par_iter_mut()
+        .zip(file_of.par_iter())
+        .with_min_len(4096)
+        .for_each(|(e, &u)| *e = file_first[u as usize]);
+    drop(file_first);
+    let boundary_sides = face_edges
+        .par_iter_mut()
+        .zip(faces.par_iter())
+        .map(|(fe, t)| {
+            let mut bits = 0u8;
+            for j in 0..3 {
+                let (a, b) = (t[j], t[(j + 1) % 3]);
+                let low = if number(a) <= number(b) { a } else { b };
+                bits |= u8::from(fe[j] & BOUNDARY_SLOT != 0) << j;
+                fe[j] = (fe[j] & !BOUNDARY_SLOT) + first_edge[low as usize];
+            }
+            bits
+        })
+        .collect();
+    (edge_faces, face_edges, boundary_sides)
+}
+
+/// Vertex `v`'s edges to neighbours of larger number (`ids`), in order: each one's face count
+/// pushed to `n`, each of its sides' slot given its index in `n` less `slot_base`, with
+/// [`BOUNDARY_SLOT`] where it has one face (`sides` is a buffer). Asks the cache first for the faces and slots of the vertex [`prefetch::AHEAD`]
+/// of `v`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn vertex_edges(
+    v: usize,
+    lists: &CornerLists,
+    faces: &[[u32; 3]],
+    ids: &impl EdgeNumbers,
+    slots: &[AtomicU32],
+    sides: &mut Vec<u64>,
+    n: &mut Vec<u8>,
+    slot_base: usize,
+) {
+    for f in lists.faces_of(v + prefetch::AHEAD) {
+        prefetch::hint(faces.get(f));
+        // The face's edge-id slots, written below (each face's three share a line but at a
+        // line's end).
+        prefetch::hint(slots.get(3 * f));
+    }
+    upper_sides(v, faces, lists.corners(v), ids, sides);
+    let larger = |s: u64| (s >> 32) as u32;
+    let first = n.len();
+    for (i, &s) in sides.iter().enumerate() {
+        if i == 0 || larger(s) != larger(sides[i - 1]) {
+            n.push(0);
+        }
+        let k = n.last_mut().expect("an edge was pushed");
+        *k = k.saturating_add(1);
+    }
+    let mut e = first;
+    for (i, &s) in sides.iter().enumerate() {
+        if i > 0 && larger(s) != larger(sides[i - 1]) {
+            e += 1;
+        }
+        let boundary = if n[e] == 1 { BOUNDARY_SLOT } else { 0 };
+        // Each slot is written by the block of its side's smaller vertex only.
+        slots[s as u32 as usize].store((e - slot_base) as u32 | boundary, Ordering::Relaxed);
+    }
+}
+
+/// The bit of a side's slot that [`vertex_edges`] sets where the side's edge has one face
+/// (the ids it writes are below it).
+const BOUNDARY_SLOT: u32 = 1 << 31;
 
 /// `slots` seen as atomics, for a parallel pass in which each slot is stored to by one thread
 /// (relaxed stores: plain stores on x86-64 and ARM).

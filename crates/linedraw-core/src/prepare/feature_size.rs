@@ -6,7 +6,12 @@
 /// |curv2| of each, take the value of rank ⌊0.1 · count⌋ (an nth element), and return
 /// min(0.01 / that, 0.05 · bsphere_radius). Object units.
 pub fn feature_size(curv1: &[f32], curv2: &[f32], bsphere_radius: f32) -> f32 {
-    let nv = curv1.len();
+    feature_size_of(curv1.len(), |i| (curv1[i], curv2[i]), bsphere_radius)
+}
+
+/// [`feature_size`] of `nv` vertices whose principal curvatures (curv1, curv2) of vertex `i`
+/// (in the file's numbering, which rtsc's samples pick by) `curv(i)` reads.
+pub fn feature_size_of(nv: usize, curv: impl Fn(usize) -> (f32, f32), bsphere_radius: f32) -> f32 {
     let max_feature_size = 0.05 * bsphere_radius;
     if nv == 0 {
         return max_feature_size;
@@ -17,8 +22,9 @@ pub fn feature_size(curv1: &[f32], curv2: &[f32], bsphere_radius: f32) -> f32 {
     for _ in 0..nsamp {
         q = q.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
         let i = (q as usize) % nv;
-        samples.push(curv1[i].abs());
-        samples.push(curv2[i].abs());
+        let (k1, k2) = curv(i);
+        samples.push(k1.abs());
+        samples.push(k2.abs());
     }
     let which = (0.1f32 * samples.len() as f32) as usize;
     let (_, nth, _) = samples.select_nth_unstable_by(which, |a, b| a.total_cmp(b));

@@ -26,28 +26,32 @@ pub mod view_inputs;
 use crate::lines::Segment;
 use crate::mesh::Mesh;
 use crate::mesh::topology::{CornerLists, Topology};
+use crate::mesh::vertex_order::VertexOrder;
 use crate::prepare::bsphere::{Sphere, smallest_enclosing_sphere};
 use crate::prepare::curvature::{curvatures_with, dcurv_with};
 use crate::prepare::edges::EdgeLines;
 use crate::prepare::face_order::FaceParts;
-use crate::prepare::feature_size::feature_size;
+use crate::prepare::feature_size::feature_size_of;
 use crate::prepare::normals::{normalize_or_x, vertex_normals_and_areas_with};
 use crate::prepare::pointareas::{corner_areas, corner_weights, point_areas};
 use crate::prepare::view_inputs::ViewInputs;
 use crate::spatial::bvh::Bvh;
 use glam::Vec3;
+use rayon::prelude::*;
 use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
 /// A mesh with its per-vertex differential quantities, object space.
 #[derive(Clone, Debug, Default)]
 pub struct Surface {
-    /// Vertex positions, object space, in file order.
+    /// Vertex positions, object space, in the surface's vertex order (the file's, or the order
+    /// of first use: [`Topology::file_vertex_ids`]).
     positions: Vec<Vec3>,
-    /// Triangles, counter-clockwise, in file order. Invariant: every index is below
-    /// `positions.len()` (the preparation's first pass, [`CornerLists::build`], counts every
-    /// corner by a checked index and panics otherwise); the extraction's sign scan relies on
-    /// it to read unchecked.
+    /// Triangles (surface vertex ids), counter-clockwise, in file order. Invariant: every
+    /// index is below `positions.len()` (the preparation's first pass,
+    /// [`VertexOrder::first_use`] or else [`CornerLists::build`], reads every corner by a
+    /// checked index and panics otherwise); the extraction's sign scan relies on it to read
+    /// unchecked.
     faces: Vec<[u32; 3]>,
     /// Connectivity.
     topology: Topology,
@@ -137,7 +141,10 @@ impl PrepareStage {
 
 impl Surface {
     /// Prepares a mesh (in parallel on the current rayon pool). Results do not depend on the
-    /// number of threads.
+    /// number of threads. Where the mesh has [`Self::RENUMBER_MIN_VERTICES`] or more and the
+    /// file's vertex order is not the order the faces first use them in, the surface keeps
+    /// its vertices in the latter ([`Self::file_vertex_ids`]), for locality; nothing else
+    /// changes ([`Self::prepare_in_file_order`]).
     pub fn prepare(mesh: Mesh) -> Surface {
         Self::prepare_with_progress(mesh, |_| {})
     }
@@ -145,26 +152,81 @@ impl Surface {
     /// [`Self::prepare`], calling `progress` as each stage ([`PrepareStage`]) begins, in the
     /// order of [`PrepareStage::ALL`], each once, on the calling thread. The result is the
     /// same as `prepare`'s.
-    pub fn prepare_with_progress(mesh: Mesh, mut progress: impl FnMut(PrepareStage)) -> Surface {
+    pub fn prepare_with_progress(mesh: Mesh, progress: impl FnMut(PrepareStage)) -> Surface {
+        let renumber = mesh.vertex_count() >= Self::RENUMBER_MIN_VERTICES;
+        Self::prepare_in_order(mesh, renumber, progress)
+    }
+
+    /// The vertex count from which [`Self::prepare`] renumbers vertices that the file does not
+    /// list in order of first use (2^18: below it the per-vertex arrays mostly stay in the
+    /// cache, and the renumbering costs about what it saves; the 70k-face Stanford bunny
+    /// prepares 1 ms slower renumbered, the 4.4M-face bunny of three Loop levels faster).
+    pub const RENUMBER_MIN_VERTICES: usize = 1 << 18;
+
+    /// [`Self::prepare`] with the vertices renumbered in order of first use by the faces
+    /// wherever the file's order differs, whatever the mesh's size (see
+    /// [`Self::prepare_in_file_order`]).
+    pub fn prepare_in_first_use_order(mesh: Mesh) -> Surface {
+        Self::prepare_in_order(mesh, true, |_| {})
+    }
+
+    /// [`Self::prepare`] keeping the file's vertex order, so that the surface's per-vertex
+    /// arrays are indexed by the file's vertex ids ([`Self::file_vertex_ids`] is `None`).
+    /// [`Self::prepare`] renumbers the vertices of large meshes in order of first use by the
+    /// faces where the file's order differs, for locality ([`Self::prepare_in_first_use_order`]
+    /// at any size); all give the same values at each vertex, the same edges and the same
+    /// lines and drawings, bit for bit, and this one prepares large meshes whose vertex order
+    /// scatters more slowly.
+    pub fn prepare_in_file_order(mesh: Mesh) -> Surface {
+        Self::prepare_in_order(mesh, false, |_| {})
+    }
+
+    /// [`Self::prepare_with_progress`], renumbering the vertices in order of first use
+    /// ([`VertexOrder`]) where `renumber` is set, else keeping the file's order.
+    fn prepare_in_order(
+        mesh: Mesh,
+        renumber: bool,
+        mut progress: impl FnMut(PrepareStage),
+    ) -> Surface {
         let Mesh {
-            positions,
-            faces,
+            positions: file_positions,
+            mut faces,
             normals: file_normals,
             groups,
         } = mesh;
-        let nv = positions.len();
+        let nv = file_positions.len();
         let t0 = Instant::now();
         progress(PrepareStage::Topology);
-        // Stages with sequential parts run beside each other: the bounding sphere beside the
-        // vertex → corner lists. The edges come after the curvature passes have freed their
-        // temporaries, and before the view inputs: a lower peak of memory.
-        let (corners, (bsphere, bsphere_time)) = rayon::join(
-            || CornerLists::build(nv, &faces),
+        // Stages with sequential parts run beside each other: the bounding sphere (of the
+        // file's positions in the file's order, which its result depends on) beside the
+        // renumbering and the vertex → corner lists. The edges come after the curvature
+        // passes have freed their temporaries, and before the view inputs: a lower peak of
+        // memory.
+        let ((order, moved, corners), (bsphere, bsphere_time)) = rayon::join(
+            || {
+                let order = renumber
+                    .then(|| VertexOrder::renumber_first_use(nv, &mut faces))
+                    .flatten();
+                let moved = order.as_ref().map(|o| o.to_surface(&file_positions));
+                (order, moved, CornerLists::build(nv, &faces))
+            },
             || {
                 let t = Instant::now();
-                (smallest_enclosing_sphere(&positions), t.elapsed())
+                (smallest_enclosing_sphere(&file_positions), t.elapsed())
             },
         );
+        let positions = moved.unwrap_or(file_positions);
+        // The map from file to surface ids goes through the long passes (4 bytes a vertex),
+        // made again for the edges.
+        let file_of = order.map(|o| o.file_of);
+        let file_normals = match (file_normals, &file_of) {
+            (Some(n), Some(ids)) if n.len() == nv => Some(
+                ids.par_iter()
+                    .map(|&i| n[i as usize])
+                    .collect::<Vec<Vec3>>(),
+            ),
+            (n, _) => n,
+        };
         let t1 = Instant::now();
         progress(PrepareStage::Normals);
         let groups = groups.filter(|g| g.len() == faces.len());
@@ -201,9 +263,19 @@ impl Surface {
         progress(PrepareStage::ViewInputs);
         // The edges from the corner lists, which are dropped on the way: the few lines that
         // need them after the preparation make them again ([`Surface::corner_lists`]).
-        let topology = Topology::from_corners(corners, &faces);
+        let order = file_of.map(VertexOrder::from_file_of);
+        // rtsc's samples of vertices by their file numbers.
+        let (c1, c2) = (&curvature.curv1, &curvature.curv2);
+        let feature_size = feature_size_of(
+            nv,
+            |i| {
+                let v = order.as_ref().map_or(i, |o| o.surface_of[i] as usize);
+                (c1[v], c2[v])
+            },
+            bsphere.radius,
+        );
+        let topology = Topology::from_corners_numbered(corners, &faces, order);
         let edge_time = t4.elapsed();
-        let feature_size = feature_size(&curvature.curv1, &curvature.curv2, bsphere.radius);
         let view_inputs = ViewInputs::new(&positions, normals, curvature, dcurv);
         let t5 = Instant::now();
         Surface {
@@ -277,14 +349,37 @@ impl Surface {
         &self.intersections
     }
 
-    /// Vertex positions, object space, in file order.
+    /// Vertex positions, object space, in the surface's vertex order: the file's, or the
+    /// order of first use where the preparation renumbered the vertices
+    /// ([`Self::file_vertex_ids`]).
     pub fn positions(&self) -> &[Vec3] {
         &self.positions
     }
 
-    /// Triangles (vertex ids), counter-clockwise, in file order.
+    /// Triangles (surface vertex ids, [`Self::positions`]' indices), counter-clockwise, in
+    /// file order.
     pub fn faces(&self) -> &[[u32; 3]] {
         &self.faces
+    }
+
+    /// For each surface vertex, its index in the file, where the preparation renumbered the
+    /// vertices in order of first use by the faces (for locality: [`crate::mesh::vertex_order`]);
+    /// `None` where the surface keeps the file's order. Every per-vertex array of the surface
+    /// ([`Self::positions`], [`Self::view_inputs`]) is in the surface's order; faces keep the
+    /// file's order, and edges are numbered by the file's vertex ids either way (so that face
+    /// and edge ids in segments are the file's).
+    pub fn file_vertex_ids(&self) -> Option<&[u32]> {
+        self.topology.file_vertex_ids()
+    }
+
+    /// The surface vertex of each file vertex, in file order (the inverse of
+    /// [`Self::file_vertex_ids`]; `0..n` where the surface keeps the file's order): reads
+    /// per-vertex arrays in the file's order, `positions()[order[i]]` for file vertex `i`.
+    pub fn vertices_in_file_order(&self) -> Vec<u32> {
+        match self.file_vertex_ids() {
+            Some(ids) => crate::mesh::vertex_order::inverse(ids),
+            None => (0..self.vertex_count() as u32).collect(),
+        }
     }
 
     /// Connectivity.

@@ -437,7 +437,8 @@ fn runs_along_edge(s: &Segment) -> bool {
         || (s.kind == LineType::Silhouette && s.edge[0] == s.edge[1] && s.edge[0] != NO_EDGE)
 }
 
-/// The mesh vertices at `p[0]` and `p[1]` of a boundary segment: the segment lies on face side
+/// The mesh vertices at `p[0]` and `p[1]` of a boundary segment, by their file numbers
+/// ([`Topology::file_number`], which order the chains' keys): the segment lies on face side
 /// j (corner j to corner j + 1) where `face_edges[face][j]` is its edge, from the face's
 /// corner j to its corner j + 1.
 fn boundary_vertices(s: &Segment, topo: &Topology, faces: &[[u32; 3]]) -> Option<[u32; 2]> {
@@ -445,7 +446,7 @@ fn boundary_vertices(s: &Segment, topo: &Topology, faces: &[[u32; 3]]) -> Option
     let fe = topo.face_edges.get(s.face as usize)?;
     let t = faces.get(s.face as usize)?;
     let j = fe.iter().position(|&x| x == e)?;
-    Some([t[j], t[(j + 1) % 3]])
+    Some([t[j], t[(j + 1) % 3]].map(|v| topo.file_number(v)))
 }
 
 /// Sort key of a joint or end key: [`NONE`] (a trimmed end) sorts last.

@@ -14,13 +14,15 @@ pub(crate) fn curvature(a: CurvatureArgs) -> Result<()> {
     out.push_str(
         "index\tx\ty\tz\tnx\tny\tnz\tcurv1\tcurv2\tp1x\tp1y\tp1z\tp2x\tp2y\tp2z\td0\td1\td2\td3\n",
     );
-    for i in 0..s.vertex_count() {
+    // Rows in the file's vertex order, numbered as the file numbers them.
+    for (i, v) in s.vertices_in_file_order().into_iter().enumerate() {
+        let v = v as usize;
         let (p, n, d1, d2, d) = (
-            s.positions()[i],
-            c.normal(i),
-            c.pdir1(i),
-            c.pdir2(i),
-            c.dcurv(i),
+            s.positions()[v],
+            c.normal(v),
+            c.pdir1(v),
+            c.pdir2(v),
+            c.dcurv(v),
         );
         let _ = writeln!(
             out,
@@ -31,8 +33,8 @@ pub(crate) fn curvature(a: CurvatureArgs) -> Result<()> {
             n.x,
             n.y,
             n.z,
-            c.curv1()[i],
-            c.curv2()[i],
+            c.curv1()[v],
+            c.curv2()[v],
             d1.x,
             d1.y,
             d1.z,
