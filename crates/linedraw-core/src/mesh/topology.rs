@@ -316,19 +316,9 @@ fn build_edges(lists: CornerLists, faces: &[[u32; 3]]) -> Edges {
         edge_faces.extend_from_slice(n);
     }
     drop(counts);
-    let boundary_sides = face_edges
-        .par_iter_mut()
-        .zip(faces.par_iter())
-        .map(|(fe, t)| {
-            let mut bits = 0u8;
-            for j in 0..3 {
-                let low = t[j].min(t[(j + 1) % 3]) as usize;
-                bits |= u8::from(fe[j] & BOUNDARY_SLOT != 0) << j;
-                fe[j] = (fe[j] & !BOUNDARY_SLOT) + block_first[low / BLOCK];
-            }
-            bits
-        })
-        .collect();
+    let boundary_sides = global_ids(&mut face_edges, faces, |a, b| {
+        block_first[a.min(b) as usize / BLOCK]
+    });
     (edge_faces, face_edges, boundary_sides)
 }
 
@@ -420,21 +410,33 @@ fn build_edges_renumbered(lists: CornerLists, faces: &[[u32; 3]], file_of: &[u32
         .with_min_len(4096)
         .for_each(|(e, &u)| *e = file_first[u as usize]);
     drop(file_first);
-    let boundary_sides = face_edges
+    let boundary_sides = global_ids(&mut face_edges, faces, |a, b| {
+        first_edge[if number(a) <= number(b) { a } else { b } as usize]
+    });
+    (edge_faces, face_edges, boundary_sides)
+}
+
+/// The last pass of the edge builds: each side's slot (an id local to its smaller vertex's
+/// block or vertex, with [`BOUNDARY_SLOT`]) made the global id by adding `first(a, b)`, the
+/// first edge of that block or vertex for the side from `a` to `b`; returns each face's
+/// boundary-side bits.
+fn global_ids(
+    face_edges: &mut [[u32; 3]],
+    faces: &[[u32; 3]],
+    first: impl Fn(u32, u32) -> u32 + Sync,
+) -> Vec<u8> {
+    face_edges
         .par_iter_mut()
         .zip(faces.par_iter())
         .map(|(fe, t)| {
             let mut bits = 0u8;
             for j in 0..3 {
-                let (a, b) = (t[j], t[(j + 1) % 3]);
-                let low = if number(a) <= number(b) { a } else { b };
                 bits |= u8::from(fe[j] & BOUNDARY_SLOT != 0) << j;
-                fe[j] = (fe[j] & !BOUNDARY_SLOT) + first_edge[low as usize];
+                fe[j] = (fe[j] & !BOUNDARY_SLOT) + first(t[j], t[(j + 1) % 3]);
             }
             bits
         })
-        .collect();
-    (edge_faces, face_edges, boundary_sides)
+        .collect()
 }
 
 /// Vertex `v`'s edges to neighbours of larger number (`ids`), in order: each one's face count
