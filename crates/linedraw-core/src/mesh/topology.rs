@@ -129,12 +129,7 @@ impl Topology {
             None => (build_edges(lists, faces), None),
             Some(o) => {
                 assert_eq!(o.vertex_count(), vertex_count, "an order of these vertices");
-                // The inverse map is made again once the corner lists are gone: a lower peak.
-                let file_of = o.file_of;
-                (
-                    build_edges_renumbered(lists, faces, &file_of),
-                    Some(file_of),
-                )
+                (build_edges_renumbered(lists, faces, &o), Some(o.file_of))
             }
         };
         Topology {
@@ -224,36 +219,9 @@ type Edges = (Vec<u8>, Vec<[u32; 3]>, Vec<u8>);
 /// Vertices per parallel block of the edge construction.
 const BLOCK: usize = 1024;
 
-/// The vertex numbers the edges are numbered by (in order of (smaller, larger) number): the
-/// faces' own ids ([`SameNumbers`]) or the file's before a [`VertexOrder`] renumbered them.
-trait EdgeNumbers: Sync {
-    /// The number of vertex `v` (a face's id).
-    fn number(&self, v: u32) -> u32;
-}
-
-/// Edges numbered by the faces' own vertex ids.
-struct SameNumbers;
-
-impl EdgeNumbers for SameNumbers {
-    #[inline(always)]
-    fn number(&self, v: u32) -> u32 {
-        v
-    }
-}
-
-/// Edges numbered by the file's vertex ids (`.0`, a [`VertexOrder::file_of`]): the faces
-/// hold surface ids.
-struct FileNumbers<'a>(&'a [u32]);
-
-impl EdgeNumbers for FileNumbers<'_> {
-    #[inline(always)]
-    fn number(&self, v: u32) -> u32 {
-        self.0[v as usize]
-    }
-}
-
-/// Each face side at vertex `v` that `v` is the smaller vertex of by the numbers `ids` gives
-/// (a side from a vertex to itself once), as `(larger vertex's number, side)` with the side
+/// Each face side at vertex `v` that `v` is the smaller vertex of by the numbers `number`
+/// gives (the faces' own ids, or the file's before a [`VertexOrder`] renumbered them; a side
+/// from a vertex to itself once), as `(larger vertex's number, side)` with the side
 /// numbered `3 * face + j` (face `face`'s side j, from its corner j to corner j + 1), sorted
 /// by the larger vertex: corner j of a face starts side j (to the next corner) and ends side
 /// j + 2 (from the previous one).
@@ -261,17 +229,14 @@ fn upper_sides(
     v: usize,
     faces: &[[u32; 3]],
     corners: &[u32],
-    ids: &impl EdgeNumbers,
+    number: impl Fn(u32) -> u32,
     out: &mut Vec<u64>,
 ) {
     out.clear();
-    let vv = ids.number(v as u32);
+    let vv = number(v as u32);
     for &c in corners {
         let (f, j) = (c as usize / 3, c as usize % 3);
-        let (next, prev) = (
-            ids.number(faces[f][(j + 1) % 3]),
-            ids.number(faces[f][(j + 2) % 3]),
-        );
+        let (next, prev) = (number(faces[f][(j + 1) % 3]), number(faces[f][(j + 2) % 3]));
         if next >= vv {
             out.push(u64::from(next) << 32 | u64::from(c));
         }
@@ -301,7 +266,7 @@ fn build_edges(lists: CornerLists, faces: &[[u32; 3]]) -> Edges {
             let n_sides = lists.offsets[end] - lists.offsets[start];
             let mut n: Vec<u8> = Vec::with_capacity(n_sides as usize / 2 + 16);
             for v in start..end {
-                vertex_edges(v, &lists, faces, &SameNumbers, slots, sides, &mut n, 0);
+                vertex_edges(v, &lists, faces, |w| w, slots, sides, &mut n, 0);
             }
             n
         })
@@ -330,8 +295,8 @@ fn build_edges(lists: CornerLists, faces: &[[u32; 3]]) -> Edges {
 /// the sum of the edge counts of the vertices of smaller file number (a pass in file order),
 /// the face counts are laid out in file order, and the pass over the faces adds the first
 /// edge of the side's vertex of smaller file number.
-/// `file_of` is the order's [`VertexOrder::file_of`].
-fn build_edges_renumbered(lists: CornerLists, faces: &[[u32; 3]], file_of: &[u32]) -> Edges {
+fn build_edges_renumbered(lists: CornerLists, faces: &[[u32; 3]], order: &VertexOrder) -> Edges {
+    let (file_of, surface_of) = (&order.file_of, &order.surface_of);
     let number = |v: u32| file_of[v as usize];
     let vertex_count = lists.vertex_count();
     let mut face_edges = vec![[0u32; 3]; faces.len()];
@@ -348,38 +313,22 @@ fn build_edges_renumbered(lists: CornerLists, faces: &[[u32; 3]], file_of: &[u32
             let mut n: Vec<u8> = Vec::with_capacity(n_sides as usize / 2 + 16);
             for (v, k) in (start..end).zip(own.iter_mut()) {
                 let first = n.len();
-                vertex_edges(
-                    v,
-                    &lists,
-                    faces,
-                    &FileNumbers(file_of),
-                    slots,
-                    sides,
-                    &mut n,
-                    first,
-                );
+                vertex_edges(v, &lists, faces, number, slots, sides, &mut n, first);
                 *k = (n.len() - first) as u32;
             }
             n
         })
         .collect();
     drop(lists);
-    let surface_of = crate::mesh::vertex_order::inverse(file_of);
     // Each file vertex's first edge: the edges of the vertices before it in file order.
     let mut file_first: Vec<u32> = surface_of
         .par_iter()
         .with_min_len(4096)
         .map(|&v| at[v as usize])
         .collect();
-    let mut total = 0u32;
-    for a in file_first.iter_mut() {
-        (*a, total) = (total, total + *a);
-    }
+    let total = exclusive_sums(&mut file_first);
     // `at`: each vertex's first face count in the blocks' lists end to end.
-    let mut sum = 0u32;
-    for a in at.iter_mut() {
-        (*a, sum) = (sum, sum + *a);
-    }
+    exclusive_sums(&mut at);
     let surface_counts = counts.concat();
     drop(counts);
     // The face counts in file order, in parallel over runs of file vertices.
@@ -400,7 +349,7 @@ fn build_edges_renumbered(lists: CornerLists, faces: &[[u32; 3]], file_of: &[u32
             out += c.len();
         }
     });
-    drop((surface_counts, surface_of));
+    drop(surface_counts);
     // Each surface vertex's first edge, where its face counts' first was.
     let mut first_edge = at;
     first_edge.truncate(vertex_count);
@@ -414,6 +363,15 @@ fn build_edges_renumbered(lists: CornerLists, faces: &[[u32; 3]], file_of: &[u32
         first_edge[if number(a) <= number(b) { a } else { b } as usize]
     });
     (edge_faces, face_edges, boundary_sides)
+}
+
+/// Each count of `counts` replaced by the sum of those before it; returns the sum of all.
+fn exclusive_sums(counts: &mut [u32]) -> u32 {
+    let mut sum = 0u32;
+    for a in counts.iter_mut() {
+        (*a, sum) = (sum, sum + *a);
+    }
+    sum
 }
 
 /// The last pass of the edge builds: each side's slot (an id local to its smaller vertex's
@@ -439,7 +397,7 @@ fn global_ids(
         .collect()
 }
 
-/// Vertex `v`'s edges to neighbours of larger number (`ids`), in order: each one's face count
+/// Vertex `v`'s edges to neighbours of larger number (`number`, as [`upper_sides`]), in order: each one's face count
 /// pushed to `n`, each of its sides' slot given its index in `n` less `slot_base`, with
 /// [`BOUNDARY_SLOT`] where it has one face (`sides` is a buffer). Asks the cache first for the faces and slots of the vertex [`prefetch::AHEAD`]
 /// of `v`.
@@ -449,7 +407,7 @@ fn vertex_edges(
     v: usize,
     lists: &CornerLists,
     faces: &[[u32; 3]],
-    ids: &impl EdgeNumbers,
+    number: impl Fn(u32) -> u32,
     slots: &[AtomicU32],
     sides: &mut Vec<u64>,
     n: &mut Vec<u8>,
@@ -461,7 +419,7 @@ fn vertex_edges(
         // line's end).
         prefetch::hint(slots.get(3 * f));
     }
-    upper_sides(v, faces, lists.corners(v), ids, sides);
+    upper_sides(v, faces, lists.corners(v), number, sides);
     let larger = |s: u64| (s >> 32) as u32;
     let first = n.len();
     for (i, &s) in sides.iter().enumerate() {

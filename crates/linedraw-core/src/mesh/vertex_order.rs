@@ -94,28 +94,9 @@ impl VertexOrder {
         }
     }
 
-    /// The order whose [`Self::file_of`] is `file_of` (a permutation of `0..n`), its inverse
-    /// made again (in parallel): a caller may keep the one map through a long pass and make
-    /// the other when needed.
-    pub fn from_file_of(file_of: Vec<u32>) -> VertexOrder {
-        VertexOrder {
-            surface_of: inverse(&file_of),
-            file_of,
-        }
-    }
-
     /// Number of vertices.
     pub fn vertex_count(&self) -> usize {
         self.file_of.len()
-    }
-
-    /// `faces` renumbered in place to surface vertices (in parallel).
-    pub fn renumber_faces(&self, faces: &mut [[u32; 3]]) {
-        let s = &self.surface_of;
-        faces
-            .par_iter_mut()
-            .with_min_len(4096)
-            .for_each(|f| *f = f.map(|v| s[v as usize]));
     }
 
     /// A per-vertex array in file order, `values`, put in surface order (in parallel).
@@ -221,8 +202,10 @@ mod tests {
             }
             // Renumbered, the faces are in first-use order, and name the same points.
             let pos: Vec<u32> = (0..nv as u32).map(|v| v * 7).collect();
-            let mut renumbered = faces.clone();
-            o.renumber_faces(&mut renumbered);
+            let renumbered: Vec<[u32; 3]> = faces
+                .iter()
+                .map(|f| f.map(|v| o.surface_of[v as usize]))
+                .collect();
             assert!(VertexOrder::first_use(nv, &renumbered).is_none());
             // The one-pass renumbering: the same order and faces.
             let mut in_place = faces.clone();
@@ -238,7 +221,7 @@ mod tests {
                 assert_eq!(a.map(|v| pos[v as usize]), b.map(|v| moved[v as usize]));
             }
             assert_eq!(o.to_file(&moved), pos);
-            assert_eq!(VertexOrder::from_file_of(o.file_of.clone()), o);
+            assert_eq!(inverse(&o.file_of), o.surface_of);
         }
     }
 

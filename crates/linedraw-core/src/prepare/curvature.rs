@@ -22,7 +22,9 @@
 
 use crate::mesh::topology::CornerLists;
 use crate::prefetch;
-use crate::prepare::face_order::{FaceParts, Later, add_later, add_term, as_atomic_f32, in_parts};
+use crate::prepare::face_order::{
+    FaceParts, Later, add_later, add_or_keep, as_atomic_f32, in_parts,
+};
 use crate::prepare::lanes::{self, D, F, LANES, M, V3, avx2_twin, gather, lane_items};
 use crate::prepare::normals::normalize_or_x;
 use glam::Vec3;
@@ -434,20 +436,11 @@ fn add_terms<const N: usize>(
             continue;
         }
         for j in 0..3 {
-            let v = f[l][j] as usize;
             let mut term = [0.0f32; N];
             for q in 0..N {
                 term[q] = wt[j] * terms[j][q].0[l];
             }
-            // The vertex's first corner: in this part or an earlier one (it has one here).
-            if first[v] >= own_from {
-                add_term(acc, v, term);
-            } else {
-                later.push(Later {
-                    vertex: v as u32,
-                    term,
-                });
-            }
+            add_or_keep(acc, first, own_from, f[l][j], term, later);
         }
     }
 }

@@ -154,6 +154,25 @@ pub(crate) fn add_term<const N: usize>(acc: &[AtomicU32], v: usize, term: [f32; 
     }
 }
 
+/// Adds `term` to vertex `v`'s sums in `acc` ([`add_term`]) where the vertex's first corner,
+/// `first[v]`, is at `own_from` or later (in this part), else keeps it in `later` (an earlier
+/// part holds the vertex's first corner: it has one here or before).
+#[inline(always)]
+pub(crate) fn add_or_keep<const N: usize>(
+    acc: &[AtomicU32],
+    first: &[u32],
+    own_from: u32,
+    v: u32,
+    term: [f32; N],
+    later: &mut Vec<Later<N>>,
+) {
+    if first[v as usize] >= own_from {
+        add_term(acc, v as usize, term);
+    } else {
+        later.push(Later { vertex: v, term });
+    }
+}
+
 /// `sums` as atomics, for a pass in which each is added to by one thread at a time (relaxed
 /// loads and stores of the f32 bits: plain moves on x86-64 and ARM).
 pub(crate) fn as_atomic_f32(sums: &mut [f32]) -> &[AtomicU32] {

@@ -37,7 +37,6 @@ use crate::prepare::pointareas::{corner_areas, corner_weights, point_areas};
 use crate::prepare::view_inputs::ViewInputs;
 use crate::spatial::bvh::Bvh;
 use glam::Vec3;
-use rayon::prelude::*;
 use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
@@ -49,9 +48,9 @@ pub struct Surface {
     positions: Vec<Vec3>,
     /// Triangles (surface vertex ids), counter-clockwise, in file order. Invariant: every
     /// index is below `positions.len()` (the preparation's first pass,
-    /// [`VertexOrder::first_use`] or else [`CornerLists::build`], reads every corner by a
-    /// checked index and panics otherwise); the extraction's sign scan relies on it to read
-    /// unchecked.
+    /// [`VertexOrder::renumber_first_use`] or else [`CornerLists::build`], reads every corner
+    /// by a checked index and panics otherwise); the extraction's sign scan relies on it to
+    /// read unchecked.
     faces: Vec<[u32; 3]>,
     /// Connectivity.
     topology: Topology,
@@ -216,15 +215,8 @@ impl Surface {
             },
         );
         let positions = moved.unwrap_or(file_positions);
-        // The map from file to surface ids goes through the long passes (4 bytes a vertex),
-        // made again for the edges.
-        let file_of = order.map(|o| o.file_of);
-        let file_normals = match (file_normals, &file_of) {
-            (Some(n), Some(ids)) if n.len() == nv => Some(
-                ids.par_iter()
-                    .map(|&i| n[i as usize])
-                    .collect::<Vec<Vec3>>(),
-            ),
+        let file_normals = match (file_normals, &order) {
+            (Some(n), Some(o)) if n.len() == nv => Some(o.to_surface(&n)),
             (n, _) => n,
         };
         let t1 = Instant::now();
@@ -263,7 +255,6 @@ impl Surface {
         progress(PrepareStage::ViewInputs);
         // The edges from the corner lists, which are dropped on the way: the few lines that
         // need them after the preparation make them again ([`Surface::corner_lists`]).
-        let order = file_of.map(VertexOrder::from_file_of);
         // rtsc's samples of vertices by their file numbers.
         let (c1, c2) = (&curvature.curv1, &curvature.curv2);
         let feature_size = feature_size_of(

@@ -4,7 +4,9 @@
 
 use crate::mesh::topology::CornerLists;
 use crate::prefetch;
-use crate::prepare::face_order::{FaceParts, Later, add_later, add_term, as_atomic_f32, in_parts};
+use crate::prepare::face_order::{
+    FaceParts, Later, add_later, add_or_keep, as_atomic_f32, in_parts,
+};
 use crate::prepare::lanes::{LANES, avx2_twin, gather, lane_items};
 use crate::prepare::pointareas::face_corner_areas;
 use glam::Vec3;
@@ -139,12 +141,7 @@ fn normals_part(a: &NormalsInputs, lo: usize, fs: &[[u32; 3]], later: &mut Vec<L
             }
             for j in 0..3 {
                 let term = [0, 1, 2, 3].map(|q| terms[j][q][l]);
-                let v = t[j] as usize;
-                if a.first[v] >= own_from {
-                    add_term(a.acc, v, term);
-                } else {
-                    later.push(Later { vertex: t[j], term });
-                }
+                add_or_keep(a.acc, a.first, own_from, t[j], term, later);
             }
         }
     }
