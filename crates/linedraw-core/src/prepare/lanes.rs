@@ -146,12 +146,16 @@ impl F {
         }
         M(out)
     }
-    /// Whether each lane is finite.
+    /// Whether each lane is finite (`f32::is_finite`), as `x - x == 0` (zero for every finite
+    /// x, NaN for an infinity or a NaN): a subtraction and a compare, which vectorise, where
+    /// the compiler turns `is_finite` into a test of the bits lane by lane in integer registers.
     #[inline(always)]
+    #[allow(clippy::eq_op)] // x - x is the finiteness test itself, not a zero
     pub fn is_finite(self) -> M {
         let mut out = [false; LANES];
         for i in 0..LANES {
-            out[i] = self.0[i].is_finite();
+            let x = self.0[i];
+            out[i] = x - x == 0.0;
         }
         M(out)
     }
@@ -172,12 +176,16 @@ impl D {
         }
         F(out)
     }
-    /// Whether each lane is positive and finite (`x > 0.0 && x.is_finite()`).
+    /// Whether each lane is positive and finite (`x > 0.0 && x.is_finite()`), as
+    /// `(x > 0) & (x - x == 0)`: see [`F::is_finite`] (the compiler turns the first form into
+    /// a test of the bits, lane by lane in integer registers).
     #[inline(always)]
+    #[allow(clippy::eq_op)] // x - x is the finiteness test itself, not a zero
     pub fn positive_finite(self) -> M {
         let mut out = [false; LANES];
         for i in 0..LANES {
-            out[i] = self.0[i] > 0.0 && self.0[i].is_finite();
+            let x = self.0[i];
+            out[i] = (x > 0.0) & (x - x == 0.0);
         }
         M(out)
     }
@@ -400,6 +408,35 @@ pub(crate) mod tests {
 
     fn same(a: f32, b: f32) -> bool {
         a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
+    }
+
+    #[test]
+    fn finiteness_tests_match_std_on_every_kind_of_float() {
+        let specials = [
+            0.0,
+            -0.0,
+            f64::MIN_POSITIVE,
+            f64::MIN_POSITIVE / 4.0, // subnormal
+            -f64::MIN_POSITIVE / 4.0,
+            1.0,
+            -1.0,
+            f64::MAX,
+            -f64::MAX,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            -f64::NAN,
+            f64::from(f32::MAX) * 2.0, // finite in f64, infinite once rounded to f32
+        ];
+        for x in specials
+            .into_iter()
+            .chain(floats(7, 400).into_iter().map(f64::from))
+        {
+            let d = D::splat(x).positive_finite();
+            assert_eq!(d.0, [x > 0.0 && x.is_finite(); LANES], "{x}");
+            let y = x as f32;
+            assert_eq!(F::splat(y).is_finite().0, [y.is_finite(); LANES], "{y}");
+        }
     }
 
     #[test]

@@ -10,6 +10,7 @@ use crate::prepare::view_inputs::ViewInputs;
 use crate::view::camera::{View, Viewpoint};
 use glam::Vec3;
 use rayon::prelude::*;
+use std::mem::MaybeUninit;
 
 /// Vertices per parallel work item.
 const CHUNK: usize = 2048;
@@ -162,28 +163,44 @@ fn fields_chunk<'a>(
     };
     // Three loops over the chunk, each a shorter chain of dependent operations than the whole
     // (so the processor overlaps more of them): the unit view vectors, then their
-    // projections (in place of the vectors), then the rest.
-    let mut proj = [[0.0f32; CHUNK]; 3];
+    // projections (in place of the vectors), then the rest. The scratch rows are left
+    // uninitialised (zeroing them cost a 24 KiB memset a chunk, about as many instructions as
+    // the kernel): the first loop writes every one of their first `n` entries, the later
+    // loops read only those.
+    let mut proj = [[MaybeUninit::<f32>::uninit(); CHUNK]; 3];
     let [pn, pu, pw] = &mut proj;
     let (pn, pu, pw) = (&mut pn[..n], &mut pu[..n], &mut pw[..n]);
     for i in 0..n {
         // v = normalize(c - p) for perspective, the constant direction otherwise.
         let v = Vec3::new(eye.x - px[i], eye.y - py[i], eye.z - pz[i]);
         let v = v * (persp / v.length()) + dir;
-        [pn[i], pu[i], pw[i]] = [v.x, v.y, v.z];
+        [pn[i], pu[i], pw[i]] = [v.x, v.y, v.z].map(MaybeUninit::new);
     }
+    // SAFETY (both loops below): entry i < n of each row was written by the first loop.
     for i in 0..n {
-        let v = Vec3::new(pn[i], pu[i], pw[i]);
+        let v = unsafe {
+            Vec3::new(
+                pn[i].assume_init(),
+                pu[i].assume_init(),
+                pw[i].assume_init(),
+            )
+        };
         // pdir2 = normal × pdir1 ([`ViewInputs::pdir2`]).
         let (nrm, d1) = (
             Vec3::new(nx[i], ny[i], nz[i]),
             Vec3::new(ax[i], ay[i], az[i]),
         );
-        [pn[i], pu[i], pw[i]] = view_projections(v, nrm, d1, nrm.cross(d1));
+        [pn[i], pu[i], pw[i]] = view_projections(v, nrm, d1, nrm.cross(d1)).map(MaybeUninit::new);
     }
     for i in 0..n {
         let f = view_from_projections(
-            [pn[i], pu[i], pw[i]],
+            unsafe {
+                [
+                    pn[i].assume_init(),
+                    pu[i].assume_init(),
+                    pw[i].assume_init(),
+                ]
+            },
             k1[i],
             k2[i],
             [c0[i], c1[i], c2[i], c3[i]],
