@@ -468,3 +468,45 @@ fn write_ply_round_trips_a_shared_model() {
     let bytes = write_ply(&m);
     assert_eq!(parse(&bytes, Format::Ply), m);
 }
+
+// ---------------------------------------------------------------------------------------------
+// How files are read: mapped from `FileBytes::MAP_FROM` bytes, read below.
+
+/// A binary PLY of a strip of `n` triangles over `n + 2` vertices (distinct positions).
+fn strip(n: u32) -> Mesh {
+    let positions = (0..n + 2)
+        .map(|i| v(i as f32 * 0.5, (i % 2) as f32, (i % 7) as f32 * 0.25))
+        .collect();
+    let faces = (0..n).map(|i| [i, i + 1, i + 2]).collect();
+    Mesh::new(positions, faces)
+}
+
+#[test]
+fn mapped_and_read_files_give_the_bytes_and_meshes_of_the_file() {
+    use linedraw_core::io::FileBytes;
+    let dir = temp_dir("mapped");
+    // 100k triangles: about 2.4 MB, mapped; 1k: 24 kB, read.
+    for (n, mapped) in [(100_000, true), (1_000, false)] {
+        let mesh = strip(n);
+        let path = dir.join(format!("strip-{n}.ply"));
+        std::fs::write(&path, write_ply(&mesh)).unwrap();
+        let on_disk = std::fs::read(&path).unwrap();
+        assert_eq!(on_disk.len() as u64 >= FileBytes::MAP_FROM, mapped);
+        let bytes = FileBytes::open(&path).unwrap();
+        assert_eq!(matches!(bytes, FileBytes::Mapped(_)), mapped, "{n}");
+        assert_eq!(&*bytes, &on_disk[..]);
+        drop(bytes);
+        let loaded = load(&path).unwrap();
+        assert_eq!(loaded.positions, mesh.positions);
+        assert_eq!(loaded.faces, mesh.faces);
+        // The input is left as it was.
+        assert_eq!(std::fs::read(&path).unwrap(), on_disk);
+    }
+    // A directory and a missing file are errors naming the path, not a map.
+    for bad in [dir.clone(), dir.join("missing.ply")] {
+        assert!(FileBytes::open(&bad).is_err());
+        let e = load(&bad).unwrap_err().to_string();
+        assert!(e.contains(&*bad.to_string_lossy()), "{e}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

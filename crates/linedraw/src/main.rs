@@ -40,7 +40,7 @@ fn main() -> ExitCode {
         return match cmd::view::view(a) {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => {
-                eprintln!("linedraw: {e:#}");
+                eprintln!("linedraw: {}", report(&e));
                 ExitCode::FAILURE
             }
         };
@@ -62,7 +62,7 @@ fn main() -> ExitCode {
     match pool.install(|| cmd::run(cli.command)) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("linedraw: {e:#}");
+            eprintln!("linedraw: {}", report(&e));
             // `batch` tells how many drawings failed (or 101: it could not start).
             match e.downcast_ref::<cmd::batch::BatchExit>() {
                 Some(b) => ExitCode::from(b.code),
@@ -70,4 +70,21 @@ fn main() -> ExitCode {
             }
         }
     }
+}
+
+/// An error and its causes, joined by ": ", each cause left out where the message before it
+/// already ends with it (a library error that shows its source in its own message, as
+/// `LoadError::Io` does, would otherwise print it twice).
+fn report(e: &anyhow::Error) -> String {
+    let mut out = String::new();
+    for cause in e.chain() {
+        let msg = cause.to_string();
+        if !out.ends_with(&msg) {
+            if !out.is_empty() {
+                out.push_str(": ");
+            }
+            out.push_str(&msg);
+        }
+    }
+    out
 }

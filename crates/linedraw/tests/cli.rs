@@ -178,7 +178,10 @@ fn bad_input_and_usage_errors() {
     // A missing file: exit 1, the file named.
     let o = linedraw(&["info", "/nonexistent/x.ply"]);
     assert_eq!(o.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("/nonexistent/x.ply"));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("/nonexistent/x.ply"), "{err}");
+    // The system's reason once, not again as the error's cause.
+    assert_eq!(err.matches("os error 2").count(), 1, "{err}");
     // A truncated PLY: exit 1, file and element named, no output file written.
     let bad = d.join("bad.ply");
     std::fs::write(&bad, "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n").unwrap();

@@ -239,7 +239,8 @@ pub const DEFAULT_MODEL: &str = "builtin:swirl";
 
 /// Loads a mesh file.
 ///
-/// The whole file is read into memory once. The format is chosen by the extension
+/// The whole file is read once: a regular file of [`FileBytes::MAP_FROM`] bytes or more through
+/// a read-only memory map ([`FileBytes`]), any other (smaller, a pipe, a device) into memory. The format is chosen by the extension
 /// (case-insensitive `.ply`, `.obj`, `.off`, `.stl`, `.gltf`, `.glb`) or, when the extension is
 /// none of those, by the contents ([`Format::detect`]). Positions are in the file's units and
 /// frame (for glTF, the scene's: node transforms applied).
@@ -254,7 +255,7 @@ pub fn load(path: &Path) -> Result<Mesh, LoadError> {
 
 /// [`load`], with what loading noticed ([`LoadReport`]).
 pub fn load_with_report(path: &Path) -> Result<(Mesh, LoadReport), LoadError> {
-    let bytes = std::fs::read(path).map_err(|source| LoadError::Io {
+    let bytes = FileBytes::open(path).map_err(|source| LoadError::Io {
         path: path.to_path_buf(),
         source,
     })?;
@@ -264,6 +265,59 @@ pub fn load_with_report(path: &Path) -> Result<(Mesh, LoadReport), LoadError> {
             path: path.to_path_buf(),
         })?;
     load_bytes_with_report(&bytes, format, path)
+}
+
+/// The bytes of an input file: a read-only memory map of a regular file of
+/// [`Self::MAP_FROM`] bytes or more, else the file read into memory.
+///
+/// A map costs no copy and no fresh memory: the parser reads the page cache's own pages. On a
+/// virtual machine that hands freed memory back to its host (as this project's machines do,
+/// Firecracker's free page reporting), every fresh page costs a fault in the host as well,
+/// 1–3 ms a megabyte when it is touched by one thread: reading a 57 MB PLY file into a buffer
+/// took 420–510 ms after the machine had been idle for a few seconds, 30–40 ms right after
+/// another run. The map is private and read-only; as with any mapped input (ripgrep's, for
+/// one), a file truncated by another program while it is being parsed can end the process
+/// (SIGBUS), and one rewritten meanwhile can be read half old, half new. linedraw never
+/// writes to its inputs.
+pub enum FileBytes {
+    /// A regular file, mapped.
+    Mapped(memmap2::Mmap),
+    /// Any other file, read.
+    Read(Vec<u8>),
+}
+
+impl FileBytes {
+    /// The smallest regular file mapped instead of read, bytes (below it a read costs less
+    /// than setting up the map).
+    pub const MAP_FROM: u64 = 1 << 20;
+
+    /// The bytes of the file at `path`: mapped where it is a regular file of at least
+    /// [`Self::MAP_FROM`] bytes (and the map succeeds), else read.
+    pub fn open(path: &Path) -> std::io::Result<FileBytes> {
+        use std::io::Read;
+        let mut file = std::fs::File::open(path)?;
+        let meta = file.metadata()?;
+        if meta.is_file() && meta.len() >= Self::MAP_FROM {
+            // SAFETY: a private read-only map of a file linedraw does not write; another
+            // program changing the file meanwhile is the caveat the type's docs give.
+            if let Ok(map) = unsafe { memmap2::MmapOptions::new().populate().map(&file) } {
+                return Ok(FileBytes::Mapped(map));
+            }
+        }
+        let mut bytes = Vec::with_capacity(meta.len().try_into().unwrap_or(0));
+        file.read_to_end(&mut bytes)?;
+        Ok(FileBytes::Read(bytes))
+    }
+}
+
+impl std::ops::Deref for FileBytes {
+    type Target = [u8];
+    fn deref(&self) -> &[u8] {
+        match self {
+            FileBytes::Mapped(m) => m,
+            FileBytes::Read(v) => v,
+        }
+    }
 }
 
 /// Parses a mesh held in memory in the given format; `path` is used in error messages and,
