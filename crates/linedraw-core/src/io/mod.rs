@@ -240,9 +240,10 @@ pub const DEFAULT_MODEL: &str = "builtin:swirl";
 /// Loads a mesh file.
 ///
 /// The whole file is read once: a regular file of [`FileBytes::MAP_FROM`] bytes or more through
-/// a read-only memory map ([`FileBytes`]), any other (smaller, a pipe, a device) into memory. The format is chosen by the extension
-/// (case-insensitive `.ply`, `.obj`, `.off`, `.stl`, `.gltf`, `.glb`) or, when the extension is
-/// none of those, by the contents ([`Format::detect`]). Positions are in the file's units and
+/// a read-only memory map ([`FileBytes`]), any other (smaller, a pipe, a device) into memory.
+/// The format is chosen by the extension (case-insensitive `.ply`, `.obj`, `.off`, `.stl`,
+/// `.gltf`, `.glb`) or, when the extension is none of those, by the contents
+/// ([`Format::detect`]). Positions are in the file's units and
 /// frame (for glTF, the scene's: node transforms applied).
 ///
 /// Errors: [`LoadError::Io`] if the file cannot be read, [`LoadError::UnknownFormat`] if no
