@@ -508,3 +508,30 @@ fn glb_json_padded_with_nuls_loads() {
     let (m, _) = load_bytes_with_report(&glb, Format::Gltf, Path::new("t.glb")).unwrap();
     assert_eq!(m.faces.len(), 4);
 }
+
+#[test]
+fn large_external_buffers_are_mapped_and_checked_against_their_length() {
+    use linedraw_core::io::FileBytes;
+    let d = dir().join("external-large");
+    std::fs::create_dir_all(&d).unwrap();
+    // The tetrahedron with its buffer padded past the size from which files are mapped.
+    let mut g = tetra_file(json!({}));
+    g.bin.resize(FileBytes::MAP_FROM as usize + 4096, 0xA5);
+    let p = g.write_external(&d, "tetra-large");
+    let (m, _) = load_with_report(&p).unwrap_or_else(|e| panic!("{e}"));
+    let (pos, f) = tetrahedron();
+    assert_eq!(m, Mesh::new(pos.into_iter().map(v).collect(), f));
+    // A longer file is read up to the declared byteLength; a shorter one is an error that
+    // names the file and both lengths.
+    let bin = d.join("tetra-large.bin");
+    let mut longer = g.bin.clone();
+    longer.extend_from_slice(&[7; 1000]);
+    std::fs::write(&bin, &longer).unwrap();
+    assert_eq!(load_with_report(&p).unwrap().0.faces.len(), 4);
+    std::fs::write(&bin, &g.bin[..g.bin.len() - 1]).unwrap();
+    let e = load_with_report(&p).unwrap_err().to_string();
+    assert!(
+        e.contains("tetra-large.bin") && e.contains(&format!("{}", g.bin.len())),
+        "{e}"
+    );
+}

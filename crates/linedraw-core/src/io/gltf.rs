@@ -30,7 +30,7 @@
 //! validation index arrays without checks, so they are not used.
 
 use super::weld::Welder;
-use super::{Ctx, GltfStats, LoadReport, trim_start};
+use super::{Ctx, FileBytes, GltfStats, LoadReport, trim_start};
 use crate::error::LoadError;
 use crate::mesh::Mesh;
 use glam::{DMat4, DQuat, DVec3, Vec3};
@@ -99,7 +99,7 @@ pub(super) fn parse(bytes: &[u8], ctx: Ctx) -> Result<(Mesh, LoadReport), LoadEr
         root: &root,
         ctx,
         bin,
-        buffers: vec![None; root.buffers.len()],
+        buffers: root.buffers.iter().map(|_| None).collect(),
         notes: Vec::new(),
     };
     reader.read()
@@ -306,8 +306,27 @@ struct Reader<'a> {
     /// The GLB BIN chunk.
     bin: Option<&'a [u8]>,
     /// Each buffer's bytes (its declared byteLength), once resolved.
-    buffers: Vec<Option<Cow<'a, [u8]>>>,
+    buffers: Vec<Option<BufferBytes<'a>>>,
     notes: Vec<String>,
+}
+
+/// A buffer's bytes, its declared byteLength of them: the GLB BIN chunk's, a data URI's decoded,
+/// or a file's ([`FileBytes`]: mapped where it is large).
+enum BufferBytes<'a> {
+    /// Part of the GLB BIN chunk or a decoded data URI.
+    Memory(Cow<'a, [u8]>),
+    /// The first `.1` bytes of an external file.
+    File(FileBytes, usize),
+}
+
+impl std::ops::Deref for BufferBytes<'_> {
+    type Target = [u8];
+    fn deref(&self) -> &[u8] {
+        match self {
+            BufferBytes::Memory(m) => m,
+            BufferBytes::File(f, len) => &f[..*len],
+        }
+    }
 }
 
 /// One placement of a mesh: the mesh, the node placing it and the transform to apply.
@@ -1138,11 +1157,14 @@ impl<'a> Reader<'a> {
     }
 
     /// Reads buffer `b`: the GLB BIN chunk, a `data:` URI or a file next to the glTF file.
-    fn resolve(&self, b: usize, buf: &json::Buffer) -> Result<Cow<'a, [u8]>, LoadError> {
+    fn resolve(&self, b: usize, buf: &json::Buffer) -> Result<BufferBytes<'a>, LoadError> {
         let declared = buf.byte_length.0;
-        let (data, at): (Cow<'a, [u8]>, String) = match &buf.uri {
+        let (data, at): (BufferBytes<'a>, String) = match &buf.uri {
             None => match (b, self.bin) {
-                (0, Some(bin)) => (Cow::Borrowed(bin), format!("buffer {b} (GLB BIN chunk)")),
+                (0, Some(bin)) => (
+                    BufferBytes::Memory(Cow::Borrowed(bin)),
+                    format!("buffer {b} (GLB BIN chunk)"),
+                ),
                 _ => {
                     return Err(self.err(
                         format!("buffer {b}"),
@@ -1159,11 +1181,12 @@ impl<'a> Reader<'a> {
                     return Err(self.err(at, "only base64 data URIs are supported"));
                 }
                 let data = decode_base64(payload.as_bytes()).map_err(|m| self.err(&at, m))?;
-                (Cow::Owned(data), at)
+                (BufferBytes::Memory(Cow::Owned(data)), at)
             }
             Some(uri) => {
                 let at = format!("buffer {b} (uri {})", show_uri(uri));
-                (Cow::Owned(self.external(uri, declared, &at)?), at)
+                let file = self.external(uri, declared, &at)?;
+                (BufferBytes::File(file, declared as usize), at)
             }
         };
         if (data.len() as u64) < declared {
@@ -1176,17 +1199,21 @@ impl<'a> Reader<'a> {
             ));
         }
         Ok(match data {
-            Cow::Borrowed(d) => Cow::Borrowed(&d[..declared as usize]),
-            Cow::Owned(mut d) => {
-                d.truncate(declared as usize);
-                Cow::Owned(d)
+            BufferBytes::Memory(Cow::Borrowed(d)) => {
+                BufferBytes::Memory(Cow::Borrowed(&d[..declared as usize]))
             }
+            BufferBytes::Memory(Cow::Owned(mut d)) => {
+                d.truncate(declared as usize);
+                BufferBytes::Memory(Cow::Owned(d))
+            }
+            file @ BufferBytes::File(..) => file,
         })
     }
 
-    /// The first `declared` bytes of the file a relative URI names (its size checked first,
-    /// so that a short file, a device or a pipe is an error, not a huge read).
-    fn external(&self, uri: &str, declared: u64, at: &str) -> Result<Vec<u8>, LoadError> {
+    /// The file a relative URI names, at least its first `declared` bytes (its size checked
+    /// first, so that a short file, a device or a pipe is an error, not a huge read): mapped
+    /// where `declared` is [`FileBytes::MAP_FROM`] or more, else those bytes read.
+    fn external(&self, uri: &str, declared: u64, at: &str) -> Result<FileBytes, LoadError> {
         if has_scheme(uri) {
             return Err(self.err(at, "only relative file URIs and data: URIs are supported"));
         }
@@ -1210,9 +1237,24 @@ impl<'a> Reader<'a> {
                 ),
             ));
         }
+        if declared >= FileBytes::MAP_FROM {
+            let bytes = FileBytes::open(&file).map_err(cannot)?;
+            // (Checked again: the file may have changed since its size was read.)
+            if (bytes.len() as u64) < declared {
+                return Err(self.err(
+                    at,
+                    format!(
+                        "{} has {} bytes, shorter than the declared byteLength {declared}",
+                        file.display(),
+                        bytes.len()
+                    ),
+                ));
+            }
+            return Ok(bytes);
+        }
         let mut data = Vec::with_capacity(declared as usize);
         f.take(declared).read_to_end(&mut data).map_err(cannot)?;
-        Ok(data)
+        Ok(FileBytes::Read(data))
     }
 }
 
