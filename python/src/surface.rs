@@ -67,17 +67,14 @@ impl PySurface {
         let c = s.view_inputs();
         // Rows in the file's vertex order, whatever order the surface keeps them in.
         let order = s.vertices_in_file_order();
-        let pick = |a: &[f32]| -> Vec<f32> { order.iter().map(|&v| a[v as usize]).collect() };
-        let columns = |cs: &[Vec<f32>; 3]| cs.each_ref().map(|a| pick(a));
-        let positions: Vec<_> = order.iter().map(|&v| s.positions()[v as usize]).collect();
         let d = PyDict::new(py);
-        d.set_item("positions", vec3_array(py, &positions))?;
-        d.set_item("normals", columns_array(py, &columns(&c.n)))?;
-        d.set_item("curv1", PyArray1::from_vec(py, pick(c.curv1())))?;
-        d.set_item("curv2", PyArray1::from_vec(py, pick(c.curv2())))?;
-        d.set_item("pdir1", columns_array(py, &columns(&c.d1)))?;
-        d.set_item("pdir2", columns_array(py, &columns(&c.pdir2_columns())))?;
-        d.set_item("dcurv", columns_array(py, &c.c.each_ref().map(|a| pick(a))))?;
+        d.set_item("positions", vec3_array(py, &in_order(&order, s.positions())))?;
+        d.set_item("normals", columns_array(py, &columns_in_order(&order, &c.n)))?;
+        d.set_item("curv1", PyArray1::from_vec(py, in_order(&order, c.curv1())))?;
+        d.set_item("curv2", PyArray1::from_vec(py, in_order(&order, c.curv2())))?;
+        d.set_item("pdir1", columns_array(py, &columns_in_order(&order, &c.d1)))?;
+        d.set_item("pdir2", columns_array(py, &columns_in_order(&order, &c.pdir2_columns())))?;
+        d.set_item("dcurv", columns_array(py, &columns_in_order(&order, &c.c)))?;
         Ok(d)
     }
 
@@ -332,4 +329,15 @@ fn segments_dict<'py>(py: Python<'py>, segs: &[Segment]) -> PyResult<Bound<'py, 
 #[pyfunction]
 pub fn line_type_names() -> Vec<&'static str> {
     LineType::ALL.iter().map(|t| t.short_name()).collect()
+}
+
+/// The per-vertex `values` of a surface in the file's vertex order (`order`:
+/// [`Surface::vertices_in_file_order`](linedraw_core::Surface::vertices_in_file_order)).
+fn in_order<T: Copy>(order: &[u32], values: &[T]) -> Vec<T> {
+    order.iter().map(|&v| values[v as usize]).collect()
+}
+
+/// [`in_order`] of each column.
+fn columns_in_order<const K: usize>(order: &[u32], columns: &[Vec<f32>; K]) -> [Vec<f32>; K] {
+    columns.each_ref().map(|c| in_order(order, c))
 }

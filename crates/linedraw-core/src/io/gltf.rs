@@ -315,7 +315,8 @@ struct Reader<'a> {
 enum BufferBytes<'a> {
     /// Part of the GLB BIN chunk or a decoded data URI.
     Memory(Cow<'a, [u8]>),
-    /// The first `.1` bytes of an external file.
+    /// The first `.1` bytes of an external file (all of it where it is shorter, which
+    /// [`Reader::resolve`] refuses).
     File(FileBytes, usize),
 }
 
@@ -324,7 +325,7 @@ impl std::ops::Deref for BufferBytes<'_> {
     fn deref(&self) -> &[u8] {
         match self {
             BufferBytes::Memory(m) => m,
-            BufferBytes::File(f, len) => &f[..*len],
+            BufferBytes::File(f, len) => &f[..(*len).min(f.len())],
         }
     }
 }
@@ -1212,7 +1213,7 @@ impl<'a> Reader<'a> {
 
     /// The file a relative URI names, at least its first `declared` bytes (its size checked
     /// first, so that a short file, a device or a pipe is an error, not a huge read): mapped
-    /// where `declared` is [`FileBytes::MAP_FROM`] or more, else those bytes read.
+    /// whole where `declared` is [`FileBytes::MAP_FROM`] or more, else those bytes read.
     fn external(&self, uri: &str, declared: u64, at: &str) -> Result<FileBytes, LoadError> {
         if has_scheme(uri) {
             return Err(self.err(at, "only relative file URIs and data: URIs are supported"));
@@ -1238,19 +1239,8 @@ impl<'a> Reader<'a> {
             ));
         }
         if declared >= FileBytes::MAP_FROM {
-            let bytes = FileBytes::open(&file).map_err(cannot)?;
-            // (Checked again: the file may have changed since its size was read.)
-            if (bytes.len() as u64) < declared {
-                return Err(self.err(
-                    at,
-                    format!(
-                        "{} has {} bytes, shorter than the declared byteLength {declared}",
-                        file.display(),
-                        bytes.len()
-                    ),
-                ));
-            }
-            return Ok(bytes);
+            // (A file cut short since its size was read is refused by `resolve`.)
+            return FileBytes::from_file(f).map_err(cannot);
         }
         let mut data = Vec::with_capacity(declared as usize);
         f.take(declared).read_to_end(&mut data).map_err(cannot)?;

@@ -295,8 +295,13 @@ impl FileBytes {
     /// The bytes of the file at `path`: mapped where it is a regular file of at least
     /// [`Self::MAP_FROM`] bytes (and the map succeeds), else read.
     pub fn open(path: &Path) -> std::io::Result<FileBytes> {
+        Self::from_file(std::fs::File::open(path)?)
+    }
+
+    /// [`Self::open`] of a file already open (read from its current position where it is
+    /// read).
+    pub fn from_file(mut file: std::fs::File) -> std::io::Result<FileBytes> {
         use std::io::Read;
-        let mut file = std::fs::File::open(path)?;
         let meta = file.metadata()?;
         if meta.is_file() && meta.len() >= Self::MAP_FROM {
             // SAFETY: a private read-only map of a file linedraw does not write; another
