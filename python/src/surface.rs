@@ -68,12 +68,21 @@ impl PySurface {
         // Rows in the file's vertex order, whatever order the surface keeps them in.
         let order = s.vertices_in_file_order();
         let d = PyDict::new(py);
-        d.set_item("positions", vec3_array(py, &in_order(&order, s.positions())))?;
-        d.set_item("normals", columns_array(py, &columns_in_order(&order, &c.n)))?;
+        d.set_item(
+            "positions",
+            vec3_array(py, &in_order(&order, s.positions())),
+        )?;
+        d.set_item(
+            "normals",
+            columns_array(py, &columns_in_order(&order, &c.n)),
+        )?;
         d.set_item("curv1", PyArray1::from_vec(py, in_order(&order, c.curv1())))?;
         d.set_item("curv2", PyArray1::from_vec(py, in_order(&order, c.curv2())))?;
         d.set_item("pdir1", columns_array(py, &columns_in_order(&order, &c.d1)))?;
-        d.set_item("pdir2", columns_array(py, &columns_in_order(&order, &c.pdir2_columns())))?;
+        d.set_item(
+            "pdir2",
+            columns_array(py, &columns_in_order(&order, &c.pdir2_columns())),
+        )?;
         d.set_item("dcurv", columns_array(py, &columns_in_order(&order, &c.c)))?;
         Ok(d)
     }
