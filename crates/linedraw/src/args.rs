@@ -417,6 +417,11 @@ pub struct BenchArgs {
     /// gpu (or auto with an adapter).
     #[arg(long)]
     pub table1: bool,
+    /// With --table1: one more row, the bunny after four Loop levels (17,779,456 faces: several
+    /// face ranges on most devices; about 5 GB of device memory on each of the two devices
+    /// and minutes a frame on a software one).
+    #[arg(long, requires = "table1", conflicts_with = "model")]
+    pub large: bool,
     /// Image size of --table1's frames, pixels.
     #[arg(long, value_name = "WxH", value_parser = parse_size, default_value = "1440x900")]
     pub size: (u32, u32),

@@ -458,6 +458,7 @@ fn bench_table1_prints_every_row_with_numbers() {
         [
             "model",
             "faces",
+            "ranges",
             "segments",
             "fields_ms",
             "extract_ms",
@@ -477,8 +478,16 @@ fn bench_table1_prints_every_row_with_numbers() {
     for (line, (name, faces, paper)) in lines[2..].iter().zip(rows) {
         let rest = line.strip_prefix(name).unwrap_or_else(|| panic!("{line}"));
         let cols: Vec<&str> = rest.split_whitespace().collect();
-        assert_eq!(cols.len(), 9, "{line}");
-        assert_eq!(cols[0].parse::<u64>().unwrap(), faces, "{line}");
+        assert_eq!(cols.len(), 10, "{line}");
+        let cols = {
+            let mut c = cols;
+            assert_eq!(c[0].parse::<u64>().unwrap(), faces, "{line}");
+            // At least one face range; the 69k-face bunny's buffers fit in one on every
+            // device (wgpu's least storage-binding limit, 128 MiB).
+            let ranges = c.remove(1).parse::<u64>().unwrap();
+            assert!(ranges >= 1 && (name != "bunny" || ranges == 1), "{line}");
+            c
+        };
         assert!(cols[1].parse::<f64>().unwrap() > 100.0, "{line}: segments");
         // Pass times are "-" only where the device has no timestamp queries.
         for c in &cols[2..6] {
@@ -502,6 +511,14 @@ fn bench_table1_prints_every_row_with_numbers() {
     // --table1 measures the GPU: the CPU backend is a usage error.
     let cpu = linedraw(&["bench", "--table1", "--backend", "cpu"]);
     assert_eq!(cpu.status.code(), Some(1));
+    // --large adds a row to --table1 and means nothing without it.
+    let large = linedraw(&["bench", "--large", "builtin:torus"]);
+    assert_eq!(large.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&large.stderr).contains("--table1"),
+        "{}",
+        String::from_utf8_lossy(&large.stderr)
+    );
 }
 
 #[test]

@@ -156,7 +156,17 @@ pub(crate) const TABLE1: [Table1Row; 4] = [
     },
 ];
 
-/// `bench --table1`: every row of [`TABLE1`] rendered offscreen on the GPU.
+/// `bench --table1 --large`'s row after [`TABLE1`]'s: the bunny after four Loop levels, the
+/// scale of issue #13 (17,779,456 faces).
+pub(crate) const TABLE1_LARGE: Table1Row = Table1Row {
+    name: "bunny x256",
+    file: "stanford-bunny.ply",
+    levels: 4,
+    paper: None,
+};
+
+/// `bench --table1`: every row of [`TABLE1`] (and [`TABLE1_LARGE`] with `--large`) rendered
+/// offscreen on the GPU.
 pub(crate) fn table1(a: &BenchArgs) -> Result<()> {
     use linedraw_gpu::render::GpuRenderer;
     use linedraw_gpu::{GpuContext, GpuExtractor, GpuSurface};
@@ -180,7 +190,8 @@ pub(crate) fn table1(a: &BenchArgs) -> Result<()> {
         lines: LineSet::DEFAULT.without(LineType::Boundary),
         ..ep
     };
-    for row in &TABLE1 {
+    let large = a.large.then_some(&TABLE1_LARGE);
+    for row in TABLE1.iter().chain(large) {
         let path = dir.join(row.file);
         let mesh = io::load(&path).with_context(|| format!("{}", path.display()))?;
         let mesh = linedraw_core::mesh::subdivide::loop_subdivide_n(&mesh, row.levels);
@@ -277,9 +288,10 @@ pub(crate) fn table1(a: &BenchArgs) -> Result<()> {
             );
             let _ = writeln!(
                 t,
-                "{:<10} {:>8} {:>8} {:>10} {:>10} {:>9} {:>9} {:>9} {:>8} {:>10}",
+                "{:<10} {:>8} {:>6} {:>8} {:>10} {:>10} {:>9} {:>9} {:>9} {:>8} {:>10}",
                 "model",
                 "faces",
+                "ranges",
                 "segments",
                 "fields_ms",
                 "extract_ms",
@@ -296,9 +308,10 @@ pub(crate) fn table1(a: &BenchArgs) -> Result<()> {
             for r in &rows {
                 let _ = writeln!(
                     t,
-                    "{:<10} {:>8} {:>8} {:>10} {:>10} {:>9} {:>9} {:>9} {:>8} {:>10}",
+                    "{:<10} {:>8} {:>6} {:>8} {:>10} {:>10} {:>9} {:>9} {:>9} {:>8} {:>10}",
                     r["model"].as_str().unwrap_or(""),
                     r["faces"].as_u64().unwrap_or(0),
+                    r["face_ranges"].as_u64().unwrap_or(0),
                     num(&r["segments_median"], 0),
                     num(&r["fields_ms"], 3),
                     num(&r["extract_ms"], 3),
@@ -311,11 +324,17 @@ pub(crate) fn table1(a: &BenchArgs) -> Result<()> {
             }
             let _ = writeln!(
                 t,
-                "pass times: GPU timestamps, medians (fields and extraction: the same views on a second device that only computes); frame_ms: wall time of a whole frame, waited for (mean); paper: GeForce 8800 GTS, 1440x900"
+                "ranges: the face ranges the mesh is split into to fit the device's storage-binding limit; pass times: GPU timestamps, medians (fields and extraction: the same views on a second device that only computes); frame_ms: wall time of a whole frame, waited for (mean); paper: GeForce 8800 GTS, 1440x900"
             );
             let _ = writeln!(
                 t,
-                "dragon: the shared 100,000-face decimation (the paper's has 197,664 faces); igea x4, brain x64: Loop subdivision by 1 and 3 levels"
+                "dragon: the shared 100,000-face decimation (the paper's has 197,664 faces); igea x4, brain x64{}: Loop subdivision by 1{}",
+                if a.large { ", bunny x256" } else { "" },
+                if a.large {
+                    ", 3 and 4 levels"
+                } else {
+                    " and 3 levels"
+                },
             );
             t
         }
