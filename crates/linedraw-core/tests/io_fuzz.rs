@@ -152,6 +152,14 @@ fn fuzz_gltf() {
     let g = gltf_scene();
     fuzz("gltf data uri", &g.data_uri(), Format::Gltf, 4000, 9);
     fuzz("glb", &g.glb(), Format::Gltf, 10000, 10);
+    // KHR_mesh_quantization's integer positions, instanced with integer columns.
+    fuzz(
+        "quantized glb",
+        &gltf_quantized().glb(),
+        Format::Gltf,
+        10000,
+        11,
+    );
 }
 
 #[test]

@@ -535,3 +535,132 @@ fn large_external_buffers_are_mapped_and_checked_against_their_length() {
         "{e}"
     );
 }
+
+/// The tetrahedron's corners as `KHR_mesh_quantization` stores them: components of type `ct`
+/// (normalized or not), each vertex padded to a multiple of 4 bytes, under a node whose scale
+/// and translation undo the quantization. Returns the file and the positions the
+/// specification gives (its conversion, then the node transform in f64, rounded to f32).
+fn quantized_tetra(ct: u32, normalized: bool, declare: bool) -> (Gltf, Vec<Vec3>) {
+    let (_, f) = tetrahedron();
+    // Per type: the extremes of its range, zero and an odd value, as the four corners.
+    let (q, size, max): ([[i32; 3]; 4], usize, f64) = match ct {
+        BYTE => (
+            [[127, -128, 0], [-127, 5, 127], [0, 0, -1], [33, -64, 100]],
+            1,
+            127.0,
+        ),
+        UNSIGNED_BYTE => (
+            [[255, 0, 128], [1, 254, 17], [0, 0, 255], [99, 200, 3]],
+            1,
+            255.0,
+        ),
+        SHORT => (
+            [
+                [32767, -32768, 0],
+                [-32767, 5, 12345],
+                [0, 0, -1],
+                [333, -6400, 1000],
+            ],
+            2,
+            32767.0,
+        ),
+        _ => (
+            [
+                [65535, 0, 32768],
+                [1, 65534, 17],
+                [0, 0, 65535],
+                [999, 40000, 3],
+            ],
+            2,
+            65535.0,
+        ),
+    };
+    let stride = (3 * size).next_multiple_of(4);
+    let bytes: Vec<u8> = q
+        .iter()
+        .flat_map(|row| {
+            let mut b: Vec<u8> = row
+                .iter()
+                .flat_map(|&c| {
+                    if size == 1 {
+                        vec![c as u8]
+                    } else {
+                        (c as u16).to_le_bytes().to_vec()
+                    }
+                })
+                .collect();
+            b.resize(stride, 0);
+            b
+        })
+        .collect();
+    let mut g = Gltf::default();
+    let view = g.view(&bytes, Some(stride));
+    let pos = g.accessor(json!({"bufferView": view, "componentType": ct, "count": 4,
+        "type": "VEC3", "normalized": normalized}));
+    let idx = g.indices(&f.concat(), UNSIGNED_SHORT);
+    let m = g.mesh(vec![
+        json!({"attributes": {"POSITION": pos}, "indices": idx}),
+    ]);
+    let (scale, offset) = ([0.25, 2.0, 1.0], [1.0, -3.0, 0.5]);
+    let n = g.node(json!({"mesh": m, "scale": scale, "translation": offset}));
+    g.scene = Some(vec![n]);
+    if declare {
+        g.extra
+            .insert("extensionsUsed".into(), json!(["KHR_mesh_quantization"]));
+        g.extra.insert(
+            "extensionsRequired".into(),
+            json!(["KHR_mesh_quantization"]),
+        );
+    }
+    let expected = q
+        .iter()
+        .map(|row| {
+            let c = |k: usize| {
+                let x = row[k] as f64;
+                let value = if normalized { (x / max).max(-1.0) } else { x };
+                // The specification's conversion gives an f32; the node transform then
+                // applies in f64 and is rounded to f32.
+                (value as f32 as f64 * scale[k] + offset[k]) as f32
+            };
+            Vec3::new(c(0), c(1), c(2))
+        })
+        .collect();
+    (g, expected)
+}
+
+#[test]
+fn quantized_positions_are_converted_by_the_specification_rules() {
+    for ct in [BYTE, UNSIGNED_BYTE, SHORT, UNSIGNED_SHORT] {
+        for normalized in [true, false] {
+            let (g, expected) = quantized_tetra(ct, normalized, true);
+            let (mesh, r) = load_data_uri(&g);
+            assert_eq!(
+                mesh.positions, expected,
+                "type {ct}, normalized {normalized}"
+            );
+            assert_eq!(mesh.faces, tetrahedron().1);
+            // Required, and supported: no note that it was ignored.
+            assert!(r.notes.is_empty(), "{:?}", r.notes);
+        }
+    }
+    // Normalized signed minimums clamp to -1: the BYTE file's first corner's y is -128, so
+    // -1 scaled by 2 and moved by -3.
+    let (g, _) = quantized_tetra(BYTE, true, true);
+    let (mesh, _) = load_data_uri(&g);
+    assert_eq!(mesh.positions[0].y, -5.0);
+}
+
+#[test]
+fn quantized_positions_without_the_extension_are_an_error_naming_it() {
+    let (g, _) = quantized_tetra(UNSIGNED_SHORT, true, false);
+    let e = load_bytes_with_report(&g.data_uri(), Format::Gltf, Path::new("q.gltf"))
+        .expect_err("integer positions without KHR_mesh_quantization");
+    let msg = e.to_string();
+    assert!(
+        msg.contains("q.gltf")
+            && msg.contains("accessor 0")
+            && msg.contains("UNSIGNED_SHORT")
+            && msg.contains("KHR_mesh_quantization"),
+        "{msg}"
+    );
+}

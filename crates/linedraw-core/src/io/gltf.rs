@@ -26,6 +26,9 @@
 //! and every coordinate (NaN and infinities are refused). Errors name the file and the GLB
 //! chunk, JSON line, accessor (and row), buffer view, buffer (and URI), node, mesh and
 //! primitive concerned. Draco and meshopt compressed data are refused, naming the extension.
+//! Positions (and instancing's columns) stored as 8- or 16-bit integers by
+//! `KHR_mesh_quantization` are converted to `f32` by that extension's rules; the node
+//! transforms that undo the quantization's scale and offset apply as to any mesh.
 //! The `gltf` crate parses the JSON only (`gltf::json`); its document wrapper and its
 //! validation index arrays without checks, so they are not used.
 
@@ -64,6 +67,10 @@ const COMPRESSION: [&str; 3] = [
 
 /// The GPU instancing extension, expanded into one placement per instance.
 const INSTANCING: &str = "EXT_mesh_gpu_instancing";
+
+/// The extension that lets vertex attributes (and instancing's columns) be stored as 8- and
+/// 16-bit integers, normalized or not, decoded here to `f32` by the specification's rules.
+const QUANTIZATION: &str = "KHR_mesh_quantization";
 
 /// Whether the bytes look like glTF: the GLB magic `glTF`, or a JSON object with an `"asset"`
 /// key in its first 64 KiB.
@@ -358,7 +365,7 @@ impl<'a> Reader<'a> {
                     format!("the file is compressed with {ext}, which linedraw does not decode"),
                 ));
             }
-            if ext != INSTANCING {
+            if ext != INSTANCING && ext != QUANTIZATION {
                 self.notes.push(format!(
                     "required extension {ext} is not supported and was ignored"
                 ));
@@ -851,30 +858,52 @@ impl<'a> Reader<'a> {
         Ok(rows)
     }
 
-    /// A FLOAT accessor of type `ty`, its components flattened row by row.
+    /// Whether the file declares [`QUANTIZATION`] (in `extensionsUsed` or
+    /// `extensionsRequired`).
+    fn quantized(&self) -> bool {
+        let root = self.root;
+        (root.extensions_used.iter()).any(|e| e == QUANTIZATION)
+            || (root.extensions_required.iter()).any(|e| e == QUANTIZATION)
+    }
+
+    /// A FLOAT accessor of type `ty`, its components flattened row by row; where the file
+    /// declares `KHR_mesh_quantization`, also BYTE, UNSIGNED_BYTE, SHORT or UNSIGNED_SHORT
+    /// components, converted as the specification says (normalized: `c / 127`, `c / 255`,
+    /// `c / 32767`, `c / 65535`, the signed ones no less than −1; else the integer's value).
     fn floats(&mut self, a: usize, ty: Type, role: &str) -> Result<Vec<f32>, LoadError> {
         let acc = self.accessor(a, role)?;
         let at = format!("accessor {a}");
         let (ct, t) = self.kind(a, acc, role)?;
-        if ct != ComponentType::F32 || t != ty {
+        let integer = matches!(
+            ct,
+            ComponentType::I8 | ComponentType::U8 | ComponentType::I16 | ComponentType::U16
+        );
+        if t != ty || !(ct == ComponentType::F32 || integer && self.quantized()) {
+            let hint = if integer && t == ty {
+                format!(" (integer components need {QUANTIZATION} in extensionsUsed)")
+            } else {
+                String::new()
+            };
             return Err(self.err(
                 at,
                 format!(
-                    "{role} must be FLOAT {}, found {} {}",
+                    "{role} must be FLOAT {}, found {} {}{hint}",
                     type_name(ty),
                     component_name(ct),
                     type_name(t)
                 ),
             ));
         }
-        if acc.normalized {
+        if acc.normalized && ct == ComponentType::F32 {
             return Err(self.err(at, format!("{role}: a FLOAT accessor cannot be normalized")));
         }
-        let raw = self.packed(a, acc, 4 * components(ty), role)?;
-        Ok(raw
-            .chunks_exact(4)
-            .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
-            .collect())
+        let size = match ct {
+            ComponentType::I8 | ComponentType::U8 => 1,
+            ComponentType::I16 | ComponentType::U16 => 2,
+            _ => 4,
+        };
+        let raw = self.packed(a, acc, size * components(ty), role)?;
+        Ok(dequantize(&raw, ct, acc.normalized))
     }
 
     /// An index accessor's rows: SCALAR of UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT.
@@ -1293,6 +1322,48 @@ fn type_name(t: Type) -> &'static str {
         Type::Mat2 => "MAT2",
         Type::Mat3 => "MAT3",
         Type::Mat4 => "MAT4",
+    }
+}
+
+/// Little-endian components of type `ct` as `f32`: floats as they are, integers as
+/// `KHR_mesh_quantization` converts them (normalized or not).
+fn dequantize(raw: &[u8], ct: ComponentType, normalized: bool) -> Vec<f32> {
+    let n = normalized;
+    match ct {
+        ComponentType::I8 => (raw.iter())
+            .map(|&b| {
+                let c = b as i8 as f32;
+                if n { (c / 127.0).max(-1.0) } else { c }
+            })
+            .collect(),
+        ComponentType::U8 => (raw.iter())
+            .map(|&b| if n { b as f32 / 255.0 } else { b as f32 })
+            .collect(),
+        ComponentType::I16 => (raw.chunks_exact(2))
+            .map(|b| {
+                let c = i16::from_le_bytes([b[0], b[1]]) as f32;
+                if n { (c / 32767.0).max(-1.0) } else { c }
+            })
+            .collect(),
+        ComponentType::U16 => (raw.chunks_exact(2))
+            .map(|b| {
+                let c = u16::from_le_bytes([b[0], b[1]]) as f32;
+                if n { c / 65535.0 } else { c }
+            })
+            .collect(),
+        ComponentType::U32 => (raw.chunks_exact(4))
+            .map(|b| {
+                let c = u32::from_le_bytes([b[0], b[1], b[2], b[3]]);
+                if n {
+                    c as f32 / u32::MAX as f32
+                } else {
+                    c as f32
+                }
+            })
+            .collect(),
+        ComponentType::F32 => (raw.chunks_exact(4))
+            .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+            .collect(),
     }
 }
 

@@ -147,6 +147,49 @@ pub fn gltf_scene() -> super::gltf_builder::Gltf {
     g
 }
 
+/// A small glTF scene in `KHR_mesh_quantization`'s integers: the tetrahedron's positions as
+/// normalized SHORT VEC3 (padded to 8 bytes) under a scaling node, placed twice by
+/// `EXT_mesh_gpu_instancing` with UNSIGNED_BYTE translations and normalized BYTE rotations.
+pub fn gltf_quantized() -> super::gltf_builder::Gltf {
+    use super::gltf_builder::*;
+    use serde_json::json;
+    let (p, f) = tetrahedron();
+    let mut g = Gltf::default();
+    let bytes: Vec<u8> = p
+        .iter()
+        .flat_map(|q| {
+            q.iter()
+                .flat_map(|&c| ((c * 32767.0) as i16).to_le_bytes())
+                .chain([0u8; 2])
+        })
+        .collect();
+    let view = g.view(&bytes, Some(8));
+    let pos = g.accessor(
+        json!({"bufferView": view, "componentType": SHORT, "count": 4,
+        "type": "VEC3", "normalized": true}),
+    );
+    let idx = g.indices(&f.concat(), UNSIGNED_BYTE);
+    let t = g.view(&[0, 0, 0, 0, 3, 1, 0, 0], Some(4));
+    let tr = g.accessor(
+        json!({"bufferView": t, "componentType": UNSIGNED_BYTE, "count": 2,
+        "type": "VEC3"}),
+    );
+    let r = g.view(&[0, 0, 0, 127, 0, 90, 0, 90], None);
+    let rot = g.accessor(json!({"bufferView": r, "componentType": BYTE, "count": 2,
+        "type": "VEC4", "normalized": true}));
+    let m = g.mesh(vec![
+        json!({"attributes": {"POSITION": pos}, "indices": idx}),
+    ]);
+    let n = g.node(json!({"mesh": m, "scale": [2.0, 2.0, 2.0],
+        "extensions": {"EXT_mesh_gpu_instancing":
+            {"attributes": {"TRANSLATION": tr, "ROTATION": rot}}}}));
+    g.scene = Some(vec![n]);
+    let exts = json!(["KHR_mesh_quantization", "EXT_mesh_gpu_instancing"]);
+    g.extra.insert("extensionsUsed".into(), exts.clone());
+    g.extra.insert("extensionsRequired".into(), exts);
+    g
+}
+
 /// Every seed: a file name (its extension names the format) and its bytes.
 pub fn all() -> Vec<(&'static str, Vec<u8>)> {
     let g = gltf_scene();
@@ -161,5 +204,6 @@ pub fn all() -> Vec<(&'static str, Vec<u8>)> {
         ("binary.stl", stl_binary()),
         ("scene.gltf", g.data_uri()),
         ("scene.glb", g.glb()),
+        ("quantized.glb", gltf_quantized().glb()),
     ]
 }
