@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Fuzzes every loader (or those named) for RUNS executions each (default 10 million), starting
-# from the committed corpus and the seeds (fuzz/seed.sh), then minimises what was found back
-# into fuzz/corpus/<target>/ (libFuzzer's -merge=1, as cargo fuzz cmin). Needs the nightly toolchain and cargo-fuzz.
+# from the committed corpus and the seeds (fuzz/seed.sh), then adds to fuzz/corpus/<target>/
+# the inputs found that reach new coverage (libFuzzer's -merge=1 into it). Needs the nightly toolchain and cargo-fuzz.
 #
 #   fuzz/run.sh [TARGET...]        # RUNS=10000000 MAX_LEN=4096 JOBS=1
 #
@@ -26,9 +26,10 @@ for t in "${targets[@]}"; do
         echo "$t: findings in fuzz/artifacts/$t" >&2
         exit 1
     fi
-    tmp=$(mktemp -d)
-    # libFuzzer's merge (what `cargo fuzz cmin` runs): the smallest set with the same coverage.
-    cargo +nightly fuzz run -O "$t" "$tmp" "corpus/$t" "work/$t" -- "${opts[@]}" -merge=1 >/dev/null 2>&1
-    rm -rf "corpus/$t" && mv "$tmp" "corpus/$t"
+    # libFuzzer's merge into the committed corpus: the inputs of this run that reach coverage
+    # it lacks are added, and nothing is removed (so that a commit of it only adds files).
+    before=$(ls "corpus/$t" | wc -l)
+    cargo +nightly fuzz run -O "$t" "corpus/$t" "work/$t" -- "${opts[@]}" -merge=1 >/dev/null 2>&1
+    echo "$t: $(( $(ls "corpus/$t" | wc -l) - before )) inputs added"
     echo "$t: corpus $(ls "corpus/$t" | wc -l) inputs, $(cat "corpus/$t"/* | wc -c) bytes"
 done
