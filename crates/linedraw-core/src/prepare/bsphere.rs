@@ -22,8 +22,12 @@ struct Ball {
 
 impl Ball {
     fn contains(&self, p: DVec3) -> bool {
-        // A relative tolerance keeps rounding from sending points on the sphere back in.
-        p.distance_squared(self.c) <= self.r2 * (1.0 + 1e-10) + 1e-300
+        p.distance_squared(self.c) <= self.bound()
+    }
+    /// The largest squared distance from the centre that [`Self::contains`] accepts: a
+    /// relative tolerance keeps rounding from sending points on the sphere back in.
+    fn bound(&self) -> f64 {
+        self.r2 * (1.0 + 1e-10) + 1e-300
     }
     fn from1(a: DVec3) -> Ball {
         Ball { c: a, r2: 0.0 }
@@ -116,11 +120,7 @@ pub fn smallest_enclosing_sphere(points: &[Vec3]) -> Sphere {
             .collect();
         loop {
             let ball = welzl(set.clone());
-            let outside: Vec<DVec3> = points
-                .par_iter()
-                .map(|v| v.as_dvec3())
-                .filter(|&p| !ball.contains(p))
-                .collect();
+            let outside = outside(points, &ball);
             if outside.is_empty() {
                 break ball;
             }
@@ -131,14 +131,43 @@ pub fn smallest_enclosing_sphere(points: &[Vec3]) -> Sphere {
     let center = ball.c.as_vec3();
     let c = center.as_dvec3();
     let r2 = points
-        .par_iter()
-        .with_min_len(1 << 14)
-        .map(|v| v.as_dvec3().distance_squared(c))
+        .par_chunks(SCAN)
+        .map(|run| farthest(run, c))
         .reduce(|| ball.r2, f64::max);
     Sphere {
         center,
         radius: r2.sqrt() as f32,
     }
+}
+
+/// Points a parallel scan of [`smallest_enclosing_sphere`] takes at a time.
+const SCAN: usize = 4096;
+
+/// The largest squared distance (f64) from `c` to a point of `run` (0 for none), in a form
+/// the compiler vectorises (a compare and select, not `f64::max`, whose NaN rule it keeps
+/// lane by lane; the points are finite).
+fn farthest(run: &[Vec3], c: DVec3) -> f64 {
+    run.iter()
+        .map(|v| v.as_dvec3().distance_squared(c))
+        .fold(0.0, |m, d| if d > m { d } else { m })
+}
+
+/// The points of `points` outside `ball` ([`Ball::contains`]), in order. Each run of
+/// [`SCAN`] points is tested whole first ([`farthest`] against the test's bound: the same
+/// comparison for finite points), so that only the few runs with a point outside are walked
+/// point by point.
+fn outside(points: &[Vec3], ball: &Ball) -> Vec<DVec3> {
+    let bound = ball.bound();
+    points
+        .par_chunks(SCAN)
+        .flat_map_iter(|run| {
+            let any = farthest(run, ball.c) > bound;
+            run.iter()
+                .take(if any { run.len() } else { 0 })
+                .map(|v| v.as_dvec3())
+                .filter(|&p| !ball.contains(p))
+        })
+        .collect()
 }
 
 /// Welzl's smallest enclosing ball of `p` (not empty), visiting the points in a fixed
@@ -225,6 +254,29 @@ mod tests {
         assert!((s.center.as_dvec3() - all.c).length() < 1e-5, "{s:?}");
         assert!((f64::from(s.radius) - all.r2.sqrt()).abs() < 1e-5, "{s:?}");
         assert!(pts.iter().all(|p| p.distance(s.center) <= s.radius));
+    }
+
+    #[test]
+    fn the_run_by_run_scan_finds_the_points_the_test_finds_in_order() {
+        // 3.5 runs of points on a line, so that a ball about the origin leaves out the points
+        // past its radius: none, some runs' tails, whole runs, a part of the last run.
+        let pts: Vec<Vec3> = (0..SCAN * 7 / 2)
+            .map(|i| Vec3::new(i as f32 * 0.01, (i % 5) as f32, 0.0))
+            .collect();
+        for r in [1e9, 100.0, 61.44, 40.0, 3.0, 0.0] {
+            let ball = Ball {
+                c: DVec3::ZERO,
+                r2: r * r,
+            };
+            let each: Vec<DVec3> = pts
+                .iter()
+                .map(|v| v.as_dvec3())
+                .filter(|&p| !ball.contains(p))
+                .collect();
+            assert_eq!(outside(&pts, &ball), each, "radius {r}");
+            let far = pts.iter().map(|v| v.as_dvec3().length_squared());
+            assert_eq!(farthest(&pts, DVec3::ZERO), far.fold(0.0, f64::max));
+        }
     }
 
     #[test]

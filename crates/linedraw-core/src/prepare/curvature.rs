@@ -146,25 +146,24 @@ pub fn diagonalize_curv(
 ) -> (Vec3, Vec3, f32, f32) {
     let (ru, rv) = rot_coord_sys(old_u, old_v, new_norm);
     let [ku, kuv, kv] = k;
-    let (mut c, mut s, mut tt) = (1.0f32, 0.0f32, 0.0f32);
-    if kuv != 0.0 {
-        let h = 0.5 * (kv - ku) / kuv;
-        tt = if h < 0.0 {
-            1.0 / (h - (1.0 + h * h).sqrt())
-        } else {
-            1.0 / (h + (1.0 + h * h).sqrt())
-        };
-        c = 1.0 / (1.0 + tt * tt).sqrt();
-        s = tt * c;
-    }
-    let mut k1 = ku - tt * kuv;
-    let mut k2 = kv + tt * kuv;
-    let pdir1 = if k1.abs() >= k2.abs() {
+    // trimesh2 rotates only where kuv != 0 (c = 1, s = 0, tt = 0 otherwise). Written without
+    // branches, each value computed and then chosen, so that eight vertices run in vector
+    // lanes ([`diagonalize_part`]); the same bits: with tt = 0, c = 1 / sqrt(1) = 1 and
+    // s = 0 · 1 = 0 exactly.
+    let h = 0.5 * (kv - ku) / kuv;
+    let root = (1.0 + h * h).sqrt();
+    let rotated = 1.0 / if h < 0.0 { h - root } else { h + root };
+    let tt = if kuv != 0.0 { rotated } else { 0.0 };
+    let c = 1.0 / (1.0 + tt * tt).sqrt();
+    let s = tt * c;
+    let (k1, k2) = (ku - tt * kuv, kv + tt * kuv);
+    let first = k1.abs() >= k2.abs();
+    let pdir1 = if first {
         c * ru - s * rv
     } else {
-        std::mem::swap(&mut k1, &mut k2);
         s * ru + c * rv
     };
+    let (k1, k2) = if first { (k1, k2) } else { (k2, k1) };
     (pdir1, new_norm.cross(pdir1), k1, k2)
 }
 
@@ -344,22 +343,72 @@ pub(crate) fn curvatures_with(
     );
     add_later(&mut acc, &later);
     drop(later);
-    // Each vertex's sum diagonalised in its frame.
+    // Each vertex's sum diagonalised in its frame, eight vertices at a time.
+    let avx2 = lanes::has_avx2();
     (
-        out.curv1.par_iter_mut(),
-        out.curv2.par_iter_mut(),
-        out.pdir1.par_iter_mut(),
+        out.curv1.par_chunks_mut(DIAG_PART),
+        out.curv2.par_chunks_mut(DIAG_PART),
+        out.pdir1.par_chunks_mut(DIAG_PART),
     )
         .into_par_iter()
         .enumerate()
-        .with_min_len(4096)
-        .for_each(|(v, (k1, k2, d))| {
-            let n = normals[v];
-            let u = *d;
-            (*d, _, *k1, *k2) = diagonalize_curv(u, n.cross(u), acc[v], n);
+        .for_each(|(c, (k1, k2, d))| {
+            let v0 = c * DIAG_PART;
+            let (n, acc) = (&normals[v0..v0 + d.len()], &acc[v0..v0 + d.len()]);
+            if avx2 {
+                // SAFETY: `has_avx2` saw the CPU run AVX2.
+                unsafe { diagonalize_part_avx2(n, acc, k1, k2, d) }
+            } else {
+                diagonalize_part(n, acc, k1, k2, d)
+            }
         });
     out
 }
+
+/// Vertices a task of the curvature pass's diagonalisation takes.
+const DIAG_PART: usize = 4096;
+
+/// [`diagonalize_curv`] of each vertex of a part: its normal `n`, its sum `acc`, its initial
+/// frame's u0 in `d` (w0 = n × u0), which pdir1 replaces, and its principal curvatures into
+/// `k1`, `k2`; eight vertices at a time in vector lanes (the scalar formula, without branches,
+/// in a loop over the lanes).
+#[inline(always)]
+fn diagonalize_part(n: &[Vec3], acc: &[[f32; 3]], k1: &mut [f32], k2: &mut [f32], d: &mut [Vec3]) {
+    let lanes = (n.chunks(LANES).zip(acc.chunks(LANES)))
+        .zip(k1.chunks_mut(LANES).zip(k2.chunks_mut(LANES)))
+        .zip(d.chunks_mut(LANES));
+    for (((n, acc), (k1, k2)), d) in lanes {
+        if d.len() < LANES {
+            for l in 0..d.len() {
+                let u = d[l];
+                (d[l], _, k1[l], k2[l]) = diagonalize_curv(u, n[l].cross(u), acc[l], n[l]);
+            }
+            continue;
+        }
+        // In structure-of-arrays lanes, so that the loop over them vectorises.
+        let (nl, u) = (V3::from_fn(|l| n[l]), V3::from_fn(|l| d[l]));
+        let k = [0, 1, 2].map(|q| F::from_fn(|l| acc[l][q]));
+        let (mut p1, mut c1, mut c2) = (u, F::splat(0.0), F::splat(0.0));
+        for l in 0..LANES {
+            let (n, u) = (nl.lane(l), u.lane(l));
+            let kl = [k[0].0[l], k[1].0[l], k[2].0[l]];
+            let (p, _, a, b) = diagonalize_curv(u, n.cross(u), kl, n);
+            (p1.x.0[l], p1.y.0[l], p1.z.0[l]) = (p.x, p.y, p.z);
+            (c1.0[l], c2.0[l]) = (a, b);
+        }
+        for l in 0..LANES {
+            (d[l], k1[l], k2[l]) = (p1.lane(l), c1.0[l], c2.0[l]);
+        }
+    }
+}
+
+avx2_twin!(diagonalize_part_avx2 = diagonalize_part(
+    n: &[Vec3],
+    acc: &[[f32; 3]],
+    k1: &mut [f32],
+    k2: &mut [f32],
+    d: &mut [Vec3]
+));
 
 /// What the curvature pass reads, and the sums it adds to.
 struct CurvatureInputs<'a> {
@@ -747,6 +796,83 @@ mod tests {
         assert!(ru.dot(n).abs() < 1e-6 && rv.dot(n).abs() < 1e-6);
         assert!((ru.length() - 1.0).abs() < 1e-6 && ru.dot(rv).abs() < 1e-6);
         assert!((ru.cross(rv) - n).length() < 1e-6);
+    }
+
+    /// trimesh2's `diagonalize_curv` as it is written, with its branches.
+    fn diagonalize_curv_branching(
+        old_u: Vec3,
+        old_v: Vec3,
+        k: [f32; 3],
+        new_norm: Vec3,
+    ) -> (Vec3, Vec3, f32, f32) {
+        let (ru, rv) = rot_coord_sys(old_u, old_v, new_norm);
+        let [ku, kuv, kv] = k;
+        let (mut c, mut s, mut tt) = (1.0f32, 0.0f32, 0.0f32);
+        if kuv != 0.0 {
+            let h = 0.5 * (kv - ku) / kuv;
+            tt = if h < 0.0 {
+                1.0 / (h - (1.0 + h * h).sqrt())
+            } else {
+                1.0 / (h + (1.0 + h * h).sqrt())
+            };
+            c = 1.0 / (1.0 + tt * tt).sqrt();
+            s = tt * c;
+        }
+        let mut k1 = ku - tt * kuv;
+        let mut k2 = kv + tt * kuv;
+        let pdir1 = if k1.abs() >= k2.abs() {
+            c * ru - s * rv
+        } else {
+            std::mem::swap(&mut k1, &mut k2);
+            s * ru + c * rv
+        };
+        (pdir1, new_norm.cross(pdir1), k1, k2)
+    }
+
+    #[test]
+    fn diagonalize_without_branches_gives_trimesh2s_bits() {
+        let bits = |r: (Vec3, Vec3, f32, f32)| {
+            let (a, b, k1, k2) = r;
+            [a.x, a.y, a.z, b.x, b.y, b.z, k1, k2].map(f32::to_bits)
+        };
+        let mut q: u64 = 77;
+        let mut rnd = || {
+            q ^= q << 13;
+            q ^= q >> 7;
+            q ^= q << 17;
+            (q >> 40) as f32 / (1u64 << 23) as f32 - 1.0
+        };
+        let mut cases = Vec::new();
+        // Special tensors: kuv = 0 (no rotation, both orders of |ku|, |kv|), h < 0 and h >= 0,
+        // ties, zeros; and frames whose normal is flipped (rot_coord_sys' ndot = -1 case).
+        for k in [
+            [1.0, 0.0, 2.0],
+            [2.0, 0.0, 1.0],
+            [-3.0, 0.0, 3.0],
+            [0.0, 0.0, 0.0],
+            [1.0, 0.5, 4.0],
+            [4.0, 0.5, 1.0],
+            [1.0, -0.5, 1.0],
+            [-0.0, 1e-30, 0.0],
+            [1e30, 1.0, -1e30],
+        ] {
+            cases.push((Vec3::X, Vec3::Y, k, Vec3::Z));
+            cases.push((Vec3::X, Vec3::Y, k, -Vec3::Z));
+        }
+        for _ in 0..20_000 {
+            let n = Vec3::new(rnd(), rnd(), rnd()).normalize_or(Vec3::Z);
+            let u = n.any_orthonormal_vector();
+            let tilt = Vec3::new(rnd(), rnd(), rnd()) * 0.3;
+            let m = (n + tilt).normalize_or(n);
+            cases.push((u, n.cross(u), [rnd(), rnd() * 0.5, rnd()], m));
+        }
+        for (u, v, k, n) in cases {
+            assert_eq!(
+                bits(diagonalize_curv(u, v, k, n)),
+                bits(diagonalize_curv_branching(u, v, k, n)),
+                "{u} {v} {k:?} {n}"
+            );
+        }
     }
 
     #[test]
