@@ -238,13 +238,25 @@ fn upper_sides(
         let (f, j) = (c as usize / 3, c as usize % 3);
         let (next, prev) = (number(faces[f][(j + 1) % 3]), number(faces[f][(j + 2) % 3]));
         if next >= vv {
-            out.push(u64::from(next) << 32 | u64::from(c));
+            insert_sorted(out, u64::from(next) << 32 | u64::from(c));
         }
         if prev > vv {
-            out.push(u64::from(prev) << 32 | (3 * f + (j + 2) % 3) as u64);
+            insert_sorted(out, u64::from(prev) << 32 | (3 * f + (j + 2) % 3) as u64);
         }
     }
-    out.sort_unstable();
+}
+
+/// Inserts `x` into the sorted `out` where it belongs (an insertion sort as the sides come: a
+/// vertex has a handful, for which this costs less than sorting them after).
+#[inline(always)]
+fn insert_sorted(out: &mut Vec<u64>, x: u64) {
+    let mut i = out.len();
+    out.push(x);
+    while i > 0 && out[i - 1] > x {
+        out[i] = out[i - 1];
+        i -= 1;
+    }
+    out[i] = x;
 }
 
 /// Each edge's face count (edges in order of (smaller, larger) vertex id), each face's edge ids
@@ -420,23 +432,23 @@ fn vertex_edges(
         prefetch::hint(slots.get(3 * f));
     }
     upper_sides(v, faces, lists.corners(v), number, sides);
-    let larger = |s: u64| (s >> 32) as u32;
-    let first = n.len();
-    for (i, &s) in sides.iter().enumerate() {
-        if i == 0 || larger(s) != larger(sides[i - 1]) {
-            n.push(0);
+    // Each run of sides to one larger vertex is an edge: its face count (saturating at 255),
+    // then its sides' slots.
+    let mut i = 0;
+    while i < sides.len() {
+        let larger = sides[i] >> 32;
+        let run = sides[i..]
+            .iter()
+            .take_while(|&&s| s >> 32 == larger)
+            .count();
+        let e = n.len();
+        n.push(run.min(255) as u8);
+        let boundary = if run == 1 { BOUNDARY_SLOT } else { 0 };
+        for &s in &sides[i..i + run] {
+            // Each slot is written by the block of its side's smaller vertex only.
+            slots[s as u32 as usize].store((e - slot_base) as u32 | boundary, Ordering::Relaxed);
         }
-        let k = n.last_mut().expect("an edge was pushed");
-        *k = k.saturating_add(1);
-    }
-    let mut e = first;
-    for (i, &s) in sides.iter().enumerate() {
-        if i > 0 && larger(s) != larger(sides[i - 1]) {
-            e += 1;
-        }
-        let boundary = if n[e] == 1 { BOUNDARY_SLOT } else { 0 };
-        // Each slot is written by the block of its side's smaller vertex only.
-        slots[s as u32 as usize].store((e - slot_base) as u32 | boundary, Ordering::Relaxed);
+        i += run;
     }
 }
 
