@@ -161,9 +161,13 @@ fn outside(points: &[Vec3], ball: &Ball) -> Vec<DVec3> {
     points
         .par_chunks(SCAN)
         .flat_map_iter(|run| {
-            let any = farthest(run, ball.c) > bound;
-            run.iter()
-                .take(if any { run.len() } else { 0 })
+            let walked = if farthest(run, ball.c) > bound {
+                run
+            } else {
+                &[]
+            };
+            walked
+                .iter()
                 .map(|v| v.as_dvec3())
                 .filter(|&p| !ball.contains(p))
         })

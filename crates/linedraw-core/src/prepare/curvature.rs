@@ -378,6 +378,8 @@ fn diagonalize_part(n: &[Vec3], acc: &[[f32; 3]], k1: &mut [f32], k2: &mut [f32]
         .zip(k1.chunks_mut(LANES).zip(k2.chunks_mut(LANES)))
         .zip(d.chunks_mut(LANES));
     for (((n, acc), (k1, k2)), d) in lanes {
+        // A last, short chunk vertex by vertex (padding it as the face passes do,
+        // `lane_items`, costs every full chunk its indirect reads: 11.6 → 21 M instructions).
         if d.len() < LANES {
             for l in 0..d.len() {
                 let u = d[l];

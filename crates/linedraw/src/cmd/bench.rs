@@ -328,12 +328,11 @@ pub(crate) fn table1(a: &BenchArgs) -> Result<()> {
             );
             let _ = writeln!(
                 t,
-                "dragon: the shared 100,000-face decimation (the paper's has 197,664 faces); igea x4, brain x64{}: Loop subdivision by 1{}",
-                if a.large { ", bunny x256" } else { "" },
+                "dragon: the shared 100,000-face decimation (the paper's has 197,664 faces); {}",
                 if a.large {
-                    ", 3 and 4 levels"
+                    "igea x4, brain x64, bunny x256: Loop subdivision by 1, 3 and 4 levels"
                 } else {
-                    " and 3 levels"
+                    "igea x4, brain x64: Loop subdivision by 1 and 3 levels"
                 },
             );
             t
