@@ -53,6 +53,8 @@ const STAGES: &[&str] = &[
     "view_inputs",
     "prepare",
     "load+prepare",
+    "file_order",
+    "first_use",
 ];
 
 /// A model argument resolved: a path, `builtin:NAME`, or a shared model's file name.
@@ -137,6 +139,16 @@ fn run_once(spec: &str) -> Result<Vec<(f64, f64)>, Err> {
     let s = Surface::prepare(mesh);
     out.push(ms(t));
     drop(s);
+
+    // The whole preparation in each vertex order, whatever the mesh's size.
+    let (_, mesh) = io::load_spec(spec)?;
+    let t = now();
+    drop(Surface::prepare_in_file_order(mesh));
+    out.push(ms(t));
+    let (_, mesh) = io::load_spec(spec)?;
+    let t = now();
+    drop(Surface::prepare_in_first_use_order(mesh));
+    out.push(ms(t));
     Ok(out)
 }
 

@@ -96,7 +96,7 @@ pub struct WriteError {
 }
 
 /// Bytes as a short figure: `1.5 GiB`, `320 MiB`.
-pub(crate) fn human_bytes(bytes: u64) -> String {
+pub fn human_bytes(bytes: u64) -> String {
     const GIB: f64 = (1u64 << 30) as f64;
     const MIB: f64 = (1u64 << 20) as f64;
     let b = bytes as f64;

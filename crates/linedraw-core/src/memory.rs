@@ -7,7 +7,10 @@
 //! the edges, and a drawing of the prepared [`Surface`](crate::Surface)) and takes the
 //! largest;
 //! [`load_bytes`] the file, read whole, and the mesh parsed from it.
-//! Both add a fifth for the allocator and [`BASE_BYTES`] for the program itself and a drawing.
+//! Both add a tenth for the allocator and [`BASE_BYTES`] for the program itself and a drawing.
+//! The sums without the tenth come within 4% of the peaks `linedraw info` measures from the
+//! 4.4M-face bunny to Igea after five Loop levels (275M faces, 20.96 GB), under them or over by
+//! at most 2.5% (the 25.6M-face dragon: 2.03 GB): the tenth is the margin.
 //! `linedraw info` prints the estimate beside the measured peak.
 //!
 //! [`available_bytes`] is `LINEDRAW_MEMORY_LIMIT` if set (bytes, or with a K, M, G or T
@@ -26,9 +29,12 @@ pub const LIMIT_VAR: &str = "LINEDRAW_MEMORY_LIMIT";
 /// Edges per face assumed by the estimates (a closed manifold mesh has 1.5).
 const EDGES_PER_FACE: f64 = 1.5;
 
-/// With the allocator's share and the base added.
+/// The allocator's share and the margin: a tenth (see the module docs).
+const OVERHEAD: f64 = 1.1;
+
+/// With the allocator's share ([`OVERHEAD`]) and the base added.
 fn with_overhead(bytes: f64) -> u64 {
-    (bytes * 1.2) as u64 + BASE_BYTES
+    (bytes * OVERHEAD) as u64 + BASE_BYTES
 }
 
 /// Estimated peak bytes of preparing (and then drawing) a mesh of `vertices` and `faces`, the
@@ -57,6 +63,41 @@ pub fn prepare_bytes(vertices: usize, faces: usize) -> u64 {
     //    bytes a vertex) and the depth pass's face lists.
     let drawing = mesh + edges + 13.0 * f + 60.0 * v + 17.0 * v + 4.0 * f;
     with_overhead(dcurv.max(building).max(drawing))
+}
+
+/// Estimated peak bytes of `levels` levels of Loop subdivision
+/// ([`loop_subdivide_n`](crate::mesh::subdivide::loop_subdivide_n)) of a mesh of `vertices`
+/// and `faces`, that mesh included (held throughout) and the result streamed to a file after
+/// ([`crate::io::write_ply_to`]): the largest moment of the largest level. A level of a mesh
+/// of v vertices, f faces and e edges holds its input (12v + 12f bytes) and topology (17f +
+/// 5e: each face's edge ids and boundary sides, each edge's face count and first side; the
+/// corner lists, 4v + 12f, only while the edges are built), and in turn: the edge points and
+/// the sums of opposite corners (24e), the moved vertices with the edge points and the vertex
+/// rings (12v + 12e + 36v), the moved vertices and edge points joined (up to 24v + 24e while
+/// they are copied), then the new positions (12v + 12e) beside the children (48f).
+pub fn subdivide_bytes(vertices: usize, faces: usize, levels: u32) -> u64 {
+    let (v0, f0) = (vertices as f64, faces as f64);
+    let (mut v, mut f, mut peak) = (v0, f0, 0f64);
+    for level in 0..levels {
+        let e = EDGES_PER_FACE * f;
+        let input = 12.0 * v + 12.0 * f;
+        let held = if level == 0 {
+            0.0
+        } else {
+            12.0 * v0 + 12.0 * f0
+        };
+        let topology = (17.0 * f + 5.0 * e).max(4.0 * v + 24.0 * f + e);
+        let steps = [
+            24.0 * e,
+            48.0 * v + 12.0 * e,
+            24.0 * v + 24.0 * e,
+            12.0 * (v + e) + 48.0 * f,
+        ];
+        let most = steps.into_iter().fold(0.0, f64::max);
+        peak = peak.max(held + input + topology + most);
+        (v, f) = (v + e, 4.0 * f);
+    }
+    with_overhead(peak.max(12.0 * v0 + 12.0 * f0))
 }
 
 /// Estimated bytes that exact visibility (SVG and PDF output, [`crate::spatial::bvh::Bvh`])
@@ -201,6 +242,41 @@ pub fn check(path: &Path, faces: usize, needed: u64) -> Result<(), LoadError> {
     }
 }
 
+/// [`check`] for a job of `needed` bytes in all that holds `held` of them already (the mesh
+/// it loaded): against the memory available now ([`available_bytes`]) plus those, or, where
+/// `LINEDRAW_MEMORY_LIMIT` is set (a limit on the whole job), against that limit. The error
+/// gives the whole need and what the job has in all.
+pub fn check_holding(path: &Path, faces: usize, needed: u64, held: u64) -> Result<(), LoadError> {
+    match shortfall_holding(needed, held)? {
+        Some(available) => Err(LoadError::TooBig {
+            path: path.to_path_buf(),
+            faces,
+            needed,
+            available,
+        }),
+        None => Ok(()),
+    }
+}
+
+/// [`check_holding`]'s test without a file: `Some(available)`, the memory the job has in all,
+/// where `needed` is more, else `None` (also where the available memory cannot be read).
+pub fn shortfall_holding(needed: u64, held: u64) -> Result<Option<u64>, LoadError> {
+    let whole_job = std::env::var_os(LIMIT_VAR).is_some();
+    Ok(available_bytes()?.and_then(|a| short_of(needed, held, a, whole_job)))
+}
+
+/// The rule of [`shortfall_holding`]: of a job that needs `needed` bytes and holds `held`, with
+/// `available` bytes left (or, `whole_job`, a limit on the whole job), the memory it has in
+/// all where that is less than `needed`.
+fn short_of(needed: u64, held: u64, available: u64, whole_job: bool) -> Option<u64> {
+    let has = if whole_job {
+        available
+    } else {
+        available.saturating_add(held)
+    };
+    (needed > has).then_some(has)
+}
+
 /// The memory available ([`available_bytes`]) where `needed` bytes are more than that, else
 /// `None` (also where it cannot be read).
 fn shortfall(needed: u64) -> Result<Option<u64>, LoadError> {
@@ -228,6 +304,33 @@ mod tests {
     }
 
     #[test]
+    fn a_job_counts_what_it_holds_as_its_own_unless_the_limit_is_on_the_whole_job() {
+        // 10 needed, 4 held, 7 left: the job has 11, it fits; against a limit of 7 on the
+        // whole job it does not.
+        assert_eq!(short_of(10, 4, 7, false), None);
+        assert_eq!(short_of(10, 4, 7, true), Some(7));
+        assert_eq!(short_of(12, 4, 7, false), Some(11));
+        assert_eq!(short_of(11, 4, 7, false), None);
+        assert_eq!(short_of(u64::MAX, u64::MAX, 7, false), None);
+    }
+
+    #[test]
+    fn subdivision_estimates_grow_fourfold_a_level_and_cover_the_input() {
+        // A closed mesh of v = f / 2: each level's peak about four times the last one's.
+        let (v, f) = (500_000, 1_000_000);
+        let raw = |levels| (subdivide_bytes(v, f, levels) - BASE_BYTES) as f64;
+        for levels in 1..4 {
+            let ratio = raw(levels + 1) / raw(levels);
+            assert!((3.6..4.4).contains(&ratio), "{levels}: {ratio}");
+        }
+        // No level: the mesh itself; one level: more than the input and the four-times-larger
+        // output together (24 bytes a vertex and face in, 12 a vertex and 48 a face out).
+        assert_eq!(raw(0), (18e6 * OVERHEAD).floor());
+        let (v1, f1) = (v as f64 + 1.5 * f as f64, 4.0 * f as f64);
+        assert!(raw(1) > OVERHEAD * (12.0 * (v + f) as f64 + 12.0 * v1 + 12.0 * f1));
+    }
+
+    #[test]
     fn estimates_grow_linearly_with_the_mesh() {
         let a = prepare_bytes(1_000_000, 2_000_000) - BASE_BYTES;
         let b = prepare_bytes(2_000_000, 4_000_000) - BASE_BYTES;
@@ -238,7 +341,7 @@ mod tests {
         // Loading reads the file whole.
         assert_eq!(
             load_bytes(1 << 30, 0, 0) - load_bytes(0, 0, 0),
-            ((1u64 << 30) as f64 * 1.2) as u64
+            ((1u64 << 30) as f64 * OVERHEAD) as u64
         );
         assert_eq!(crate::error::human_bytes(3 << 29), "1.5 GiB");
         assert_eq!(crate::error::human_bytes(320 << 20), "320 MiB");

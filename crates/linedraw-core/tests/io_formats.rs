@@ -460,6 +460,56 @@ fn write_ply_round_trips_exactly() {
 }
 
 #[test]
+fn streamed_ply_round_trips_across_blocks_and_a_failed_write_leaves_nothing() {
+    use linedraw_core::io::write_ply_to;
+    use linedraw_core::output::write_atomic_with;
+    // More vertices and faces than one block of the stream (4096), with normals and groups,
+    // so that each block's values come from their own rows.
+    let n = 10_000u32;
+    let positions: Vec<_> = (0..n)
+        .map(|i| v(i as f32, -(i as f32), 0.5 * i as f32))
+        .collect();
+    let faces: Vec<[u32; 3]> = (0..n - 2).map(|i| [i, i + 1, (i * 7 + 2) % n]).collect();
+    let mut m = linedraw_core::Mesh::new(positions, faces);
+    m.normals = Some((0..n).map(|i| v(0.0, (i % 2) as f32, 1.0)).collect());
+    m.groups = Some((0..n - 2).map(|i| i / 1000).collect());
+    let dir = temp_dir("streamed");
+    let p = dir.join("m.ply");
+    write_atomic_with(&p, |w| write_ply_to(&m, w)).unwrap();
+    assert_eq!(std::fs::read(&p).unwrap(), write_ply(&m));
+    assert_eq!(load(&p).unwrap(), m);
+    // A writer that fails part way: an error, the target and no temporary left behind.
+    let q = dir.join("failed.ply");
+    let e = write_atomic_with(&q, |w| {
+        write_ply_to(&m, w)?;
+        Err(std::io::Error::other("disk full"))
+    })
+    .unwrap_err();
+    assert!(e.to_string().contains("failed.ply"), "{e}");
+    let names: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    assert_eq!(names, ["m.ply"]);
+    // Streamed into a writer that takes a few bytes at a time: the same bytes.
+    struct Trickle(Vec<u8>);
+    impl std::io::Write for Trickle {
+        fn write(&mut self, b: &[u8]) -> std::io::Result<usize> {
+            let k = b.len().min(7);
+            self.0.extend_from_slice(&b[..k]);
+            Ok(k)
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+    let mut t = Trickle(Vec::new());
+    write_ply_to(&m, &mut t).unwrap();
+    assert_eq!(t.0, write_ply(&m));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn write_ply_round_trips_a_shared_model() {
     let Some(p) = linedraw_models::model_path("originals/stanford-bunny.ply") else {
         return;

@@ -373,6 +373,38 @@ fn subdivide_writes_a_ply_with_four_times_the_faces() {
     assert_eq!(v["faces"], 256 * 96 * 2 * 16);
     assert_eq!(v["boundary_edges"], 0);
     assert_eq!(v["components"], 1);
+    // More faces than 32-bit ids number: refused before the work starts, nothing written.
+    let far = d.join("far.ply");
+    let o = linedraw(&[
+        "subdivide",
+        "builtin:torus",
+        "--levels",
+        "8",
+        "-o",
+        far.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("8 levels of 49152 faces would make 3221225472 faces, more than 32-bit"),
+        "{err}"
+    );
+    assert!(!far.exists());
+    // More memory than there is (a limit set below the estimate): refused, nothing written.
+    let o = Command::new(env!("CARGO_BIN_EXE_linedraw"))
+        .env("LINEDRAW_MEMORY_LIMIT", "64M")
+        .args(["subdivide", "builtin:torus", "--levels", "4", "-o"])
+        .arg(&far)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("4 levels make 12582912 faces and need about")
+            && err.contains("more than the 64 MiB available"),
+        "{err}"
+    );
+    assert!(!far.exists());
     // Levels are bounded: a usage error, not an attempt.
     assert_eq!(
         linedraw(&[

@@ -174,10 +174,11 @@ pub fn header_fits(path: &Path) -> Result<Option<(usize, usize)>, LoadError> {
 }
 
 /// Refuses (as [`LoadError::TooBig`]) a loaded mesh whose preparation would not fit in the
-/// memory available.
+/// memory available: the memory left with the mesh loaded, plus what the mesh holds (part of
+/// the need already met; [`memory::check_holding`]).
 fn check_fits(path: &Path, mesh: &Mesh) -> Result<(), LoadError> {
     let needed = memory::prepare_bytes(mesh.vertex_count(), mesh.face_count());
-    memory::check(path, mesh.face_count(), needed)
+    memory::check_holding(path, mesh.face_count(), needed, mesh.heap_bytes())
 }
 
 /// The vertex and face counts a file's header declares, with the file's size: PLY (`element
@@ -357,22 +358,28 @@ pub fn load_bytes_with_report(
     Ok((mesh, report))
 }
 
-/// Encodes a mesh as a binary little-endian PLY file.
+/// Encodes a mesh as a binary little-endian PLY file ([`write_ply_to`] into memory).
 ///
 /// Layout: `element vertex` with `float x, y, z` (plus `float nx, ny, nz` when the mesh has one
 /// stored normal per vertex), `element face` with `list uchar int vertex_indices` (`uint` if an
 /// index exceeds `i32::MAX`) and, when the mesh has one group id per face, `uint group`. Loading
 /// the result gives back the same mesh, bit for bit.
 pub fn write_ply(mesh: &Mesh) -> Vec<u8> {
+    let mut out = Vec::with_capacity(ply_len(mesh));
+    write_ply_to(mesh, &mut out).expect("writing to memory does not fail");
+    out
+}
+
+/// [`write_ply`] streamed to `w` (a file, stdout) in blocks of 64 KiB or so, so that a mesh of
+/// hundreds of millions of faces is written without a second copy of it in memory. The bytes
+/// are [`write_ply`]'s.
+pub fn write_ply_to(mesh: &Mesh, w: &mut impl std::io::Write) -> std::io::Result<()> {
     let normals = mesh
         .normals
         .as_ref()
         .filter(|n| n.len() == mesh.positions.len());
     let groups = mesh.groups.as_ref().filter(|g| g.len() == mesh.faces.len());
     let wide = mesh.faces.iter().flatten().any(|&i| i > i32::MAX as u32);
-    let per_vertex = if normals.is_some() { 24 } else { 12 };
-    let mut out =
-        Vec::with_capacity(320 + mesh.positions.len() * per_vertex + mesh.faces.len() * 13);
     let mut header = String::new();
     header.push_str("ply\nformat binary_little_endian 1.0\ncomment written by linedraw\n");
     header.push_str(&format!("element vertex {}\n", mesh.positions.len()));
@@ -390,27 +397,45 @@ pub fn write_ply(mesh: &Mesh) -> Vec<u8> {
         header.push_str("property uint group\n");
     }
     header.push_str("end_header\n");
-    out.extend_from_slice(header.as_bytes());
-    for (i, p) in mesh.positions.iter().enumerate() {
-        for c in p.to_array() {
-            out.extend_from_slice(&c.to_le_bytes());
-        }
-        if let Some(n) = normals.and_then(|n| n.get(i)) {
-            for c in n.to_array() {
-                out.extend_from_slice(&c.to_le_bytes());
+    w.write_all(header.as_bytes())?;
+    // Each block encoded into `buf`, then written.
+    const BLOCK: usize = 4096;
+    let mut buf = Vec::with_capacity(BLOCK * 24);
+    for (b, block) in mesh.positions.chunks(BLOCK).enumerate() {
+        buf.clear();
+        for (i, p) in block.iter().enumerate() {
+            for c in p.to_array() {
+                buf.extend_from_slice(&c.to_le_bytes());
+            }
+            if let Some(n) = normals.and_then(|n| n.get(b * BLOCK + i)) {
+                for c in n.to_array() {
+                    buf.extend_from_slice(&c.to_le_bytes());
+                }
             }
         }
+        w.write_all(&buf)?;
     }
-    for (k, f) in mesh.faces.iter().enumerate() {
-        out.push(3);
-        for i in f {
-            out.extend_from_slice(&i.to_le_bytes());
+    for (b, block) in mesh.faces.chunks(BLOCK).enumerate() {
+        buf.clear();
+        for (k, f) in block.iter().enumerate() {
+            buf.push(3);
+            for i in f {
+                buf.extend_from_slice(&i.to_le_bytes());
+            }
+            if let Some(g) = groups {
+                buf.extend_from_slice(&g[b * BLOCK + k].to_le_bytes());
+            }
         }
-        if let Some(g) = groups {
-            out.extend_from_slice(&g[k].to_le_bytes());
-        }
+        w.write_all(&buf)?;
     }
-    out
+    Ok(())
+}
+
+/// About the length of [`write_ply`]'s file for `mesh` (its header taken as 320 bytes).
+fn ply_len(mesh: &Mesh) -> usize {
+    let per_vertex = if mesh.normals.is_some() { 24 } else { 12 };
+    let per_face = if mesh.groups.is_some() { 17 } else { 13 };
+    320 + mesh.positions.len() * per_vertex + mesh.faces.len() * per_face
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -53,4 +53,15 @@ impl Mesh {
     pub fn face_count(&self) -> usize {
         self.faces.len()
     }
+
+    /// Bytes its arrays hold (positions, faces, stored normals, groups; allocated room
+    /// included): what a job on a mesh already loaded holds of its need
+    /// ([`crate::memory::check_holding`]).
+    pub fn heap_bytes(&self) -> u64 {
+        let bytes = |cap: usize, size: usize| (cap * size) as u64;
+        bytes(self.positions.capacity(), 12)
+            + bytes(self.faces.capacity(), 12)
+            + self.normals.as_ref().map_or(0, |n| bytes(n.capacity(), 12))
+            + self.groups.as_ref().map_or(0, |g| bytes(g.capacity(), 4))
+    }
 }

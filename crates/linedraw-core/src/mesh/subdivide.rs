@@ -30,7 +30,7 @@ pub fn loop_subdivide(mesh: &Mesh) -> Mesh {
             opposite[topo.face_edges[f][j] as usize] += p[t[(j + 2) % 3] as usize];
         }
     }
-    let edge_points: Vec<Vec3> = (0..ne)
+    let mut edge_points: Vec<Vec3> = (0..ne)
         .into_par_iter()
         .map(|e| {
             let [a, b] = topo.edge(e, &mesh.faces);
@@ -42,6 +42,7 @@ pub fn loop_subdivide(mesh: &Mesh) -> Mesh {
             }
         })
         .collect();
+    drop(opposite);
     // Per vertex: neighbour sum and count, boundary neighbour sum and count, whether it touches
     // a non-manifold edge.
     let mut ring = vec![(Vec3::ZERO, 0u32, Vec3::ZERO, 0u32, false); nv];
@@ -77,18 +78,21 @@ pub fn loop_subdivide(mesh: &Mesh) -> Mesh {
             }
         })
         .collect();
+    drop(ring);
     let mut positions = moved;
-    positions.extend_from_slice(&edge_points);
-    let faces = mesh
-        .faces
-        .par_iter()
-        .enumerate()
-        .flat_map_iter(|(f, &[a, b, c])| {
-            let fe = topo.face_edges[f];
+    positions.append(&mut edge_points);
+    drop(edge_points);
+    // Four children a face, in place (an indexed fill: no second copy while collecting).
+    let mut faces = vec![[0u32; 3]; 4 * mesh.faces.len()];
+    faces
+        .par_chunks_mut(4)
+        .zip(mesh.faces.par_iter().zip(topo.face_edges.par_iter()))
+        .with_min_len(4096)
+        .for_each(|(children, (&[a, b, c], fe))| {
             let (ab, bc, ca) = (nv as u32 + fe[0], nv as u32 + fe[1], nv as u32 + fe[2]);
-            [[a, ab, ca], [ab, b, bc], [ca, bc, c], [ab, bc, ca]]
-        })
-        .collect();
+            children.copy_from_slice(&[[a, ab, ca], [ab, b, bc], [ca, bc, c], [ab, bc, ca]]);
+        });
+    drop(topo);
     let mut out = Mesh::new(positions, faces);
     out.groups = mesh
         .groups
@@ -97,14 +101,29 @@ pub fn loop_subdivide(mesh: &Mesh) -> Mesh {
     out
 }
 
-/// `levels` levels of [`loop_subdivide`].
+/// `levels` levels of [`loop_subdivide`] (none: the mesh without its stored normals). The
+/// memory this takes is estimated by [`crate::memory::subdivide_bytes`].
 pub fn loop_subdivide_n(mesh: &Mesh, levels: u32) -> Mesh {
-    let mut m = mesh.clone();
-    m.normals = None;
-    for _ in 0..levels {
+    if levels == 0 {
+        let mut m = mesh.clone();
+        m.normals = None;
+        return m;
+    }
+    let mut m = loop_subdivide(mesh);
+    for _ in 1..levels {
         m = loop_subdivide(&m);
     }
     m
+}
+
+/// The face count after `levels` levels of Loop subdivision of a mesh of `vertices` and
+/// `faces` (four faces a face a level), or `None` where the result's corners (`3 * face +
+/// slot`) or vertices could overflow 32-bit ids, the mesh's index type. A level adds a vertex
+/// an edge, at most three a face, so the result has at most `vertices` plus the faces added.
+pub fn subdivided_faces(vertices: usize, faces: usize, levels: u32) -> Option<usize> {
+    let f = (faces as u64).checked_mul(4u64.checked_pow(levels)?)?;
+    let v = (vertices as u64).checked_add(f - faces as u64)?;
+    (f.checked_mul(3)? <= u64::from(u32::MAX) && v <= u64::from(u32::MAX)).then_some(f as usize)
 }
 
 #[cfg(test)]
@@ -138,6 +157,29 @@ mod tests {
             chi(&tor, &Topology::build(tor.positions.len(), &tor.faces)),
             0
         );
+    }
+
+    #[test]
+    fn subdivided_faces_are_four_a_face_a_level_within_32_bit_ids() {
+        assert_eq!(subdivided_faces(4, 4, 0), Some(4));
+        assert_eq!(subdivided_faces(4, 4, 3), Some(256));
+        let m = icosphere(1.0, 1);
+        let s = loop_subdivide_n(&m, 2);
+        assert_eq!(
+            subdivided_faces(m.vertex_count(), m.face_count(), 2),
+            Some(s.face_count())
+        );
+        // The largest face count whose corners have 32-bit ids: 1,431,655,765 faces.
+        let most = u32::MAX as usize / 3;
+        assert_eq!(subdivided_faces(4, most, 0), Some(most));
+        assert_eq!(subdivided_faces(4, most + 1, 0), None);
+        assert_eq!(subdivided_faces(2, 1 << 28, 2), None);
+        assert_eq!(subdivided_faces(2, 1 << 26, 2), Some(1 << 30));
+        // Too many vertices for 32-bit ids, though the corners would fit.
+        assert_eq!(subdivided_faces(u32::MAX as usize - 10, 8, 1), None);
+        assert_eq!(subdivided_faces(usize::MAX, 8, 0), None);
+        // Levels beyond any count.
+        assert_eq!(subdivided_faces(4, 4, 40), None);
     }
 
     #[test]
