@@ -10,7 +10,9 @@
 //! Both add a tenth for the allocator and [`BASE_BYTES`] for the program itself and a drawing.
 //! The sums without the tenth come within 4% of the peaks `linedraw info` measures from the
 //! 4.4M-face bunny to Igea after five Loop levels (275M faces, 20.96 GB), under them or over by
-//! at most 2.5% (the 25.6M-face dragon: 2.03 GB): the tenth is the margin.
+//! at most 2.5% (the 25.6M-face dragon: 2.03 GB): the tenth is the margin. With it, the
+//! estimates are 1.07 to 1.17 times the measured peaks from 1M faces (Igea after one Loop
+//! level) to 275M, and more below 1M, where the base dominates.
 //! `linedraw info` prints the estimate beside the measured peak.
 //!
 //! [`available_bytes`] is `LINEDRAW_MEMORY_LIMIT` if set (bytes, or with a K, M, G or T
@@ -20,8 +22,11 @@
 use crate::error::LoadError;
 use std::path::Path;
 
-/// Memory for the program itself, its threads and one drawing (depth buffer, segments), bytes.
-pub const BASE_BYTES: u64 = 32 << 20;
+/// Memory for the program itself, its threads and one drawing (depth buffer, segments), and
+/// for the rounding of the two dozen large arrays held at the peak to whole huge pages (under
+/// 2 MiB each: [`HugePages`](crate::alloc::HugePages)), bytes. (At 32 MiB the estimate came
+/// 4% under the peak of Igea after one Loop level, 1.07M faces.)
+pub const BASE_BYTES: u64 = 48 << 20;
 
 /// The environment variable that sets the memory limit (see the module docs).
 pub const LIMIT_VAR: &str = "LINEDRAW_MEMORY_LIMIT";

@@ -871,6 +871,42 @@ fn big_sphere(dir: &Path) -> std::path::PathBuf {
     big
 }
 
+/// The memory estimate covers the measured peak (where Linux reports it) of a real mesh of a
+/// million faces whose vertices the preparation renumbers for locality (Igea after one Loop
+/// level, 1.07M faces; with 32 MiB for the program the estimate was 4% under its peak), and
+/// stays within 1.5x of it.
+#[test]
+fn the_memory_estimate_covers_a_renumbered_million_face_mesh() {
+    let Some(igea) = model("igea.ply") else {
+        return;
+    };
+    let d = tmpdir("memory-igea");
+    let one = d.join("igea1.ply");
+    stdout(&linedraw(&[
+        "subdivide",
+        &igea,
+        "--levels",
+        "1",
+        "-o",
+        one.to_str().unwrap(),
+    ]));
+    let doc: serde_json::Value = serde_json::from_str(&stdout(&linedraw(&[
+        "info",
+        one.to_str().unwrap(),
+        "--format",
+        "json",
+    ])))
+    .unwrap();
+    assert_eq!(doc["faces"], 1_074_744);
+    let estimate = doc["memory_estimate_bytes"].as_u64().unwrap();
+    if let Some(peak) = doc["peak_memory_bytes"].as_u64() {
+        assert!(
+            peak <= estimate && 2 * estimate < 3 * peak,
+            "{peak} {estimate}"
+        );
+    }
+}
+
 #[test]
 fn big_meshes_show_their_stages_on_a_terminal_only() {
     let d = tmpdir("progress");
