@@ -236,15 +236,7 @@ pub fn parse_size(text: &str) -> Option<u64> {
 /// Refuses a job of `needed` bytes on the mesh of `path` (`faces` faces) when less memory is
 /// available ([`available_bytes`]); passes where the available memory cannot be read.
 pub fn check(path: &Path, faces: usize, needed: u64) -> Result<(), LoadError> {
-    match shortfall(needed)? {
-        Some(available) => Err(LoadError::TooBig {
-            path: path.to_path_buf(),
-            faces,
-            needed,
-            available,
-        }),
-        None => Ok(()),
-    }
+    check_holding(path, faces, needed, 0)
 }
 
 /// [`check`] for a job of `needed` bytes in all that holds `held` of them already (the mesh

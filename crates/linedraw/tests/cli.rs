@@ -354,21 +354,7 @@ fn vector_output_chains_and_plotter_order_on_the_bunny() {
 fn subdivide_writes_a_ply_with_four_times_the_faces() {
     let d = tmpdir("subdivide");
     let out = d.join("torus2.ply");
-    stdout(&linedraw(&[
-        "subdivide",
-        "builtin:torus",
-        "--levels",
-        "2",
-        "-o",
-        out.to_str().unwrap(),
-    ]));
-    let v: serde_json::Value = serde_json::from_str(&stdout(&linedraw(&[
-        "info",
-        out.to_str().unwrap(),
-        "--format",
-        "json",
-    ])))
-    .unwrap();
+    let v = subdivided_info("builtin:torus", 2, &out);
     // builtin:torus has 256 x 96 x 2 faces; two levels make 16 times as many, still closed.
     assert_eq!(v["faces"], 256 * 96 * 2 * 16);
     assert_eq!(v["boundary_edges"], 0);
@@ -857,6 +843,21 @@ fn gpu_backend_prints_the_cpu_curvature_lines() {
     assert_eq!(String::from_utf8(gpu.stdout).unwrap(), cpu);
 }
 
+/// `linedraw subdivide MODEL --levels LEVELS -o OUT`, then `linedraw info OUT` as JSON.
+fn subdivided_info(model: &str, levels: u32, out: &Path) -> serde_json::Value {
+    let levels = levels.to_string();
+    let out = out.to_str().unwrap();
+    stdout(&linedraw(&[
+        "subdivide",
+        model,
+        "--levels",
+        &levels,
+        "-o",
+        out,
+    ]));
+    serde_json::from_str(&stdout(&linedraw(&["info", out, "--format", "json"]))).unwrap()
+}
+
 /// `big.ply` in `dir`: the level-6 icosphere subdivided twice, 1,310,720 faces.
 fn big_sphere(dir: &Path) -> std::path::PathBuf {
     let big = dir.join("big.ply");
@@ -881,22 +882,7 @@ fn the_memory_estimate_covers_a_renumbered_million_face_mesh() {
         return;
     };
     let d = tmpdir("memory-igea");
-    let one = d.join("igea1.ply");
-    stdout(&linedraw(&[
-        "subdivide",
-        &igea,
-        "--levels",
-        "1",
-        "-o",
-        one.to_str().unwrap(),
-    ]));
-    let doc: serde_json::Value = serde_json::from_str(&stdout(&linedraw(&[
-        "info",
-        one.to_str().unwrap(),
-        "--format",
-        "json",
-    ])))
-    .unwrap();
+    let doc = subdivided_info(&igea, 1, &d.join("igea1.ply"));
     assert_eq!(doc["faces"], 1_074_744);
     let estimate = doc["memory_estimate_bytes"].as_u64().unwrap();
     if let Some(peak) = doc["peak_memory_bytes"].as_u64() {
