@@ -14,10 +14,13 @@
 //! rounding costs under 2 MiB a block (a block of 1 MiB takes 2 MiB once touched). Smaller
 //! blocks, and every block on other systems, are the system allocator's. A program (not a
 //! library or an extension module, whose host owns its allocator's settings) may also call
-//! [`tune_heap`] first, so that with glibc those smaller blocks come from its heap alone and
-//! freed ones stay there to be used again: by default glibc maps each block from 128 KiB
-//! apart and unmaps it when freed, so that every such array (a mesh of 100k vertices has
-//! dozens of them) is faulted in afresh.
+//! [`tune_heap`] first, so that with glibc those smaller blocks come from its one main heap
+//! alone, for every thread, the first 16 MiB of it in huge pages, and freed ones stay there to
+//! be used again: by default glibc maps each block from 128 KiB apart and unmaps it when
+//! freed, and gives each thread a heap of its own that grows a few 4 KiB pages at a time, so
+//! that every such array (a mesh of 100k vertices has dozens of them) is faulted in afresh,
+//! one 4 KiB page at a time. [`zeros_written`] makes an array of zeros for a first pass that
+//! reads before it writes (counts and sums).
 //! A library does not choose the allocator: the binaries opt in, as `linedraw` does:
 //!
 //! ```
@@ -157,20 +160,66 @@ mod huge {
 pub const HEAP_KEPT: usize = 16 << 20;
 
 /// Sets glibc's heap for the blocks below [`HugePages::MAPPED_FROM`] (a program calls it once,
-/// first thing; it changes the whole process's `malloc`): it then maps none of them itself
-/// (`M_MMAP_THRESHOLD` at `MAPPED_FROM`; by default it maps each block from 128 KiB apart and
-/// unmaps it when freed, so a later one of that size is faulted in again at about 2–3 µs a
-/// 4 KiB page on a virtual machine), and it keeps up to [`HEAP_KEPT`] bytes free at a heap's
-/// top before giving them back (`M_TRIM_THRESHOLD`), so that the arrays of one preparation
-/// stage reuse the pages of the last. On Igea (134k vertices, arrays of 0.5 MiB) the page
-/// faults of `linedraw info` go 4.15k → 2.95k. Nothing on other systems.
+/// first thing, before it starts a thread; it changes the whole process's `malloc`):
+/// - glibc maps none of them itself (`M_MMAP_THRESHOLD` at `MAPPED_FROM`; by default it maps
+///   each block from 128 KiB apart and unmaps it when freed, so a later one of that size is
+///   faulted in again at about 2–3 µs a 4 KiB page on a virtual machine), and keeps up to
+///   [`HEAP_KEPT`] bytes free at a heap's top before giving them back (`M_TRIM_THRESHOLD`), so
+///   that the arrays of one preparation stage reuse the pages of the last (on Igea, 134k
+///   vertices and arrays of 0.5 MiB, the page faults of `linedraw info` 4.15k → 2.95k);
+/// - every thread takes its blocks from the one main heap (`M_ARENA_MAX` 1: by default each
+///   new thread gets a heap of its own, which grows a few pages at a time), and the main
+///   heap's first [`HEAP_KEPT`] bytes are made at once and advised `MADV_HUGEPAGE`, so that
+///   the preparation's arrays of a mesh below a few hundred thousand vertices, made on the
+///   worker threads, fault in 2 MiB at a time (Igea's `linedraw info`: page faults 2.7k →
+///   0.6k, the kernel's time 17–19 → 9–10 ms a run, peak +1 MB). The cost of one heap, a
+///   lock taken by each block the threads' own caches do not hold, is small where blocks are
+///   few and large, as here (per-frame work allocates nothing).
+///
+/// Nothing on other systems.
 pub fn tune_heap() {
     #[cfg(all(target_os = "linux", target_env = "gnu"))]
-    // SAFETY: `mallopt` only changes two thresholds, under glibc's own lock.
+    // SAFETY: `mallopt` only changes glibc's settings, under its own lock; the block taken
+    // from the heap is freed at once, and `madvise` changes no memory's contents (only whether
+    // its pages may be huge ones).
     unsafe {
-        libc::mallopt(libc::M_MMAP_THRESHOLD, HugePages::MAPPED_FROM as i32);
+        libc::mallopt(libc::M_ARENA_MAX, 1);
         libc::mallopt(libc::M_TRIM_THRESHOLD, HEAP_KEPT as i32);
+        // The heap grown by a block just under what it keeps free (taken from the heap, not
+        // mapped apart, while the threshold is above it), advised, and given back to the heap.
+        let grown = HEAP_KEPT - huge::PAGE;
+        libc::mallopt(libc::M_MMAP_THRESHOLD, HEAP_KEPT as i32);
+        let p = libc::malloc(grown) as usize;
+        libc::mallopt(libc::M_MMAP_THRESHOLD, HugePages::MAPPED_FROM as i32);
+        if p != 0 {
+            let (start, end) = (
+                p.next_multiple_of(huge::PAGE),
+                (p + grown) & !(huge::PAGE - 1),
+            );
+            if end > start {
+                libc::madvise(start as *mut libc::c_void, end - start, libc::MADV_HUGEPAGE);
+            }
+            libc::free(p as *mut libc::c_void);
+        }
     }
+}
+
+/// `n` zeros in fresh memory written before it is read, for an array whose first pass reads
+/// each element before writing it (counts, sums: `a[i] += x`). A zeroed allocation
+/// (`vec![0; n]`) leaves fresh pages untouched, and where the first touch of a page is a read
+/// Linux maps the shared zero page there, then on the first write faults again to give the
+/// page its own memory and flushes the stale mapping from every core the process runs on (an
+/// interprocessor interrupt on a virtual machine): two faults and a TLB shootdown a page
+/// instead of one fault. Writing the zeros first costs a pass of stores. On Igea's `linedraw
+/// info` the vertex → corner counts made most of such faults (238 → 46 with them made by this),
+/// and the kernel's time of a run 19–25 → 15–16 ms.
+pub fn zeros_written<T: Copy + Default>(n: usize) -> Vec<T> {
+    let mut v = Vec::with_capacity(n);
+    // Opaque to the optimiser: else an allocation followed by stores of zeros may be folded
+    // into a zeroed allocation, which is what this avoids.
+    std::hint::black_box(v.as_mut_ptr());
+    v.resize(n, T::default());
+    v
 }
 
 /// Stand-ins where blocks are never mapped (`mapped` is false off Linux).

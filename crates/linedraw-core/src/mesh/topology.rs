@@ -12,6 +12,7 @@
 //! face's edge ids and boundary sides (about 14.5 bytes a face); each edge's vertices are
 //! found through its first face side, listed on first use ([`Topology::edge_sides`]).
 
+use crate::alloc::zeros_written;
 use crate::mesh::vertex_order::VertexOrder;
 use crate::prefetch;
 use rayon::prelude::*;
@@ -487,7 +488,7 @@ fn vertex_corner_csr(vertex_count: usize, faces: &[[u32; 3]]) -> (Vec<u32>, Vec<
     let mut next: Vec<Vec<u32>> = faces
         .par_chunks(run_len)
         .map(|run| {
-            let mut count = vec![0u32; vertex_count];
+            let mut count = zeros_written::<u32>(vertex_count);
             for t in run {
                 for &v in t {
                     count[v as usize] += 1;
@@ -497,7 +498,7 @@ fn vertex_corner_csr(vertex_count: usize, faces: &[[u32; 3]]) -> (Vec<u32>, Vec<
         })
         .collect();
     // Each vertex's total count (in offsets[v + 1]), then the running sum.
-    let mut offsets = vec![0u32; vertex_count + 1];
+    let mut offsets = zeros_written::<u32>(vertex_count + 1);
     for count in &next {
         offsets[1..]
             .par_iter_mut()
@@ -544,7 +545,7 @@ fn vertex_corner_csr(vertex_count: usize, faces: &[[u32; 3]]) -> (Vec<u32>, Vec<
 
 /// [`vertex_corner_csr`] on one thread.
 fn vertex_corner_csr_serial(vertex_count: usize, faces: &[[u32; 3]]) -> (Vec<u32>, Vec<u32>) {
-    let mut offsets = vec![0u32; vertex_count + 1];
+    let mut offsets = zeros_written::<u32>(vertex_count + 1);
     for t in faces {
         for &v in t {
             offsets[v as usize + 1] += 1;
