@@ -210,15 +210,20 @@ pub fn tune_heap() {
 /// Linux maps the shared zero page there, then on the first write faults again to give the
 /// page its own memory and flushes the stale mapping from every core the process runs on (an
 /// interprocessor interrupt on a virtual machine): two faults and a TLB shootdown a page
-/// instead of one fault. Writing the zeros first costs a pass of stores. On Igea's `linedraw
-/// info` the vertex → corner counts made most of such faults (238 → 46 with them made by this),
-/// and the kernel's time of a run 19–25 → 15–16 ms.
-pub fn zeros_written<T: Copy + Default>(n: usize) -> Vec<T> {
-    let mut v = Vec::with_capacity(n);
-    // Opaque to the optimiser: else an allocation followed by stores of zeros may be folded
-    // into a zeroed allocation, which is what this avoids.
-    std::hint::black_box(v.as_mut_ptr());
-    v.resize(n, T::default());
+/// instead of one fault. Writing the zeros first costs a pass of stores, made in parallel
+/// (runs of 64 KiB), so that the first touch of a large array's fresh pages, costly on a virtual
+/// machine, is shared by the threads as the pass that reads it would share it. On Igea's
+/// `linedraw info` the vertex → corner counts made most of such faults (238 → 46 with them
+/// made by this), and the kernel's time of a run 19–25 → 15–16 ms.
+pub fn zeros_written<T: Copy + Default + Send>(n: usize) -> Vec<T> {
+    use rayon::prelude::*;
+    let mut v: Vec<T> = Vec::with_capacity(n);
+    let run = ((64 << 10) / std::mem::size_of::<T>().max(1)).max(1);
+    v.spare_capacity_mut()[..n]
+        .par_chunks_mut(run)
+        .for_each(|c| c.fill(std::mem::MaybeUninit::new(T::default())));
+    // SAFETY: the first `n` elements were all written just above.
+    unsafe { v.set_len(n) };
     v
 }
 
@@ -298,6 +303,23 @@ unsafe impl GlobalAlloc for HugePages {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Every element of `zeros_written` is zero, however its length falls on its parallel
+    /// runs of 64 KiB (none, one, part of one, several and a part).
+    #[test]
+    fn zeros_written_are_zeros_of_the_length_asked() {
+        for n in [0, 1, 7, 16_384, 16_385, 1 << 20, 3 * 16_384 + 5] {
+            let v = zeros_written::<u32>(n);
+            assert_eq!(v.len(), n);
+            assert!(v.iter().all(|&x| x == 0), "n = {n}");
+            let w = zeros_written::<[f32; 3]>(n);
+            assert_eq!(w.len(), n);
+            assert!(
+                w.iter().all(|x| x.iter().all(|&c| c.to_bits() == 0)),
+                "n = {n}"
+            );
+        }
+    }
 
     /// Blocks below, at and above the threshold keep what is written to them through growing
     /// and shrinking reallocations (within their huge pages, beyond them, and across the
