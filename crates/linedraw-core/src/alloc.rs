@@ -172,7 +172,7 @@ pub const HEAP_KEPT: usize = 16 << 20;
 ///   heap's first [`HEAP_KEPT`] bytes are made at once and advised `MADV_HUGEPAGE`, so that
 ///   the preparation's arrays of a mesh below a few hundred thousand vertices, made on the
 ///   worker threads, fault in 2 MiB at a time (Igea's `linedraw info`: page faults 2.7k →
-///   0.6k, the kernel's time 17–19 → 9–10 ms a run, peak +1 MB). The cost of one heap, a
+///   0.7k, the kernel's time 15–16 → 9–10 ms a run, peak 34.3 → 36.3 MB). The cost of one heap, a
 ///   lock taken by each block the threads' own caches do not hold, is small where blocks are
 ///   few and large, as here (per-frame work allocates nothing).
 ///

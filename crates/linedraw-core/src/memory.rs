@@ -157,7 +157,7 @@ pub fn visibility_shortfall(
         0
     };
     let needed = visibility_bytes(faces) + surface;
-    Ok(shortfall(needed)?.map(|available| (needed, available)))
+    Ok(shortfall_holding(needed, 0)?.map(|available| (needed, available)))
 }
 
 /// Estimated peak bytes of loading a mesh file of `file_bytes` (read whole) holding
@@ -272,12 +272,6 @@ fn short_of(needed: u64, held: u64, available: u64, whole_job: bool) -> Option<u
         available.saturating_add(held)
     };
     (needed > has).then_some(has)
-}
-
-/// The memory available ([`available_bytes`]) where `needed` bytes are more than that, else
-/// `None` (also where it cannot be read).
-fn shortfall(needed: u64) -> Result<Option<u64>, LoadError> {
-    Ok(available_bytes()?.filter(|&available| needed > available))
 }
 
 #[cfg(test)]
